@@ -1,0 +1,218 @@
+//! The paper's closed form of the control prediction generator, eq. (21):
+//!
+//! ```text
+//! U(t|t) = P(z^-1) r(t+d+N) - Q(z^-1) y(t-f) - S(z^-1) u(t-1|t-1)
+//! ```
+//!
+//! with `U(t|t) = [u(t|t), ..., u(t+N|t)]^T` and, from eq. (20),
+//!
+//! ```text
+//! P = (L+M)^-1 [z^-N, ..., z^-1, 1]^T D,  Q = (L+M)^-1 (D F),  S = (L+M)^-1 (Γ + H).
+//! ```
+//!
+//! The products with D follow the errata's reading of the shift operations
+//! (5) and (6): inside a packet z^-1 takes u(t+i|t) to u(t+i-1|t) and ŷ, e
+//! likewise; before the packet it takes u(t|t) to u(t-1|t-1), and a past
+//! error is `e(t+d-q | t-q) = r(t+d-q) - ŷ(t+d-q | t-q)` with the prediction
+//! made at time t-q from y up to t-q-f. Everything is linear in the three
+//! signals r, y and u(.|.), which is what makes eq. (21) exact.
+
+use super::design::Design;
+use crate::poly::{Poly, diophantine};
+use nalgebra::DMatrix;
+
+/// The coefficients P_i, Q_i, S_i of eq. (21), `i = 0..=N`.
+#[derive(Clone, Debug)]
+pub struct ClosedForm {
+    rows: usize,
+    p_len: usize,
+    q_len: usize,
+    s_len: usize,
+    /// Row-major `rows x (p_len + q_len + s_len)`: `[P_i | Q_i | S_i]`,
+    /// `coeffs[.., k]` multiplying z^-k.
+    coeffs: Vec<f64>,
+    /// The same rows reversed and signed for a time-ordered window, see
+    /// [`ClosedForm::window_len`]; padded to a multiple of the dot product's lanes.
+    kernel: Vec<f64>,
+    kernel_stride: usize,
+}
+
+const LANES: usize = 4;
+
+impl ClosedForm {
+    pub fn new(design: &Design) -> Self {
+        let horizon = design.horizon();
+        let rows = horizon + 1;
+        let d = design.plant_delay();
+        let f = design.feedback_delay();
+        let (a, b, c, dd) = (design.a(), design.b(), design.c(), design.d());
+        let n = a.degree().max(1);
+        let nd = dd.degree();
+        let nc = c.degree();
+        let m = b.degree();
+
+        // Row i of eq. (9): ŷ(t+d+i|t) = F_i y(t-f) + g_i u(t+i), g_i = E_i B,
+        // from the Diophantine equation with j = d + i + f.
+        let (g, fpoly): (Vec<Poly>, Vec<Poly>) = (0..rows)
+            .map(|i| {
+                let (e, fj) = diophantine(a, d + i + f);
+                (&e * b, fj)
+            })
+            .unzip();
+
+        let p_len = horizon + nd + 1;
+        let q_len = n + nd;
+        let s_len = (nc).max(d + f + m - 1 + nd).max(1);
+
+        // L + M of eq. (20): L from C (eq. 17), M = T_D M1 (eq. 19) with M1
+        // the within-packet part of the predictions (eq. 10).
+        let m1 = |i: usize, k: usize| if k <= i { g[i].coeff(i - k) } else { 0.0 };
+        let mut lm = DMatrix::<f64>::zeros(rows, rows);
+        for i in 0..rows {
+            for k in 0..=i {
+                let mut v = c.coeff(i - k);
+                for l in 0..=(i - k).min(nd) {
+                    v += dd.coeff(l) * m1(i - l, k);
+                }
+                lm[(i, k)] = v;
+            }
+        }
+
+        // Right-hand sides: [R | D F | H + Γ], so that
+        // (L+M) U = R r - (D F) y - (H + Γ) u.
+        let cols = p_len + q_len + s_len;
+        let mut rhs = DMatrix::<f64>::zeros(rows, cols);
+        for i in 0..rows {
+            for l in 0..=nd {
+                let dl = dd.coeff(l);
+                // r part: d_l r(t+d+i-l) is the coefficient of z^-(N-i+l).
+                rhs[(i, horizon - i + l)] += dl;
+                if l <= i {
+                    // Within the packet: d_l ŷ(t+d+i-l | t).
+                    for (k, fk) in fpoly[i - l].coeffs().iter().enumerate() {
+                        rhs[(i, p_len + k)] += dl * fk;
+                    }
+                    let gi = &g[i - l];
+                    for j in 0..s_len {
+                        rhs[(i, p_len + q_len + j)] += dl * gi.coeff(i - l + 1 + j);
+                    }
+                } else {
+                    // Past error: d_l ŷ(t+d-q | t-q), q = l - i, all of it known.
+                    let q = l - i;
+                    for (k, fk) in fpoly[0].coeffs().iter().enumerate() {
+                        rhs[(i, p_len + k + q)] += dl * fk;
+                    }
+                    for j in (q - 1)..s_len {
+                        rhs[(i, p_len + q_len + j)] += dl * g[0].coeff(j + 1 - q);
+                    }
+                }
+            }
+            // H of eq. (17): c_l u(t+i-l) with l > i is a past control.
+            for j in 0..s_len {
+                rhs[(i, p_len + q_len + j)] += c.coeff(i + 1 + j);
+            }
+        }
+
+        // L + M is lower triangular with the nonzero diagonal c0 + d0 b0 / a0.
+        let sol = lm
+            .solve_lower_triangular(&rhs)
+            .expect("Design::new checked that the diagonal of L + M is nonzero");
+
+        let mut coeffs = vec![0.0; rows * cols];
+        for i in 0..rows {
+            for k in 0..cols {
+                coeffs[i * cols + k] = sol[(i, k)];
+            }
+        }
+        let kernel_stride = cols.div_ceil(LANES) * LANES;
+        let mut kernel = vec![0.0; rows * kernel_stride];
+        for i in 0..rows {
+            let row = &coeffs[i * cols..(i + 1) * cols];
+            let out = &mut kernel[i * kernel_stride..];
+            for k in 0..p_len {
+                out[k] = row[p_len - 1 - k];
+            }
+            for k in 0..q_len {
+                out[p_len + k] = -row[p_len + q_len - 1 - k];
+            }
+            for k in 0..s_len {
+                out[p_len + q_len + k] = -row[cols - 1 - k];
+            }
+        }
+        ClosedForm {
+            rows,
+            p_len,
+            q_len,
+            s_len,
+            coeffs,
+            kernel,
+            kernel_stride,
+        }
+    }
+
+    /// N + 1, the number of controls in a packet.
+    pub fn rows(&self) -> usize {
+        self.rows
+    }
+
+    /// Coefficients of `P_i(z^-1)` (index k multiplies z^-k).
+    pub fn p(&self, i: usize) -> &[f64] {
+        let s = i * self.cols();
+        &self.coeffs[s..s + self.p_len]
+    }
+
+    /// Coefficients of `Q_i(z^-1)`.
+    pub fn q(&self, i: usize) -> &[f64] {
+        let s = i * self.cols() + self.p_len;
+        &self.coeffs[s..s + self.q_len]
+    }
+
+    /// Coefficients of `S_i(z^-1)`.
+    pub fn s(&self, i: usize) -> &[f64] {
+        let s = i * self.cols() + self.p_len + self.q_len;
+        &self.coeffs[s..s + self.s_len]
+    }
+
+    fn cols(&self) -> usize {
+        self.p_len + self.q_len + self.s_len
+    }
+
+    /// The lengths `(lp, lq, ls)` of the three parts of the input window of
+    /// [`ClosedForm::apply`], oldest sample first:
+    /// `r(t+d+N-lp+1) .. r(t+d+N)`, then `y(t-f-lq+1) .. y(t-f)`, then
+    /// `u(t-ls|t-ls) .. u(t-1|t-1)`.
+    pub fn window_len(&self) -> (usize, usize, usize) {
+        (self.p_len, self.q_len, self.s_len)
+    }
+
+    /// The padded window length [`ClosedForm::apply`] reads; the padding is zero.
+    pub fn padded_window_len(&self) -> usize {
+        self.kernel_stride
+    }
+
+    /// Eq. (21): writes `u(t+i|t)` to `out[i]` for `i = 0..=N`.
+    ///
+    /// `window` is laid out as described in [`ClosedForm::window_len`] and
+    /// padded with zeros to [`ClosedForm::padded_window_len`].
+    pub fn apply(&self, window: &[f64], out: &mut [f64]) {
+        let window = &window[..self.kernel_stride];
+        for (row, o) in self
+            .kernel
+            .chunks_exact(self.kernel_stride)
+            .zip(out.iter_mut())
+        {
+            *o = dot(row, window);
+        }
+    }
+}
+
+/// A dot product with independent lanes so the compiler can vectorise it.
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0; LANES];
+    for (x, y) in a.chunks_exact(LANES).zip(b.chunks_exact(LANES)) {
+        for k in 0..LANES {
+            acc[k] += x[k] * y[k];
+        }
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3])
+}
