@@ -7,7 +7,9 @@
 
 pub mod codec;
 pub mod compensator;
+pub mod fmi;
 pub mod generator;
+pub mod models;
 pub mod network;
 pub mod packet;
 pub mod plant;

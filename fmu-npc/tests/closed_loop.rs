@@ -1,0 +1,183 @@
+//! The paper's loop built from the four models, checked against the
+//! delay-free nominal loop (Example 1) and against a direct simulation of the
+//! same equations (Example 2).
+
+mod common;
+
+use common::{Channel, Example, LoopConfig, NpcLoop, dc_motor, pendulum};
+use fmu_npc::generator::Design;
+use fmu_npc::generator::rollout::{Histories, rollout};
+use fmu_npc::poly::Poly;
+
+const STEP_AT: i64 = 50;
+
+/// The delay-free nominal loop of errata 9: (C A + D B) y(τ) = D B r(τ),
+/// with r(τ) = 1 from `STEP_AT` on.
+fn nominal_step_response(ex: &Example, steps: usize) -> Vec<f64> {
+    let (a, b, c, d) = (
+        Poly::new(&ex.a),
+        Poly::new(&ex.b),
+        Poly::new(&ex.c),
+        Poly::new(&ex.d),
+    );
+    let char_poly = &(&c * &a) + &(&d * &b);
+    let num = &d * &b;
+    let mut y = vec![0.0f64; steps];
+    for t in 0..steps {
+        let mut acc = 0.0;
+        for (k, nk) in num.coeffs().iter().enumerate() {
+            if t as i64 - k as i64 >= STEP_AT {
+                acc += nk;
+            }
+        }
+        for k in 1..=char_poly.degree().min(t) {
+            acc -= char_poly.coeff(k) * y[t - k];
+        }
+        y[t] = acc / char_poly.coeff(0);
+    }
+    y
+}
+
+fn example1(forward: Channel, backward: Channel) -> LoopConfig {
+    LoopConfig {
+        plant: dc_motor(),
+        model: dc_motor(),
+        horizon: 25,
+        feedback_delay: 25,
+        preview: 1 + 25,
+        forward,
+        backward,
+    }
+}
+
+fn assert_equal_to_delay_free(cfg: &LoopConfig, steps: usize) -> common::Trace {
+    let preview = i64::from(cfg.preview);
+    let trace = NpcLoop::new(cfg).run(steps, |t| if t + preview >= STEP_AT { 1.0 } else { 0.0 });
+    let nominal = nominal_step_response(&cfg.plant, steps);
+    for (t, (y, yn)) in trace.y.iter().zip(&nominal).enumerate() {
+        assert!((y - yn).abs() <= 1e-9, "t={t}: y = {y}, delay-free {yn}");
+    }
+    // The step was tracked: the comparison is not between two zero signals.
+    assert!(
+        (trace.y[steps - 1] - 1.0).abs() < 1e-3,
+        "final {}",
+        trace.y[steps - 1]
+    );
+    trace
+}
+
+#[test]
+fn example1_constant_25_step_delays_are_compensated_exactly() {
+    let trace =
+        assert_equal_to_delay_free(&example1(Channel::constant(25), Channel::constant(25)), 300);
+    assert!(trace.age[30..].iter().all(|&a| a == 25));
+}
+
+#[test]
+fn example1_random_delays_up_to_25_are_compensated_exactly() {
+    let forward = Channel {
+        min: 0,
+        max: 25,
+        seed: 11,
+    };
+    let backward = Channel {
+        min: 0,
+        max: 25,
+        seed: 12,
+    };
+    let trace = assert_equal_to_delay_free(&example1(forward, backward), 300);
+    let mut ages: Vec<i32> = trace.age[30..].to_vec();
+    ages.sort_unstable();
+    ages.dedup();
+    assert!(ages.len() > 5, "the forward delays did vary: ages {ages:?}");
+    assert!(trace.starved[30..].iter().all(|s| !s));
+}
+
+/// The loop of eq. (27) with constant delays k (forward) and f (backward),
+/// simulated directly: the plant recursion, the generator by the rollout of
+/// eqs. (3)-(8) on the measurements delivered f samples late, and the
+/// compensator applying u(t | t-k).
+fn direct_simulation(ex: &Example, k: usize, f: usize, horizon: usize, steps: usize) -> Vec<f64> {
+    let design = Design::new(
+        &ex.a,
+        &ex.b,
+        i64::from(ex.delay),
+        &ex.c,
+        &ex.d,
+        horizon as i64,
+        f as i64,
+    )
+    .unwrap();
+    let d = ex.delay as usize;
+    let mut y: Vec<f64> = Vec::new();
+    let mut applied: Vec<f64> = Vec::new();
+    let mut own: Vec<f64> = Vec::new();
+    let mut packets: Vec<Vec<f64>> = Vec::new();
+    let y_before = |y: &[f64], tau: i64| -> f64 {
+        if tau >= 0 {
+            y[tau as usize]
+        } else {
+            ex.y0.get((-tau) as usize).copied().unwrap_or(0.0)
+        }
+    };
+    for t in 0..steps {
+        let yt = if t == 0 {
+            ex.y0[0]
+        } else {
+            let mut acc = 0.0;
+            for (j, bj) in ex.b.iter().enumerate() {
+                if t >= d + j {
+                    acc += bj * applied[t - d - j];
+                }
+            }
+            for (j, aj) in ex.a.iter().enumerate().skip(1) {
+                acc -= aj * y_before(&y, t as i64 - j as i64);
+            }
+            acc / ex.a[0]
+        };
+        y.push(yt);
+        let output = |tau: i64| if tau < 0 { 0.0 } else { y[tau as usize] };
+        let control = |tau: i64| if tau < 0 { 0.0 } else { own[tau as usize] };
+        let reference = |_: i64| 0.0;
+        let packet = rollout(
+            &design,
+            t as i64,
+            &Histories {
+                output: &output,
+                control: &control,
+                reference: &reference,
+            },
+        );
+        own.push(packet[0]);
+        packets.push(packet);
+        applied.push(if t >= k { packets[t - k][k] } else { 0.0 });
+    }
+    y
+}
+
+#[test]
+fn example2_constant_delay_pairs_match_a_direct_simulation() {
+    let steps = 120;
+    for k in 0..=3usize {
+        for f in 0..=3usize {
+            let horizon = 4;
+            let cfg = LoopConfig {
+                plant: pendulum(),
+                model: pendulum(),
+                horizon: horizon as i32,
+                feedback_delay: f as i32,
+                preview: 1 + horizon as i32,
+                forward: Channel::constant(k as i32),
+                backward: Channel::constant(f as i32),
+            };
+            let trace = NpcLoop::new(&cfg).run(steps, |_| 0.0);
+            let direct = direct_simulation(&pendulum(), k, f, horizon, steps);
+            for (t, (a, b)) in trace.y.iter().zip(&direct).enumerate() {
+                assert!(
+                    (a - b).abs() <= 1e-9 * b.abs().max(1e-3),
+                    "k={k} f={f} t={t}: FMUs {a}, direct {b}"
+                );
+            }
+        }
+    }
+}

@@ -1,0 +1,300 @@
+//! Drives the models in-process through the generic FMI layer (what the
+//! exported functions call), and wires the paper's loop of eq. (27).
+#![allow(dead_code)]
+
+use fmu_npc::fmi::instance::{Fmu, Logger};
+use fmu_npc::fmi::model::Model;
+use fmu_npc::fmi::status::LogStatus;
+use fmu_npc::fmi::variables::Table;
+use fmu_npc::models::{ArxPlant, NetworkDelay, NpcCompensator, NpcGenerator, instantiate};
+use std::sync::{Arc, Mutex};
+
+/// Collects every message an instance logs.
+#[derive(Clone, Default)]
+pub struct Messages(pub Arc<Mutex<Vec<(LogStatus, String, String)>>>);
+
+impl Logger for Messages {
+    fn log(&self, status: LogStatus, category: &str, message: &str) {
+        self.0
+            .lock()
+            .unwrap()
+            .push((status, category.to_string(), message.to_string()));
+    }
+}
+
+impl Messages {
+    pub fn errors(&self) -> Vec<String> {
+        self.0
+            .lock()
+            .unwrap()
+            .iter()
+            .filter(|(s, _, _)| matches!(s, LogStatus::Error | LogStatus::Fatal))
+            .map(|(_, _, m)| m.clone())
+            .collect()
+    }
+}
+
+/// One instance with name-based access, for tests.
+pub struct Unit {
+    pub fmu: Box<dyn Fmu>,
+    pub table: &'static Table,
+    pub messages: Messages,
+}
+
+impl Unit {
+    pub fn new<M: Model>(name: &str) -> Self {
+        let messages = Messages::default();
+        let fmu = match instantiate(&M::layout().guid, name, Box::new(messages.clone()), false) {
+            Ok(f) => f,
+            Err(_) => panic!("the model's own GUID is known"),
+        };
+        Unit {
+            fmu,
+            table: &M::layout().table,
+            messages,
+        }
+    }
+
+    pub fn vr(&self, name: &str) -> u32 {
+        self.table
+            .by_name(name)
+            .unwrap_or_else(|| panic!("no variable {name}"))
+            .value_reference
+    }
+
+    pub fn vrs(&self, prefix: &str, len: usize) -> Vec<u32> {
+        (0..len)
+            .map(|i| self.vr(&format!("{prefix}[{i}]")))
+            .collect()
+    }
+
+    pub fn set_real(&mut self, name: &str, v: f64) {
+        let vr = self.vr(name);
+        self.fmu.set_real(&[vr], &[v]).expect(name);
+    }
+
+    pub fn set_reals(&mut self, prefix: &str, v: &[f64]) {
+        let vrs = self.vrs(prefix, v.len());
+        self.fmu.set_real(&vrs, v).expect(prefix);
+    }
+
+    pub fn set_integer(&mut self, name: &str, v: i32) {
+        let vr = self.vr(name);
+        self.fmu.set_integer(&[vr], &[v]).expect(name);
+    }
+
+    pub fn real(&mut self, name: &str) -> f64 {
+        let vr = self.vr(name);
+        let mut out = [0.0];
+        self.fmu.get_real(&[vr], &mut out).expect(name);
+        out[0]
+    }
+
+    pub fn integer(&mut self, name: &str) -> i32 {
+        let vr = self.vr(name);
+        let mut out = [0];
+        self.fmu.get_integer(&[vr], &mut out).expect(name);
+        out[0]
+    }
+
+    pub fn boolean(&mut self, name: &str) -> bool {
+        let vr = self.vr(name);
+        let mut out = [false];
+        self.fmu.get_boolean(&[vr], &mut out).expect(name);
+        out[0]
+    }
+
+    pub fn initialize(&mut self) {
+        self.fmu.setup_experiment(0.0, None).unwrap();
+        self.fmu.enter_initialization_mode().unwrap();
+    }
+
+    pub fn start(&mut self) {
+        self.fmu
+            .exit_initialization_mode()
+            .unwrap_or_else(|e| panic!("{e:?}: {:?}", self.messages.errors()));
+    }
+}
+
+/// A plant model and the nominal controller designed for it.
+#[derive(Clone, Debug)]
+pub struct Example {
+    pub a: Vec<f64>,
+    pub b: Vec<f64>,
+    pub delay: i32,
+    pub c: Vec<f64>,
+    pub d: Vec<f64>,
+    pub y0: Vec<f64>,
+}
+
+/// Example 1: the DC motor (36) with the PID controller (37).
+pub fn dc_motor() -> Example {
+    Example {
+        a: vec![1.0, -1.088, 0.2369],
+        b: vec![0.009201, 0.005709],
+        delay: 1,
+        c: vec![1.0, -1.0],
+        d: vec![0.5, 0.1, 0.16],
+        y0: vec![0.0],
+    }
+}
+
+/// Example 2: the unstable pendulum (37) with controller (38), y(0) = 0.1.
+pub fn pendulum() -> Example {
+    Example {
+        a: vec![1.0, -2.099, 1.0],
+        b: vec![-0.005041, -0.005041],
+        delay: 1,
+        c: vec![1.0, 0.0683, 0.2201],
+        d: vec![-5.6419, -4.1665, -2.8598],
+        y0: vec![0.1, 0.0],
+    }
+}
+
+#[derive(Clone, Copy, Debug)]
+pub struct Channel {
+    pub min: i32,
+    pub max: i32,
+    pub seed: i32,
+}
+
+impl Channel {
+    pub fn constant(k: i32) -> Self {
+        Channel {
+            min: k,
+            max: k,
+            seed: 0,
+        }
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct LoopConfig {
+    pub plant: Example,
+    pub model: Example,
+    pub horizon: i32,
+    pub feedback_delay: i32,
+    pub preview: i32,
+    pub forward: Channel,
+    pub backward: Channel,
+}
+
+/// What the loop produced at each sample.
+#[derive(Clone, Debug, Default)]
+pub struct Trace {
+    pub y: Vec<f64>,
+    pub u: Vec<f64>,
+    pub age: Vec<i32>,
+    pub starved: Vec<bool>,
+}
+
+/// The five instances of the paper's loop, wired as in eq. (27).
+pub struct NpcLoop {
+    generator: Unit,
+    compensator: Unit,
+    forward: Unit,
+    backward: Unit,
+    plant: Unit,
+}
+
+fn configure_network(u: &mut Unit, c: Channel) {
+    u.initialize();
+    u.set_integer("delayMin", c.min);
+    u.set_integer("delayMax", c.max);
+    u.set_integer("seed", c.seed);
+    u.start();
+}
+
+impl NpcLoop {
+    pub fn new(cfg: &LoopConfig) -> Self {
+        let mut plant = Unit::new::<ArxPlant>("plant");
+        plant.initialize();
+        plant.set_reals("A", &cfg.plant.a);
+        plant.set_reals("B", &cfg.plant.b);
+        plant.set_integer("delay", cfg.plant.delay);
+        plant.set_reals("y0", &cfg.plant.y0);
+        plant.start();
+
+        let mut generator = Unit::new::<NpcGenerator>("gen");
+        generator.initialize();
+        generator.set_reals("A", &cfg.model.a);
+        generator.set_reals("B", &cfg.model.b);
+        generator.set_integer("delay", cfg.model.delay);
+        generator.set_reals("C", &cfg.model.c);
+        generator.set_reals("D", &cfg.model.d);
+        generator.set_integer("N", cfg.horizon);
+        generator.set_integer("feedbackDelay", cfg.feedback_delay);
+        generator.set_integer("preview", cfg.preview);
+        generator.start();
+
+        let mut compensator = Unit::new::<NpcCompensator>("comp");
+        compensator.initialize();
+        compensator.set_integer("N", cfg.horizon);
+        compensator.start();
+
+        let mut forward = Unit::new::<NetworkDelay>("fwd");
+        configure_network(&mut forward, cfg.forward);
+        let mut backward = Unit::new::<NetworkDelay>("bwd");
+        configure_network(&mut backward, cfg.backward);
+        NpcLoop {
+            generator,
+            compensator,
+            forward,
+            backward,
+            plant,
+        }
+    }
+
+    /// Runs `steps` samples with `reference_input(t)` on the generator's `r`.
+    pub fn run(&mut self, steps: usize, reference_input: impl Fn(i64) -> f64) -> Trace {
+        let meas_y = self.compensator.vrs("meas.y", 8);
+        let bwd_in = self.backward.vrs("in.x", 8);
+        let bwd_out = self.backward.vrs("out.x", 8);
+        let gen_meas = self.generator.vrs("meas.y", 8);
+        let ctrl_u = self.generator.vrs("ctrl.u", 33);
+        let fwd_in = self.forward.vrs("in.x", 33);
+        let fwd_out = self.forward.vrs("out.x", 33);
+        let comp_ctrl = self.compensator.vrs("ctrl.u", 33);
+        let mut trace = Trace::default();
+        let mut buf8 = [0.0; 8];
+        let mut buf33 = [0.0; 33];
+        for t in 0..steps as i64 {
+            let y = self.plant.real("y");
+            self.compensator.set_real("y", y);
+            let stamp = self.compensator.integer("meas.stamp");
+            self.compensator.fmu.get_real(&meas_y, &mut buf8).unwrap();
+            self.backward.set_integer("in.stamp", stamp);
+            self.backward.fmu.set_real(&bwd_in, &buf8).unwrap();
+            let stamp = self.backward.integer("out.stamp");
+            self.backward.fmu.get_real(&bwd_out, &mut buf8).unwrap();
+            self.generator.set_integer("meas.stamp", stamp);
+            self.generator.fmu.set_real(&gen_meas, &buf8).unwrap();
+            self.generator.set_real("r", reference_input(t));
+            let stamp = self.generator.integer("ctrl.stamp");
+            self.generator.fmu.get_real(&ctrl_u, &mut buf33).unwrap();
+            self.forward.set_integer("in.stamp", stamp);
+            self.forward.fmu.set_real(&fwd_in, &buf33).unwrap();
+            let stamp = self.forward.integer("out.stamp");
+            self.forward.fmu.get_real(&fwd_out, &mut buf33).unwrap();
+            self.compensator.set_integer("ctrl.stamp", stamp);
+            self.compensator.fmu.set_real(&comp_ctrl, &buf33).unwrap();
+            let u = self.compensator.real("u");
+            trace.age.push(self.compensator.integer("age"));
+            trace.starved.push(self.compensator.boolean("starved"));
+            self.plant.set_real("u", u);
+            trace.y.push(y);
+            trace.u.push(u);
+            let time = t as f64;
+            for unit in [
+                &mut self.plant,
+                &mut self.compensator,
+                &mut self.backward,
+                &mut self.generator,
+                &mut self.forward,
+            ] {
+                unit.fmu.do_step(time, 1.0).unwrap();
+            }
+        }
+        trace
+    }
+}
