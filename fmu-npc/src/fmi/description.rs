@@ -226,6 +226,7 @@ pub fn markdown_table<M: Model>() -> String {
          |---|---|---|---|---|---|\n",
         M::IDENTIFIER
     );
+    let cell = |t: &str| t.replace('|', "\\|");
     for r in rows::<M>() {
         s.push_str(&format!(
             "| `{}` | {} | {} | {} | {} | {} |\n",
@@ -234,7 +235,7 @@ pub fn markdown_table<M: Model>() -> String {
             r.causality.xml_name(),
             r.start,
             r.depends_on,
-            r.description
+            cell(&r.description)
         ));
     }
     s

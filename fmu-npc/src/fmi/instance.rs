@@ -4,7 +4,7 @@
 
 use super::model::{Events, Model};
 use super::status::{Fmi2Error, Fmi2Res, Fmi2Result, LogStatus};
-use super::variables::{Causality, Kind, TS, Values, Variable};
+use super::variables::{Causality, Kind, TS, Values};
 use crate::codec::{Decoder, Encoder};
 use std::any::Any;
 use std::fmt;
@@ -377,33 +377,24 @@ impl<M: Model> Instance<M> {
         ))
     }
 
-    fn variable(
-        &mut self,
-        f: Function,
-        vr: u32,
-        kind: Kind,
-    ) -> Result<&'static Variable, Fmi2Error> {
+    /// The error for a value reference that is unknown or of another kind.
+    #[cold]
+    fn bad_reference(&mut self, f: Function, vr: u32, kind: Kind) -> Fmi2Error {
         let table = &M::layout().table;
-        match table.get(vr) {
-            Some(v) if v.kind == kind => Ok(v),
-            Some(v) => Err(self.error(
-                f,
-                &format!(
-                    "value reference {vr} is {} '{}', not {}",
-                    v.kind.xml_name(),
-                    v.name,
-                    kind.xml_name()
-                ),
-            )),
-            None => Err(self.error(
-                f,
-                &format!(
-                    "unknown value reference {vr}: {} has value references 0..{}",
-                    M::IDENTIFIER,
-                    table.variables().len() - 1
-                ),
-            )),
-        }
+        let message = match table.get(vr) {
+            Some(v) => format!(
+                "value reference {vr} is {} '{}', not {}",
+                v.kind.xml_name(),
+                v.name,
+                kind.xml_name()
+            ),
+            None => format!(
+                "unknown value reference {vr}: {} has value references 0..{}",
+                M::IDENTIFIER,
+                table.variables().len() - 1
+            ),
+        };
+        self.error(f, &message)
     }
 
     /// Builds the model from the current parameters when they changed.
@@ -459,11 +450,11 @@ impl<M: Model> Instance<M> {
         if self.now.outputs_fresh {
             return Ok(());
         }
-        let table = &M::layout().table;
+        let access = M::layout().table.access();
         let wants_output = vrs.iter().any(|&vr| {
-            table
-                .get(vr)
-                .is_some_and(|v| v.causality == Causality::Output)
+            access
+                .get(vr as usize)
+                .is_some_and(|a| a.causality == Causality::Output)
         });
         if !wants_output {
             return Ok(());
@@ -495,11 +486,39 @@ impl<M: Model> Instance<M> {
     ) -> Fmi2Result {
         self.enter(f)?;
         self.refresh_outputs(f, vrs)?;
+        let access = M::layout().table.access();
         for (&vr, o) in vrs.iter().zip(out.iter_mut()) {
-            let slot = self.variable(f, vr, kind)?.slot();
-            *o = read(&self.now.values, slot);
+            match access.get(vr as usize) {
+                Some(a) if a.kind == kind => *o = read(&self.now.values, a.slot as usize),
+                _ => return Err(self.bad_reference(f, vr, kind)),
+            }
         }
         Ok(Fmi2Res::Ok)
+    }
+
+    #[cold]
+    fn refuse_set(&mut self, f: Function, vr: u32, value: &dyn fmt::Display) -> Fmi2Error {
+        let v = &M::layout().table.variables()[vr as usize];
+        let message = match v.causality {
+            Causality::Output => format!("'{}' is an output: it cannot be set", v.name),
+            Causality::Parameter
+                if !matches!(
+                    self.now.state,
+                    State::Instantiated | State::InitializationMode
+                ) =>
+            {
+                format!(
+                    "parameter '{}' is fixed: it can only be set before \
+                     fmi2ExitInitializationMode",
+                    v.name
+                )
+            }
+            _ => format!(
+                "'{}' = {value}: values must be finite; the value was not set",
+                v.name
+            ),
+        };
+        self.error(f, &message)
     }
 
     /// Checks every value first, so that a rejected call changes nothing.
@@ -513,46 +532,28 @@ impl<M: Model> Instance<M> {
         write: impl Fn(&mut Values, usize, T),
     ) -> Fmi2Result {
         self.enter(f)?;
+        let parameters_settable = matches!(
+            self.now.state,
+            State::Instantiated | State::InitializationMode
+        );
+        let access = M::layout().table.access();
         for (&vr, &x) in vrs.iter().zip(values) {
-            let v = self.variable(f, vr, kind)?;
-            match v.causality {
-                Causality::Output => {
-                    return Err(
-                        self.error(f, &format!("'{}' is an output: it cannot be set", v.name))
-                    );
-                }
-                Causality::Parameter
-                    if !matches!(
-                        self.now.state,
-                        State::Instantiated | State::InitializationMode
-                    ) =>
-                {
-                    return Err(self.error(
-                        f,
-                        &format!(
-                            "parameter '{}' is fixed: it can only be set before \
-                             fmi2ExitInitializationMode",
-                            v.name
-                        ),
-                    ));
-                }
-                _ => {}
-            }
-            if !finite(x) {
-                return Err(self.error(
-                    f,
-                    &format!(
-                        "'{}' = {x}: values must be finite; the value was not set",
-                        v.name
-                    ),
-                ));
+            let allowed = match access.get(vr as usize) {
+                Some(a) if a.kind == kind => match a.causality {
+                    Causality::Input => true,
+                    Causality::Parameter => parameters_settable,
+                    Causality::Output => false,
+                },
+                _ => return Err(self.bad_reference(f, vr, kind)),
+            };
+            if !allowed || !finite(x) {
+                return Err(self.refuse_set(f, vr, &x));
             }
         }
-        let table = &M::layout().table;
         for (&vr, &x) in vrs.iter().zip(values) {
-            let v = &table.variables()[vr as usize];
-            write(&mut self.now.values, v.slot(), x);
-            if v.causality == Causality::Parameter {
+            let a = access[vr as usize];
+            write(&mut self.now.values, a.slot as usize, x);
+            if a.causality == Causality::Parameter {
                 self.now.parameters_changed = true;
             }
         }
@@ -760,7 +761,10 @@ impl<M: Model> Fmu for Instance<M> {
         self.enter(f)?;
         out.clear();
         for &vr in vrs {
-            let slot = self.variable(f, vr, Kind::String)?.slot();
+            let slot = match M::layout().table.access().get(vr as usize) {
+                Some(a) if a.kind == Kind::String => a.slot as usize,
+                _ => return Err(self.bad_reference(f, vr, Kind::String)),
+            };
             out.push(self.now.values.string[slot].clone());
         }
         Ok(Fmi2Res::Ok)

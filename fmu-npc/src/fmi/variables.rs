@@ -177,9 +177,18 @@ impl Values {
     }
 }
 
+/// What get/set need to know of a value reference, packed for speed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Access {
+    pub kind: Kind,
+    pub causality: Causality,
+    pub slot: u32,
+}
+
 #[derive(Clone, Debug, PartialEq)]
 pub struct Table {
     variables: Vec<Variable>,
+    access: Vec<Access>,
     start: Values,
 }
 
@@ -187,6 +196,11 @@ impl Table {
     /// Variables in value-reference order (value reference = index).
     pub fn variables(&self) -> &[Variable] {
         &self.variables
+    }
+
+    /// The dispatch entry of every value reference, indexed by it.
+    pub fn access(&self) -> &[Access] {
+        &self.access
     }
 
     pub fn get(&self, value_reference: u32) -> Option<&Variable> {
@@ -538,8 +552,18 @@ impl TableBuilder {
     }
 
     pub fn build(self) -> Table {
+        let access = self
+            .variables
+            .iter()
+            .map(|v| Access {
+                kind: v.kind,
+                causality: v.causality,
+                slot: v.slot as u32,
+            })
+            .collect();
         Table {
             variables: self.variables,
+            access,
             start: self.start,
         }
     }

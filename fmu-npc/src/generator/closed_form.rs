@@ -31,13 +31,17 @@ pub struct ClosedForm {
     /// Row-major `rows x (p_len + q_len + s_len)`: `[P_i | Q_i | S_i]`,
     /// `coeffs[.., k]` multiplying z^-k.
     coeffs: Vec<f64>,
-    /// The same rows reversed and signed for a time-ordered window, see
-    /// [`ClosedForm::window_len`]; padded to a multiple of the dot product's lanes.
+    /// The same coefficients reversed and signed for a time-ordered window
+    /// (see [`ClosedForm::window_len`]), stored by blocks of `BLOCK` rows and
+    /// then by column: `kernel[(b * cols + k) * BLOCK + i]` is row `b*BLOCK+i`,
+    /// window entry `k`. Rows beyond N are zero.
     kernel: Vec<f64>,
-    kernel_stride: usize,
 }
 
-const LANES: usize = 4;
+/// Rows evaluated together. Eq. (21) is evaluated column by column, each
+/// window value scaling one column of a block: the block's sums stay in
+/// registers and no horizontal additions are needed.
+const BLOCK: usize = 16;
 
 impl ClosedForm {
     pub fn new(design: &Design) -> Self {
@@ -124,19 +128,17 @@ impl ClosedForm {
                 coeffs[i * cols + k] = sol[(i, k)];
             }
         }
-        let kernel_stride = cols.div_ceil(LANES) * LANES;
-        let mut kernel = vec![0.0; rows * kernel_stride];
+        let blocks = rows.div_ceil(BLOCK);
+        let mut kernel = vec![0.0; blocks * cols * BLOCK];
         for i in 0..rows {
             let row = &coeffs[i * cols..(i + 1) * cols];
-            let out = &mut kernel[i * kernel_stride..];
-            for k in 0..p_len {
-                out[k] = row[p_len - 1 - k];
-            }
-            for k in 0..q_len {
-                out[p_len + k] = -row[p_len + q_len - 1 - k];
-            }
-            for k in 0..s_len {
-                out[p_len + q_len + k] = -row[cols - 1 - k];
+            let signed_reversed = (0..p_len)
+                .map(|k| row[p_len - 1 - k])
+                .chain((0..q_len).map(|k| -row[p_len + q_len - 1 - k]))
+                .chain((0..s_len).map(|k| -row[cols - 1 - k]));
+            let (b, r) = (i / BLOCK, i % BLOCK);
+            for (k, c) in signed_reversed.enumerate() {
+                kernel[(b * cols + k) * BLOCK + r] = c;
             }
         }
         ClosedForm {
@@ -146,7 +148,6 @@ impl ClosedForm {
             s_len,
             coeffs,
             kernel,
-            kernel_stride,
         }
     }
 
@@ -185,34 +186,27 @@ impl ClosedForm {
         (self.p_len, self.q_len, self.s_len)
     }
 
-    /// The padded window length [`ClosedForm::apply`] reads; the padding is zero.
+    /// The window length [`ClosedForm::apply`] reads.
     pub fn padded_window_len(&self) -> usize {
-        self.kernel_stride
+        self.cols()
     }
 
     /// Eq. (21): writes `u(t+i|t)` to `out[i]` for `i = 0..=N`.
     ///
-    /// `window` is laid out as described in [`ClosedForm::window_len`] and
-    /// padded with zeros to [`ClosedForm::padded_window_len`].
+    /// `window` is laid out as described in [`ClosedForm::window_len`].
     pub fn apply(&self, window: &[f64], out: &mut [f64]) {
-        let window = &window[..self.kernel_stride];
-        for (row, o) in self
-            .kernel
-            .chunks_exact(self.kernel_stride)
-            .zip(out.iter_mut())
-        {
-            *o = dot(row, window);
+        let cols = self.cols();
+        let window = &window[..cols];
+        for (b, block) in self.kernel.chunks_exact(cols * BLOCK).enumerate() {
+            let mut acc = [0.0; BLOCK];
+            for (column, &w) in block.chunks_exact(BLOCK).zip(window) {
+                for i in 0..BLOCK {
+                    acc[i] += column[i] * w;
+                }
+            }
+            let first = b * BLOCK;
+            let n = (self.rows - first).min(BLOCK);
+            out[first..first + n].copy_from_slice(&acc[..n]);
         }
     }
-}
-
-/// A dot product with independent lanes so the compiler can vectorise it.
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let mut acc = [0.0; LANES];
-    for (x, y) in a.chunks_exact(LANES).zip(b.chunks_exact(LANES)) {
-        for k in 0..LANES {
-            acc[k] += x[k] * y[k];
-        }
-    }
-    (acc[0] + acc[1]) + (acc[2] + acc[3])
 }
