@@ -1,0 +1,54 @@
+"""The FMUs' variables as the brief specifies them: name -> (type, causality)."""
+
+from itertools import chain
+
+
+def _indexed(name, count, kind, causality):
+    return [(f"{name}[{i}]", kind, causality) for i in range(count)]
+
+
+def _table(*groups):
+    return {name: (kind, causality) for name, kind, causality in chain(*groups)}
+
+
+_TS = [("Ts", "Real", "parameter")]
+_MODEL = _indexed("A", 9, "Real", "parameter") + _indexed("B", 9, "Real", "parameter") + [
+    ("delay", "Integer", "parameter")
+]
+_COUNTERS = [(name, "Integer", "output") for name in ("sent", "delivered", "dropped", "superseded")]
+
+INTERFACE = {
+    "ArxPlant": _table(
+        _TS, _MODEL, _indexed("y0", 9, "Real", "parameter"),
+        [("noiseStd", "Real", "parameter"), ("seed", "Integer", "parameter"),
+         ("u", "Real", "input"), ("y", "Real", "output")],
+    ),
+    "NpcGenerator": _table(
+        _TS, _MODEL, _indexed("C", 9, "Real", "parameter"), _indexed("D", 9, "Real", "parameter"),
+        [("N", "Integer", "parameter"), ("feedbackDelay", "Integer", "parameter"),
+         ("preview", "Integer", "parameter"), ("meas.stamp", "Integer", "input")],
+        _indexed("meas.y", 8, "Real", "input"),
+        [("r", "Real", "input"), ("ctrl.stamp", "Integer", "output")],
+        _indexed("ctrl.u", 33, "Real", "output"),
+    ),
+    "NpcCompensator": _table(
+        _TS,
+        [("N", "Integer", "parameter"), ("uDefault", "Real", "parameter"),
+         ("fallback", "Integer", "parameter"), ("ctrl.stamp", "Integer", "input")],
+        _indexed("ctrl.u", 33, "Real", "input"),
+        [("y", "Real", "input"), ("u", "Real", "output"), ("age", "Integer", "output"),
+         ("starved", "Boolean", "output"), ("meas.stamp", "Integer", "output")],
+        _indexed("meas.y", 8, "Real", "output"),
+    ),
+    "NetworkDelay": _table(
+        _TS,
+        [("delayMin", "Integer", "parameter"), ("delayMax", "Integer", "parameter"),
+         ("dropProbability", "Real", "parameter"), ("seed", "Integer", "parameter"),
+         ("trace", "String", "parameter"), ("in.stamp", "Integer", "input")],
+        _indexed("in.x", 33, "Real", "input"),
+        [("out.stamp", "Integer", "output")],
+        _indexed("out.x", 33, "Real", "output"),
+        [("out.arrived", "Boolean", "output")],
+        _COUNTERS,
+    ),
+}
