@@ -1,9 +1,8 @@
 //! The project's command line: packs the FMUs and regenerates their model
 //! descriptions.
 
-mod pack;
-
 use clap::{Parser, Subcommand};
+use harness::pack;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
