@@ -3,3 +3,5 @@
 //! project's own FMUs.
 
 pub mod pack;
+pub mod schedule;
+pub mod table;
