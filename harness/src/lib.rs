@@ -3,5 +3,6 @@
 //! project's own FMUs.
 
 pub mod pack;
+pub mod plot;
 pub mod schedule;
 pub mod table;

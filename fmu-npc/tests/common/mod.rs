@@ -245,8 +245,26 @@ impl NpcLoop {
         }
     }
 
-    /// Runs `steps` samples with `reference_input(t)` on the generator's `r`.
-    pub fn run(&mut self, steps: usize, reference_input: impl Fn(i64) -> f64) -> Trace {
+    /// The five instances, in the order plant, compensator, backward
+    /// channel, generator, forward channel.
+    pub fn units(&mut self) -> [&mut Unit; 5] {
+        [
+            &mut self.plant,
+            &mut self.compensator,
+            &mut self.backward,
+            &mut self.generator,
+            &mut self.forward,
+        ]
+    }
+
+    /// Runs `steps` samples from sample `first` with `reference_input(t)` on
+    /// the generator's `r`.
+    pub fn run_from(
+        &mut self,
+        first: i64,
+        steps: usize,
+        reference_input: impl Fn(i64) -> f64,
+    ) -> Trace {
         let meas_y = self.compensator.vrs("meas.y", 8);
         let bwd_in = self.backward.vrs("in.x", 8);
         let bwd_out = self.backward.vrs("out.x", 8);
@@ -258,7 +276,7 @@ impl NpcLoop {
         let mut trace = Trace::default();
         let mut buf8 = [0.0; 8];
         let mut buf33 = [0.0; 33];
-        for t in 0..steps as i64 {
+        for t in first..first + steps as i64 {
             let y = self.plant.real("y");
             self.compensator.set_real("y", y);
             let stamp = self.compensator.integer("meas.stamp");
@@ -285,16 +303,15 @@ impl NpcLoop {
             trace.y.push(y);
             trace.u.push(u);
             let time = t as f64;
-            for unit in [
-                &mut self.plant,
-                &mut self.compensator,
-                &mut self.backward,
-                &mut self.generator,
-                &mut self.forward,
-            ] {
+            for unit in self.units() {
                 unit.fmu.do_step(time, 1.0).unwrap();
             }
         }
         trace
+    }
+
+    /// Runs `steps` samples from sample 0.
+    pub fn run(&mut self, steps: usize, reference_input: impl Fn(i64) -> f64) -> Trace {
+        self.run_from(0, steps, reference_input)
     }
 }

@@ -1,0 +1,138 @@
+//! FMU states (canGetAndSetFMUstate, canSerializeFMUstate): a restored or
+//! deserialized state continues exactly as the original run did.
+
+mod common;
+
+use common::{Channel, LoopConfig, NpcLoop, Unit, dc_motor};
+use fmu_npc::models::{ArxPlant, NpcGenerator};
+use std::any::Any;
+
+fn random_loop() -> NpcLoop {
+    NpcLoop::new(&LoopConfig {
+        plant: dc_motor(),
+        model: dc_motor(),
+        horizon: 25,
+        feedback_delay: 25,
+        preview: 26,
+        forward: Channel {
+            min: 0,
+            max: 25,
+            seed: 3,
+        },
+        backward: Channel {
+            min: 0,
+            max: 25,
+            seed: 4,
+        },
+    })
+}
+
+fn reference(t: i64) -> f64 {
+    if t >= 20 { 1.0 } else { 0.0 }
+}
+
+fn saved(npc: &mut NpcLoop) -> Vec<Box<dyn Any + Send>> {
+    npc.units()
+        .into_iter()
+        .map(|u| u.fmu.get_state().unwrap())
+        .collect()
+}
+
+#[test]
+fn a_restored_state_continues_bit_identically() {
+    let mut npc = random_loop();
+    npc.run(60, reference);
+    let states = saved(&mut npc);
+    let first = npc.run_from(60, 80, reference);
+    for (unit, state) in npc.units().into_iter().zip(&states) {
+        unit.fmu.set_state(state.as_ref()).unwrap();
+    }
+    let again = npc.run_from(60, 80, reference);
+    assert_eq!(first.y, again.y);
+    assert_eq!(first.u, again.u);
+    assert_eq!(first.age, again.age);
+    // The run did something: the reference step moved the output.
+    assert!(first.y.iter().any(|&y| y > 0.5));
+}
+
+#[test]
+fn a_deserialized_state_continues_bit_identically_in_a_fresh_loop() {
+    let mut npc = random_loop();
+    npc.run(60, reference);
+    let states = saved(&mut npc);
+    let bytes: Vec<Vec<u8>> = npc
+        .units()
+        .into_iter()
+        .zip(&states)
+        .map(|(u, s)| {
+            u.fmu
+                .serialize_state(
+                    fmu_npc::fmi::instance::Function::SerializeFMUstate,
+                    s.as_ref(),
+                )
+                .unwrap()
+        })
+        .collect();
+    let first = npc.run_from(60, 80, reference);
+
+    let mut fresh = random_loop();
+    for (unit, b) in fresh.units().into_iter().zip(&bytes) {
+        let state = unit.fmu.deserialize_state(b).unwrap();
+        unit.fmu.set_state(state.as_ref()).unwrap();
+    }
+    let again = fresh.run_from(60, 80, reference);
+    assert_eq!(first.y, again.y);
+    assert_eq!(first.u, again.u);
+}
+
+#[test]
+fn states_of_another_model_or_truncated_bytes_are_rejected() {
+    let f = fmu_npc::fmi::instance::Function::SerializeFMUstate;
+    let mut plant = Unit::new::<ArxPlant>("plant");
+    plant.initialize();
+    plant.start();
+    let mut generator = Unit::new::<NpcGenerator>("gen");
+    generator.initialize();
+    generator.start();
+    let plant_state = plant.fmu.get_state().unwrap();
+    let bytes = plant.fmu.serialize_state(f, plant_state.as_ref()).unwrap();
+
+    assert!(generator.fmu.set_state(plant_state.as_ref()).is_err());
+    assert!(
+        generator
+            .messages
+            .errors()
+            .last()
+            .unwrap()
+            .contains("not made by a NpcGenerator")
+    );
+    // An error leaves the instance in the error state; a good state revives it.
+    let own = {
+        let mut g = Unit::new::<NpcGenerator>("gen2");
+        g.initialize();
+        g.start();
+        g.fmu.get_state().unwrap()
+    };
+    generator.fmu.set_state(own.as_ref()).unwrap();
+    generator.fmu.do_step(0.0, 1.0).unwrap();
+
+    assert!(generator.fmu.deserialize_state(&bytes).is_err());
+    assert!(
+        generator
+            .messages
+            .errors()
+            .last()
+            .unwrap()
+            .contains("another model")
+    );
+    for cut in [0, 7, bytes.len() / 2, bytes.len() - 1] {
+        assert!(
+            plant.fmu.deserialize_state(&bytes[..cut]).is_err(),
+            "cut at {cut}"
+        );
+        plant.fmu.set_state(plant_state.as_ref()).unwrap();
+    }
+    let mut longer = bytes.clone();
+    longer.push(0);
+    assert!(plant.fmu.deserialize_state(&longer).is_err());
+}

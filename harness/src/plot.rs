@@ -1,0 +1,94 @@
+//! PNG plots of recorded signals.
+
+use plotters::prelude::*;
+use std::path::Path;
+
+/// One curve: a name and its values at the common times.
+pub struct Curve<'a> {
+    pub name: &'a str,
+    pub values: &'a [f64],
+}
+
+/// Plots `curves` over `times` into a PNG at `path`.
+pub fn plot_curves(
+    path: &Path,
+    title: &str,
+    times: &[f64],
+    curves: &[Curve],
+) -> Result<(), String> {
+    let fail = |e: &dyn std::fmt::Display| format!("plotting {}: {e}", path.display());
+    if times.is_empty() || curves.is_empty() {
+        return Err(format!("plotting {}: nothing to plot", path.display()));
+    }
+    let finite = || {
+        curves
+            .iter()
+            .flat_map(|c| c.values.iter().copied())
+            .filter(|v| v.is_finite())
+    };
+    let (mut lo, mut hi) = finite().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+        (a.min(v), b.max(v))
+    });
+    if !lo.is_finite() {
+        (lo, hi) = (-1.0, 1.0);
+    }
+    let margin = ((hi - lo) * 0.05).max(1e-9);
+    let (t0, t1) = (times[0], *times.last().expect("not empty"));
+    let root = BitMapBackend::new(path, (1000, 600)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| fail(&e))?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 24))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(t0..t1.max(t0 + 1e-9), (lo - margin)..(hi + margin))
+        .map_err(|e| fail(&e))?;
+    chart
+        .configure_mesh()
+        .x_desc("time [s]")
+        .draw()
+        .map_err(|e| fail(&e))?;
+    for (i, curve) in curves.iter().enumerate() {
+        let color = Palette99::pick(i).to_rgba();
+        let points = times.iter().copied().zip(curve.values.iter().copied());
+        chart
+            .draw_series(LineSeries::new(points, color.stroke_width(2)))
+            .map_err(|e| fail(&e))?
+            .label(curve.name)
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+            });
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|e| fail(&e))?;
+    root.present().map_err(|e| fail(&e))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn writes_a_png() {
+        let path = std::env::temp_dir().join(format!("harness-plot-{}.png", std::process::id()));
+        let times: Vec<f64> = (0..50).map(f64::from).collect();
+        let y: Vec<f64> = times.iter().map(|t| (t / 5.0).sin()).collect();
+        plot_curves(
+            &path,
+            "test",
+            &times,
+            &[Curve {
+                name: "y",
+                values: &y,
+            }],
+        )
+        .unwrap();
+        let bytes = std::fs::read(&path).unwrap();
+        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+        std::fs::remove_file(&path).unwrap();
+    }
+}
