@@ -27,14 +27,15 @@ impl State {
         self as i64
     }
 
-    fn from_code(code: i64) -> Option<Self> {
+    /// The states an FMU state can hold: never Fatal, since fmi2GetFMUstate
+    /// is not allowed there.
+    fn from_saved_code(code: i64) -> Option<Self> {
         [
             State::Instantiated,
             State::InitializationMode,
             State::StepComplete,
             State::Terminated,
             State::Error,
-            State::Fatal,
         ]
         .into_iter()
         .find(|s| s.code() == code)
@@ -238,6 +239,14 @@ impl<M: Clone> Clone for Snapshot<M> {
 
 /// Magic bytes at the start of a serialized FMU state.
 const STATE_MAGIC: &[u8; 8] = b"NPCFMUS1";
+
+/// FNV-1a over a serialized state, appended to it so that corrupted bytes
+/// are rejected rather than restored.
+fn state_checksum(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
+    })
+}
 
 /// The object-safe face of an instance, as the FFI layer drives it.
 pub trait Fmu: Send {
@@ -603,11 +612,21 @@ impl<M: Model> Instance<M> {
         if let Some(m) = &s.model {
             m.save(&mut e);
         }
-        e.into_bytes()
+        let mut bytes = e.into_bytes();
+        let checksum = state_checksum(&bytes);
+        bytes.extend_from_slice(&checksum.to_le_bytes());
+        bytes
     }
 
     fn decode(bytes: &[u8]) -> Result<Snapshot<M>, String> {
         let bad = |e: crate::codec::DecodeError| e.to_string();
+        let Some(split) = bytes.len().checked_sub(8) else {
+            return Err(format!("truncated state: {} bytes", bytes.len()));
+        };
+        let (bytes, checksum) = bytes.split_at(split);
+        if state_checksum(bytes).to_le_bytes() != checksum {
+            return Err("corrupt or truncated state: its checksum does not match".into());
+        }
         let mut d = Decoder::new(bytes);
         if d.bytes().map_err(bad)? != STATE_MAGIC {
             return Err("not a serialized state of these FMUs (wrong magic bytes)".into());
@@ -622,7 +641,8 @@ impl<M: Model> Instance<M> {
             ));
         }
         let code = d.i64().map_err(bad)?;
-        let state = State::from_code(code).ok_or(format!("corrupt state: state code {code}"))?;
+        let state =
+            State::from_saved_code(code).ok_or(format!("corrupt state: state code {code}"))?;
         let start_time = d.f64().map_err(bad)?;
         let sample = d.i64().map_err(bad)?;
         let mut values = M::layout().table.start_values();
@@ -656,6 +676,11 @@ impl<M: Model> Instance<M> {
             None
         };
         d.finish().map_err(bad)?;
+        if model.is_none() && matches!(state, State::StepComplete | State::Terminated) {
+            return Err(format!(
+                "inconsistent state: {state} without a configured model"
+            ));
+        }
         Ok(Snapshot {
             state,
             start_time,
@@ -961,5 +986,55 @@ impl<M: Model> Fmu for Instance<M> {
         );
         self.now.state = State::Fatal;
         Fmi2Error::Fatal
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::models::ArxPlant;
+
+    struct Silent;
+    impl Logger for Silent {
+        fn log(&self, _: LogStatus, _: &str, _: &str) {}
+    }
+
+    fn stepping_plant() -> Instance<ArxPlant> {
+        let mut i = Instance::<ArxPlant>::new("plant", Box::new(Silent), false);
+        i.setup_experiment(0.0, None).unwrap();
+        i.enter_initialization_mode().unwrap();
+        i.exit_initialization_mode().unwrap();
+        i
+    }
+
+    /// Found by the fuzzer: a deserialized state could hold the Fatal phase
+    /// and leave the instance unusable (even for fmi2Reset).
+    #[test]
+    fn a_state_can_never_restore_the_fatal_phase() {
+        let mut i = stepping_plant();
+        let mut snapshot = i.now.clone();
+        snapshot.state = State::Fatal;
+        let forged = i.encode(&snapshot);
+        let err = i.deserialize_state(&forged).unwrap_err();
+        assert_eq!(err, Fmi2Error::Error);
+        assert_eq!(i.state(), State::Error);
+        i.reset().unwrap();
+        assert_eq!(i.state(), State::Instantiated);
+    }
+
+    #[test]
+    fn a_flipped_bit_anywhere_is_rejected() {
+        let mut i = stepping_plant();
+        let bytes = i.encode(&i.now);
+        for at in (0..bytes.len()).step_by(7) {
+            let mut corrupt = bytes.clone();
+            corrupt[at] ^= 0x10;
+            assert!(
+                Instance::<ArxPlant>::decode(&corrupt).is_err(),
+                "flip at {at}"
+            );
+        }
+        assert!(Instance::<ArxPlant>::decode(&bytes).is_ok());
+        i.do_step(0.0, 1.0).unwrap();
     }
 }
