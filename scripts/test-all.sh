@@ -24,5 +24,15 @@ cargo test --workspace --quiet
 step "FMUs"
 cargo run --release --quiet -p harness -- pack --out out/fmus
 
+step "Fuzzing the FMI interface for ${FUZZ_SECONDS:=60} s (cargo-fuzz, AddressSanitizer)"
+command -v cargo-fuzz >/dev/null || cargo install --quiet --locked cargo-fuzz
+# cargo-fuzz needs -Zsanitizer; RUSTC_BOOTSTRAP lets the stable toolchain accept it.
+(
+    cd fmu-npc
+    # Every input that once failed, then a bounded search for new ones.
+    RUSTC_BOOTSTRAP=1 cargo fuzz run fmi_calls fuzz/regressions/* 2>&1 | tail -n 1
+    RUSTC_BOOTSTRAP=1 cargo fuzz run fmi_calls -- -max_total_time="$FUZZ_SECONDS" 2>&1 | tail -n 1
+)
+
 step "Python: tests"
 NPC_FMU_DIR=$ROOT/out/fmus "$VENV/bin/python" -m pytest python/tests -q -p no:cacheprovider
