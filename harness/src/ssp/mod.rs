@@ -1,0 +1,319 @@
+//! The SSP reader: loads a system described in SSP 1.0 — a
+//! `SystemStructure.ssd` file, or a `.ssp` archive holding one and the FMUs
+//! it references — into a [`System`] of FMU components and plain scalar
+//! connections, and writes a system back as plain SSP 1.0 ([`write_plain`]).
+//!
+//! [`load`] reads a subset of SSP 1.0 (an `ssd:System` of FMU components
+//! with inline parameter values and connections between them) plus one
+//! shorthand: a connector name may carry one index range `[a..b]`. Anything
+//! outside the subset is an error naming the file, the line and the element.
+//! docs/ssp.md describes the subset, the shorthand and what is rejected.
+
+mod lexical;
+mod read;
+mod shorthand;
+mod write;
+mod xml;
+
+pub use write::write_plain;
+
+use std::fmt;
+use std::fs::{self, File};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// A system of FMU components and the scalar connections between them.
+///
+/// Equality compares everything, including the `line` of each part; to
+/// compare two readings of one system written differently, compare them with
+/// their lines cleared.
+#[derive(Debug, Clone, PartialEq)]
+pub struct System {
+    /// The `name` of the `ssd:System`.
+    pub name: String,
+    /// The `name` of the root `ssd:SystemStructureDescription`.
+    pub document_name: String,
+    /// The file it was loaded from: the .ssd or .ssp, as an absolute path.
+    pub source: PathBuf,
+    /// The components, in document order.
+    pub components: Vec<Component>,
+    /// The connections, expanded to one per scalar connector pair, in
+    /// document order (a range in increasing index order).
+    pub connections: Vec<Connection>,
+    /// `startTime` of the `ssd:DefaultExperiment`.
+    pub start_time: Option<f64>,
+    /// `stopTime` of the `ssd:DefaultExperiment`.
+    pub stop_time: Option<f64>,
+    /// For a .ssp: the folder it was extracted to, holding the components'
+    /// FMUs; it is deleted when the last clone of the system is dropped.
+    pub archive: Option<ExtractedArchive>,
+}
+
+/// One `ssd:Component`: an FMU.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Component {
+    /// Unique within the system.
+    pub name: String,
+    /// The FMU file: absolute, and it existed when the system was loaded.
+    pub source: PathBuf,
+    /// The `source` attribute as written: a relative URI, resolved against
+    /// the .ssd's folder or the .ssp's root.
+    pub source_uri: String,
+    /// The declared connectors, with index ranges expanded, in document order.
+    /// Declaring none is allowed (the FMU's model description has them all);
+    /// a component that declares any must declare every connector that a
+    /// connection uses.
+    pub connectors: Vec<Connector>,
+    /// The parameter values to set before initialisation, one per name, in
+    /// document order. When several bindings give one name, the later one's
+    /// value (and line) replaces the earlier one's, as SSP 1.0 prescribes.
+    pub parameters: Vec<Parameter>,
+    /// The line of the `ssd:Component` element.
+    pub line: usize,
+}
+
+/// One declared connector (`ssd:Connector`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Connector {
+    /// A scalar variable name of the FMU, e.g. `ctrl.u[3]`.
+    pub name: String,
+    pub kind: ConnectorKind,
+    /// The declared type (`ssc:Real` ...), if any.
+    pub data_type: Option<ScalarType>,
+    pub line: usize,
+}
+
+/// The `kind` of a connector. Data flows from `Output` to `Input` and from
+/// `CalculatedParameter` to `Parameter`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ConnectorKind {
+    Input,
+    Output,
+    Parameter,
+    CalculatedParameter,
+}
+
+impl ConnectorKind {
+    /// The `kind` attribute's value.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ConnectorKind::Input => "input",
+            ConnectorKind::Output => "output",
+            ConnectorKind::Parameter => "parameter",
+            ConnectorKind::CalculatedParameter => "calculatedParameter",
+        }
+    }
+
+    /// Whether data flows out of a connector of this kind.
+    pub fn is_source(self) -> bool {
+        matches!(
+            self,
+            ConnectorKind::Output | ConnectorKind::CalculatedParameter
+        )
+    }
+
+    /// Whether a connection may carry data from `self` to `to`:
+    /// output to input, or calculatedParameter to parameter.
+    pub fn feeds(self, to: ConnectorKind) -> bool {
+        matches!(
+            (self, to),
+            (ConnectorKind::Output, ConnectorKind::Input)
+                | (ConnectorKind::CalculatedParameter, ConnectorKind::Parameter)
+        )
+    }
+}
+
+/// A connector's declared type.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ScalarType {
+    Real,
+    Integer,
+    Boolean,
+    String,
+}
+
+impl ScalarType {
+    /// The element's local name (`Real` for `ssc:Real`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ScalarType::Real => "Real",
+            ScalarType::Integer => "Integer",
+            ScalarType::Boolean => "Boolean",
+            ScalarType::String => "String",
+        }
+    }
+}
+
+/// One parameter value (`ssv:Parameter`), named as the FMU's variable
+/// (the binding's `prefix` already prepended).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Parameter {
+    pub name: String,
+    pub value: Value,
+    /// The line of the `ssv:Parameter` element.
+    pub line: usize,
+}
+
+/// A parameter value. `Integer` is 32-bit: SSP 1.0 types it `xs:int`, as
+/// FMI 2.0's fmi2Integer is.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Value {
+    Real(f64),
+    Integer(i32),
+    Boolean(bool),
+    String(String),
+}
+
+/// One scalar connection, oriented in the direction data flows: from the
+/// start (an output or calculatedParameter) to the end (an input or
+/// parameter). SSP does not tie direction to start and end, so where the
+/// declared kinds show that a connection was written end to start, the
+/// reader turns it round; where neither end's kind is declared, data flows
+/// from start to end as written.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Connection {
+    pub start_element: String,
+    pub start_connector: String,
+    pub end_element: String,
+    pub end_connector: String,
+    /// The line of the `ssd:Connection` element it came from.
+    pub line: usize,
+}
+
+/// The folder a .ssp archive was extracted to; removed when the last clone
+/// is dropped. Two are equal when they are the same folder.
+#[derive(Debug, Clone)]
+pub struct ExtractedArchive(Arc<tempfile::TempDir>);
+
+impl ExtractedArchive {
+    pub fn path(&self) -> &Path {
+        self.0.path()
+    }
+}
+
+impl PartialEq for ExtractedArchive {
+    fn eq(&self, other: &Self) -> bool {
+        self.path() == other.path()
+    }
+}
+
+/// Why a system could not be loaded. Displays as
+/// `<file>:<line>: <element>: <message>`, leaving out the line and the
+/// element when the error has none (a file that cannot be read). A file
+/// inside a .ssp is named `archive.ssp!/SystemStructure.ssd`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SspError {
+    pub file: String,
+    pub line: Option<usize>,
+    /// The element as written, e.g. `ssd:Connection`.
+    pub element: Option<String>,
+    pub message: String,
+}
+
+impl SspError {
+    fn whole_file(file: &Path, message: String) -> Self {
+        SspError {
+            file: file.display().to_string(),
+            line: None,
+            element: None,
+            message,
+        }
+    }
+}
+
+impl fmt::Display for SspError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.file)?;
+        if let Some(line) = self.line {
+            write!(f, ":{line}")?;
+        }
+        if let Some(element) = &self.element {
+            write!(f, ": {element}")?;
+        }
+        write!(f, ": {}", self.message)
+    }
+}
+
+impl std::error::Error for SspError {}
+
+/// The name of the default system structure inside a .ssp archive.
+pub const DEFAULT_SSD: &str = "SystemStructure.ssd";
+
+/// Loads the system of a `.ssd` file, or of the `SystemStructure.ssd` of a
+/// `.ssp` archive (which is extracted to a temporary folder that lives as
+/// long as the returned system, see [`System::archive`]).
+pub fn load(path: impl AsRef<Path>) -> Result<System, SspError> {
+    let path = path.as_ref();
+    let extension = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    let absolute = std::path::absolute(path)
+        .map_err(|e| SspError::whole_file(path, format!("cannot resolve the path: {e}")))?;
+    match extension.as_deref() {
+        Some("ssd") => {
+            let folder = absolute
+                .parent()
+                .expect("an absolute file path has a parent folder");
+            let text = read_text(path, &path.display().to_string())?;
+            read::read_system(
+                &text,
+                &read::Document {
+                    file: &path.display().to_string(),
+                    base: read::Base::Folder(folder),
+                    source: &absolute,
+                },
+            )
+        }
+        Some("ssp") => load_archive(path, &absolute),
+        _ => Err(SspError::whole_file(
+            path,
+            "expected a .ssd file or a .ssp archive".into(),
+        )),
+    }
+}
+
+fn read_text(path: &Path, display: &str) -> Result<String, SspError> {
+    let fail = |message: String| SspError {
+        file: display.to_owned(),
+        line: None,
+        element: None,
+        message,
+    };
+    let bytes = fs::read(path).map_err(|e| fail(format!("cannot read: {e}")))?;
+    String::from_utf8(bytes).map_err(|e| fail(format!("not UTF-8 text: {e}")))
+}
+
+fn load_archive(path: &Path, absolute: &Path) -> Result<System, SspError> {
+    let fail = |message: String| SspError::whole_file(path, message);
+    let file = File::open(path).map_err(|e| fail(format!("cannot open: {e}")))?;
+    let mut zip =
+        zip::ZipArchive::new(file).map_err(|e| fail(format!("not a ZIP archive: {e}")))?;
+    if zip.index_for_name(DEFAULT_SSD).is_none() {
+        return Err(fail(format!(
+            "the archive has no {DEFAULT_SSD} at its root, which every .ssp must have"
+        )));
+    }
+    let folder = tempfile::Builder::new()
+        .prefix("harness-ssp-")
+        .tempdir()
+        .map_err(|e| fail(format!("cannot create a folder to extract it to: {e}")))?;
+    zip.extract(folder.path()).map_err(|e| {
+        fail(format!(
+            "cannot extract it to {}: {e}",
+            folder.path().display()
+        ))
+    })?;
+    let display = format!("{}!/{DEFAULT_SSD}", path.display());
+    let text = read_text(&folder.path().join(DEFAULT_SSD), &display)?;
+    let mut system = read::read_system(
+        &text,
+        &read::Document {
+            file: &display,
+            base: read::Base::Archive(folder.path()),
+            source: absolute,
+        },
+    )?;
+    system.archive = Some(ExtractedArchive(Arc::new(folder)));
+    Ok(system)
+}

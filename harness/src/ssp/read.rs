@@ -1,0 +1,1042 @@
+//! Reads an SSD's element tree as a [`System`], checking the supported
+//! subset of SSP 1.0 (docs/ssp.md): every element and attribute is either
+//! read, ignored because it only concerns presentation (annotations,
+//! geometry, `id`, `description`, authoring metadata), or rejected.
+
+use super::lexical::{is_ssp1_version, parse_bool, parse_double, parse_int};
+use super::shorthand::{expand, has_range};
+use super::xml::{self, Element, SSC, SSD, SSV};
+use super::{
+    Component, Connection, Connector, ConnectorKind, Parameter, ScalarType, SspError, System, Value,
+};
+use std::collections::HashMap;
+use std::collections::hash_map::Entry;
+use std::path::{Path, PathBuf};
+
+/// The only component type read: an FMU.
+pub const FMU_TYPE: &str = "application/x-fmu-sharedlibrary";
+/// The only parameter binding type: an SSP parameter set.
+const PARAMETER_SET_TYPE: &str = "application/x-ssp-parameter-set";
+/// Attributes every SSP element may carry; they do not change the system.
+const BASE_ATTRIBUTES: [&str; 2] = ["id", "description"];
+/// The authoring metadata of the root element and of parameter sets.
+const TOP_LEVEL_METADATA: [&str; 6] = [
+    "author",
+    "fileversion",
+    "copyright",
+    "license",
+    "generationTool",
+    "generationDateAndTime",
+];
+
+/// Where component sources are resolved.
+pub enum Base<'a> {
+    /// The folder of a .ssd on disk; `..` may leave it.
+    Folder(&'a Path),
+    /// The root of an extracted .ssp; sources must stay inside it.
+    Archive(&'a Path),
+}
+
+/// The document being read.
+pub struct Document<'a> {
+    /// The file as error messages name it.
+    pub file: &'a str,
+    pub base: Base<'a>,
+    /// [`System::source`].
+    pub source: &'a Path,
+}
+
+type Result<T> = std::result::Result<T, SspError>;
+
+/// Reads the SSD `text`.
+pub fn read_system(text: &str, doc: &Document) -> Result<System> {
+    let root = xml::parse(text).map_err(|e| SspError {
+        file: doc.file.to_owned(),
+        line: Some(e.line),
+        element: e.element,
+        message: e.message,
+    })?;
+    doc.root(&root)
+}
+
+impl Document<'_> {
+    /// Keeps `child` in `slot`, an element that may appear once.
+    fn once<'e>(&self, slot: &mut Option<&'e Element>, child: &'e Element) -> Result<()> {
+        match slot {
+            Some(first) => Err(self.error(
+                child,
+                format!("may appear only once here (first at line {})", first.line),
+            )),
+            None => {
+                *slot = Some(child);
+                Ok(())
+            }
+        }
+    }
+
+    fn error(&self, e: &Element, message: impl Into<String>) -> SspError {
+        self.error_at(e, e.line, message)
+    }
+
+    fn error_at(&self, e: &Element, line: usize, message: impl Into<String>) -> SspError {
+        SspError {
+            file: self.file.to_owned(),
+            line: Some(line),
+            element: Some(e.qname.clone()),
+            message: message.into(),
+        }
+    }
+
+    /// A valid SSP 1.0 element that this reader does not support.
+    fn unsupported(&self, e: &Element, why: &str) -> SspError {
+        self.error(e, format!("not supported: {why} (see docs/ssp.md)"))
+    }
+
+    /// An element that SSP 1.0 does not allow in `parent`.
+    fn unexpected(&self, e: &Element, parent: &Element) -> SspError {
+        let namespace = if e.ns.is_empty() {
+            "no namespace".to_owned()
+        } else {
+            format!("namespace {}", e.ns)
+        };
+        self.error(
+            e,
+            format!(
+                "not an SSP 1.0 element of {} (found `{}` in {namespace})",
+                parent.qname, e.local
+            ),
+        )
+    }
+
+    /// Checks that `e` holds no text and no attributes beyond `allowed`
+    /// and [`BASE_ATTRIBUTES`].
+    fn check(&self, e: &Element, allowed: &[&str]) -> Result<()> {
+        for (name, _) in &e.attributes {
+            if !allowed.contains(&name.as_str()) && !BASE_ATTRIBUTES.contains(&name.as_str()) {
+                return Err(self.error(
+                    e,
+                    format!("`{name}` is not an SSP 1.0 attribute of this element"),
+                ));
+            }
+        }
+        match e.text_line {
+            Some(line) => Err(self.error_at(e, line, "text is not allowed in this element")),
+            None => Ok(()),
+        }
+    }
+
+    /// [`check`](Self::check) for an element whose content SSP 1.0 leaves empty.
+    fn check_leaf(&self, e: &Element, allowed: &[&str]) -> Result<()> {
+        self.check(e, allowed)?;
+        match e.children.first() {
+            Some(child) => Err(self.unexpected(child, e)),
+            None => Ok(()),
+        }
+    }
+
+    fn required<'e>(&self, e: &'e Element, name: &str) -> Result<&'e str> {
+        e.attribute(name)
+            .ok_or_else(|| self.error(e, format!("the required attribute `{name}` is missing")))
+    }
+
+    fn check_version(&self, e: &Element) -> Result<()> {
+        let version = self.required(e, "version")?;
+        if is_ssp1_version(version) {
+            Ok(())
+        } else {
+            Err(self.error(
+                e,
+                format!("version `{version}` is not SSP 1.0 (expected `1.0`)"),
+            ))
+        }
+    }
+
+    fn double(&self, e: &Element, attribute: &str) -> Result<Option<f64>> {
+        e.attribute(attribute)
+            .map(|text| {
+                parse_double(text).ok_or_else(|| {
+                    self.error(
+                        e,
+                        format!("`{attribute}`: `{text}` is not a number (xs:double)"),
+                    )
+                })
+            })
+            .transpose()
+    }
+
+    /// `ssd:SystemStructureDescription`.
+    fn root(&self, root: &Element) -> Result<System> {
+        if (root.ns.as_str(), root.local.as_str()) != (SSD, "SystemStructureDescription") {
+            return Err(self.error(
+                root,
+                format!(
+                    "the root element must be SystemStructureDescription in namespace {SSD}, \
+                     not `{}` in {}",
+                    root.local,
+                    if root.ns.is_empty() {
+                        "no namespace"
+                    } else {
+                        &root.ns
+                    }
+                ),
+            ));
+        }
+        let allowed: Vec<&str> = ["version", "name"]
+            .into_iter()
+            .chain(TOP_LEVEL_METADATA)
+            .collect();
+        self.check(root, &allowed)?;
+        self.check_version(root)?;
+        let document_name = self.required(root, "name")?.to_owned();
+        let (mut system, mut experiment) = (None, None);
+        for child in &root.children {
+            match (child.ns.as_str(), child.local.as_str()) {
+                (SSD, "System") => self.once(&mut system, child)?,
+                (SSD, "DefaultExperiment") => self.once(&mut experiment, child)?,
+                (SSD, "Annotations") => {}
+                (SSD, "Enumerations") => {
+                    return Err(self.unsupported(child, "enumeration definitions"));
+                }
+                (SSD, "Units") => return Err(self.unsupported(child, "unit definitions")),
+                _ => return Err(self.unexpected(child, root)),
+            }
+        }
+        let system = system.ok_or_else(|| self.error(root, "has no ssd:System"))?;
+        let (start_time, stop_time) = match experiment {
+            Some(e) => self.default_experiment(e)?,
+            None => (None, None),
+        };
+        let (name, components, connections) = self.system(system)?;
+        Ok(System {
+            name,
+            document_name,
+            source: self.source.to_path_buf(),
+            components,
+            connections,
+            start_time,
+            stop_time,
+            archive: None,
+        })
+    }
+
+    fn default_experiment(&self, e: &Element) -> Result<(Option<f64>, Option<f64>)> {
+        self.check(e, &["startTime", "stopTime"])?;
+        for child in &e.children {
+            if (child.ns.as_str(), child.local.as_str()) != (SSD, "Annotations") {
+                return Err(self.unexpected(child, e));
+            }
+        }
+        let start = self.double(e, "startTime")?;
+        let stop = self.double(e, "stopTime")?;
+        for (name, time) in [("startTime", start), ("stopTime", stop)] {
+            if time.is_some_and(|t| !t.is_finite()) {
+                return Err(self.error(e, format!("`{name}` must be finite")));
+            }
+        }
+        if let (Some(start), Some(stop)) = (start, stop)
+            && stop < start
+        {
+            return Err(self.error(e, format!("stopTime {stop} is before startTime {start}")));
+        }
+        Ok((start, stop))
+    }
+
+    /// `ssd:System`: its name, components and connections.
+    fn system(&self, e: &Element) -> Result<(String, Vec<Component>, Vec<Connection>)> {
+        self.check(e, &["name"])?;
+        let name = self.required(e, "name")?.to_owned();
+        let (mut elements, mut connections) = (None, None);
+        for child in &e.children {
+            match (child.ns.as_str(), child.local.as_str()) {
+                (SSD, "Elements") => self.once(&mut elements, child)?,
+                (SSD, "Connections") => self.once(&mut connections, child)?,
+                (
+                    SSD,
+                    "Annotations" | "ElementGeometry" | "SystemGeometry" | "GraphicalElements",
+                ) => {}
+                (SSD, "Connectors") => {
+                    return Err(self.unsupported(
+                        child,
+                        "connectors of the system itself; connect the components' connectors \
+                         directly",
+                    ));
+                }
+                (SSD, "ParameterBindings") => {
+                    return Err(self.unsupported(
+                        child,
+                        "parameter bindings of the system; bind the parameters in each \
+                         ssd:Component",
+                    ));
+                }
+                (SSD, "SignalDictionaries") => {
+                    return Err(self.unsupported(child, "signal dictionaries"));
+                }
+                _ => return Err(self.unexpected(child, e)),
+            }
+        }
+        let components = match elements {
+            Some(elements) => self.elements(elements)?,
+            None => Vec::new(),
+        };
+        let connections = match connections {
+            Some(connections) => self.connections(connections, &components)?,
+            None => Vec::new(),
+        };
+        Ok((name, components, connections))
+    }
+
+    /// `ssd:Elements`: the components, with unique names.
+    fn elements(&self, e: &Element) -> Result<Vec<Component>> {
+        self.check(e, &[])?;
+        let mut components: Vec<Component> = Vec::new();
+        for child in &e.children {
+            match (child.ns.as_str(), child.local.as_str()) {
+                (SSD, "Component") => {
+                    let component = self.component(child)?;
+                    if let Some(first) = components.iter().find(|c| c.name == component.name) {
+                        return Err(self.error(
+                            child,
+                            format!(
+                                "component name `{}` is already used by the component at line {}",
+                                component.name, first.line
+                            ),
+                        ));
+                    }
+                    components.push(component);
+                }
+                (SSD, "System") => {
+                    return Err(self.unsupported(child, "nested systems; use one flat ssd:System"));
+                }
+                (SSD, "SignalDictionaryReference") => {
+                    return Err(self.unsupported(child, "signal dictionary references"));
+                }
+                _ => return Err(self.unexpected(child, e)),
+            }
+        }
+        Ok(components)
+    }
+
+    /// `ssd:Component`.
+    fn component(&self, e: &Element) -> Result<Component> {
+        self.check(e, &["name", "source", "type", "implementation"])?;
+        let name = self.required(e, "name")?;
+        if name.is_empty() {
+            return Err(self.error(e, "the component name is empty"));
+        }
+        if let Some(kind) = e.attribute("type")
+            && kind != FMU_TYPE
+        {
+            return Err(self.unsupported(
+                e,
+                &format!("component type `{kind}`; only FMUs ({FMU_TYPE}) are read"),
+            ));
+        }
+        match e.attribute("implementation") {
+            None | Some("any" | "CoSimulation") => {}
+            Some("ModelExchange") => {
+                return Err(self.unsupported(
+                    e,
+                    "implementation=\"ModelExchange\"; the harness runs FMUs as co-simulation",
+                ));
+            }
+            Some(other) => {
+                return Err(self.error(
+                    e,
+                    format!(
+                        "`implementation` is `{other}`, not any, CoSimulation or ModelExchange"
+                    ),
+                ));
+            }
+        }
+        let source_uri = self.required(e, "source")?;
+        let source = resolve_source(&self.base, source_uri).map_err(|message| {
+            self.error(
+                e,
+                format!("component `{name}`: source `{source_uri}` {message}"),
+            )
+        })?;
+        let (mut connectors, mut bindings) = (None, None);
+        for child in &e.children {
+            match (child.ns.as_str(), child.local.as_str()) {
+                (SSD, "Connectors") => self.once(&mut connectors, child)?,
+                (SSD, "ParameterBindings") => self.once(&mut bindings, child)?,
+                (SSD, "ElementGeometry" | "Annotations") => {}
+                _ => return Err(self.unexpected(child, e)),
+            }
+        }
+        Ok(Component {
+            name: name.to_owned(),
+            source,
+            source_uri: source_uri.to_owned(),
+            connectors: match connectors {
+                Some(c) => self.connectors(c)?,
+                None => Vec::new(),
+            },
+            parameters: match bindings {
+                Some(b) => self.parameter_bindings(b)?,
+                None => Vec::new(),
+            },
+            line: e.line,
+        })
+    }
+
+    /// `ssd:Connectors` of a component, index ranges expanded.
+    fn connectors(&self, e: &Element) -> Result<Vec<Connector>> {
+        self.check(e, &[])?;
+        let mut connectors = Vec::new();
+        let mut lines: HashMap<String, usize> = HashMap::new();
+        for child in &e.children {
+            if (child.ns.as_str(), child.local.as_str()) != (SSD, "Connector") {
+                return Err(self.unexpected(child, e));
+            }
+            for connector in self.connector(child)? {
+                match lines.entry(connector.name.clone()) {
+                    Entry::Occupied(first) => {
+                        return Err(self.error(
+                            child,
+                            format!(
+                                "connector `{}` is already declared at line {}",
+                                connector.name,
+                                first.get()
+                            ),
+                        ));
+                    }
+                    Entry::Vacant(slot) => {
+                        slot.insert(connector.line);
+                    }
+                }
+                connectors.push(connector);
+            }
+        }
+        Ok(connectors)
+    }
+
+    /// One `ssd:Connector`: one connector per name its name stands for.
+    fn connector(&self, e: &Element) -> Result<Vec<Connector>> {
+        self.check(e, &["name", "kind"])?;
+        let name = self.required(e, "name")?;
+        let kind = match self.required(e, "kind")? {
+            "input" => ConnectorKind::Input,
+            "output" => ConnectorKind::Output,
+            "parameter" => ConnectorKind::Parameter,
+            "calculatedParameter" => ConnectorKind::CalculatedParameter,
+            "inout" => {
+                return Err(self.error(
+                    e,
+                    "kind `inout` is only for signal dictionary references, not components",
+                ));
+            }
+            other => {
+                return Err(self.error(
+                    e,
+                    format!(
+                        "kind `{other}` is not input, output, parameter or calculatedParameter"
+                    ),
+                ));
+            }
+        };
+        let mut data_type: Option<(ScalarType, &Element)> = None;
+        for child in &e.children {
+            let found = match (child.ns.as_str(), child.local.as_str()) {
+                (SSC, "Real") => ScalarType::Real,
+                (SSC, "Integer") => ScalarType::Integer,
+                (SSC, "Boolean") => ScalarType::Boolean,
+                (SSC, "String") => ScalarType::String,
+                (SSC, "Enumeration") => {
+                    return Err(self.unsupported(child, "enumeration connectors"));
+                }
+                (SSC, "Binary") => return Err(self.unsupported(child, "binary connectors")),
+                (SSD, "ConnectorGeometry" | "Annotations") => continue,
+                _ => return Err(self.unexpected(child, e)),
+            };
+            if found == ScalarType::Real && child.attribute("unit").is_some() {
+                return Err(self.unsupported(
+                    child,
+                    "units (`unit` refers to ssd:Units, which this reader does not read)",
+                ));
+            }
+            self.check_leaf(child, &[])?;
+            if let Some((_, first)) = data_type {
+                return Err(self.error(
+                    child,
+                    format!("the connector already has a type at line {}", first.line),
+                ));
+            }
+            data_type = Some((found, child));
+        }
+        let names = expand(name).map_err(|message| self.error(e, message))?;
+        Ok(names
+            .into_iter()
+            .map(|name| Connector {
+                name,
+                kind,
+                data_type: data_type.map(|(t, _)| t),
+                line: e.line,
+            })
+            .collect())
+    }
+
+    /// `ssd:ParameterBindings`: the parameters, a later binding's value
+    /// replacing an earlier one's.
+    fn parameter_bindings(&self, e: &Element) -> Result<Vec<Parameter>> {
+        self.check(e, &[])?;
+        let mut parameters: Vec<Parameter> = Vec::new();
+        let mut index: HashMap<String, usize> = HashMap::new();
+        for child in &e.children {
+            if (child.ns.as_str(), child.local.as_str()) != (SSD, "ParameterBinding") {
+                return Err(self.unexpected(child, e));
+            }
+            for parameter in self.parameter_binding(child)? {
+                match index.entry(parameter.name.clone()) {
+                    Entry::Occupied(i) => parameters[*i.get()] = parameter,
+                    Entry::Vacant(slot) => {
+                        slot.insert(parameters.len());
+                        parameters.push(parameter);
+                    }
+                }
+            }
+        }
+        Ok(parameters)
+    }
+
+    /// One `ssd:ParameterBinding` with inline values.
+    fn parameter_binding(&self, e: &Element) -> Result<Vec<Parameter>> {
+        self.check(e, &["type", "source", "sourceBase", "prefix"])?;
+        if e.attribute("source").is_some() {
+            return Err(self.unsupported(
+                e,
+                "parameter files (`source`); give the values inline in ssd:ParameterValues",
+            ));
+        }
+        if let Some(kind) = e.attribute("type")
+            && kind != PARAMETER_SET_TYPE
+        {
+            return Err(self.unsupported(
+                e,
+                &format!("binding type `{kind}`; only {PARAMETER_SET_TYPE} is read"),
+            ));
+        }
+        if let Some(base) = e.attribute("sourceBase")
+            && base != "SSD"
+            && base != "component"
+        {
+            return Err(self.error(e, format!("`sourceBase` is `{base}`, not SSD or component")));
+        }
+        let prefix = e.attribute("prefix").unwrap_or("");
+        let mut values = None;
+        for child in &e.children {
+            match (child.ns.as_str(), child.local.as_str()) {
+                (SSD, "ParameterValues") => self.once(&mut values, child)?,
+                (SSD, "ParameterMapping") => {
+                    return Err(self.unsupported(
+                        child,
+                        "parameter mappings; name the FMU's variables in the parameter set",
+                    ));
+                }
+                (SSD, "Annotations") => {}
+                _ => return Err(self.unexpected(child, e)),
+            }
+        }
+        let values = values.ok_or_else(|| {
+            self.error(
+                e,
+                "has no ssd:ParameterValues (and parameter files are not supported)",
+            )
+        })?;
+        self.check(values, &[])?;
+        let [set] = &values.children[..] else {
+            return Err(self.error(values, "must hold exactly one ssv:ParameterSet"));
+        };
+        if (set.ns.as_str(), set.local.as_str()) != (SSV, "ParameterSet") {
+            return Err(self.unexpected(set, values));
+        }
+        self.parameter_set(set, prefix)
+    }
+
+    /// `ssv:ParameterSet`, its names prefixed with `prefix`.
+    fn parameter_set(&self, e: &Element, prefix: &str) -> Result<Vec<Parameter>> {
+        let allowed: Vec<&str> = ["version", "name"]
+            .into_iter()
+            .chain(TOP_LEVEL_METADATA)
+            .collect();
+        self.check(e, &allowed)?;
+        self.check_version(e)?;
+        self.required(e, "name")?;
+        let mut list = None;
+        for child in &e.children {
+            match (child.ns.as_str(), child.local.as_str()) {
+                (SSV, "Parameters") => self.once(&mut list, child)?,
+                (SSV, "Annotations") => {}
+                (SSV, "Enumerations") => {
+                    return Err(self.unsupported(child, "enumeration definitions"));
+                }
+                (SSV, "Units") => return Err(self.unsupported(child, "unit definitions")),
+                _ => return Err(self.unexpected(child, e)),
+            }
+        }
+        let list = list.ok_or_else(|| self.error(e, "has no ssv:Parameters"))?;
+        self.check(list, &[])?;
+        let mut parameters = Vec::new();
+        let mut lines: HashMap<String, usize> = HashMap::new();
+        for child in &list.children {
+            if (child.ns.as_str(), child.local.as_str()) != (SSV, "Parameter") {
+                return Err(self.unexpected(child, list));
+            }
+            let parameter = self.parameter(child, prefix)?;
+            if let Some(first) = lines.insert(parameter.name.clone(), parameter.line) {
+                return Err(self.error(
+                    child,
+                    format!(
+                        "parameter `{}` is already given at line {first} of this parameter set",
+                        parameter.name
+                    ),
+                ));
+            }
+            parameters.push(parameter);
+        }
+        Ok(parameters)
+    }
+
+    /// `ssv:Parameter` and its value.
+    fn parameter(&self, e: &Element, prefix: &str) -> Result<Parameter> {
+        self.check(e, &["name"])?;
+        let name = format!("{prefix}{}", self.required(e, "name")?);
+        match has_range(&name) {
+            Ok(false) => {}
+            Ok(true) => {
+                return Err(self.error(
+                    e,
+                    format!(
+                        "`{name}`: index ranges are expanded in connector names only; give one \
+                         ssv:Parameter per index"
+                    ),
+                ));
+            }
+            Err(message) => return Err(self.error(e, message)),
+        }
+        let mut value: Option<(Value, &Element)> = None;
+        for child in &e.children {
+            let parsed = match (child.ns.as_str(), child.local.as_str()) {
+                (SSV, "Real" | "Integer" | "Boolean" | "String") => self.value(child)?,
+                (SSV, "Enumeration") => {
+                    return Err(self.unsupported(child, "enumeration parameters"));
+                }
+                (SSV, "Binary") => return Err(self.unsupported(child, "binary parameters")),
+                (SSV, "Annotations") => continue,
+                _ => return Err(self.unexpected(child, e)),
+            };
+            if let Some((_, first)) = value {
+                return Err(self.error(
+                    child,
+                    format!("the parameter already has a value at line {}", first.line),
+                ));
+            }
+            value = Some((parsed, child));
+        }
+        let (value, _) = value.ok_or_else(|| {
+            self.error(
+                e,
+                format!("parameter `{name}` has no ssv:Real, ssv:Integer, ssv:Boolean or ssv:String value"),
+            )
+        })?;
+        Ok(Parameter {
+            name,
+            value,
+            line: e.line,
+        })
+    }
+
+    /// `ssv:Real`, `ssv:Integer`, `ssv:Boolean` or `ssv:String`.
+    fn value(&self, e: &Element) -> Result<Value> {
+        if e.local == "Real" && e.attribute("unit").is_some() {
+            return Err(self.unsupported(
+                e,
+                "units (`unit` refers to ssv:Units, which this reader does not read)",
+            ));
+        }
+        self.check_leaf(e, &["value"])?;
+        let text = self.required(e, "value")?;
+        let invalid = |what: &str| self.error(e, format!("value `{text}` is not {what}"));
+        Ok(match e.local.as_str() {
+            "Real" => {
+                Value::Real(parse_double(text).ok_or_else(|| invalid("a number (xs:double)"))?)
+            }
+            "Integer" => {
+                Value::Integer(parse_int(text).ok_or_else(|| invalid("a 32-bit integer (xs:int)"))?)
+            }
+            "Boolean" => Value::Boolean(
+                parse_bool(text).ok_or_else(|| invalid("true, false, 1 or 0 (xs:boolean)"))?,
+            ),
+            _ => Value::String(text.to_owned()),
+        })
+    }
+
+    /// `ssd:Connections`, expanded and oriented, each input fed once.
+    fn connections(&self, e: &Element, components: &[Component]) -> Result<Vec<Connection>> {
+        self.check(e, &[])?;
+        let by_name: HashMap<&str, &Component> =
+            components.iter().map(|c| (c.name.as_str(), c)).collect();
+        let kinds: HashMap<(&str, &str), ConnectorKind> = components
+            .iter()
+            .flat_map(|c| {
+                c.connectors
+                    .iter()
+                    .map(move |k| ((c.name.as_str(), k.name.as_str()), k.kind))
+            })
+            .collect();
+        let mut fed: HashMap<(String, String), usize> = HashMap::new();
+        let mut connections = Vec::new();
+        for child in &e.children {
+            if (child.ns.as_str(), child.local.as_str()) != (SSD, "Connection") {
+                return Err(self.unexpected(child, e));
+            }
+            for connection in self.connection(child, &by_name, &kinds)? {
+                let input = (
+                    connection.end_element.clone(),
+                    connection.end_connector.clone(),
+                );
+                if let Some(first) = fed.insert(input, connection.line) {
+                    return Err(self.error(
+                        child,
+                        format!(
+                            "`{}.{}` is already connected at line {first}; an input takes one \
+                             connection",
+                            connection.end_element, connection.end_connector
+                        ),
+                    ));
+                }
+                connections.push(connection);
+            }
+        }
+        Ok(connections)
+    }
+
+    /// One `ssd:Connection`: one connection per index of its range.
+    fn connection(
+        &self,
+        e: &Element,
+        components: &HashMap<&str, &Component>,
+        kinds: &HashMap<(&str, &str), ConnectorKind>,
+    ) -> Result<Vec<Connection>> {
+        self.check(
+            e,
+            &[
+                "startElement",
+                "startConnector",
+                "endElement",
+                "endConnector",
+                "suppressUnitConversion",
+            ],
+        )?;
+        if let Some(text) = e.attribute("suppressUnitConversion")
+            && parse_bool(text).is_none()
+        {
+            return Err(self.error(
+                e,
+                format!("`suppressUnitConversion` is `{text}`, not a boolean"),
+            ));
+        }
+        for child in &e.children {
+            match (child.ns.as_str(), child.local.as_str()) {
+                (
+                    SSC,
+                    "LinearTransformation"
+                    | "BooleanMappingTransformation"
+                    | "IntegerMappingTransformation"
+                    | "EnumerationMappingTransformation",
+                ) => {
+                    return Err(self.unsupported(
+                        child,
+                        "transformations on connections; connections pass values unchanged",
+                    ));
+                }
+                (SSD, "ConnectionGeometry" | "Annotations") => {}
+                _ => return Err(self.unexpected(child, e)),
+            }
+        }
+        let mut endpoints = Vec::new();
+        for (element_attribute, connector_attribute) in [
+            ("startElement", "startConnector"),
+            ("endElement", "endConnector"),
+        ] {
+            let Some(element) = e.attribute(element_attribute) else {
+                return Err(self.unsupported(
+                    e,
+                    &format!(
+                        "connections to the system's own connectors (`{element_attribute}` is \
+                         missing); connect two components"
+                    ),
+                ));
+            };
+            let connector = self.required(e, connector_attribute)?;
+            let Some(component) = components.get(element) else {
+                return Err(self.error(
+                    e,
+                    format!("`{element_attribute}`: no component is named `{element}`"),
+                ));
+            };
+            let names = expand(connector).map_err(|message| self.error(e, message))?;
+            endpoints.push((component, connector_attribute, connector, names));
+        }
+        let [
+            (start, start_attribute, start_text, starts),
+            (end, end_attribute, end_text, ends),
+        ] = &endpoints[..]
+        else {
+            unreachable!("a connection has a start and an end");
+        };
+        if starts.len() != ends.len() {
+            return Err(self.error(
+                e,
+                format!(
+                    "`{start_attribute}` `{start_text}` stands for {} connectors but \
+                     `{end_attribute}` `{end_text}` for {}; both ends must have the same count",
+                    starts.len(),
+                    ends.len()
+                ),
+            ));
+        }
+        let kind_of = |component: &Component, connector: &str| -> Result<Option<ConnectorKind>> {
+            if component.connectors.is_empty() {
+                return Ok(None);
+            }
+            match kinds.get(&(component.name.as_str(), connector)) {
+                Some(kind) => Ok(Some(*kind)),
+                None => Err(self.error(
+                    e,
+                    format!(
+                        "component `{}` declares no connector `{connector}` (a component that \
+                         declares connectors must declare every connected one)",
+                        component.name
+                    ),
+                )),
+            }
+        };
+        starts
+            .iter()
+            .zip(ends)
+            .map(|(s, t)| {
+                let (start_kind, end_kind) = (kind_of(start, s)?, kind_of(end, t)?);
+                let a = (start.name.as_str(), s.as_str());
+                let b = (end.name.as_str(), t.as_str());
+                let reversed = reversed(start_kind, end_kind).map_err(|why| {
+                    self.error(e, format!("`{}.{}` to `{}.{}`: {why}", a.0, a.1, b.0, b.1))
+                })?;
+                let ((start_element, start_connector), (end_element, end_connector)) =
+                    if reversed { (b, a) } else { (a, b) };
+                Ok(Connection {
+                    start_element: start_element.to_owned(),
+                    start_connector: start_connector.to_owned(),
+                    end_element: end_element.to_owned(),
+                    end_connector: end_connector.to_owned(),
+                    line: e.line,
+                })
+            })
+            .collect()
+    }
+}
+
+/// Whether a connection from a connector of kind `start` to one of kind
+/// `end` (`None`: not declared) carries data from end to start. SSP 1.0
+/// lets the kinds, not the attribute names, set the direction: data flows
+/// from an output to an input, or from a calculatedParameter to a
+/// parameter. Without any declared kind, data flows from start to end.
+fn reversed(
+    start: Option<ConnectorKind>,
+    end: Option<ConnectorKind>,
+) -> std::result::Result<bool, String> {
+    match (start, end) {
+        (Some(a), Some(b)) if a.feeds(b) => Ok(false),
+        (Some(a), Some(b)) if b.feeds(a) => Ok(true),
+        (Some(a), Some(b)) => Err(format!(
+            "a {} cannot be connected to a {}: one end must be an output and the other an \
+             input, or a calculatedParameter and a parameter",
+            a.as_str(),
+            b.as_str()
+        )),
+        (Some(a), None) => Ok(!a.is_source()),
+        (None, Some(b)) => Ok(b.is_source()),
+        (None, None) => Ok(false),
+    }
+}
+
+/// Resolves a component's `source`, a relative URI reference (RFC 3986),
+/// against `base`, and checks that the file exists. Percent escapes are
+/// decoded; `.` and `..` segments are removed as RFC 3986 prescribes (in a
+/// .ssp, a source may not leave the archive). Absolute URIs, absolute
+/// paths, queries and fragments are not supported. The error completes
+/// "source `...` ".
+fn resolve_source(base: &Base, uri: &str) -> std::result::Result<PathBuf, String> {
+    let first_segment = uri.split('/').next().unwrap_or_default();
+    if uri.is_empty() {
+        return Err("is empty".into());
+    }
+    if first_segment.contains(':') {
+        return Err("is an absolute URI; use a path relative to the SSD".into());
+    }
+    if uri.starts_with('/') {
+        return Err("is an absolute path; use a path relative to the SSD".into());
+    }
+    if uri.contains(['?', '#']) {
+        return Err("has a query or fragment, which are not supported".into());
+    }
+    let (mut path, in_archive) = match base {
+        Base::Folder(folder) => (folder.to_path_buf(), false),
+        Base::Archive(root) => (root.to_path_buf(), true),
+    };
+    let mut depth = 0usize;
+    for segment in uri.split('/') {
+        let segment = percent_decode(segment)?;
+        match segment.as_str() {
+            "" | "." => {}
+            ".." if depth > 0 => {
+                path.pop();
+                depth -= 1;
+            }
+            ".." if in_archive => return Err("leaves the .ssp archive".into()),
+            ".." => {
+                path.pop();
+            }
+            name if name.contains(['/', '\0']) => {
+                return Err(format!(
+                    "has a segment `{name}` that is not a file name once decoded"
+                ));
+            }
+            name => {
+                path.push(name);
+                depth += 1;
+            }
+        }
+    }
+    if path.is_file() {
+        Ok(path)
+    } else if in_archive {
+        Err("is not a file in the .ssp archive".into())
+    } else {
+        Err(format!(
+            "resolves to {}, which is not a file",
+            path.display()
+        ))
+    }
+}
+
+/// Decodes the `%XX` escapes of one URI segment; the result must be UTF-8.
+fn percent_decode(segment: &str) -> std::result::Result<String, String> {
+    let bytes = segment.as_bytes();
+    let mut decoded = Vec::with_capacity(bytes.len());
+    let mut i = 0;
+    while i < bytes.len() {
+        if bytes[i] == b'%' {
+            let hex = segment
+                .get(i + 1..i + 3)
+                .and_then(|h| u8::from_str_radix(h, 16).ok())
+                .filter(|_| bytes[i + 1].is_ascii_hexdigit() && bytes[i + 2].is_ascii_hexdigit());
+            let Some(byte) = hex else {
+                return Err(format!("has a malformed percent escape in `{segment}`"));
+            };
+            decoded.push(byte);
+            i += 3;
+        } else {
+            decoded.push(bytes[i]);
+            i += 1;
+        }
+    }
+    String::from_utf8(decoded).map_err(|_| format!("`{segment}` does not decode to UTF-8"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::fs;
+
+    #[test]
+    fn connections_are_oriented_by_the_declared_kinds() {
+        use ConnectorKind::*;
+        assert_eq!(reversed(Some(Output), Some(Input)), Ok(false));
+        assert_eq!(reversed(Some(Input), Some(Output)), Ok(true));
+        assert_eq!(
+            reversed(Some(CalculatedParameter), Some(Parameter)),
+            Ok(false)
+        );
+        assert_eq!(
+            reversed(Some(Parameter), Some(CalculatedParameter)),
+            Ok(true)
+        );
+        assert_eq!(reversed(Some(Output), None), Ok(false));
+        assert_eq!(reversed(Some(Input), None), Ok(true));
+        assert_eq!(reversed(None, Some(Input)), Ok(false));
+        assert_eq!(reversed(None, Some(Output)), Ok(true));
+        assert_eq!(reversed(None, None), Ok(false));
+        for (a, b) in [
+            (Output, Output),
+            (Input, Input),
+            (Output, Parameter),
+            (CalculatedParameter, Input),
+            (Parameter, Parameter),
+        ] {
+            let error = reversed(Some(a), Some(b)).unwrap_err();
+            assert!(
+                error.contains(a.as_str()) && error.contains(b.as_str()),
+                "{error}"
+            );
+        }
+    }
+
+    #[test]
+    fn percent_escapes_decode_to_utf8() {
+        assert_eq!(percent_decode("My%20FMU.fmu").unwrap(), "My FMU.fmu");
+        assert_eq!(percent_decode("%C3%A4%2e").unwrap(), "ä.");
+        assert_eq!(percent_decode("plain").unwrap(), "plain");
+        for bad in ["%", "%2", "%zz", "a%+1b", "%FF"] {
+            assert!(percent_decode(bad).is_err(), "{bad:?}");
+        }
+    }
+
+    #[test]
+    fn sources_resolve_relative_to_the_base() {
+        let dir = tempfile::tempdir().unwrap();
+        let root = dir.path();
+        fs::create_dir_all(root.join("ssd/resources")).unwrap();
+        fs::write(root.join("ssd/resources/A B.fmu"), b"").unwrap();
+        fs::write(root.join("up.fmu"), b"").unwrap();
+        let folder = Base::Folder(&root.join("ssd"));
+        let expected = root.join("ssd/resources/A B.fmu");
+        for uri in [
+            "resources/A%20B.fmu",
+            "./resources//A%20B.fmu",
+            "resources/../resources/A%20B.fmu",
+            "%2E/resources/A%20B.fmu",
+        ] {
+            assert_eq!(resolve_source(&folder, uri).unwrap(), expected, "{uri}");
+        }
+        assert_eq!(
+            resolve_source(&folder, "../up.fmu").unwrap(),
+            root.join("up.fmu")
+        );
+        let archive = Base::Archive(&root.join("ssd"));
+        assert_eq!(
+            resolve_source(&archive, "resources/A%20B.fmu").unwrap(),
+            expected
+        );
+        let cases: [(&Base, &str, &str); 9] = [
+            (&archive, "../up.fmu", "leaves the .ssp archive"),
+            (
+                &archive,
+                "resources/../../up.fmu",
+                "leaves the .ssp archive",
+            ),
+            (&archive, "resources/B.fmu", "not a file in the .ssp"),
+            (&folder, "resources/B.fmu", "which is not a file"),
+            (&folder, "resources", "which is not a file"),
+            (&folder, "file:resources/A.fmu", "absolute URI"),
+            (&folder, "/tmp/A.fmu", "absolute path"),
+            (&folder, "resources/A.fmu#x", "fragment"),
+            (&folder, "a%2Fb.fmu", "not a file name"),
+        ];
+        for (base, uri, message) in cases {
+            let error = resolve_source(base, uri).unwrap_err();
+            assert!(error.contains(message), "{uri}: {error}");
+        }
+        assert_eq!(resolve_source(&folder, "").unwrap_err(), "is empty");
+    }
+}
