@@ -5,4 +5,5 @@
 pub mod pack;
 pub mod plot;
 pub mod schedule;
+pub mod ssp;
 pub mod table;
