@@ -12,8 +12,16 @@ fn config(seed: i32) -> LoopConfig {
         horizon: 25,
         feedback_delay: 25,
         preview: 26,
-        forward: Channel { min: 0, max: 25, seed },
-        backward: Channel { min: 0, max: 25, seed: seed + 100 },
+        forward: Channel {
+            min: 0,
+            max: 25,
+            seed,
+        },
+        backward: Channel {
+            min: 0,
+            max: 25,
+            seed: seed + 100,
+        },
     }
 }
 
