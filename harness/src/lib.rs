@@ -2,4 +2,5 @@
 //! systems of them, records and checks the results, and packs this
 //! project's own FMUs.
 
+pub mod fmu;
 pub mod pack;

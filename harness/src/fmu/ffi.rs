@@ -1,0 +1,690 @@
+//! Every `unsafe` block of the harness: loading FMU binaries, the FMI 2.0 C
+//! types and function table, the calls through it, and the Rust half of the
+//! logger callback (the C half is `callbacks.c`).
+//!
+//! What leaves this module is safe: [`Binary`] and [`Component`] take Rust
+//! slices and strings, check their lengths, and return the raw `fmi2Status`
+//! codes for the caller to interpret.
+#![allow(non_camel_case_types)]
+
+use super::log::LogBook;
+use std::ffi::{CStr, CString, c_char, c_int, c_uint, c_void};
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::path::Path;
+use std::ptr::{self, NonNull};
+use std::sync::Arc;
+
+type fmi2Component = *mut c_void;
+type fmi2FMUstate = *mut c_void;
+type fmi2ValueReference = c_uint;
+type fmi2Real = f64;
+type fmi2Integer = c_int;
+type fmi2Boolean = c_int;
+type fmi2String = *const c_char;
+type fmi2Byte = c_char;
+type fmi2Status = c_int;
+type fmi2Type = c_int;
+
+/// fmi2CoSimulation in the fmi2Type enumeration.
+const FMI2_COSIMULATION: fmi2Type = 1;
+
+type fmi2CallbackLogger =
+    unsafe extern "C" fn(*mut c_void, fmi2String, fmi2Status, fmi2String, fmi2String, ...);
+
+/// fmi2CallbackFunctions, field for field.
+#[repr(C)]
+struct CallbackFunctions {
+    logger: Option<fmi2CallbackLogger>,
+    allocate_memory: Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>,
+    free_memory: Option<unsafe extern "C" fn(*mut c_void)>,
+    step_finished: Option<unsafe extern "C" fn(*mut c_void, fmi2Status)>,
+    component_environment: *mut c_void,
+}
+
+// The C half, compiled by build.rs from callbacks.c.
+unsafe extern "C" {
+    fn harness_fmi2_logger(
+        environment: *mut c_void,
+        instance_name: fmi2String,
+        status: fmi2Status,
+        category: fmi2String,
+        message: fmi2String,
+        ...
+    );
+    fn harness_fmi2_allocate(count: usize, size: usize) -> *mut c_void;
+    fn harness_fmi2_free(object: *mut c_void);
+}
+
+/// What the C logger calls with each formatted message.
+type Sink = extern "C" fn(*mut c_void, fmi2String, c_int, fmi2String, *const c_char, usize, c_int);
+
+/// The componentEnvironment: the C logger reads `sink` as the first member
+/// of `struct harness_environment` (callbacks.c), hence `repr(C)`.
+#[repr(C)]
+struct Environment {
+    sink: Sink,
+    book: Arc<LogBook>,
+}
+
+/// A C string the FMU passed, or `None` for NULL.
+///
+/// # Safety
+/// `s` is NULL or NUL-terminated and valid for the call.
+unsafe fn text(s: *const c_char) -> Option<String> {
+    // SAFETY: as the caller promises.
+    (!s.is_null()).then(|| unsafe { CStr::from_ptr(s) }.to_string_lossy().into_owned())
+}
+
+/// The Rust half of fmi2CallbackLogger: routes one message to the book of
+/// the instance whose environment it is. `formatted` is 0 when the C half
+/// could not format the message and passes it raw (NUL-terminated).
+extern "C" fn log_sink(
+    environment: *mut c_void,
+    instance_name: fmi2String,
+    status: c_int,
+    category: fmi2String,
+    message: *const c_char,
+    length: usize,
+    formatted: c_int,
+) {
+    // No panic may unwind into the FMU; a message lost to one is all we lose.
+    let _ = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: the C half passes the environment it was given only when it
+        // is not NULL, and every Environment outlives its instance's calls.
+        let environment = unsafe { &*(environment as *const Environment) };
+        // SAFETY: the FMU passes NULL or NUL-terminated strings valid during the call.
+        let (instance, category) = unsafe { (text(instance_name), text(category)) };
+        let message = if formatted != 0 {
+            // SAFETY: the C half formatted exactly `length` bytes at `message`.
+            let bytes = unsafe { std::slice::from_raw_parts(message as *const u8, length) };
+            String::from_utf8_lossy(bytes).into_owned()
+        } else {
+            // SAFETY: the raw message is NULL or NUL-terminated.
+            let raw = unsafe { text(message) };
+            format!(
+                "(message not formatted: invalid printf format) {}",
+                raw.unwrap_or_default()
+            )
+        };
+        environment.book.record(
+            instance.as_deref(),
+            status,
+            category.as_deref().unwrap_or(""),
+            message,
+        );
+    }));
+}
+
+type Transition = unsafe extern "C" fn(fmi2Component) -> fmi2Status;
+type Get<T> =
+    unsafe extern "C" fn(fmi2Component, *const fmi2ValueReference, usize, *mut T) -> fmi2Status;
+type Set<T> =
+    unsafe extern "C" fn(fmi2Component, *const fmi2ValueReference, usize, *const T) -> fmi2Status;
+
+/// Declares the function table: the functions the harness calls are kept;
+/// the others of the 34 are looked up only, so a binary without one of them
+/// is refused at load time like any other incomplete binary.
+macro_rules! function_table {
+    (
+        called { $($called:ident: $ty:ty,)* }
+        looked_up { $($checked:ident,)* }
+    ) => {
+        #[allow(non_snake_case)]
+        struct Functions {
+            $($called: $ty,)*
+        }
+
+        /// All 34 function names of FMI 2.0 for Co-Simulation.
+        const FUNCTION_NAMES: [&str; 34] = [$(stringify!($called),)* $(stringify!($checked),)*];
+
+        impl Functions {
+            /// The table, or the names of the functions `library` lacks.
+            #[allow(non_snake_case)]
+            fn resolve(library: &libloading::os::unix::Library) -> Result<Functions, Vec<&'static str>> {
+                let missing: Vec<&'static str> = FUNCTION_NAMES
+                    .into_iter()
+                    .filter(|name| {
+                        // SAFETY: only the symbol's presence is asked; the
+                        // pointer is not used.
+                        unsafe { library.get::<*const c_void>(name.as_bytes()) }.is_err()
+                    })
+                    .collect();
+                if !missing.is_empty() {
+                    return Err(missing);
+                }
+                $(
+                    // SAFETY: the symbol exists (checked above) and the FMI 2.0
+                    // standard gives it this signature; the pointer is used only
+                    // while the Binary that owns `library` lives.
+                    let $called: $ty = *unsafe { library.get::<$ty>(stringify!($called).as_bytes()) }
+                        .map_err(|_| vec![stringify!($called)])?;
+                )*
+                Ok(Functions { $($called,)* })
+            }
+        }
+    };
+}
+
+function_table! {
+    called {
+        fmi2GetTypesPlatform: unsafe extern "C" fn() -> *const c_char,
+        fmi2GetVersion: unsafe extern "C" fn() -> *const c_char,
+        fmi2SetDebugLogging:
+            unsafe extern "C" fn(fmi2Component, fmi2Boolean, usize, *const fmi2String) -> fmi2Status,
+        fmi2Instantiate: unsafe extern "C" fn(
+            fmi2String,
+            fmi2Type,
+            fmi2String,
+            fmi2String,
+            *const CallbackFunctions,
+            fmi2Boolean,
+            fmi2Boolean,
+        ) -> fmi2Component,
+        fmi2FreeInstance: unsafe extern "C" fn(fmi2Component),
+        fmi2SetupExperiment: unsafe extern "C" fn(
+            fmi2Component,
+            fmi2Boolean,
+            fmi2Real,
+            fmi2Real,
+            fmi2Boolean,
+            fmi2Real,
+        ) -> fmi2Status,
+        fmi2EnterInitializationMode: Transition,
+        fmi2ExitInitializationMode: Transition,
+        fmi2Terminate: Transition,
+        fmi2Reset: Transition,
+        fmi2GetReal: Get<fmi2Real>,
+        fmi2GetInteger: Get<fmi2Integer>,
+        fmi2GetBoolean: Get<fmi2Boolean>,
+        fmi2GetString: Get<fmi2String>,
+        fmi2SetReal: Set<fmi2Real>,
+        fmi2SetInteger: Set<fmi2Integer>,
+        fmi2SetBoolean: Set<fmi2Boolean>,
+        fmi2SetString: Set<fmi2String>,
+        fmi2GetFMUstate: unsafe extern "C" fn(fmi2Component, *mut fmi2FMUstate) -> fmi2Status,
+        fmi2SetFMUstate: unsafe extern "C" fn(fmi2Component, fmi2FMUstate) -> fmi2Status,
+        fmi2FreeFMUstate: unsafe extern "C" fn(fmi2Component, *mut fmi2FMUstate) -> fmi2Status,
+        fmi2SerializedFMUstateSize:
+            unsafe extern "C" fn(fmi2Component, fmi2FMUstate, *mut usize) -> fmi2Status,
+        fmi2SerializeFMUstate:
+            unsafe extern "C" fn(fmi2Component, fmi2FMUstate, *mut fmi2Byte, usize) -> fmi2Status,
+        fmi2DeSerializeFMUstate:
+            unsafe extern "C" fn(fmi2Component, *const fmi2Byte, usize, *mut fmi2FMUstate) -> fmi2Status,
+        fmi2DoStep: unsafe extern "C" fn(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean) -> fmi2Status,
+    }
+    looked_up {
+        fmi2GetDirectionalDerivative,
+        fmi2SetRealInputDerivatives,
+        fmi2GetRealOutputDerivatives,
+        fmi2CancelStep,
+        fmi2GetStatus,
+        fmi2GetRealStatus,
+        fmi2GetIntegerStatus,
+        fmi2GetBooleanStatus,
+        fmi2GetStringStatus,
+    }
+}
+
+/// Why a binary cannot be used.
+#[derive(Debug)]
+pub enum LoadError {
+    /// dlopen failed; its message.
+    Open(String),
+    /// The FMI functions the binary does not export.
+    Missing(Vec<&'static str>),
+}
+
+/// A loaded FMU binary and its function table.
+pub struct Binary {
+    functions: Functions,
+    /// Dropped after `functions`: unloading comes last.
+    _library: libloading::os::unix::Library,
+}
+
+impl Binary {
+    /// Loads the shared library at `path` (RTLD_NOW | RTLD_LOCAL: unresolved
+    /// symbols are reported now, and two FMUs' equal names do not clash).
+    pub fn load(path: &Path) -> Result<Binary, LoadError> {
+        use libloading::os::unix::{Library, RTLD_LOCAL, RTLD_NOW};
+        // SAFETY: loading runs the library's initialisers. The binary is the
+        // FMU the caller chose to import; trusting its code is what importing
+        // an FMU means, as with every FMI importer.
+        let library = unsafe { Library::open(Some(path), RTLD_NOW | RTLD_LOCAL) }
+            .map_err(|e| LoadError::Open(e.to_string()))?;
+        let functions = Functions::resolve(&library).map_err(LoadError::Missing)?;
+        Ok(Binary {
+            functions,
+            _library: library,
+        })
+    }
+
+    /// fmi2GetVersion: "2.0" for an FMI 2.0 binary.
+    pub fn version(&self) -> Option<String> {
+        // SAFETY: takes no arguments; returns NULL or a static C string.
+        unsafe { text((self.functions.fmi2GetVersion)()) }
+    }
+
+    /// fmi2GetTypesPlatform: "default" for the standard's fmi2TypesPlatform.h.
+    pub fn types_platform(&self) -> Option<String> {
+        // SAFETY: takes no arguments; returns NULL or a static C string.
+        unsafe { text((self.functions.fmi2GetTypesPlatform)()) }
+    }
+}
+
+/// Loads the shared library at `path` into the global namespace
+/// (RTLD_NOW | RTLD_GLOBAL) and keeps it for the life of the process, so
+/// binaries loaded later resolve their undefined symbols against it.
+pub fn preload_global(path: &Path) -> Result<(), String> {
+    use libloading::os::unix::{Library, RTLD_GLOBAL, RTLD_NOW};
+    // SAFETY: loading runs the library's initialisers; the caller names a
+    // library meant to be shared by the process, such as libpython.
+    let library =
+        unsafe { Library::open(Some(path), RTLD_NOW | RTLD_GLOBAL) }.map_err(|e| e.to_string())?;
+    // Never closed: FMUs bind to its symbols for as long as they are loaded.
+    let _handle = library.into_raw();
+    Ok(())
+}
+
+/// A state an instance made, as fmi2GetFMUstate or fmi2DeSerializeFMUstate
+/// returned it; only the instance's [`Component`] dereferences it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct StateId(usize);
+
+/// The strings fmi2Instantiate reads; kept for the instance's lifetime, as
+/// an FMU may keep the pointers.
+pub struct InstantiateArgs {
+    pub name: CString,
+    pub guid: CString,
+    pub resource_location: CString,
+    pub logging_on: bool,
+}
+
+/// One FMU instance (an `fmi2Component`). Each call takes `&mut self`: FMI
+/// forbids concurrent calls on one instance. Dropping it frees its states and
+/// then the instance, once.
+pub struct Component {
+    raw: NonNull<c_void>,
+    /// The states made and not freed, freed before the instance.
+    states: Vec<NonNull<c_void>>,
+    binary: Arc<Binary>,
+    /// Boxed: the FMU holds pointers to them until fmi2FreeInstance returns
+    /// (in Drop, before the fields are dropped).
+    _callbacks: Box<CallbackFunctions>,
+    _environment: Box<Environment>,
+    _args: InstantiateArgs,
+}
+
+// SAFETY: the FMI 2.0 standard ties an instance to no thread; it only
+// forbids concurrent calls on one instance, which `&mut self` on every call
+// rules out. The environment's log book is Sync, as the FMU may log from
+// any thread, and the binary's function table is plain function pointers.
+unsafe impl Send for Component {}
+
+impl Component {
+    /// fmi2Instantiate for Co-Simulation, invisible; messages go to `book`.
+    /// `None` when the FMU returns NULL (its messages are in `book`).
+    pub fn instantiate(
+        binary: Arc<Binary>,
+        args: InstantiateArgs,
+        book: Arc<LogBook>,
+    ) -> Option<Component> {
+        let mut environment = Box::new(Environment {
+            sink: log_sink,
+            book,
+        });
+        let callbacks = Box::new(CallbackFunctions {
+            logger: Some(harness_fmi2_logger),
+            allocate_memory: Some(harness_fmi2_allocate),
+            free_memory: Some(harness_fmi2_free),
+            step_finished: None,
+            component_environment: &mut *environment as *mut Environment as *mut c_void,
+        });
+        // SAFETY: the strings are NUL-terminated, and they, the callbacks and
+        // the environment stay where they are until the instance is freed
+        // (they move into the Component, which frees it in Drop).
+        let raw = unsafe {
+            (binary.functions.fmi2Instantiate)(
+                args.name.as_ptr(),
+                FMI2_COSIMULATION,
+                args.guid.as_ptr(),
+                args.resource_location.as_ptr(),
+                &*callbacks,
+                0,
+                fmi2Boolean::from(args.logging_on),
+            )
+        };
+        NonNull::new(raw).map(|raw| Component {
+            raw,
+            states: Vec::new(),
+            binary,
+            _callbacks: callbacks,
+            _environment: environment,
+            _args: args,
+        })
+    }
+
+    fn functions(&self) -> &Functions {
+        &self.binary.functions
+    }
+
+    pub fn set_debug_logging(&mut self, logging_on: bool, categories: &[&CStr]) -> c_int {
+        let pointers: Vec<fmi2String> = categories.iter().map(|c| c.as_ptr()).collect();
+        // SAFETY: a live instance; `pointers` holds `len` NUL-terminated strings.
+        unsafe {
+            (self.functions().fmi2SetDebugLogging)(
+                self.raw.as_ptr(),
+                fmi2Boolean::from(logging_on),
+                pointers.len(),
+                pointers.as_ptr(),
+            )
+        }
+    }
+
+    /// fmi2SetupExperiment without a tolerance.
+    pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> c_int {
+        // SAFETY: a live instance; plain values.
+        unsafe {
+            (self.functions().fmi2SetupExperiment)(
+                self.raw.as_ptr(),
+                0,
+                0.0,
+                start,
+                fmi2Boolean::from(stop.is_some()),
+                stop.unwrap_or(0.0),
+            )
+        }
+    }
+
+    fn transition(&mut self, function: Transition) -> c_int {
+        // SAFETY: a live instance; the function takes nothing else.
+        unsafe { function(self.raw.as_ptr()) }
+    }
+
+    pub fn enter_initialization_mode(&mut self) -> c_int {
+        self.transition(self.functions().fmi2EnterInitializationMode)
+    }
+
+    pub fn exit_initialization_mode(&mut self) -> c_int {
+        self.transition(self.functions().fmi2ExitInitializationMode)
+    }
+
+    pub fn terminate(&mut self) -> c_int {
+        self.transition(self.functions().fmi2Terminate)
+    }
+
+    pub fn reset(&mut self) -> c_int {
+        self.transition(self.functions().fmi2Reset)
+    }
+
+    fn get<T>(&mut self, function: Get<T>, vrs: &[u32], values: &mut [T]) -> c_int {
+        assert_eq!(vrs.len(), values.len(), "one value per value reference");
+        // SAFETY: a live instance; both arrays hold `vrs.len()` elements and
+        // `values` is not aliased.
+        unsafe {
+            function(
+                self.raw.as_ptr(),
+                vrs.as_ptr(),
+                vrs.len(),
+                values.as_mut_ptr(),
+            )
+        }
+    }
+
+    fn set<T>(&mut self, function: Set<T>, vrs: &[u32], values: &[T]) -> c_int {
+        assert_eq!(vrs.len(), values.len(), "one value per value reference");
+        // SAFETY: a live instance; both arrays hold `vrs.len()` elements.
+        unsafe { function(self.raw.as_ptr(), vrs.as_ptr(), vrs.len(), values.as_ptr()) }
+    }
+
+    pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> c_int {
+        self.get(self.functions().fmi2GetReal, vrs, values)
+    }
+
+    pub fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> c_int {
+        self.get(self.functions().fmi2GetInteger, vrs, values)
+    }
+
+    /// Booleans as fmi2Boolean (0 false, anything else true).
+    pub fn get_boolean(&mut self, vrs: &[u32], values: &mut [c_int]) -> c_int {
+        self.get(self.functions().fmi2GetBoolean, vrs, values)
+    }
+
+    /// The strings, copied at once (the FMU's pointers are valid only until
+    /// its next call); `None` where the FMU returned NULL.
+    pub fn get_string(&mut self, vrs: &[u32]) -> (c_int, Vec<Option<String>>) {
+        let mut pointers: Vec<fmi2String> = vec![ptr::null(); vrs.len()];
+        let status = self.get(self.functions().fmi2GetString, vrs, &mut pointers);
+        // SAFETY: each pointer is NULL (as initialised, or as the FMU set it)
+        // or a NUL-terminated string the FMU keeps valid until its next call.
+        let texts = pointers.iter().map(|&p| unsafe { text(p) }).collect();
+        (status, texts)
+    }
+
+    pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> c_int {
+        self.set(self.functions().fmi2SetReal, vrs, values)
+    }
+
+    pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> c_int {
+        self.set(self.functions().fmi2SetInteger, vrs, values)
+    }
+
+    pub fn set_boolean(&mut self, vrs: &[u32], values: &[c_int]) -> c_int {
+        self.set(self.functions().fmi2SetBoolean, vrs, values)
+    }
+
+    pub fn set_string(&mut self, vrs: &[u32], values: &[&CStr]) -> c_int {
+        let pointers: Vec<fmi2String> = values.iter().map(|c| c.as_ptr()).collect();
+        self.set(self.functions().fmi2SetString, vrs, &pointers)
+    }
+
+    /// fmi2DoStep. `noSetFMUStatePriorToCurrentPoint` is false: the harness
+    /// may set an earlier state later.
+    pub fn do_step(&mut self, current_time: f64, step_size: f64) -> c_int {
+        // SAFETY: a live instance; plain values.
+        unsafe { (self.functions().fmi2DoStep)(self.raw.as_ptr(), current_time, step_size, 0) }
+    }
+
+    /// Registers a state the FMU returned (a NULL one is none).
+    fn keep(&mut self, state: fmi2FMUstate) -> Option<StateId> {
+        let state = NonNull::new(state)?;
+        self.states.push(state);
+        Some(StateId(state.as_ptr() as usize))
+    }
+
+    /// The live state `id`, or `None` if this instance has no such state.
+    fn state(&self, id: StateId) -> Option<fmi2FMUstate> {
+        self.states
+            .iter()
+            .find(|s| s.as_ptr() as usize == id.0)
+            .map(|s| s.as_ptr())
+    }
+
+    /// fmi2GetFMUstate into a new state.
+    pub fn get_state(&mut self) -> (c_int, Option<StateId>) {
+        let mut state: fmi2FMUstate = ptr::null_mut();
+        // SAFETY: a live instance; a NULL *FMUstate asks for a new state.
+        let status = unsafe { (self.functions().fmi2GetFMUstate)(self.raw.as_ptr(), &mut state) };
+        (status, self.keep(state))
+    }
+
+    /// fmi2SetFMUstate; `None` if `id` is not a live state of this instance.
+    pub fn set_state(&mut self, id: StateId) -> Option<c_int> {
+        let state = self.state(id)?;
+        // SAFETY: a live instance and a live state it made.
+        Some(unsafe { (self.functions().fmi2SetFMUstate)(self.raw.as_ptr(), state) })
+    }
+
+    /// fmi2FreeFMUstate; `None` if `id` is not a live state of this instance.
+    pub fn free_state(&mut self, id: StateId) -> Option<c_int> {
+        let mut state = self.state(id)?;
+        self.states.retain(|s| s.as_ptr() != state);
+        // SAFETY: a live instance and a live state it made, forgotten above
+        // so it is freed once.
+        Some(unsafe { (self.functions().fmi2FreeFMUstate)(self.raw.as_ptr(), &mut state) })
+    }
+
+    /// fmi2SerializedFMUstateSize; `None` for an unknown `id`.
+    pub fn serialized_state_size(&mut self, id: StateId) -> Option<(c_int, usize)> {
+        let state = self.state(id)?;
+        let mut size = 0usize;
+        // SAFETY: a live instance, a live state, and room for one size_t.
+        let status = unsafe {
+            (self.functions().fmi2SerializedFMUstateSize)(self.raw.as_ptr(), state, &mut size)
+        };
+        Some((status, size))
+    }
+
+    /// fmi2SerializeFMUstate into `buffer`; `None` for an unknown `id`.
+    pub fn serialize_state(&mut self, id: StateId, buffer: &mut [u8]) -> Option<c_int> {
+        let state = self.state(id)?;
+        // SAFETY: a live instance, a live state, and `buffer.len()` writable bytes.
+        Some(unsafe {
+            (self.functions().fmi2SerializeFMUstate)(
+                self.raw.as_ptr(),
+                state,
+                buffer.as_mut_ptr() as *mut fmi2Byte,
+                buffer.len(),
+            )
+        })
+    }
+
+    /// fmi2DeSerializeFMUstate into a new state.
+    pub fn deserialize_state(&mut self, bytes: &[u8]) -> (c_int, Option<StateId>) {
+        let mut state: fmi2FMUstate = ptr::null_mut();
+        // SAFETY: a live instance, `bytes.len()` readable bytes, and a NULL
+        // *FMUstate for the new state.
+        let status = unsafe {
+            (self.functions().fmi2DeSerializeFMUstate)(
+                self.raw.as_ptr(),
+                bytes.as_ptr() as *const fmi2Byte,
+                bytes.len(),
+                &mut state,
+            )
+        };
+        (status, self.keep(state))
+    }
+}
+
+impl Drop for Component {
+    fn drop(&mut self) {
+        let free_state = self.functions().fmi2FreeFMUstate;
+        let free_instance = self.functions().fmi2FreeInstance;
+        for state in std::mem::take(&mut self.states) {
+            let mut state = state.as_ptr();
+            // SAFETY: a live state of this live instance, freed once (taken
+            // from the list). Its status cannot be acted on any more; the
+            // FMU's messages reach the log book.
+            unsafe { free_state(self.raw.as_ptr(), &mut state) };
+        }
+        // SAFETY: the live instance, freed exactly once, here; the environment
+        // and callbacks it uses are dropped only after this returns.
+        unsafe { free_instance(self.raw.as_ptr()) };
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Calls the C logger as an FMU would and returns the routed message.
+    fn route(call: impl FnOnce(*mut c_void)) -> String {
+        let book = Arc::new(LogBook::new("probe"));
+        let mut environment = Environment {
+            sink: log_sink,
+            book: Arc::clone(&book),
+        };
+        call(&mut environment as *mut Environment as *mut c_void);
+        let mut records = book.take();
+        assert_eq!(records.len(), 1, "one message per call");
+        let record = records.remove(0);
+        assert_eq!(record.instance, "probe");
+        assert_eq!(record.category, "logTest");
+        record.message
+    }
+
+    #[test]
+    fn the_c_logger_formats_printf_arguments() {
+        let (n, word, x) = (-42, "abc", std::f64::consts::PI);
+        let cword = CString::new(word).unwrap();
+        let message = route(|env| {
+            // SAFETY: the arguments match the conversions (%d int, %s C
+            // string, %.3f and %g double, %c int); the strings outlive the call.
+            unsafe {
+                harness_fmi2_logger(
+                    env,
+                    c"probe".as_ptr(),
+                    0,
+                    c"logTest".as_ptr(),
+                    c"%d %s %.3f %g %c 100%%".as_ptr(),
+                    n as c_int,
+                    cword.as_ptr(),
+                    x,
+                    x * 1e10,
+                    c_int::from(b'z'),
+                )
+            }
+        });
+        let expected = format!("{n} {word} {x:.3} {} z 100%", "3.14159e+10");
+        assert_eq!(message, expected);
+    }
+
+    #[test]
+    fn the_c_logger_formats_messages_of_any_length() {
+        // Longer than the C half's stack buffer, so it measures and allocates.
+        let long: String = (0..5000)
+            .map(|i| char::from(b'a' + (i % 26) as u8))
+            .collect();
+        let clong = CString::new(long.as_str()).unwrap();
+        let message = route(|env| {
+            // SAFETY: %s and %s take C strings, which outlive the call.
+            unsafe {
+                harness_fmi2_logger(
+                    env,
+                    c"probe".as_ptr(),
+                    1,
+                    c"logTest".as_ptr(),
+                    c"<%s|%s>".as_ptr(),
+                    clong.as_ptr(),
+                    clong.as_ptr(),
+                )
+            }
+        });
+        assert_eq!(message, format!("<{long}|{long}>"));
+    }
+
+    #[test]
+    fn the_c_logger_passes_escaped_messages_without_arguments() {
+        // What this project's FMUs send: '%' escaped as "%%", no arguments.
+        let message = route(|env| {
+            // SAFETY: the format has no conversion, so no argument is read.
+            unsafe {
+                harness_fmi2_logger(
+                    env,
+                    c"probe".as_ptr(),
+                    3,
+                    c"logTest".as_ptr(),
+                    c"rate 50%% of max".as_ptr(),
+                )
+            }
+        });
+        assert_eq!(message, "rate 50% of max");
+    }
+
+    #[test]
+    fn a_null_instance_name_and_invalid_utf8_arrive_readable() {
+        let message = route(|env| {
+            // SAFETY: the format has no conversion; a NULL instance name is
+            // what a careless FMU may pass.
+            unsafe {
+                harness_fmi2_logger(
+                    env,
+                    ptr::null(),
+                    0,
+                    c"logTest".as_ptr(),
+                    c"\xff bytes".as_ptr(),
+                )
+            }
+        });
+        assert_eq!(message, "\u{fffd} bytes");
+    }
+}

@@ -1,0 +1,346 @@
+//! Importing FMI 2.0 Co-Simulation FMUs from any exporter: unpack the
+//! archive, parse `modelDescription.xml`, load `binaries/linux64/<id>.so`
+//! and drive its instances through a safe, typed API.
+//!
+//! ```no_run
+//! use harness::fmu::Fmu;
+//!
+//! let fmu = Fmu::open("out/fmus/ArxPlant.fmu")?;
+//! let vr = |name: &str| fmu.description().variable(name).map(|v| v.value_reference);
+//! let (u, y) = (vr("u").unwrap(), vr("y").unwrap());
+//! let mut plant = fmu.instantiate("plant", false)?;
+//! plant.setup_experiment(0.0, None)?;
+//! plant.enter_initialization_mode()?;
+//! plant.exit_initialization_mode()?;
+//! let mut out = [0.0];
+//! for t in 0..10 {
+//!     plant.get_real(&[y], &mut out)?;
+//!     plant.set_real(&[u], &[1.0])?;
+//!     plant.do_step(f64::from(t), 1.0)?;
+//! }
+//! plant.terminate()?;
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
+//! Every failure names what failed: [`ImportError`] the file (and line and
+//! element in the model description), [`CallError`] the instance, the FMI
+//! function, the status and the messages the FMU logged during the call.
+//! An FMU's messages are also kept per instance ([`Instance::take_log`]) and
+//! echoed on standard error as [`set_echo`] says.
+
+mod archive;
+mod description;
+mod ffi;
+mod instance;
+mod log;
+
+pub use description::{
+    Causality, CoSimulation, DefaultExperiment, Dependencies, DescriptionError, Initial,
+    ModelDescription, NamingConvention, ScalarVariable, Unknown, Variability, VariableType,
+};
+pub use fmu_npc::fmi::status::{Fmi2Error, Fmi2Res, LogStatus};
+pub use instance::{CallError, Failure, Instance, State};
+pub use log::{Echo, LogRecord, set_echo};
+
+use crate::pack::PLATFORM;
+use archive::MODEL_DESCRIPTION;
+use ffi::{Binary, LoadError};
+use std::fmt;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::AtomicUsize;
+use tempfile::TempDir;
+
+/// An opened FMU: its unpacked files, model description and loaded binary.
+/// Instances keep what they need alive, so an `Fmu` may be dropped before
+/// its instances; the unpacked directory is removed when the last of them
+/// is gone.
+pub struct Fmu {
+    unpacked: Arc<Unpacked>,
+}
+
+/// What an [`Fmu`] and its instances share.
+struct Unpacked {
+    /// The .fmu file, for messages.
+    path: PathBuf,
+    description: ModelDescription,
+    /// `file:` URI of the `resources` folder, for fmi2Instantiate.
+    resource_location: String,
+    /// Instances not yet dropped, for canBeInstantiatedOnlyOncePerProcess.
+    live_instances: AtomicUsize,
+    binary: Arc<Binary>,
+    /// Declared last: removed after the binary is unloaded.
+    dir: TempDir,
+}
+
+impl Fmu {
+    /// Unpacks the .fmu at `path`, parses its model description and loads
+    /// its binary for this platform, checking that it is FMI 2.0 and exports
+    /// all 34 functions of FMI 2.0 for Co-Simulation.
+    pub fn open(path: impl AsRef<Path>) -> Result<Fmu, ImportError> {
+        let path = path.as_ref();
+        let fmu = path.to_path_buf();
+        let dir = archive::unpack(path)?;
+        let file = format!("{}:{MODEL_DESCRIPTION}", path.display());
+        let bytes = std::fs::read(dir.path().join(MODEL_DESCRIPTION)).map_err(|e| {
+            ImportError::Archive {
+                fmu: fmu.clone(),
+                problem: format!("cannot read the unpacked {MODEL_DESCRIPTION}: {e}"),
+            }
+        })?;
+        let description = ModelDescription::parse_bytes(&bytes, &file)?;
+
+        let binary = PathBuf::from("binaries")
+            .join(PLATFORM)
+            .join(format!("{}.so", description.co_simulation.model_identifier));
+        if !dir.path().join(&binary).is_file() {
+            return Err(ImportError::MissingBinary {
+                platforms: platforms(dir.path()),
+                fmu,
+                binary,
+            });
+        }
+        let loaded = Binary::load(&dir.path().join(&binary)).map_err(|e| match e {
+            LoadError::Open(problem) => {
+                let hint = if problem.contains("undefined symbol") {
+                    " (it expects a library in the process that is not loaded: load it \
+                     first with harness::fmu::preload_global, e.g. libpython for pythonfmu FMUs)"
+                } else {
+                    ""
+                };
+                ImportError::Binary {
+                    fmu: fmu.clone(),
+                    binary: binary.clone(),
+                    problem: format!("cannot load it: {problem}{hint}"),
+                }
+            }
+            LoadError::Missing(names) => ImportError::MissingFunctions {
+                fmu: fmu.clone(),
+                binary: binary.clone(),
+                names,
+            },
+        })?;
+        let reported = [
+            ("fmi2GetVersion", loaded.version(), "2.0"),
+            ("fmi2GetTypesPlatform", loaded.types_platform(), "default"),
+        ];
+        for (function, found, expected) in reported {
+            if found.as_deref() != Some(expected) {
+                return Err(ImportError::Binary {
+                    fmu,
+                    binary,
+                    problem: format!(
+                        "{function} returns {}, not \"{expected}\"",
+                        found.map_or("NULL".into(), |f| format!("\"{f}\""))
+                    ),
+                });
+            }
+        }
+        Ok(Fmu {
+            unpacked: Arc::new(Unpacked {
+                path: fmu,
+                description,
+                resource_location: file_uri(&dir.path().join("resources")),
+                live_instances: AtomicUsize::new(0),
+                binary: Arc::new(loaded),
+                dir,
+            }),
+        })
+    }
+
+    pub fn description(&self) -> &ModelDescription {
+        &self.unpacked.description
+    }
+
+    /// The .fmu file it was opened from.
+    pub fn path(&self) -> &Path {
+        &self.unpacked.path
+    }
+
+    /// Where the archive is unpacked (removed when the `Fmu` and all its
+    /// instances are dropped).
+    pub fn directory(&self) -> &Path {
+        self.unpacked.dir.path()
+    }
+
+    /// A new Co-Simulation instance (fmi2Instantiate, not visible).
+    /// `logging_on` lets the FMU send its debug categories to the logger.
+    pub fn instantiate(
+        &self,
+        instance_name: &str,
+        logging_on: bool,
+    ) -> Result<Instance, CallError> {
+        Instance::new(Arc::clone(&self.unpacked), instance_name, logging_on)
+    }
+}
+
+impl fmt::Debug for Fmu {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Fmu")
+            .field("path", &self.unpacked.path)
+            .field("model", &self.unpacked.description.model_name)
+            .finish_non_exhaustive()
+    }
+}
+
+/// The platform folders under `binaries/`.
+fn platforms(dir: &Path) -> Vec<String> {
+    let mut found: Vec<String> = std::fs::read_dir(dir.join("binaries"))
+        .into_iter()
+        .flatten()
+        .flatten()
+        .filter(|e| e.path().is_dir())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect();
+    found.sort();
+    found
+}
+
+/// `file:///...` for an absolute path, with every byte outside the URI's
+/// unreserved characters and `/` percent-encoded (RFC 3986, RFC 8089).
+fn file_uri(path: &Path) -> String {
+    let mut uri = String::from("file://");
+    for &b in path.as_os_str().as_encoded_bytes() {
+        if b.is_ascii_alphanumeric() || b"-._~/".contains(&b) {
+            uri.push(char::from(b));
+        } else {
+            uri.push_str(&format!("%{b:02X}"));
+        }
+    }
+    uri
+}
+
+/// Loads the shared library at `path` into the process's global namespace
+/// (dlopen RTLD_NOW | RTLD_GLOBAL) for good, so FMU binaries opened later
+/// find its symbols. pythonfmu FMUs need this: their binary uses libpython's
+/// symbols without linking it. Loading the same library again is harmless.
+pub fn preload_global(path: impl AsRef<Path>) -> Result<(), ImportError> {
+    let path = path.as_ref();
+    ffi::preload_global(path).map_err(|problem| ImportError::Preload {
+        library: path.to_path_buf(),
+        problem,
+    })
+}
+
+/// Why an FMU cannot be opened.
+#[derive(Debug)]
+pub enum ImportError {
+    /// The file cannot be read as a ZIP archive or unpacked.
+    Archive {
+        fmu: PathBuf,
+        problem: String,
+    },
+    /// An archive entry that would be written outside the unpack directory.
+    UnsafeEntry {
+        fmu: PathBuf,
+        entry: String,
+        rule: String,
+    },
+    MissingModelDescription {
+        fmu: PathBuf,
+    },
+    Description(DescriptionError),
+    /// No `binaries/linux64/<modelIdentifier>.so`; `platforms` are the
+    /// folders the FMU has.
+    MissingBinary {
+        fmu: PathBuf,
+        binary: PathBuf,
+        platforms: Vec<String>,
+    },
+    /// The binary cannot be loaded or is not FMI 2.0.
+    Binary {
+        fmu: PathBuf,
+        binary: PathBuf,
+        problem: String,
+    },
+    /// The binary lacks these FMI 2.0 functions.
+    MissingFunctions {
+        fmu: PathBuf,
+        binary: PathBuf,
+        names: Vec<&'static str>,
+    },
+    Preload {
+        library: PathBuf,
+        problem: String,
+    },
+}
+
+impl fmt::Display for ImportError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ImportError::Archive { fmu, problem } => write!(f, "{}: {problem}", fmu.display()),
+            ImportError::UnsafeEntry { fmu, entry, rule } => write!(
+                f,
+                "{}: refusing the archive: entry '{entry}': {rule}",
+                fmu.display()
+            ),
+            ImportError::MissingModelDescription { fmu } => write!(
+                f,
+                "{}: the archive has no {MODEL_DESCRIPTION} at its root, which every FMU must have",
+                fmu.display()
+            ),
+            ImportError::Description(e) => write!(f, "{e}"),
+            ImportError::MissingBinary {
+                fmu,
+                binary,
+                platforms,
+            } => {
+                let has = if platforms.is_empty() {
+                    "no binaries at all".to_string()
+                } else {
+                    format!("binaries for {} only", platforms.join(", "))
+                };
+                write!(
+                    f,
+                    "{}: no {} for this platform ({PLATFORM}); the FMU has {has}",
+                    fmu.display(),
+                    binary.display()
+                )
+            }
+            ImportError::Binary {
+                fmu,
+                binary,
+                problem,
+            } => write!(f, "{}: {}: {problem}", fmu.display(), binary.display()),
+            ImportError::MissingFunctions { fmu, binary, names } => write!(
+                f,
+                "{}: {} does not export {}, which FMI 2.0 for Co-Simulation requires",
+                fmu.display(),
+                binary.display(),
+                names.join(", ")
+            ),
+            ImportError::Preload { library, problem } => {
+                write!(f, "cannot preload {}: {problem}", library.display())
+            }
+        }
+    }
+}
+
+impl std::error::Error for ImportError {}
+
+impl From<DescriptionError> for ImportError {
+    fn from(e: DescriptionError) -> Self {
+        ImportError::Description(e)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn file_uris_percent_encode_what_is_not_unreserved() {
+        assert_eq!(
+            file_uri(Path::new("/tmp/a b/r%s/ü")),
+            "file:///tmp/a%20b/r%25s/%C3%BC"
+        );
+    }
+
+    #[test]
+    fn instances_and_states_may_move_between_threads() {
+        fn send_and_sync<T: Send + Sync>() {}
+        send_and_sync::<Fmu>();
+        send_and_sync::<Instance>();
+        send_and_sync::<State>();
+    }
+}

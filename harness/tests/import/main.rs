@@ -1,0 +1,11 @@
+//! The FMU import layer (`harness::fmu`) against real FMUs: this project's
+//! four, FMUs made by foreign exporters (pythonfmu, fmucontainer) during
+//! the run, and a cross-check with the independent `fmi` crate.
+//!
+//! One test binary, so the FMUs are packed once (see `common::fmus`).
+
+mod common;
+mod errors;
+mod foreign;
+mod our_fmus;
+mod rust_fmi;
