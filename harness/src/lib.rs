@@ -2,6 +2,8 @@
 //! systems of them, records and checks the results, and packs this
 //! project's own FMUs.
 
+pub mod fmu;
+pub mod master;
 pub mod pack;
 pub mod plot;
 pub mod schedule;

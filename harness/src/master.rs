@@ -1,0 +1,741 @@
+//! The fixed-step co-simulation master: runs an SSP system of FMI 2.0
+//! co-simulation FMUs, one communication point per step.
+//!
+//! At every communication point it moves values between the FMUs in the
+//! order of [`schedule`](crate::schedule), records the chosen variables, then
+//! steps every FMU. The step size is `--step`, else the common value of the
+//! components' `Ts` parameters, else the common `stepSize` of their default
+//! experiments.
+
+use crate::fmu::{
+    CallError, Causality, Dependencies, Fmu, Instance, ModelDescription, VariableType,
+};
+use crate::schedule::{self, ComponentPorts, Direction, Kind, Mode, Port, PortRef, Role, Source};
+use crate::ssp::{self, System, Value};
+use crate::table::Table;
+use std::collections::HashMap;
+use std::fmt;
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+/// What `run` is asked to do.
+pub struct RunOptions {
+    /// Overrides the system's stop time.
+    pub stop_time: Option<f64>,
+    /// Overrides the step size.
+    pub step: Option<f64>,
+    /// Values for inputs no connection feeds, by column `component.variable`.
+    pub input: Option<(PathBuf, Table)>,
+    /// Variables to record as `component.variable`; `None`: every output of
+    /// every component and every input fed from `input`.
+    pub record: Option<Vec<String>>,
+    pub mode: Mode,
+    /// Lets the FMUs send their debug categories to the log.
+    pub fmu_logging: bool,
+    /// Records non-finite values instead of stopping at the first one.
+    pub allow_non_finite: bool,
+    /// Called after each communication point with (done, total).
+    pub progress: Option<Box<dyn Fn(usize, usize)>>,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        RunOptions {
+            stop_time: None,
+            step: None,
+            input: None,
+            record: None,
+            mode: Mode::DependencyOrder,
+            fmu_logging: false,
+            allow_non_finite: false,
+            progress: None,
+        }
+    }
+}
+
+/// The packet counters of a network channel at the end of a run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ChannelCounts {
+    pub component: String,
+    pub sent: i64,
+    pub delivered: i64,
+    pub dropped: i64,
+    pub superseded: i64,
+}
+
+/// What a finished run produced.
+pub struct RunReport {
+    pub table: Table,
+    pub step: f64,
+    pub wall_time: Duration,
+    /// Time spent inside FMI calls.
+    pub fmu_time: Duration,
+    pub channels: Vec<ChannelCounts>,
+    /// Columns worth plotting by default: outputs that depend on no input
+    /// (a plant's outputs) and inputs fed from the input file.
+    pub default_plot: Vec<String>,
+}
+
+/// Why a run stopped, and the samples it recorded before.
+#[derive(Debug)]
+pub struct RunError {
+    pub message: String,
+    /// Every sample recorded before the fault.
+    pub recorded: Option<Table>,
+}
+
+impl fmt::Display for RunError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+impl std::error::Error for RunError {}
+
+fn fail<T>(message: impl Into<String>) -> Result<T, RunError> {
+    Err(RunError {
+        message: message.into(),
+        recorded: None,
+    })
+}
+
+fn kind_of(ty: &VariableType) -> Option<Kind> {
+    match ty {
+        VariableType::Real { .. } => Some(Kind::Real),
+        VariableType::Integer { .. } | VariableType::Enumeration { .. } => Some(Kind::Integer),
+        VariableType::Boolean { .. } => Some(Kind::Boolean),
+        VariableType::String { .. } => None,
+    }
+}
+
+/// The start value of a variable as the signal store holds it.
+fn start_value(ty: &VariableType) -> f64 {
+    match ty {
+        VariableType::Real { start } => start.unwrap_or(0.0),
+        VariableType::Integer { start } | VariableType::Enumeration { start, .. } => {
+            f64::from(start.unwrap_or(0))
+        }
+        VariableType::Boolean { start } => f64::from(u8::from(start.unwrap_or(false))),
+        VariableType::String { .. } => 0.0,
+    }
+}
+
+/// The connectable and readable variables of one model, with the
+/// dependencies `<ModelStructure><Outputs>` declares.
+fn ports(name: &str, description: &ModelDescription) -> ComponentPorts {
+    // Ports are the non-String variables; remember where each one sits.
+    let mut port_of_variable: HashMap<usize, usize> = HashMap::new();
+    let mut ports = Vec::new();
+    for (i, v) in description.variables.iter().enumerate() {
+        if let Some(kind) = kind_of(&v.ty) {
+            port_of_variable.insert(i, ports.len());
+            ports.push(Port {
+                name: v.name.clone(),
+                value_reference: v.value_reference,
+                kind,
+                role: match v.causality {
+                    Causality::Input => Role::Input,
+                    // Outputs not listed in ModelStructure may depend on anything.
+                    Causality::Output => Role::Output { depends_on: None },
+                    _ => Role::Other,
+                },
+            });
+        }
+    }
+    for unknown in &description.outputs {
+        let Some(&p) = unknown
+            .index
+            .checked_sub(1)
+            .and_then(|i| port_of_variable.get(&i))
+        else {
+            continue;
+        };
+        let depends_on = match &unknown.dependencies {
+            Dependencies::All => None,
+            Dependencies::Only(list) => Some(
+                list.iter()
+                    .filter_map(|&d| d.checked_sub(1).and_then(|i| port_of_variable.get(&i)))
+                    .copied()
+                    .filter(|&q| ports[q].role == Role::Input)
+                    .collect(),
+            ),
+        };
+        if let Role::Output { .. } = ports[p].role {
+            ports[p].role = Role::Output { depends_on };
+        }
+    }
+    ComponentPorts {
+        name: name.to_string(),
+        ports,
+    }
+}
+
+/// A system ready to run: its FMUs opened and its variables resolved.
+struct Resolved<'s> {
+    system: &'s System,
+    fmus: Vec<std::rc::Rc<Fmu>>,
+    components: Vec<ComponentPorts>,
+    index: HashMap<(usize, String), usize>,
+}
+
+impl<'s> Resolved<'s> {
+    fn open(system: &'s System) -> Result<Self, RunError> {
+        let mut by_source: HashMap<PathBuf, std::rc::Rc<Fmu>> = HashMap::new();
+        let mut fmus = Vec::new();
+        let mut components = Vec::new();
+        for c in &system.components {
+            let fmu = match by_source.get(&c.source) {
+                Some(f) => std::rc::Rc::clone(f),
+                None => {
+                    let opened = Fmu::open(&c.source).map_err(|e| RunError {
+                        message: format!(
+                            "{}:{}: component '{}': {e}",
+                            system.source.display(),
+                            c.line,
+                            c.name
+                        ),
+                        recorded: None,
+                    })?;
+                    let f = std::rc::Rc::new(opened);
+                    by_source.insert(c.source.clone(), std::rc::Rc::clone(&f));
+                    f
+                }
+            };
+            components.push(ports(&c.name, fmu.description()));
+            fmus.push(fmu);
+        }
+        let mut index = HashMap::new();
+        for (ci, c) in components.iter().enumerate() {
+            for (pi, p) in c.ports.iter().enumerate() {
+                index.insert((ci, p.name.clone()), pi);
+            }
+        }
+        Ok(Resolved {
+            system,
+            fmus,
+            components,
+            index,
+        })
+    }
+
+    fn component(&self, name: &str) -> Option<usize> {
+        self.system.components.iter().position(|c| c.name == name)
+    }
+
+    /// `component.variable` (the component name may itself contain dots:
+    /// the longest matching component name wins).
+    fn port_by_full_name(&self, full: &str) -> Option<PortRef> {
+        let mut best: Option<PortRef> = None;
+        for (ci, c) in self.system.components.iter().enumerate() {
+            if let Some(variable) = full.strip_prefix(&c.name).and_then(|r| r.strip_prefix('.'))
+                && let Some(&p) = self.index.get(&(ci, variable.to_string()))
+                && best.is_none_or(|(b, _)| self.system.components[b].name.len() < c.name.len())
+            {
+                best = Some((ci, p));
+            }
+        }
+        best
+    }
+
+    fn port(&self, component: usize, variable: &str, line: usize) -> Result<PortRef, RunError> {
+        match self.index.get(&(component, variable.to_string())) {
+            Some(&p) => Ok((component, p)),
+            None => fail(format!(
+                "{}:{line}: connection: component '{}' ({}) has no Real, Integer or Boolean \
+                 variable '{variable}'",
+                self.system.source.display(),
+                self.system.components[component].name,
+                self.fmus[component].description().model_name
+            )),
+        }
+    }
+
+    fn full_name(&self, (c, p): PortRef) -> String {
+        format!(
+            "{}.{}",
+            self.components[c].name, self.components[c].ports[p].name
+        )
+    }
+}
+
+/// The step size: `--step`, else the components' common `Ts`, else their
+/// common default-experiment step.
+fn step_size(r: &Resolved, step: Option<f64>) -> Result<f64, RunError> {
+    if let Some(h) = step {
+        if h.is_finite() && h > 0.0 {
+            return Ok(h);
+        }
+        return fail(format!("--step {h}: the step size must be finite and > 0"));
+    }
+    let common = |values: Vec<(String, f64)>, what: &str| -> Result<Option<f64>, RunError> {
+        let Some((_, first)) = values.first().cloned() else {
+            return Ok(None);
+        };
+        if let Some((name, other)) = values
+            .iter()
+            .find(|(_, v)| (v - first).abs() > 1e-12 * first.abs())
+        {
+            let listed: Vec<String> = values.iter().map(|(n, v)| format!("{n} = {v}")).collect();
+            return fail(format!(
+                "the components disagree on the {what} ({other} for {name}): {}; give --step",
+                listed.join(", ")
+            ));
+        }
+        Ok(Some(first))
+    };
+    let mut ts = Vec::new();
+    for (ci, c) in r.system.components.iter().enumerate() {
+        let Some(v) = r.fmus[ci].description().variable("Ts") else {
+            continue;
+        };
+        let bound = c.parameters.iter().rev().find(|p| p.name == "Ts");
+        let value = match bound.map(|p| &p.value) {
+            Some(Value::Real(x)) => *x,
+            Some(Value::Integer(x)) => f64::from(*x),
+            _ => start_value(&v.ty),
+        };
+        ts.push((format!("{}.Ts", c.name), value));
+    }
+    if let Some(h) = common(ts, "sample period Ts")? {
+        return Ok(h);
+    }
+    let defaults: Vec<(String, f64)> = r
+        .system
+        .components
+        .iter()
+        .enumerate()
+        .filter_map(|(ci, c)| {
+            r.fmus[ci]
+                .description()
+                .default_experiment
+                .step_size
+                .map(|h| (c.name.clone(), h))
+        })
+        .collect();
+    match common(defaults, "default step size")? {
+        Some(h) => Ok(h),
+        None => {
+            fail("no step size: no component has a Ts parameter or a default step; give --step")
+        }
+    }
+}
+
+/// Per-op buffers, allocated once.
+struct Buffers {
+    real: Vec<f64>,
+    integer: Vec<i32>,
+    boolean: Vec<bool>,
+}
+
+/// Runs the schedule's calls and the steps, and keeps the time spent in FMUs.
+struct Engine {
+    instances: Vec<Instance>,
+    buffers: Vec<Buffers>,
+    fmu_time: Duration,
+}
+
+impl Engine {
+    fn exchange(&mut self, s: &schedule::Schedule, store: &mut [f64]) -> Result<(), CallError> {
+        let started = Instant::now();
+        for (op, b) in s.ops.iter().zip(self.buffers.iter_mut()) {
+            let fmu = &mut self.instances[op.component];
+            let vrs = &op.value_references;
+            match (op.direction, op.kind) {
+                (Direction::Get, Kind::Real) => {
+                    fmu.get_real(vrs, &mut b.real)?;
+                    for (slot, v) in op.slots.iter().zip(&b.real) {
+                        store[*slot] = *v;
+                    }
+                }
+                (Direction::Get, Kind::Integer) => {
+                    fmu.get_integer(vrs, &mut b.integer)?;
+                    for (slot, v) in op.slots.iter().zip(&b.integer) {
+                        store[*slot] = f64::from(*v);
+                    }
+                }
+                (Direction::Get, Kind::Boolean) => {
+                    fmu.get_boolean(vrs, &mut b.boolean)?;
+                    for (slot, v) in op.slots.iter().zip(&b.boolean) {
+                        store[*slot] = f64::from(u8::from(*v));
+                    }
+                }
+                (Direction::Set, Kind::Real) => {
+                    for (v, slot) in b.real.iter_mut().zip(&op.slots) {
+                        *v = store[*slot];
+                    }
+                    fmu.set_real(vrs, &b.real)?;
+                }
+                (Direction::Set, Kind::Integer) => {
+                    for (v, slot) in b.integer.iter_mut().zip(&op.slots) {
+                        *v = store[*slot] as i32;
+                    }
+                    fmu.set_integer(vrs, &b.integer)?;
+                }
+                (Direction::Set, Kind::Boolean) => {
+                    for (v, slot) in b.boolean.iter_mut().zip(&op.slots) {
+                        *v = store[*slot] != 0.0;
+                    }
+                    fmu.set_boolean(vrs, &b.boolean)?;
+                }
+            }
+        }
+        self.fmu_time += started.elapsed();
+        Ok(())
+    }
+
+    fn step(&mut self, time: f64, h: f64) -> Result<(), CallError> {
+        let started = Instant::now();
+        for fmu in &mut self.instances {
+            fmu.do_step(time, h)?;
+        }
+        self.fmu_time += started.elapsed();
+        Ok(())
+    }
+
+    /// Ends the run: fmi2Terminate where the instance can take it (errors
+    /// ignored: the run is over); dropping the instances frees them.
+    fn finish(self) {
+        for mut fmu in self.instances {
+            let _ = fmu.terminate();
+        }
+    }
+}
+
+/// Sets the parameter bindings of component `ci` (initialization mode).
+fn bind_parameters(r: &Resolved, ci: usize, fmu: &mut Instance) -> Result<(), RunError> {
+    let c = &r.system.components[ci];
+    let description = r.fmus[ci].description();
+    for p in &c.parameters {
+        let at = || {
+            format!(
+                "{}:{}: parameter '{}' of component '{}'",
+                r.system.source.display(),
+                p.line,
+                p.name,
+                c.name
+            )
+        };
+        let Some(v) = description.variable(&p.name) else {
+            return fail(format!(
+                "{}: {} has no such variable",
+                at(),
+                description.model_name
+            ));
+        };
+        if matches!(
+            v.causality,
+            Causality::Output | Causality::Local | Causality::Independent
+        ) {
+            return fail(format!(
+                "{}: it is {}, which cannot be set",
+                at(),
+                v.causality.xml_name()
+            ));
+        }
+        let vr = [v.value_reference];
+        let result = match (&v.ty, &p.value) {
+            (VariableType::Real { .. }, Value::Real(x)) => fmu.set_real(&vr, &[*x]),
+            (VariableType::Real { .. }, Value::Integer(x)) => fmu.set_real(&vr, &[f64::from(*x)]),
+            (
+                VariableType::Integer { .. } | VariableType::Enumeration { .. },
+                Value::Integer(x),
+            ) => fmu.set_integer(&vr, &[*x]),
+            (VariableType::Boolean { .. }, Value::Boolean(x)) => fmu.set_boolean(&vr, &[*x]),
+            (VariableType::String { .. }, Value::String(x)) => fmu.set_string(&vr, &[x.as_str()]),
+            (ty, value) => {
+                return fail(format!(
+                    "{}: a {} value for a {} variable",
+                    at(),
+                    value_type(value),
+                    ty.name()
+                ));
+            }
+        };
+        result.map_err(|e| RunError {
+            message: format!("{}: {e}", at()),
+            recorded: None,
+        })?;
+    }
+    Ok(())
+}
+
+fn value_type(v: &Value) -> &'static str {
+    match v {
+        Value::Real(_) => "Real",
+        Value::Integer(_) => "Integer",
+        Value::Boolean(_) => "Boolean",
+        Value::String(_) => "String",
+    }
+}
+
+/// Runs `system` with `options`.
+pub fn run(system: &System, options: &RunOptions) -> Result<RunReport, RunError> {
+    let wall = Instant::now();
+    let r = Resolved::open(system)?;
+
+    // Inputs fed by connections, then by the input file.
+    let mut inputs: Vec<(PortRef, Source)> = Vec::new();
+    for c in &system.connections {
+        let (Some(from_c), Some(to_c)) =
+            (r.component(&c.start_element), r.component(&c.end_element))
+        else {
+            return fail(format!(
+                "{}:{}: connection names an unknown component",
+                system.source.display(),
+                c.line
+            ));
+        };
+        let from = r.port(from_c, &c.start_connector, c.line)?;
+        let to = r.port(to_c, &c.end_connector, c.line)?;
+        inputs.push((to, Source::Port(from)));
+    }
+    let mut external_columns: Vec<(usize, PortRef)> = Vec::new();
+    if let Some((path, table)) = &options.input {
+        for (column, name) in table.columns.iter().enumerate() {
+            let Some(port) = r.port_by_full_name(name) else {
+                return fail(format!(
+                    "{}: column '{name}' names no variable of the system",
+                    path.display()
+                ));
+            };
+            if inputs.iter().any(|(t, _)| *t == port) {
+                return fail(format!(
+                    "{}: column '{name}': the input is already fed by a connection",
+                    path.display()
+                ));
+            }
+            if r.components[port.0].ports[port.1].role != Role::Input {
+                return fail(format!(
+                    "{}: column '{name}' is not an input",
+                    path.display()
+                ));
+            }
+            inputs.push((port, Source::External(external_columns.len())));
+            external_columns.push((column, port));
+        }
+    }
+
+    // What to record.
+    let recorded: Vec<PortRef> = match &options.record {
+        Some(names) => {
+            let mut refs = Vec::new();
+            for name in names {
+                match r.port_by_full_name(name) {
+                    Some(p) => refs.push(p),
+                    None => {
+                        return fail(format!(
+                            "--record: '{name}' names no Real, Integer or Boolean variable of the system"
+                        ));
+                    }
+                }
+            }
+            refs
+        }
+        None => {
+            let mut refs: Vec<PortRef> = Vec::new();
+            for (ci, c) in r.components.iter().enumerate() {
+                for (pi, p) in c.ports.iter().enumerate() {
+                    if matches!(p.role, Role::Output { .. }) {
+                        refs.push((ci, pi));
+                    }
+                }
+            }
+            refs.extend(external_columns.iter().map(|(_, p)| *p));
+            refs
+        }
+    };
+
+    let schedule =
+        schedule::build(&r.components, &inputs, &recorded, options.mode).map_err(|e| RunError {
+            message: format!("{}: {e}", system.source.display()),
+            recorded: None,
+        })?;
+
+    let h = step_size(&r, options.step)?;
+    let start = system.start_time.unwrap_or(0.0);
+    let Some(stop) = options.stop_time.or(system.stop_time) else {
+        return fail(format!(
+            "{}: no stop time: the system has no ssd:DefaultExperiment stopTime; give --stop-time",
+            system.source.display()
+        ));
+    };
+    if stop.is_nan() || stop < start {
+        return fail(format!("stop time {stop} is before the start time {start}"));
+    }
+    let last = ((stop - start) / h + 1e-9).floor() as usize;
+
+    // Instantiate and initialize.
+    let mut instances = Vec::new();
+    for (ci, c) in system.components.iter().enumerate() {
+        let mut fmu = r.fmus[ci]
+            .instantiate(&c.name, options.fmu_logging)
+            .map_err(|e| RunError {
+                message: e.to_string(),
+                recorded: None,
+            })?;
+        let init = (|| -> Result<(), RunError> {
+            let call = |e: CallError| RunError {
+                message: e.to_string(),
+                recorded: None,
+            };
+            fmu.setup_experiment(start, Some(stop)).map_err(call)?;
+            fmu.enter_initialization_mode().map_err(call)?;
+            bind_parameters(&r, ci, &mut fmu)?;
+            fmu.exit_initialization_mode().map_err(call)?;
+            Ok(())
+        })();
+        if let Err(e) = init {
+            Engine {
+                instances,
+                buffers: Vec::new(),
+                fmu_time: Duration::ZERO,
+            }
+            .finish();
+            return Err(e);
+        }
+        instances.push(fmu);
+    }
+
+    let buffers = schedule
+        .ops
+        .iter()
+        .map(|op| {
+            let n = op.slots.len();
+            Buffers {
+                real: vec![0.0; if op.kind == Kind::Real { n } else { 0 }],
+                integer: vec![0; if op.kind == Kind::Integer { n } else { 0 }],
+                boolean: vec![false; if op.kind == Kind::Boolean { n } else { 0 }],
+            }
+        })
+        .collect();
+    let mut engine = Engine {
+        instances,
+        buffers,
+        fmu_time: Duration::ZERO,
+    };
+
+    // The signal store starts at the inputs' start values, which external
+    // inputs keep until the first row of the input file.
+    let mut store = vec![0.0; schedule.slot_kinds.len()];
+    for (e, (_, port)) in external_columns.iter().enumerate() {
+        let v = &r.fmus[port.0].description().variables;
+        let name = &r.components[port.0].ports[port.1].name;
+        if let Some(var) = v.iter().find(|var| &var.name == name) {
+            store[schedule.slot_of_external[e]] = start_value(&var.ty);
+        }
+    }
+
+    let columns: Vec<String> = recorded.iter().map(|p| r.full_name(*p)).collect();
+    let record_slots: Vec<usize> = recorded.iter().map(|p| schedule.slot_of_port[p]).collect();
+    let mut table = Table::new(columns);
+    let tolerance = 1e-9 * h;
+    for n in 0..=last {
+        let time = start + n as f64 * h;
+        if let Some((_, input)) = &options.input
+            && let Some(row) = input.row_at(time, tolerance)
+        {
+            for (e, (column, _)) in external_columns.iter().enumerate() {
+                store[schedule.slot_of_external[e]] = row[*column];
+            }
+        }
+        let stopped = |engine: Engine, table: Table, message: String| {
+            engine.finish();
+            Err(RunError {
+                message,
+                recorded: Some(table),
+            })
+        };
+        if let Err(e) = engine.exchange(&schedule, &mut store) {
+            return stopped(engine, table, format!("at time {time} (sample {n}): {e}"));
+        }
+        let row: Vec<f64> = record_slots.iter().map(|&s| store[s]).collect();
+        if !options.allow_non_finite
+            && let Some(j) = row.iter().position(|v| !v.is_finite())
+        {
+            let name = table.columns[j].clone();
+            let v = row[j];
+            return stopped(
+                engine,
+                table,
+                format!(
+                    "{name} is {v} at sample {n} (time {time}); the run stops at the first \
+                     non-finite value (--allow-non-finite records them instead)"
+                ),
+            );
+        }
+        table.push(time, row);
+        if n < last
+            && let Err(e) = engine.step(time, h)
+        {
+            return stopped(engine, table, format!("at time {time} (sample {n}): {e}"));
+        }
+        if let Some(progress) = &options.progress {
+            progress(n + 1, last + 1);
+        }
+    }
+
+    let channels = channel_counts(&r, &mut engine);
+    let default_plot = recorded
+        .iter()
+        .filter(|p| {
+            let port = &r.components[p.0].ports[p.1];
+            port.kind == Kind::Real
+                && (port.role == Role::Input
+                    || port.role
+                        == (Role::Output {
+                            depends_on: Some(vec![]),
+                        }))
+        })
+        .map(|p| r.full_name(*p))
+        .collect();
+    let fmu_time = engine.fmu_time;
+    engine.finish();
+    Ok(RunReport {
+        table,
+        step: h,
+        wall_time: wall.elapsed(),
+        fmu_time,
+        channels,
+        default_plot,
+    })
+}
+
+/// The counters of every component that has the outputs of a network
+/// channel (`sent`, `delivered`, `dropped`, `superseded`).
+fn channel_counts(r: &Resolved, engine: &mut Engine) -> Vec<ChannelCounts> {
+    const COUNTERS: [&str; 4] = ["sent", "delivered", "dropped", "superseded"];
+    let mut found = Vec::new();
+    for (ci, c) in r.system.components.iter().enumerate() {
+        let d = r.fmus[ci].description();
+        let vrs: Option<Vec<u32>> = COUNTERS
+            .iter()
+            .map(|n| {
+                d.variable(n)
+                    .filter(|v| {
+                        v.causality == Causality::Output && kind_of(&v.ty) == Some(Kind::Integer)
+                    })
+                    .map(|v| v.value_reference)
+            })
+            .collect();
+        let Some(vrs) = vrs else { continue };
+        let mut values = [0i32; 4];
+        if engine.instances[ci].get_integer(&vrs, &mut values).is_ok() {
+            found.push(ChannelCounts {
+                component: c.name.clone(),
+                sent: i64::from(values[0]),
+                delivered: i64::from(values[1]),
+                dropped: i64::from(values[2]),
+                superseded: i64::from(values[3]),
+            });
+        }
+    }
+    found
+}
+
+/// Loads the SSP system at `path`.
+pub fn load(path: &std::path::Path) -> Result<System, RunError> {
+    ssp::load(path).map_err(|e| RunError {
+        message: e.to_string(),
+        recorded: None,
+    })
+}
