@@ -1,16 +1,23 @@
-//! The project's command line: packs the FMUs and regenerates their model
-//! descriptions.
+//! The project's command line: runs SSP systems of FMI 2.0 co-simulation
+//! FMUs, packs the NPC FMUs and regenerates their model descriptions.
 
-use clap::{Parser, Subcommand};
-use harness::pack;
-use std::path::PathBuf;
+use clap::{Args, Parser, Subcommand};
+use harness::fmu::preload_global;
+use harness::master::{self, RunOptions, RunReport};
+use harness::plot::{Curve, plot_curves};
+use harness::schedule::Mode;
+use harness::table::Table;
+use harness::{pack, ssp};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 #[derive(Parser)]
 #[command(
     name = "harness",
     version,
-    about = "Co-simulation harness for the NPC FMUs"
+    about = "Co-simulation harness for FMI 2.0 co-simulation FMUs"
 )]
 struct Cli {
     #[command(subcommand)]
@@ -19,12 +26,20 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Run an SSP system (.ssd or .ssp) with a fixed step.
+    Run(RunArgs),
+    /// Write an SSP system with the connector shorthand expanded to plain SSP 1.0.
+    Expand {
+        system: PathBuf,
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Write NpcGenerator, NpcCompensator, NetworkDelay and ArxPlant .fmu files.
     Pack {
         /// Folder for the .fmu files.
         #[arg(long, default_value = "out/fmus")]
         out: PathBuf,
-        /// The FMU binary (default: libfmu_npc.so next to this executable).
+        /// The FMU binary (default: libfmu_npc.so built with this executable).
         #[arg(long)]
         binary: Option<PathBuf>,
     },
@@ -35,8 +50,208 @@ enum Command {
     },
 }
 
-fn run(cli: Cli) -> Result<(), String> {
+#[derive(Args)]
+struct RunArgs {
+    /// The system: SystemStructure.ssd, another .ssd file, or a .ssp archive.
+    system: PathBuf,
+    /// Stop time (default: the system's DefaultExperiment stopTime).
+    #[arg(long)]
+    stop_time: Option<f64>,
+    /// Step size (default: the components' common Ts, else their default step).
+    #[arg(long)]
+    step: Option<f64>,
+    /// Values for unconnected inputs: CSV with `time` then `component.variable`
+    /// columns; each sample takes the last row at or before its time.
+    #[arg(long)]
+    input: Option<PathBuf>,
+    /// Write the recorded signals to this CSV file.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Draw the signals into this PNG (default: each output that depends on
+    /// no input, such as a plant's, and the inputs read from --input).
+    #[arg(long)]
+    plot: Option<PathBuf>,
+    /// Signals to plot instead of the default, comma separated.
+    #[arg(long, value_delimiter = ',')]
+    plot_signals: Option<Vec<String>>,
+    /// Variables to record, comma separated `component.variable` (default:
+    /// every output and the inputs read from --input).
+    #[arg(long, value_delimiter = ',')]
+    record: Option<Vec<String>>,
+    /// Compare with this CSV; exit non-zero at the first difference.
+    #[arg(long)]
+    expect: Option<PathBuf>,
+    /// Relative tolerance of --expect.
+    #[arg(long, default_value_t = 1e-9)]
+    rtol: f64,
+    /// Absolute tolerance of --expect.
+    #[arg(long, default_value_t = 1e-12)]
+    atol: f64,
+    /// Jacobi stepping: every output read before any input is set.
+    #[arg(long)]
+    jacobi: bool,
+    /// Let the FMUs log their debug categories.
+    #[arg(long)]
+    fmu_logging: bool,
+    /// Record NaN and infinite values instead of stopping at the first.
+    #[arg(long)]
+    allow_non_finite: bool,
+    /// Shared libraries to load globally first (e.g. libpython for pythonfmu FMUs).
+    #[arg(long)]
+    preload: Vec<PathBuf>,
+}
+
+/// Where the samples of a run that failed are written: next to --out, under
+/// a name that cannot pass for a complete result.
+fn incomplete_path(out: &Path) -> PathBuf {
+    let stem = out
+        .file_stem()
+        .map_or("results".into(), |s| s.to_string_lossy().into_owned());
+    out.with_file_name(format!("{stem}.incomplete.csv"))
+}
+
+fn summary(system: &ssp::System, report: &RunReport) -> String {
+    let samples = report.table.times.len();
+    let looped = report.loop_time.as_secs_f64().max(1e-12);
+    let share = 100.0 * report.fmu_time.as_secs_f64() / looped;
+    let mut text = format!(
+        "{}: {samples} samples of {} s from {} to {} in {:.3} s ({:.3} s of them stepping: \
+         {:.0} samples/s, {share:.0} % inside FMI calls).",
+        system.document_name,
+        report.step,
+        report.table.times.first().copied().unwrap_or(0.0),
+        report.table.times.last().copied().unwrap_or(0.0),
+        report.wall_time.as_secs_f64(),
+        looped,
+        samples as f64 / looped,
+    );
+    for c in &report.channels {
+        text.push_str(&format!(
+            " {}: {} packets sent, {} delivered, {} dropped, {} superseded.",
+            c.component, c.sent, c.delivered, c.dropped, c.superseded
+        ));
+    }
+    text
+}
+
+fn plot(path: &Path, system: &ssp::System, table: &Table, names: &[String]) -> Result<(), String> {
+    let mut curves = Vec::new();
+    let columns: Vec<Vec<f64>> = names
+        .iter()
+        .map(|n| match table.columns.iter().position(|c| c == n) {
+            Some(j) => Ok(table.rows.iter().map(|r| r[j]).collect()),
+            None => Err(format!("--plot-signals: '{n}' was not recorded")),
+        })
+        .collect::<Result<_, _>>()?;
+    for (name, values) in names.iter().zip(&columns) {
+        curves.push(Curve { name, values });
+    }
+    plot_curves(path, &system.document_name, &table.times, &curves)
+}
+
+fn run(args: RunArgs) -> Result<(), String> {
+    for lib in &args.preload {
+        preload_global(lib).map_err(|e| e.to_string())?;
+    }
+    let system = master::load(&args.system).map_err(|e| e.to_string())?;
+    let input = match &args.input {
+        Some(path) => Some((path.clone(), Table::read(path).map_err(|e| e.to_string())?)),
+        None => None,
+    };
+    let bar = std::io::stderr().is_terminal().then(|| {
+        let bar = ProgressBar::new(0);
+        bar.set_style(
+            ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} samples, {eta} left")
+                .expect("a valid template")
+                .progress_chars("=> "),
+        );
+        bar.set_message(system.document_name.clone());
+        bar
+    });
+    let progress_bar = bar.clone();
+    let options = RunOptions {
+        stop_time: args.stop_time,
+        step: args.step,
+        input,
+        record: args.record.clone(),
+        mode: if args.jacobi {
+            Mode::Jacobi
+        } else {
+            Mode::DependencyOrder
+        },
+        fmu_logging: args.fmu_logging,
+        allow_non_finite: args.allow_non_finite,
+        progress: progress_bar.map(|b| -> Box<dyn Fn(usize, usize)> {
+            Box::new(move |done, total| {
+                b.set_length(total as u64);
+                b.set_position(done as u64);
+            })
+        }),
+    };
+    let result = master::run(&system, &options);
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    let report = match result {
+        Ok(report) => report,
+        Err(error) => {
+            let mut message = error.message.clone();
+            if let (Some(out), Some(recorded)) = (&args.out, &error.recorded) {
+                let path = incomplete_path(out);
+                match recorded.write(&path) {
+                    Ok(()) => message.push_str(&format!(
+                        "\nthe {} samples recorded before the fault are in {} (not in {})",
+                        recorded.times.len(),
+                        path.display(),
+                        out.display()
+                    )),
+                    Err(e) => {
+                        message.push_str(&format!("\nand writing the recorded samples failed: {e}"))
+                    }
+                }
+            }
+            return Err(message);
+        }
+    };
+    if let Some(out) = &args.out {
+        report.table.write(out).map_err(|e| e.to_string())?;
+    }
+    if let Some(path) = &args.plot {
+        let names = args
+            .plot_signals
+            .clone()
+            .unwrap_or_else(|| report.default_plot.clone());
+        plot(path, &system, &report.table, &names)?;
+    }
+    println!("{}", summary(&system, &report));
+    if let Some(expected) = &args.expect {
+        let golden = Table::read(expected).map_err(|e| e.to_string())?;
+        if let Some(mismatch) = report.table.first_mismatch(&golden, args.rtol, args.atol) {
+            return Err(format!(
+                "the result differs from {} (rtol {}, atol {}): {mismatch}",
+                expected.display(),
+                args.rtol,
+                args.atol
+            ));
+        }
+        println!(
+            "matches {} (rtol {}, atol {})",
+            expected.display(),
+            args.rtol,
+            args.atol
+        );
+    }
+    Ok(())
+}
+
+fn execute(cli: Cli) -> Result<(), String> {
     match cli.command {
+        Command::Run(args) => run(args),
+        Command::Expand { system, out } => {
+            let system = ssp::load(&system).map_err(|e| e.to_string())?;
+            let text = ssp::write_plain(&system);
+            std::fs::write(&out, text).map_err(|e| format!("writing {}: {e}", out.display()))
+        }
         Command::Pack { out, binary } => {
             let binary = match binary {
                 Some(b) => b,
@@ -45,18 +260,19 @@ fn run(cli: Cli) -> Result<(), String> {
             for path in pack::pack(&out, &binary)? {
                 println!("wrote {}", path.display());
             }
+            Ok(())
         }
         Command::ModelDescriptions { out } => {
             for path in pack::write_model_descriptions(&out)? {
                 println!("wrote {}", path.display());
             }
+            Ok(())
         }
     }
-    Ok(())
 }
 
 fn main() -> ExitCode {
-    match run(Cli::parse()) {
+    match execute(Cli::parse()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(message) => {
             eprintln!("harness: {message}");

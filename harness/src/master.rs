@@ -67,8 +67,11 @@ pub struct ChannelCounts {
 pub struct RunReport {
     pub table: Table,
     pub step: f64,
+    /// Opening the FMUs, instantiating and initializing them, and the run.
     pub wall_time: Duration,
-    /// Time spent inside FMI calls.
+    /// The run alone: from the first communication point to the last.
+    pub loop_time: Duration,
+    /// The part of `loop_time` spent inside FMI calls.
     pub fmu_time: Duration,
     pub channels: Vec<ChannelCounts>,
     /// Columns worth plotting by default: outputs that depend on no input
@@ -629,6 +632,7 @@ pub fn run(system: &System, options: &RunOptions) -> Result<RunReport, RunError>
     let record_slots: Vec<usize> = recorded.iter().map(|p| schedule.slot_of_port[p]).collect();
     let mut table = Table::new(columns);
     let tolerance = 1e-9 * h;
+    let loop_started = Instant::now();
     for n in 0..=last {
         let time = start + n as f64 * h;
         if let Some((_, input)) = &options.input
@@ -674,6 +678,7 @@ pub fn run(system: &System, options: &RunOptions) -> Result<RunReport, RunError>
         }
     }
 
+    let loop_time = loop_started.elapsed();
     let channels = channel_counts(&r, &mut engine);
     let default_plot = recorded
         .iter()
@@ -694,6 +699,7 @@ pub fn run(system: &System, options: &RunOptions) -> Result<RunReport, RunError>
         table,
         step: h,
         wall_time: wall.elapsed(),
+        loop_time,
         fmu_time,
         channels,
         default_plot,
