@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Every test of the project, on a fresh machine: installs what the tests need
-# (a Python virtual environment with the pinned PyPI packages), then runs the
+# (Debian packages, a Python virtual environment with the pinned PyPI
+# packages; the Rust tests take pythonfmu and fmucontainer from it, or from
+# the venv named by NPC_PYTHON_VENV), then runs the
 # Rust checks and tests, packs the FMUs and runs the Python tests against them.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
@@ -8,6 +10,15 @@ ROOT=$PWD
 VENV=$ROOT/python/.venv
 
 step() { printf '\n== %s\n' "$*"; }
+
+step "Debian packages"
+# libclang-dev: bindgen in fmi-sys, the importer the harness's tests check against.
+if ! dpkg -s libclang-dev >/dev/null 2>&1; then
+    SUDO=""
+    [ "$(id -u)" -eq 0 ] || SUDO=sudo
+    $SUDO apt-get update -qq
+    $SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libclang-dev >/dev/null
+fi
 
 step "Python environment ($VENV)"
 [ -x "$VENV/bin/python" ] || python3 -m venv "$VENV"

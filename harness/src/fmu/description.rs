@@ -7,6 +7,7 @@
 use quick_xml::XmlVersion;
 use quick_xml::events::{BytesStart, Event};
 use quick_xml::reader::Reader;
+use std::collections::HashMap;
 use std::fmt;
 use std::path::Path;
 
@@ -350,9 +351,20 @@ impl<'t> Tag<'t> {
             .map(|(_, v)| v.as_str())
     }
 
+    fn missing(&self, name: &str) -> DescriptionError {
+        self.error(Some(name), "required, but missing".into())
+    }
+
     fn required(&self, name: &str) -> Parsed<&str> {
-        self.optional(name)
-            .ok_or_else(|| self.error(None, format!("the required attribute '{name}' is missing")))
+        self.optional(name).ok_or_else(|| self.missing(name))
+    }
+
+    fn required_parsed<T>(
+        &self,
+        name: &str,
+        parse: impl Fn(&str) -> Result<T, String>,
+    ) -> Parsed<T> {
+        self.parsed(name, parse)?.ok_or_else(|| self.missing(name))
     }
 
     /// An attribute read with `parse`, which says what it expects on failure.
@@ -442,8 +454,9 @@ struct Parser<'a> {
     log_categories: Vec<String>,
     default_experiment: Option<DefaultExperiment>,
     variables: Vec<ScalarVariable>,
-    /// Where each variable starts, to name both places of a duplicate name.
-    variable_offsets: Vec<usize>,
+    /// Where the variable of each name starts, to name both places of a
+    /// duplicate name.
+    variable_offsets: HashMap<String, usize>,
     pending: Option<PendingVariable>,
     unknowns: Vec<PendingUnknown>,
     /// The elements that may appear once and have.
@@ -463,7 +476,7 @@ impl<'a> Parser<'a> {
             log_categories: Vec::new(),
             default_experiment: None,
             variables: Vec::new(),
-            variable_offsets: Vec::new(),
+            variable_offsets: HashMap::new(),
             pending: None,
             unknowns: Vec::new(),
             seen: Vec::new(),
@@ -545,13 +558,13 @@ impl<'a> Parser<'a> {
             }
             (Some("ModelVariables"), "ScalarVariable") => {
                 let variable = scalar_variable(&tag)?;
-                if let Some(first) = self.variables.iter().position(|v| v.name == variable.name) {
+                if let Some(&first) = self.variable_offsets.get(&variable.name) {
                     return Err(tag.error(
                         Some("name"),
                         format!(
                             "'{}' is already the name of the variable on line {}",
                             variable.name,
-                            self.lines.line(self.variable_offsets[first])
+                            self.lines.line(first)
                         ),
                     ));
                 }
@@ -565,11 +578,11 @@ impl<'a> Parser<'a> {
                 }
             }
             (Some("ScalarVariable"), "Real" | "Integer" | "Boolean" | "String" | "Enumeration") => {
-                let ty = variable_type(&tag)?;
                 // A <ScalarVariable> outside <ModelVariables> is not ours to read.
                 let Some(pending) = self.pending.as_mut() else {
                     return Ok(());
                 };
+                let ty = variable_type(&tag)?;
                 if let Some(first) = &pending.ty {
                     return Err(tag.error(
                         None,
@@ -621,11 +634,12 @@ impl<'a> Parser<'a> {
                 ),
             )
         })?;
+        self.variable_offsets
+            .insert(pending.variable.name.clone(), pending.offset);
         self.variables.push(ScalarVariable {
             ty,
             ..pending.variable
         });
-        self.variable_offsets.push(pending.offset);
         Ok(())
     }
 
@@ -799,17 +813,10 @@ fn scalar_variable(tag: &Tag) -> Parsed<ScalarVariable> {
     if name.is_empty() {
         return Err(tag.error(Some("name"), "a variable's name must not be empty".into()));
     }
-    let value_reference = tag
-        .parsed(
-            "valueReference",
-            parse_integer("an unsigned 32-bit integer"),
-        )?
-        .ok_or_else(|| {
-            tag.error(
-                None,
-                "the required attribute 'valueReference' is missing".into(),
-            )
-        })?;
+    let value_reference = tag.required_parsed(
+        "valueReference",
+        parse_integer("an unsigned 32-bit integer"),
+    )?;
     Ok(ScalarVariable {
         name: name.to_string(),
         value_reference,
@@ -849,9 +856,7 @@ fn variable_type(tag: &Tag) -> Parsed<VariableType> {
 }
 
 fn unknown(tag: &Tag) -> Parsed<Unknown> {
-    let index = tag
-        .parsed("index", parse_integer("a variable index (1, 2, ...)"))?
-        .ok_or_else(|| tag.error(None, "the required attribute 'index' is missing".into()))?;
+    let index = tag.required_parsed("index", parse_integer("a variable index (1, 2, ...)"))?;
     let dependencies = match tag.optional("dependencies") {
         None => Dependencies::All,
         Some(list) => Dependencies::Only(
@@ -1108,8 +1113,8 @@ mod tests {
             "",
             "<fmiModelDescription",
             "fmiModelDescription",
-            None,
-            "'modelName' is missing",
+            Some("modelName"),
+            "required, but missing",
         );
         refused(
             "<CoSimulation",
@@ -1197,8 +1202,8 @@ mod tests {
             "",
             "<Enumeration",
             "Enumeration",
-            None,
-            "'declaredType' is missing",
+            Some("declaredType"),
+            "required, but missing",
         );
         refused(
             r#"index="4""#,

@@ -42,6 +42,7 @@ struct CallbackFunctions {
 }
 
 // The C half, compiled by build.rs from callbacks.c.
+// SAFETY: these declarations repeat callbacks.c's definitions exactly.
 unsafe extern "C" {
     fn harness_fmi2_logger(
         environment: *mut c_void,

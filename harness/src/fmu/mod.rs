@@ -136,11 +136,17 @@ impl Fmu {
                 });
             }
         }
+        let resources = std::path::absolute(dir.path().join("resources")).map_err(|e| {
+            ImportError::Archive {
+                fmu: fmu.clone(),
+                problem: format!("cannot make the resources path absolute: {e}"),
+            }
+        })?;
         Ok(Fmu {
             unpacked: Arc::new(Unpacked {
                 path: fmu,
                 description,
-                resource_location: file_uri(&dir.path().join("resources")),
+                resource_location: file_uri(&resources),
                 live_instances: AtomicUsize::new(0),
                 binary: Arc::new(loaded),
                 dir,

@@ -7,7 +7,7 @@ use std::fs::File;
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 use zip::write::SimpleFileOptions;
-use zip::{ZipArchive, ZipWriter};
+use zip::{CompressionMethod, ZipArchive, ZipWriter};
 
 /// What to do with one entry when copying an archive.
 enum Entry {
@@ -26,8 +26,10 @@ fn repack(dir: &Path, name: &str, edit: impl Fn(&str, &[u8]) -> Entry) -> PathBu
     let mut zip = ZipArchive::new(File::open(&source).unwrap()).unwrap();
     let path = dir.join(name);
     let mut out = ZipWriter::new(File::create(&path).unwrap());
+    // Stored, not deflated: compressing the debug binary takes seconds.
+    let stored = SimpleFileOptions::default().compression_method(CompressionMethod::Stored);
     let mut write = |name: &str, bytes: &[u8]| {
-        out.start_file(name, SimpleFileOptions::default()).unwrap();
+        out.start_file(name, stored).unwrap();
         out.write_all(bytes).unwrap();
     };
     for i in 0..zip.len() {
