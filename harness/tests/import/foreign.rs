@@ -19,7 +19,8 @@ fn venv() -> PathBuf {
         .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../python/.venv"))
 }
 
-/// `<venv>/bin/<name>`, else `name` on PATH.
+/// `<venv>/bin/<name>`, else `name` on PATH (saying so), else a failure
+/// that says where it looked.
 fn tool(name: &str) -> PathBuf {
     let in_venv = venv().join("bin").join(name);
     if in_venv.is_file() {
@@ -30,6 +31,13 @@ fn tool(name: &str) -> PathBuf {
         .flat_map(|p| std::env::split_paths(&p).collect::<Vec<_>>())
         .map(|dir| dir.join(name))
         .find(|p| p.is_file());
+    if let Some(found) = &on_path {
+        eprintln!(
+            "note: {name} is not in {}; using {} from PATH",
+            in_venv.display(),
+            found.display()
+        );
+    }
     on_path.unwrap_or_else(|| {
         panic!(
             "{name} is neither in {} nor on PATH: run scripts/test-all.sh (it creates \
@@ -63,7 +71,7 @@ struct Python {
 }
 
 fn python() -> Python {
-    let report = run(Command::new(tool("python")).args([
+    let report = run(Command::new(tool("python3")).args([
         "-c",
         "import sys, sysconfig\n\
          print(sys.base_prefix)\n\
