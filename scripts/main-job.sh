@@ -1,5 +1,13 @@
 #!/usr/bin/env bash
-# The main job: build the four FMUs into out/fmus/.
+# The main job: build the four FMUs, then run the paper's Example 1 (DC motor,
+# random network delays of 0..25 samples in both channels) through them with
+# the harness, writing out/example1_random25.csv and a plot like Fig. 4.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
-cargo run --release -p harness -- pack --out out/fmus
+cargo build --release -p harness
+./target/release/harness pack --out out/fmus
+./target/release/harness run tests/systems/example1_random25.ssd \
+    --input tests/systems/example1_reference.csv \
+    --out out/example1_random25.csv \
+    --plot out/example1_random25.png
+echo "wrote out/example1_random25.csv and out/example1_random25.png"

@@ -1,0 +1,276 @@
+//! The `harness` command line: regression checks, failures mid-run, and the
+//! errors a user sees for systems that cannot run.
+
+mod common;
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn harness(args: &[&str]) -> Output {
+    common::packed_fmus();
+    Command::new(env!("CARGO_BIN_EXE_harness"))
+        .args(args)
+        .current_dir(common::repo())
+        .output()
+        .expect("the harness runs")
+}
+
+fn text(o: &Output) -> String {
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+}
+
+fn scratch() -> tempfile::TempDir {
+    tempfile::tempdir().unwrap()
+}
+
+fn p(path: &Path) -> &str {
+    path.to_str().unwrap()
+}
+
+const RANDOM: &str = "tests/systems/example1_random25.ssd";
+const REFERENCE: &str = "tests/systems/example1_reference.csv";
+
+#[test]
+fn a_run_matches_its_golden_result_and_reports_a_changed_one() {
+    let ok = harness(&[
+        "run",
+        RANDOM,
+        "--input",
+        REFERENCE,
+        "--expect",
+        "tests/golden/example1_random25.csv",
+    ]);
+    assert!(ok.status.success(), "{}", text(&ok));
+    assert!(text(&ok).contains("matches"), "{}", text(&ok));
+    assert!(text(&ok).contains("fwd: 201 packets sent"), "{}", text(&ok));
+
+    // Change one value of the golden file: the first mismatch is named.
+    let dir = scratch();
+    let golden =
+        fs::read_to_string(common::repo().join("tests/golden/example1_random25.csv")).unwrap();
+    let mut lines: Vec<String> = golden.lines().map(str::to_string).collect();
+    let header: Vec<&str> = lines[0].split(',').collect();
+    let column = header.iter().position(|c| *c == "plant.y").unwrap();
+    let mut cells: Vec<String> = lines[120].split(',').map(str::to_string).collect();
+    cells[column] = format!("{}", cells[column].parse::<f64>().unwrap() + 1e-6);
+    lines[120] = cells.join(",");
+    let changed = dir.path().join("changed.csv");
+    fs::write(&changed, lines.join("\n") + "\n").unwrap();
+    let bad = harness(&["run", RANDOM, "--input", REFERENCE, "--expect", p(&changed)]);
+    assert!(!bad.status.success());
+    assert!(
+        text(&bad).contains("column plant.y, sample 119"),
+        "{}",
+        text(&bad)
+    );
+    // A looser tolerance accepts it.
+    let loose = harness(&[
+        "run",
+        RANDOM,
+        "--input",
+        REFERENCE,
+        "--expect",
+        p(&changed),
+        "--atol",
+        "1e-5",
+    ]);
+    assert!(loose.status.success(), "{}", text(&loose));
+}
+
+#[test]
+fn a_failing_fmu_call_mid_run_stops_cleanly_and_keeps_the_samples_before_it() {
+    let dir = scratch();
+    let input = dir.path().join("nan.csv");
+    fs::write(&input, "time,gen.r\n0,0\n24,1\n50,NaN\n").unwrap();
+    let out = dir.path().join("r.csv");
+    let o = harness(&["run", RANDOM, "--input", p(&input), "--out", p(&out)]);
+    assert!(!o.status.success());
+    let message = text(&o);
+    assert!(
+        message.contains("sample 50")
+            && message.contains("instance 'gen'")
+            && message.contains("fmi2SetReal")
+            && message.contains("'r' = NaN"),
+        "{message}"
+    );
+    assert!(
+        !out.exists(),
+        "no file that could pass for a complete result"
+    );
+    let kept = fs::read_to_string(dir.path().join("r.incomplete.csv")).unwrap();
+    assert_eq!(kept.lines().count(), 1 + 50, "the header and samples 0..49");
+}
+
+#[test]
+fn a_non_finite_recorded_value_stops_the_run_unless_allowed() {
+    // An unstable plant overflows: y(t) = 10 y(t-1) from y(0) = 1.
+    let dir = scratch();
+    let system = dir.path().join("overflow.ssd");
+    let fmu = common::packed_fmus().join("ArxPlant.fmu");
+    fs::write(
+        &system,
+        format!(
+            r#"<?xml version="1.0" encoding="UTF-8"?>
+<ssd:SystemStructureDescription version="1.0" name="overflow"
+    xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"
+    xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues">
+  <ssd:System name="overflow">
+    <ssd:Elements>
+      <ssd:Component name="plant" source="{}">
+        <ssd:ParameterBindings><ssd:ParameterBinding><ssd:ParameterValues>
+          <ssv:ParameterSet version="1.0" name="p"><ssv:Parameters>
+            <ssv:Parameter name="A[1]"><ssv:Real value="-10"/></ssv:Parameter>
+            <ssv:Parameter name="y0[0]"><ssv:Real value="1"/></ssv:Parameter>
+          </ssv:Parameters></ssv:ParameterSet>
+        </ssd:ParameterValues></ssd:ParameterBinding></ssd:ParameterBindings>
+      </ssd:Component>
+    </ssd:Elements>
+  </ssd:System>
+  <ssd:DefaultExperiment startTime="0" stopTime="400"/>
+</ssd:SystemStructureDescription>
+"#,
+            // A relative path: the reader rejects absolute ones.
+            relative(dir.path(), &fmu)
+        ),
+    )
+    .unwrap();
+    let stopped = harness(&["run", p(&system)]);
+    assert!(!stopped.status.success());
+    assert!(
+        text(&stopped).contains("plant.y is inf at sample 309"),
+        "{}",
+        text(&stopped)
+    );
+    let allowed = harness(&["run", p(&system), "--allow-non-finite"]);
+    assert!(allowed.status.success(), "{}", text(&allowed));
+}
+
+/// `to` relative to the folder `from`.
+fn relative(from: &Path, to: &Path) -> String {
+    let from = fs::canonicalize(from).unwrap();
+    let to = fs::canonicalize(to).unwrap();
+    let common = from
+        .components()
+        .zip(to.components())
+        .take_while(|(a, b)| a == b)
+        .count();
+    let ups = from.components().count() - common;
+    let mut path = PathBuf::new();
+    for _ in 0..ups {
+        path.push("..");
+    }
+    for c in to.components().skip(common) {
+        path.push(c);
+    }
+    path.to_string_lossy().into_owned()
+}
+
+#[test]
+fn an_algebraic_loop_is_reported_with_its_variables() {
+    // A zero-delay channel fed its own output: out.* depends on in.* now.
+    let dir = scratch();
+    let system = dir.path().join("loop.ssd");
+    let fmu = relative(dir.path(), &common::packed_fmus().join("NetworkDelay.fmu"));
+    fs::write(
+        &system,
+        format!(
+            r#"<?xml version="1.0" encoding="UTF-8"?>
+<ssd:SystemStructureDescription version="1.0" name="loop"
+    xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription">
+  <ssd:System name="loop">
+    <ssd:Elements><ssd:Component name="net" source="{fmu}"/></ssd:Elements>
+    <ssd:Connections>
+      <ssd:Connection startElement="net" startConnector="out.stamp" endElement="net" endConnector="in.stamp"/>
+    </ssd:Connections>
+  </ssd:System>
+  <ssd:DefaultExperiment startTime="0" stopTime="10"/>
+</ssd:SystemStructureDescription>
+"#
+        ),
+    )
+    .unwrap();
+    let o = harness(&["run", p(&system)]);
+    assert!(!o.status.success());
+    assert!(
+        text(&o).contains("algebraic loop")
+            && text(&o).contains("net.in.stamp")
+            && text(&o).contains("net.out.stamp"),
+        "{}",
+        text(&o)
+    );
+    // Jacobi stepping has no same-sample paths and runs.
+    let jacobi = harness(&["run", p(&system), "--jacobi"]);
+    assert!(jacobi.status.success(), "{}", text(&jacobi));
+}
+
+#[test]
+fn jacobi_stepping_delays_the_same_sample_paths() {
+    let dir = scratch();
+    let out = dir.path().join("jacobi.csv");
+    let o = harness(&[
+        "run",
+        "tests/systems/example1_delay_free.ssd",
+        "--input",
+        REFERENCE,
+        "--jacobi",
+        "--out",
+        p(&out),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let expect = harness(&[
+        "run",
+        "tests/systems/example1_delay_free.ssd",
+        "--input",
+        REFERENCE,
+        "--jacobi",
+        "--expect",
+        "tests/golden/example1_delay_free.csv",
+    ]);
+    assert!(
+        !expect.status.success(),
+        "Jacobi must differ from dependency order here"
+    );
+}
+
+#[test]
+fn expand_writes_plain_ssp_that_runs_the_same() {
+    let dir = scratch();
+    let plain = common::repo().join("tests/systems/expanded-for-test.ssd");
+    let o = harness(&["expand", RANDOM, "--out", p(&plain)]);
+    assert!(o.status.success(), "{}", text(&o));
+    let written = fs::read_to_string(&plain).unwrap();
+    assert!(!written.contains("[0.."), "no index ranges are left");
+    assert_eq!(written.matches("<ssd:Connection ").count(), 88);
+    let out = dir.path().join("plain.csv");
+    let run = harness(&[
+        "run",
+        p(&plain),
+        "--input",
+        REFERENCE,
+        "--expect",
+        "tests/golden/example1_random25.csv",
+        "--out",
+        p(&out),
+    ]);
+    fs::remove_file(&plain).unwrap();
+    assert!(run.status.success(), "{}", text(&run));
+}
+
+#[test]
+fn a_missing_input_column_variable_is_named() {
+    let dir = scratch();
+    let input = dir.path().join("in.csv");
+    fs::write(&input, "time,gen.reference\n0,1\n").unwrap();
+    let o = harness(&["run", RANDOM, "--input", p(&input)]);
+    assert!(!o.status.success());
+    assert!(
+        text(&o).contains("column 'gen.reference' names no variable"),
+        "{}",
+        text(&o)
+    );
+}
