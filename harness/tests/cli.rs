@@ -8,7 +8,6 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 fn harness(args: &[&str]) -> Output {
-    common::packed_fmus();
     Command::new(env!("CARGO_BIN_EXE_harness"))
         .args(args)
         .current_dir(common::repo())
@@ -32,16 +31,25 @@ fn p(path: &Path) -> &str {
     path.to_str().unwrap()
 }
 
-const RANDOM: &str = "tests/systems/example1_random25.ssd";
-const REFERENCE: &str = "tests/systems/example1_reference.csv";
+fn system(name: &str) -> String {
+    common::systems().join(name).to_string_lossy().into_owned()
+}
+
+fn random() -> String {
+    system("example1_random25.ssd")
+}
+
+fn reference() -> String {
+    system("example1_reference.csv")
+}
 
 #[test]
 fn a_run_matches_its_golden_result_and_reports_a_changed_one() {
     let ok = harness(&[
         "run",
-        RANDOM,
+        &random(),
         "--input",
-        REFERENCE,
+        &reference(),
         "--expect",
         "tests/golden/example1_random25.csv",
     ]);
@@ -61,7 +69,14 @@ fn a_run_matches_its_golden_result_and_reports_a_changed_one() {
     lines[120] = cells.join(",");
     let changed = dir.path().join("changed.csv");
     fs::write(&changed, lines.join("\n") + "\n").unwrap();
-    let bad = harness(&["run", RANDOM, "--input", REFERENCE, "--expect", p(&changed)]);
+    let bad = harness(&[
+        "run",
+        &random(),
+        "--input",
+        &reference(),
+        "--expect",
+        p(&changed),
+    ]);
     assert!(!bad.status.success());
     assert!(
         text(&bad).contains("column plant.y, sample 119"),
@@ -71,9 +86,9 @@ fn a_run_matches_its_golden_result_and_reports_a_changed_one() {
     // A looser tolerance accepts it.
     let loose = harness(&[
         "run",
-        RANDOM,
+        &random(),
         "--input",
-        REFERENCE,
+        &reference(),
         "--expect",
         p(&changed),
         "--atol",
@@ -88,7 +103,7 @@ fn a_failing_fmu_call_mid_run_stops_cleanly_and_keeps_the_samples_before_it() {
     let input = dir.path().join("nan.csv");
     fs::write(&input, "time,gen.r\n0,0\n24,1\n50,NaN\n").unwrap();
     let out = dir.path().join("r.csv");
-    let o = harness(&["run", RANDOM, "--input", p(&input), "--out", p(&out)]);
+    let o = harness(&["run", &random(), "--input", p(&input), "--out", p(&out)]);
     assert!(!o.status.success());
     let message = text(&o);
     assert!(
@@ -214,9 +229,9 @@ fn jacobi_stepping_delays_the_same_sample_paths() {
     let out = dir.path().join("jacobi.csv");
     let o = harness(&[
         "run",
-        "tests/systems/example1_delay_free.ssd",
+        &system("example1_delay_free.ssd"),
         "--input",
-        REFERENCE,
+        &reference(),
         "--jacobi",
         "--out",
         p(&out),
@@ -224,9 +239,9 @@ fn jacobi_stepping_delays_the_same_sample_paths() {
     assert!(o.status.success(), "{}", text(&o));
     let expect = harness(&[
         "run",
-        "tests/systems/example1_delay_free.ssd",
+        &system("example1_delay_free.ssd"),
         "--input",
-        REFERENCE,
+        &reference(),
         "--jacobi",
         "--expect",
         "tests/golden/example1_delay_free.csv",
@@ -240,8 +255,8 @@ fn jacobi_stepping_delays_the_same_sample_paths() {
 #[test]
 fn expand_writes_plain_ssp_that_runs_the_same() {
     let dir = scratch();
-    let plain = common::repo().join("tests/systems/expanded-for-test.ssd");
-    let o = harness(&["expand", RANDOM, "--out", p(&plain)]);
+    let plain = common::systems().join("expanded-for-test.ssd");
+    let o = harness(&["expand", &random(), "--out", p(&plain)]);
     assert!(o.status.success(), "{}", text(&o));
     let written = fs::read_to_string(&plain).unwrap();
     assert!(!written.contains("[0.."), "no index ranges are left");
@@ -251,7 +266,7 @@ fn expand_writes_plain_ssp_that_runs_the_same() {
         "run",
         p(&plain),
         "--input",
-        REFERENCE,
+        &reference(),
         "--expect",
         "tests/golden/example1_random25.csv",
         "--out",
@@ -266,7 +281,7 @@ fn a_missing_input_column_variable_is_named() {
     let dir = scratch();
     let input = dir.path().join("in.csv");
     fs::write(&input, "time,gen.reference\n0,1\n").unwrap();
-    let o = harness(&["run", RANDOM, "--input", p(&input)]);
+    let o = harness(&["run", &random(), "--input", p(&input)]);
     assert!(!o.status.success());
     assert!(
         text(&o).contains("column 'gen.reference' names no variable"),

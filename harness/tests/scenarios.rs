@@ -15,10 +15,9 @@ fn system(name: &str) -> PathBuf {
 }
 
 fn run(name: &str, input: Option<&str>) -> Table {
-    common::packed_fmus();
     let system = master::load(&system(name)).unwrap();
     let input = input.map(|f| {
-        let path = common::repo().join("tests/systems").join(f);
+        let path = common::systems().join(f);
         let table = Table::read(&path).unwrap();
         (path, table)
     });

@@ -1,7 +1,13 @@
 //! Shared by the harness's integration tests: the repository's paths and
 //! the project's FMUs, packed once per test binary.
+//!
+//! The tests never write into the repository's `out/`: they pack the FMUs
+//! built with them (a debug build) into a mirror of the layout the systems
+//! expect, `<tmp>/tests/systems/*.ssd` next to `<tmp>/out/fmus/*.fmu`, under
+//! cargo's temporary folder for integration tests.
 #![allow(dead_code)]
 
+use std::fs;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
@@ -9,19 +15,35 @@ pub fn repo() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
 }
 
-/// Packs the FMUs into `<repo>/out/fmus`, where the systems in
-/// `tests/systems` look for them (once per test binary).
+fn mirror() -> &'static Path {
+    static MIRROR: OnceLock<PathBuf> = OnceLock::new();
+    MIRROR.get_or_init(|| {
+        // One folder per test binary, rewritten by each run.
+        let name = format!("harness-{}", env!("CARGO_CRATE_NAME"));
+        let root = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+        let systems = root.join("tests").join("systems");
+        fs::create_dir_all(&systems).unwrap();
+        for entry in fs::read_dir(repo().join("tests").join("systems")).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_file() {
+                fs::copy(&path, systems.join(path.file_name().unwrap())).unwrap();
+            }
+        }
+        let binary =
+            harness::pack::default_binary().expect("the FMU binary is built with the tests");
+        harness::pack::pack(&root.join("out").join("fmus"), &binary).expect("packing the FMUs");
+        root
+    })
+}
+
+/// The folder with the project's FMUs, packed for these tests.
 pub fn packed_fmus() -> PathBuf {
-    static PACKED: OnceLock<PathBuf> = OnceLock::new();
-    PACKED
-        .get_or_init(|| {
-            let out = repo().join("out").join("fmus");
-            let binary =
-                harness::pack::default_binary().expect("the FMU binary is built with the tests");
-            harness::pack::pack(&out, &binary).expect("packing the FMUs");
-            out
-        })
-        .clone()
+    mirror().join("out").join("fmus")
+}
+
+/// The copy of `tests/systems` whose systems use [`packed_fmus`].
+pub fn systems() -> PathBuf {
+    mirror().join("tests").join("systems")
 }
 
 pub fn updating_golden() -> bool {
