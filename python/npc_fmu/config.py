@@ -8,7 +8,7 @@ The paper's two examples (Section 4) are provided as ready-made configs.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -177,6 +177,15 @@ DC_MOTOR_D = (0.5, 0.1, 0.16)
 PENDULUM = PlantConfig(A=(1.0, -2.099, 1.0), B=(-0.005041, -0.005041), delay=1, y0=(0.1, 0.0))
 PENDULUM_C = (1.0, 0.0683, 0.2201)
 PENDULUM_D = (-5.6419, -4.1665, -2.8598)
+
+
+def mismatched(config: LoopConfig, factor: float = 1.1) -> LoopConfig:
+    """The loop with a model error: the plant's coefficients (all but a0) times
+    `factor`, the generator's model left as it is."""
+    plant = config.plant
+    A = (plant.A[0], *(factor * a for a in plant.A[1:]))
+    B = tuple(factor * b for b in plant.B)
+    return replace(config, plant=replace(plant, A=A, B=B))
 
 
 def constant_delay(k: int, seed: int) -> ChannelConfig:

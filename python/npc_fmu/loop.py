@@ -21,7 +21,8 @@ from pathlib import Path
 
 import numpy as np
 from fmpy import extract, read_model_description
-from fmpy.fmi2 import FMU2Slave
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import FMU2Slave, fmi2Fatal
 
 from .config import (
     MEAS_LEN,
@@ -130,19 +131,32 @@ def open_fmu(
     """An instance of the FMU at `path`, initialized as semantics.md expects:
     setupExperiment(startTime=0), enterInitializationMode, Ts and the parameters,
     exitInitializationMode. Terminated and freed on exit; extracted to a
-    temporary directory unless `unzipdir` holds the extracted FMU."""
+    temporary directory unless `unzipdir` holds the extracted FMU.
+
+    When a call fails with fmi2Fatal and its FMICallException leaves the
+    `with` block, nothing more is called, not even fmi2FreeInstance: FMI 2.0
+    (section 2.1.3) forbids it, and pythonfmu's instances release their Python
+    objects once on the fatal error and again when freed, which corrupts the
+    interpreter of this process. (So do not swallow a fatal error inside the block.)"""
     with ExitStack() as stack:
         if unzipdir is None:
             unzipdir = extract(str(path))
             stack.callback(shutil.rmtree, unzipdir, ignore_errors=True)
         instance = FmuInstance(Path(path), unzipdir, name)
-        stack.callback(instance.fmu.freeInstance)
-        instance.fmu.setupExperiment(startTime=0.0)
-        instance.fmu.enterInitializationMode()
-        instance.set({"Ts": Ts, **parameters})
-        instance.fmu.exitInitializationMode()
-        yield instance
-        instance.fmu.terminate()
+        fatal = False
+        try:
+            instance.fmu.setupExperiment(startTime=0.0)
+            instance.fmu.enterInitializationMode()
+            instance.set({"Ts": Ts, **parameters})
+            instance.fmu.exitInitializationMode()
+            yield instance
+            instance.fmu.terminate()
+        except FMICallException as error:
+            fatal = error.status == fmi2Fatal
+            raise
+        finally:
+            if not fatal:
+                instance.fmu.freeInstance()
 
 
 def _channel_io(channel: FmuInstance) -> dict[str, list[int]]:
@@ -167,16 +181,25 @@ def _send(channel: FmuInstance, io: dict[str, list[int]], stamp: int, x: Sequenc
 
 
 def run_loop(
-    fmu_dir: str | Path, config: LoopConfig, steps: int, reference: Reference = 0.0
+    fmu_dir: str | Path,
+    config: LoopConfig,
+    steps: int,
+    reference: Reference = 0.0,
+    plant_fmu: str | Path | None = None,
 ) -> np.ndarray:
     """Co-simulate the closed loop for `steps` samples with the FMUs in `fmu_dir`.
 
     `reference` is r(τ) (a callable, an array held at its last value, or a
-    constant); the generator receives r(t + preview). Returns RESULT_DTYPE rows,
-    the same fields as reference.simulate_loop.
+    constant); the generator receives r(t + preview). `plant_fmu`, when given,
+    is the path of an FMU used as the plant instead of `fmu_dir`/ArxPlant.fmu:
+    any FMU with ArxPlant's variables (Ts, A[0..8], B[0..8], delay, y0[0..8],
+    noiseStd, seed; input u; output y not depending on u) takes its place.
+    Returns RESULT_DTYPE rows, the same fields as reference.simulate_loop.
     """
     fmu_dir = Path(fmu_dir)
     paths = {name: fmu_dir / f"{name}.fmu" for name in FMU_NAMES}
+    if plant_fmu is not None:
+        paths["ArxPlant"] = Path(plant_fmu)
     missing = [str(p) for p in paths.values() if not p.is_file()]
     if missing:
         raise FileNotFoundError(f"missing FMUs: {', '.join(missing)}")

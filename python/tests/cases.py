@@ -9,16 +9,9 @@ from npc_fmu.config import (
     LoopConfig,
     example1,
     example2,
+    mismatched,
     step_reference,
 )
-
-
-def mismatched(config: LoopConfig, factor: float = 1.1) -> LoopConfig:
-    """The plant's coefficients (all but a0) `factor` times the generator's model."""
-    plant = config.plant
-    A = (plant.A[0], *(factor * a for a in plant.A[1:]))
-    B = tuple(factor * b for b in plant.B)
-    return dataclasses.replace(config, plant=dataclasses.replace(plant, A=A, B=B))
 
 
 def rough_network(fallback: int) -> LoopConfig:
