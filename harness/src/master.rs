@@ -8,7 +8,7 @@
 //! experiments.
 
 use crate::fmu::{
-    CallError, Causality, Dependencies, Fmu, Instance, ModelDescription, VariableType,
+    CallError, Causality, Dependencies, Fmi2Error, Fmu, Instance, ModelDescription, VariableType,
 };
 use crate::schedule::{self, ComponentPorts, Direction, Kind, Mode, Port, PortRef, Role, Source};
 use crate::ssp::{self, System, Value};
@@ -649,8 +649,18 @@ pub fn run(system: &System, options: &RunOptions) -> Result<RunReport, RunError>
                 recorded: Some(table),
             })
         };
+        let failed = |e: &CallError| {
+            let mut message = format!("at time {time} (sample {n}): {e}");
+            if e.status() == Fmi2Error::Fatal {
+                message.push_str(&format!(
+                    "\ninstance '{}' is left unfreed: FMI 2.0 allows no call after fmi2Fatal",
+                    e.instance
+                ));
+            }
+            message
+        };
         if let Err(e) = engine.exchange(&schedule, &mut store) {
-            return stopped(engine, table, format!("at time {time} (sample {n}): {e}"));
+            return stopped(engine, table, failed(&e));
         }
         let row: Vec<f64> = record_slots.iter().map(|&s| store[s]).collect();
         if !options.allow_non_finite
@@ -671,7 +681,7 @@ pub fn run(system: &System, options: &RunOptions) -> Result<RunReport, RunError>
         if n < last
             && let Err(e) = engine.step(time, h)
         {
-            return stopped(engine, table, format!("at time {time} (sample {n}): {e}"));
+            return stopped(engine, table, failed(&e));
         }
         if let Some(progress) = &options.progress {
             progress(n + 1, last + 1);

@@ -9,6 +9,7 @@
 
 use super::log::LogBook;
 use std::ffi::{CStr, CString, c_char, c_int, c_uint, c_void};
+use std::mem::ManuallyDrop;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::Path;
 use std::ptr::{self, NonNull};
@@ -302,14 +303,21 @@ pub struct InstantiateArgs {
 
 /// One FMU instance (an `fmi2Component`). Each call takes `&mut self`: FMI
 /// forbids concurrent calls on one instance. Dropping it frees its states and
-/// then the instance, once.
+/// then the instance, once; an abandoned instance is not freed at all.
 pub struct Component {
     raw: NonNull<c_void>,
     /// The states made and not freed, freed before the instance.
     states: Vec<NonNull<c_void>>,
+    /// Set after fmi2Fatal: no function may be called on the instance again.
+    abandoned: bool,
+    /// What the FMU may point to while the instance lives: never dropped
+    /// before fmi2FreeInstance, and never at all for an abandoned instance.
+    kept: ManuallyDrop<Kept>,
+}
+
+struct Kept {
     binary: Arc<Binary>,
-    /// Boxed: the FMU holds pointers to them until fmi2FreeInstance returns
-    /// (in Drop, before the fields are dropped).
+    /// Boxed: the FMU holds pointers to them.
     _callbacks: Box<CallbackFunctions>,
     _environment: Box<Environment>,
     _args: InstantiateArgs,
@@ -357,15 +365,29 @@ impl Component {
         NonNull::new(raw).map(|raw| Component {
             raw,
             states: Vec::new(),
-            binary,
-            _callbacks: callbacks,
-            _environment: environment,
-            _args: args,
+            abandoned: false,
+            kept: ManuallyDrop::new(Kept {
+                binary,
+                _callbacks: callbacks,
+                _environment: environment,
+                _args: args,
+            }),
         })
     }
 
     fn functions(&self) -> &Functions {
-        &self.binary.functions
+        &self.kept.binary.functions
+    }
+
+    /// After fmi2Fatal the standard allows no further call, not even
+    /// fmi2FreeInstance: the instance, its states, its binary and everything
+    /// it may point to are left in memory for good.
+    pub fn abandon(&mut self) {
+        self.abandoned = true;
+    }
+
+    pub fn is_abandoned(&self) -> bool {
+        self.abandoned
     }
 
     pub fn set_debug_logging(&mut self, logging_on: bool, categories: &[&CStr]) -> c_int {
@@ -517,6 +539,9 @@ impl Component {
 
     /// fmi2FreeFMUstate; `None` if `id` is not a live state of this instance.
     pub fn free_state(&mut self, id: StateId) -> Option<c_int> {
+        if self.abandoned {
+            return None;
+        }
         let mut state = self.state(id)?;
         self.states.retain(|s| s.as_ptr() != state);
         // SAFETY: a live instance and a live state it made, forgotten above
@@ -568,6 +593,9 @@ impl Component {
 
 impl Drop for Component {
     fn drop(&mut self) {
+        if self.abandoned {
+            return;
+        }
         let free_state = self.functions().fmi2FreeFMUstate;
         let free_instance = self.functions().fmi2FreeInstance;
         for state in std::mem::take(&mut self.states) {
@@ -580,6 +608,8 @@ impl Drop for Component {
         // SAFETY: the live instance, freed exactly once, here; the environment
         // and callbacks it uses are dropped only after this returns.
         unsafe { free_instance(self.raw.as_ptr()) };
+        // SAFETY: dropped once, here, after the instance that used them is gone.
+        unsafe { ManuallyDrop::drop(&mut self.kept) };
     }
 }
 

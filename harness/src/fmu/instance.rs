@@ -262,15 +262,33 @@ impl Instance {
         Err(self.error(function, failure, mark))
     }
 
-    /// Makes one call and interprets its status.
+    /// Makes one call and interprets its status. After fmi2Fatal (or a
+    /// status that is none) the instance is abandoned: the standard allows no
+    /// further call, so later ones are refused without reaching the FMU.
     fn call(
         &mut self,
         function: &'static str,
         body: impl FnOnce(&mut Component) -> c_int,
     ) -> Result<Fmi2Res, CallError> {
+        let mut component = lock(&self.component);
+        if component.is_abandoned() {
+            drop(component);
+            return Err(self.refuse(
+                function,
+                "the instance returned fmi2Fatal before, after which FMI 2.0 allows no call; \
+                 it is left unfreed"
+                    .into(),
+            ));
+        }
         let mark = self.book.len();
-        let code = body(&mut lock(&self.component));
-        self.check(function, code, mark)
+        let code = body(&mut component);
+        let result = self.check(function, code, mark);
+        if let Err(e) = &result
+            && e.status() == Fmi2Error::Fatal
+        {
+            component.abandon();
+        }
+        result
     }
 
     /// fmi2SetDebugLogging: `categories` empty means all of them.

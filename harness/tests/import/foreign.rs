@@ -456,3 +456,196 @@ fn an_fmucontainer_fmu_runs_like_its_parts_run_separately() {
     assert!(runs[0].iter().any(|r| r.0 != 0.0 && r.2 != 0.0));
     assert_ne!(runs[0], runs[1]);
 }
+
+/// A component that fails its step at `fail_at`: `mode` 0 returns False
+/// (pythonfmu answers fmi2Discard), 1 raises (pythonfmu answers fmi2Fatal).
+const FAULTY: &str = r#"
+from pythonfmu import Fmi2Causality, Fmi2Variability, Fmi2Slave, Integer, Real
+from pythonfmu.enums import Fmi2Status
+
+
+class Faulty(Fmi2Slave):
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.u = 0.0
+        self.y = 0.0
+        self.fail_at = 20.0
+        self.mode = 0
+        self.register_variable(Real("fail_at", causality=Fmi2Causality.parameter,
+                                    variability=Fmi2Variability.fixed))
+        self.register_variable(Integer("mode", causality=Fmi2Causality.parameter,
+                                       variability=Fmi2Variability.fixed))
+        self.register_variable(Real("u", causality=Fmi2Causality.input))
+        self.register_variable(Real("y", causality=Fmi2Causality.output))
+
+    def do_step(self, current_time, step_size):
+        if current_time >= self.fail_at:
+            if self.mode == 1:
+                raise RuntimeError("deliberate failure in do_step")
+            self.log("deliberately cannot complete the step", Fmi2Status.error)
+            return False
+        self.y = 2.0 * self.u
+        return True
+"#;
+
+fn faulty_system(dir: &Path, mode: i32) -> PathBuf {
+    std::fs::copy(fmus().join("ArxPlant.fmu"), dir.join("ArxPlant.fmu")).unwrap();
+    let system = dir.join(format!("faulty{mode}.ssd"));
+    std::fs::write(
+        &system,
+        format!(
+            r#"<?xml version="1.0" encoding="UTF-8"?>
+<ssd:SystemStructureDescription version="1.0" name="faulty"
+    xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"
+    xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues">
+  <ssd:System name="faulty">
+    <ssd:Elements>
+      <ssd:Component name="plant" source="ArxPlant.fmu">
+        <ssd:ParameterBindings><ssd:ParameterBinding><ssd:ParameterValues>
+          <ssv:ParameterSet version="1.0" name="p"><ssv:Parameters>
+            <ssv:Parameter name="A[1]"><ssv:Real value="-0.5"/></ssv:Parameter>
+            <ssv:Parameter name="y0[0]"><ssv:Real value="1"/></ssv:Parameter>
+          </ssv:Parameters></ssv:ParameterSet>
+        </ssd:ParameterValues></ssd:ParameterBinding></ssd:ParameterBindings>
+      </ssd:Component>
+      <ssd:Component name="faulty" source="Faulty.fmu">
+        <ssd:ParameterBindings><ssd:ParameterBinding><ssd:ParameterValues>
+          <ssv:ParameterSet version="1.0" name="f"><ssv:Parameters>
+            <ssv:Parameter name="mode"><ssv:Integer value="{mode}"/></ssv:Parameter>
+          </ssv:Parameters></ssv:ParameterSet>
+        </ssd:ParameterValues></ssd:ParameterBinding></ssd:ParameterBindings>
+      </ssd:Component>
+    </ssd:Elements>
+    <ssd:Connections>
+      <ssd:Connection startElement="plant" startConnector="y" endElement="faulty" endConnector="u"/>
+    </ssd:Connections>
+  </ssd:System>
+  <ssd:DefaultExperiment startTime="0" stopTime="50"/>
+</ssd:SystemStructureDescription>
+"#
+        ),
+    )
+    .unwrap();
+    system
+}
+
+/// An FMU returning fmi2Discard or fmi2Fatal mid-run: the harness stops
+/// with the instance, the function and the FMU's message, frees what it may
+/// (nothing more is called on a fatal instance), keeps the samples recorded
+/// before the fault, and exits normally with an error status.
+#[test]
+fn the_harness_stops_cleanly_when_an_fmu_discards_or_fails_fatally() {
+    let dir = tempfile::tempdir().unwrap();
+    let script = dir.path().join("Faulty.py");
+    std::fs::write(&script, FAULTY).unwrap();
+    run(Command::new(tool("pythonfmu"))
+        .arg("build")
+        .arg("-f")
+        .arg(&script)
+        .arg("-d")
+        .arg(dir.path())
+        .arg("--no-external-tool"));
+    let py = python();
+    for (mode, status) in [(0, "fmi2Discard"), (1, "fmi2Fatal")] {
+        let system = faulty_system(dir.path(), mode);
+        let out = dir.path().join(format!("run{mode}.csv"));
+        let output = Command::new(env!("CARGO_BIN_EXE_harness"))
+            .arg("run")
+            .arg(&system)
+            .arg("--out")
+            .arg(&out)
+            .arg("--preload")
+            .arg(&py.library)
+            .arg("--fmu-logging")
+            .env("PYTHONHOME", &py.home)
+            .env("PYTHONPATH", &py.site_packages)
+            .output()
+            .unwrap();
+        let text = format!(
+            "{}{}",
+            String::from_utf8_lossy(&output.stdout),
+            String::from_utf8_lossy(&output.stderr)
+        );
+        assert_eq!(
+            output.status.code(),
+            Some(1),
+            "an error exit, not a crash:\n{text}"
+        );
+        assert!(
+            text.contains("at time 20 (sample 20)")
+                && text.contains("instance 'faulty'")
+                && text.contains(&format!("fmi2DoStep returned {status}")),
+            "mode {mode}:\n{text}"
+        );
+        if mode == 0 {
+            assert!(
+                text.contains("deliberately cannot complete the step"),
+                "{text}"
+            );
+        } else {
+            assert!(text.contains("instance 'faulty' is left unfreed"), "{text}");
+        }
+        assert!(!out.exists());
+        let kept =
+            std::fs::read_to_string(dir.path().join(format!("run{mode}.incomplete.csv"))).unwrap();
+        assert_eq!(
+            kept.lines().count(),
+            1 + 21,
+            "the header and samples 0..20:\n{kept}"
+        );
+        let header = kept.lines().next().unwrap();
+        assert_eq!(header, "time,plant.y,faulty.y");
+    }
+}
+
+/// The child's part of the test below.
+const FATAL_CHILD: &str = "HARNESS_TEST_FATAL_CHILD";
+
+/// After fmi2Fatal the import layer calls nothing more on the instance, not
+/// even fmi2FreeInstance (pythonfmu frees the model's Python objects on the
+/// fatal error and again when freed, a double free that crashes later).
+#[test]
+fn a_fatal_instance_is_abandoned_by_the_import_layer() {
+    if let Some(fmu) = std::env::var_os(FATAL_CHILD) {
+        let library = std::env::var("HARNESS_TEST_LIBPYTHON").unwrap();
+        harness::fmu::preload_global(Path::new(&library)).unwrap();
+        let fmu = Fmu::open(Path::new(&fmu)).unwrap();
+        let mut faulty = initialized(&fmu, "faulty", &[("mode", Param::Integer(1))]);
+        for n in 0..20 {
+            ok(faulty.do_step(f64::from(n), 1.0));
+        }
+        let fatal = faulty.do_step(20.0, 1.0).unwrap_err();
+        assert_eq!(fatal.status(), Fmi2Error::Fatal, "{fatal}");
+        for refused in [faulty.terminate().unwrap_err(), faulty.reset().unwrap_err()] {
+            assert!(
+                matches!(refused.failure, harness::fmu::Failure::Refused(_))
+                    && refused.to_string().contains("allows no call"),
+                "{refused}"
+            );
+        }
+        // Dropping it calls no fmi2FreeInstance; the process then ends normally.
+        drop(faulty);
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let script = dir.path().join("Faulty.py");
+    std::fs::write(&script, FAULTY).unwrap();
+    run(Command::new(tool("pythonfmu"))
+        .args(["build", "-f"])
+        .arg(&script)
+        .arg("-d")
+        .arg(dir.path())
+        .arg("--no-external-tool"));
+    let py = python();
+    let test = "foreign::a_fatal_instance_is_abandoned_by_the_import_layer";
+    let output = run(Command::new(std::env::current_exe().unwrap())
+        .args(["--exact", test, "--nocapture", "--test-threads=1"])
+        .env(FATAL_CHILD, dir.path().join("Faulty.fmu"))
+        .env("HARNESS_TEST_LIBPYTHON", &py.library)
+        .env("PYTHONHOME", &py.home)
+        .env("PYTHONPATH", &py.site_packages));
+    assert!(
+        output.contains("1 passed"),
+        "the child ran the test:\n{output}"
+    );
+}
