@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ArxPlant" guid="{6c281e86-45b9-fd20-567a-a20d48b125df}" description="Discrete-time ARX plant A(z^-1) y(t) = z^-d B(z^-1) u(t) + e(t) with white Gaussian noise e, eq. (30) of Liu et al. (IFAC 2005)" version="0.1.0" generationTool="fmu-npc 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ArxPlant" guid="{dbe89390-7908-8a66-deae-096fa0883d7d}" description="Discrete-time ARX plant A(z^-1) y(t) = z^-d B(z^-1) u(t) + e(t) with white Gaussian noise e, eq. (30) of Liu et al. (IFAC 2005)" version="0.1.0" generationTool="fmu-npc 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ArxPlant" needsExecutionTool="false" canHandleVariableCommunicationStepSize="false" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="s">

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="NetworkDelay" guid="{6457d57d-f19e-fefe-23c7-91f471b48d4b}" description="Network channel for time-stamped packets: each packet is delayed by a whole number of samples (uniform on delayMin..delayMax, or from a trace) or lost; the newest arrival is delivered" version="0.1.0" generationTool="fmu-npc 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="NetworkDelay" guid="{7f8579a1-f43d-c773-288c-54b1c0f695b6}" description="Network channel for time-stamped packets: each packet is delayed by a whole number of samples (uniform on delayMin..delayMax, or from a trace) or lost; the newest arrival is delivered" version="0.1.0" generationTool="fmu-npc 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="NetworkDelay" needsExecutionTool="false" canHandleVariableCommunicationStepSize="false" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="s">

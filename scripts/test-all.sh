@@ -12,12 +12,17 @@ VENV=$ROOT/python/.venv
 step() { printf '\n== %s\n' "$*"; }
 
 step "Debian packages"
-# libclang-dev: bindgen in fmi-sys, the importer the harness's tests check against.
-if ! dpkg -s libclang-dev >/dev/null 2>&1; then
+# libclang-dev: bindgen in fmi-sys, the importer the harness's tests check against;
+# valgrind: the memory check of the harness on every scenario.
+missing=()
+for package in libclang-dev valgrind; do
+    dpkg -s "$package" >/dev/null 2>&1 || missing+=("$package")
+done
+if [ ${#missing[@]} -gt 0 ]; then
     SUDO=""
     [ "$(id -u)" -eq 0 ] || SUDO=sudo
     $SUDO apt-get update -qq
-    $SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libclang-dev >/dev/null
+    $SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${missing[@]}" >/dev/null
 fi
 
 step "Python environment ($VENV)"
@@ -34,6 +39,9 @@ cargo test --workspace --quiet
 
 step "FMUs"
 cargo run --release --quiet -p harness -- pack --out out/fmus
+
+step "Memory: the harness on every scenario under valgrind"
+bash scripts/memcheck.sh
 
 step "Fuzzing the FMI interface for ${FUZZ_SECONDS:=60} s (cargo-fuzz, AddressSanitizer)"
 command -v cargo-fuzz >/dev/null || cargo install --quiet --locked cargo-fuzz

@@ -129,7 +129,7 @@ const D: [f64; 3] = [0.5, 0.1, 0.16];
 
 fn generator(horizon: i32, f: i32) -> ffi::Instance {
     type G = NpcGenerator;
-    let g = ffi::Instance::new(&G::layout().guid);
+    let g = ffi::Instance::new(G::guid());
     g.start();
     g.set_real(&vrs::<G>("A", 3), &A);
     g.set_real(&vrs::<G>("B", 2), &B);
@@ -175,7 +175,7 @@ fn bench_generator(c: &mut Criterion) {
 
 fn bench_compensator(c: &mut Criterion) {
     type K = NpcCompensator;
-    let k = ffi::Instance::new(&K::layout().guid);
+    let k = ffi::Instance::new(K::guid());
     k.start();
     k.finish_initialization();
     let mut inputs_vr = vrs::<K>("ctrl.u", 33);

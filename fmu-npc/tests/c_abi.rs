@@ -125,12 +125,12 @@ mod c {
     }
 }
 
-fn guids() -> [&'static str; 4] {
+fn guids() -> [String; 4] {
     [
-        &NpcGenerator::layout().guid,
-        &NpcCompensator::layout().guid,
-        &NetworkDelay::layout().guid,
-        &ArxPlant::layout().guid,
+        NpcGenerator::guid().to_string(),
+        NpcCompensator::guid().to_string(),
+        NetworkDelay::guid().to_string(),
+        ArxPlant::guid().to_string(),
     ]
 }
 
@@ -141,7 +141,8 @@ fn version_and_platform() {
 
 #[test]
 fn instantiate_refuses_bad_arguments_with_null() {
-    let guid = guids()[0];
+    let guids = guids();
+    let guid = &guids[0];
     let refused: Vec<(&str, c::Args)> = vec![
         (
             "wrong GUID",
@@ -204,7 +205,7 @@ fn instantiate_refuses_bad_arguments_with_null() {
         let comp = c::instantiate(&args);
         assert!(comp.is_null(), "{why} must give NULL");
     }
-    for guid in guids() {
+    for guid in &guids {
         let comp = c::instantiate(&c::Args {
             resources: None,
             ..c::Args::new(guid)
@@ -219,7 +220,7 @@ fn instantiate_refuses_bad_arguments_with_null() {
 
 #[test]
 fn null_pointers_are_errors_not_crashes() {
-    let comp = c::instantiate(&c::Args::new(guids()[3]));
+    let comp = c::instantiate(&c::Args::new(&guids()[3]));
     assert_eq!(c::setup_and_enter(comp), (OK, OK));
     let mut out = [0.0; 2];
     let vrs = [0u32, 1];
@@ -228,14 +229,14 @@ fn null_pointers_are_errors_not_crashes() {
         ERROR
     );
     c::free(comp);
-    let comp = c::instantiate(&c::Args::new(guids()[3]));
+    let comp = c::instantiate(&c::Args::new(&guids()[3]));
     c::setup_and_enter(comp);
     assert_eq!(
         c::get_real_raw(comp, vrs.as_ptr(), 2, std::ptr::null_mut()),
         ERROR
     );
     c::free(comp);
-    let comp = c::instantiate(&c::Args::new(guids()[3]));
+    let comp = c::instantiate(&c::Args::new(&guids()[3]));
     c::setup_and_enter(comp);
     // Zero values with NULL arrays is a valid, empty call.
     assert_eq!(
@@ -251,7 +252,7 @@ fn null_pointers_are_errors_not_crashes() {
 
 #[test]
 fn null_and_non_utf8_strings_are_refused() {
-    let comp = c::instantiate(&c::Args::new(&NetworkDelay::layout().guid));
+    let comp = c::instantiate(&c::Args::new(NetworkDelay::guid()));
     let trace = NetworkDelay::layout()
         .table
         .by_name("trace")
@@ -259,11 +260,11 @@ fn null_and_non_utf8_strings_are_refused() {
         .value_reference;
     assert_eq!(c::set_string_raw(comp, trace, std::ptr::null()), ERROR);
     c::free(comp);
-    let comp = c::instantiate(&c::Args::new(&NetworkDelay::layout().guid));
+    let comp = c::instantiate(&c::Args::new(NetworkDelay::guid()));
     let bad = c::non_utf8();
     assert_eq!(c::set_string_raw(comp, trace, bad.as_ptr()), ERROR);
     c::free(comp);
-    let comp = c::instantiate(&c::Args::new(&NetworkDelay::layout().guid));
+    let comp = c::instantiate(&c::Args::new(NetworkDelay::guid()));
     let good = std::ffi::CString::new("").unwrap();
     assert_eq!(c::set_string_raw(comp, trace, good.as_ptr()), OK);
     assert_eq!(c::deserialize(comp, b"not a state"), ERROR);
@@ -280,7 +281,7 @@ fn resident_kib() -> usize {
 fn ten_thousand_instances_created_and_freed_leave_no_growth() {
     let cycle = |n: usize| {
         for i in 0..n {
-            let guid = guids()[i % 4];
+            let guid = &guids()[i % 4];
             let comp = c::instantiate(&c::Args::new(guid));
             assert!(!comp.is_null());
             assert_eq!(c::setup_and_enter(comp), (OK, OK));

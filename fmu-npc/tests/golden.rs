@@ -49,7 +49,7 @@ fn model_descriptions_match_the_variable_tables() {
             .join("modelDescription")
             .join(format!("{}.xml", doc.identifier));
         check(&path, &doc.model_description);
-        assert!(doc.model_description.contains(doc.guid));
+        assert!(doc.model_description.contains(&doc.guid));
     }
 }
 

@@ -136,7 +136,8 @@ struct Probe {
 
 fn probe<M: Model>() -> Probe {
     use fmu_npc::fmi::variables::{Causality, Kind};
-    let vars = M::layout().table.variables();
+    let layout = M::layout();
+    let vars = layout.table.variables();
     let find = |kind: Kind, causality: Causality| {
         vars.iter()
             .find(|v| v.kind == kind && v.causality == causality)

@@ -234,9 +234,9 @@ impl Bytes<'_> {
     }
 }
 
-fn table_of(model: u8) -> (&'static Table, &'static str) {
-    fn of<M: Model>() -> (&'static Table, &'static str) {
-        (&M::layout().table, &M::layout().guid)
+fn table_of(model: u8) -> (Table, &'static str) {
+    fn of<M: Model>() -> (Table, &'static str) {
+        (M::layout().table.clone(), M::guid())
     }
     match model % 4 {
         0 => of::<NpcGenerator>(),
@@ -250,6 +250,7 @@ fuzz_target!(|data: &[u8]| {
     let mut input = Bytes(data);
     let Some(model) = input.byte() else { return };
     let (table, guid) = table_of(model);
+    let table = &table;
     let fmu = c::Instance::new(guid);
     let mut sample = 0.0f64;
     while let Some(op) = input.byte() {

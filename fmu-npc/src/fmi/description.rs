@@ -60,7 +60,7 @@ pub fn model_description<M: Model>() -> String {
         &[
             ("fmiVersion", "2.0"),
             ("modelName", M::IDENTIFIER),
-            ("guid", &layout.guid),
+            ("guid", M::guid()),
             ("description", M::DESCRIPTION),
             ("version", version),
             ("generationTool", &tool),
@@ -256,7 +256,7 @@ pub fn html_documentation<M: Model>() -> String {
          <th>description</th></tr>\n",
         id = M::IDENTIFIER,
         desc = escape(M::DESCRIPTION),
-        guid = M::layout().guid,
+        guid = M::guid(),
         ver = env!("CARGO_PKG_VERSION"),
     );
     for r in rows::<M>() {

@@ -2,7 +2,7 @@
 //! is allowed when, decided in one place), value-reference dispatch through
 //! the variable table, time keeping, FMU states and logging.
 
-use super::model::{Events, Model};
+use super::model::{Events, Layout, LayoutRef, Model};
 use super::status::{Fmi2Error, Fmi2Res, Fmi2Result, LogStatus};
 use super::variables::{Causality, Kind, TS, Values};
 use crate::codec::{Decoder, Encoder};
@@ -294,24 +294,28 @@ pub struct Instance<M: Model> {
     logger: Box<dyn Logger>,
     logging: [bool; LOG_CATEGORIES.len()],
     now: Snapshot<M>,
+    /// The model's tables, shared with its other live instances.
+    layout: LayoutRef<M::Vars>,
 }
 
 impl<M: Model> Instance<M> {
     pub fn new(name: &str, logger: Box<dyn Logger>, logging_on: bool) -> Self {
+        let layout = M::layout();
         Instance {
             name: name.to_string(),
             logger,
             logging: [logging_on; LOG_CATEGORIES.len()],
-            now: Self::fresh(),
+            now: Self::fresh(&layout),
+            layout,
         }
     }
 
-    fn fresh() -> Snapshot<M> {
+    fn fresh(layout: &Layout<M::Vars>) -> Snapshot<M> {
         Snapshot {
             state: State::Instantiated,
             start_time: 0.0,
             sample: 0,
-            values: M::layout().table.start_values(),
+            values: layout.table.start_values(),
             model: None,
             parameters_changed: true,
             outputs_fresh: false,
@@ -389,7 +393,7 @@ impl<M: Model> Instance<M> {
     /// The error for a value reference that is unknown or of another kind.
     #[cold]
     fn bad_reference(&mut self, f: Function, vr: u32, kind: Kind) -> Fmi2Error {
-        let table = &M::layout().table;
+        let table = &self.layout.table;
         let message = match table.get(vr) {
             Some(v) => format!(
                 "value reference {vr} is {} '{}', not {}",
@@ -419,7 +423,7 @@ impl<M: Model> Instance<M> {
                 &format!("parameter Ts = {ts}: the sample period must be finite and > 0"),
             ));
         }
-        for v in M::layout().table.variables() {
+        for v in self.layout.table.variables() {
             if v.causality != Causality::Parameter {
                 continue;
             }
@@ -443,7 +447,7 @@ impl<M: Model> Instance<M> {
                 ));
             }
         }
-        match M::configure(&M::layout().vars, values) {
+        match M::configure(&self.layout.vars, values) {
             Ok(model) => {
                 self.now.model = Some(model);
                 self.now.parameters_changed = false;
@@ -459,7 +463,7 @@ impl<M: Model> Instance<M> {
         if self.now.outputs_fresh {
             return Ok(());
         }
-        let access = M::layout().table.access();
+        let access = self.layout.table.access();
         let wants_output = vrs.iter().any(|&vr| {
             access
                 .get(vr as usize)
@@ -480,7 +484,7 @@ impl<M: Model> Instance<M> {
 
     fn evaluate(&mut self) {
         if let Some(model) = self.now.model.as_mut() {
-            model.evaluate(&M::layout().vars, &mut self.now.values);
+            model.evaluate(&self.layout.vars, &mut self.now.values);
             self.now.outputs_fresh = true;
         }
     }
@@ -495,7 +499,7 @@ impl<M: Model> Instance<M> {
     ) -> Fmi2Result {
         self.enter(f)?;
         self.refresh_outputs(f, vrs)?;
-        let access = M::layout().table.access();
+        let access = self.layout.table.access();
         for (&vr, o) in vrs.iter().zip(out.iter_mut()) {
             match access.get(vr as usize) {
                 Some(a) if a.kind == kind => *o = read(&self.now.values, a.slot as usize),
@@ -507,7 +511,7 @@ impl<M: Model> Instance<M> {
 
     #[cold]
     fn refuse_set(&mut self, f: Function, vr: u32, value: &dyn fmt::Display) -> Fmi2Error {
-        let v = &M::layout().table.variables()[vr as usize];
+        let v = &self.layout.table.variables()[vr as usize];
         let message = match v.causality {
             Causality::Output => format!("'{}' is an output: it cannot be set", v.name),
             Causality::Parameter
@@ -545,7 +549,7 @@ impl<M: Model> Instance<M> {
             self.now.state,
             State::Instantiated | State::InitializationMode
         );
-        let access = M::layout().table.access();
+        let access = self.layout.table.access();
         for (&vr, &x) in vrs.iter().zip(values) {
             let allowed = match access.get(vr as usize) {
                 Some(a) if a.kind == kind => match a.causality {
@@ -589,7 +593,7 @@ impl<M: Model> Instance<M> {
     fn encode(&self, s: &Snapshot<M>) -> Vec<u8> {
         let mut e = Encoder::new();
         e.bytes(STATE_MAGIC);
-        e.bytes(M::layout().guid.as_bytes());
+        e.bytes(M::guid().as_bytes());
         e.i64(s.state.code());
         e.f64(s.start_time);
         e.i64(s.sample);
@@ -618,7 +622,7 @@ impl<M: Model> Instance<M> {
         bytes
     }
 
-    fn decode(bytes: &[u8]) -> Result<Snapshot<M>, String> {
+    fn decode(&self, bytes: &[u8]) -> Result<Snapshot<M>, String> {
         let bad = |e: crate::codec::DecodeError| e.to_string();
         let Some(split) = bytes.len().checked_sub(8) else {
             return Err(format!("truncated state: {} bytes", bytes.len()));
@@ -632,12 +636,12 @@ impl<M: Model> Instance<M> {
             return Err("not a serialized state of these FMUs (wrong magic bytes)".into());
         }
         let guid = d.bytes().map_err(bad)?;
-        if guid != M::layout().guid.as_bytes() {
+        if guid != M::guid().as_bytes() {
             return Err(format!(
                 "the state was serialized by another model or version (GUID {}, this is {} {})",
                 String::from_utf8_lossy(guid),
                 M::IDENTIFIER,
-                M::layout().guid
+                M::guid()
             ));
         }
         let code = d.i64().map_err(bad)?;
@@ -645,7 +649,7 @@ impl<M: Model> Instance<M> {
             State::from_saved_code(code).ok_or(format!("corrupt state: state code {code}"))?;
         let start_time = d.f64().map_err(bad)?;
         let sample = d.i64().map_err(bad)?;
-        let mut values = M::layout().table.start_values();
+        let mut values = self.layout.table.start_values();
         d.f64s_into("real values", &mut values.real).map_err(bad)?;
         let mut ints = vec![0i64; values.integer.len()];
         d.i64s_into("integer values", &mut ints).map_err(bad)?;
@@ -668,7 +672,7 @@ impl<M: Model> Instance<M> {
         let parameters_changed = d.bool().map_err(bad)?;
         let outputs_fresh = d.bool().map_err(bad)?;
         let model = if d.bool().map_err(bad)? {
-            let mut m = M::configure(&M::layout().vars, &values)
+            let mut m = M::configure(&self.layout.vars, &values)
                 .map_err(|e| format!("the state's parameters are invalid: {e}"))?;
             m.restore(&mut d).map_err(bad)?;
             Some(m)
@@ -756,7 +760,7 @@ impl<M: Model> Fmu for Instance<M> {
 
     fn reset(&mut self) -> Fmi2Result {
         self.enter(Function::Reset)?;
-        self.now = Self::fresh();
+        self.now = Self::fresh(&self.layout);
         Ok(Fmi2Res::Ok)
     }
 
@@ -786,7 +790,7 @@ impl<M: Model> Fmu for Instance<M> {
         self.enter(f)?;
         out.clear();
         for &vr in vrs {
-            let slot = match M::layout().table.access().get(vr as usize) {
+            let slot = match self.layout.table.access().get(vr as usize) {
                 Some(a) if a.kind == Kind::String => a.slot as usize,
                 _ => return Err(self.bad_reference(f, vr, Kind::String)),
             };
@@ -885,7 +889,7 @@ impl<M: Model> Fmu for Instance<M> {
     fn deserialize_state(&mut self, bytes: &[u8]) -> Result<Box<dyn Any + Send>, Fmi2Error> {
         let f = Function::DeSerializeFMUstate;
         self.enter(f)?;
-        match Self::decode(bytes) {
+        match self.decode(bytes) {
             Ok(s) => Ok(Box::new(s)),
             Err(message) => Err(self.error(f, &message)),
         }
@@ -926,7 +930,7 @@ impl<M: Model> Fmu for Instance<M> {
             .model
             .as_mut()
             .expect("fmi2ExitInitializationMode built the model before StepComplete");
-        model.step(&M::layout().vars, &self.now.values, &mut events);
+        model.step(&self.layout.vars, &self.now.values, &mut events);
         for note in notes {
             self.log(
                 LogStatus::Ok,
@@ -1029,12 +1033,9 @@ mod tests {
         for at in (0..bytes.len()).step_by(7) {
             let mut corrupt = bytes.clone();
             corrupt[at] ^= 0x10;
-            assert!(
-                Instance::<ArxPlant>::decode(&corrupt).is_err(),
-                "flip at {at}"
-            );
+            assert!(i.decode(&corrupt).is_err(), "flip at {at}");
         }
-        assert!(Instance::<ArxPlant>::decode(&bytes).is_ok());
+        assert!(i.decode(&bytes).is_ok());
         i.do_step(0.0, 1.0).unwrap();
     }
 }

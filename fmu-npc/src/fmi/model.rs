@@ -3,21 +3,118 @@
 use super::variables::{Table, TableBuilder, Values};
 use crate::codec::Persist;
 use crate::generator::ParameterError;
+use std::sync::{Arc, Mutex, OnceLock, PoisonError};
 
-/// A model's table, the handles its code uses, and its GUID.
+/// Characters of a GUID as `{xxxxxxxx-xxxx-xxxx-xxxx-xxxxxxxxxxxx}`.
+pub const GUID_LEN: usize = 38;
+
+/// A model's table and the handles its code uses.
 pub struct Layout<V> {
+    pub identifier: &'static str,
     pub table: Table,
     pub vars: V,
-    pub guid: String,
 }
 
 impl<V> Layout<V> {
-    pub fn new(identifier: &str, build: impl FnOnce(&mut TableBuilder) -> V) -> Self {
+    pub fn new(identifier: &'static str, build: impl FnOnce(&mut TableBuilder) -> V) -> Self {
         let mut builder = TableBuilder::new();
         let vars = build(&mut builder);
-        let table = builder.build();
-        let guid = table.guid(identifier);
-        Layout { table, vars, guid }
+        Layout {
+            identifier,
+            table: builder.build(),
+            vars,
+        }
+    }
+}
+
+/// The one copy of a model's layout shared by everyone using it.
+///
+/// The cell counts the [`LayoutRef`]s handed out and drops the layout when
+/// the last one goes, so the tables live exactly as long as an instance (or
+/// another user) needs them. (Kept in a `static` forever instead, they would
+/// be orphaned, and lost, each time a host unloads the FMU's library.)
+pub struct LayoutCell<V: 'static> {
+    shared: Mutex<Shared<V>>,
+    /// The GUID, kept for the library's lifetime in static storage (no heap,
+    /// so nothing is lost when the library is unloaded).
+    guid: OnceLock<[u8; GUID_LEN]>,
+}
+
+struct Shared<V> {
+    layout: Option<Arc<Layout<V>>>,
+    users: usize,
+}
+
+impl<V> LayoutCell<V> {
+    pub const fn new() -> Self {
+        LayoutCell {
+            shared: Mutex::new(Shared {
+                layout: None,
+                users: 0,
+            }),
+            guid: OnceLock::new(),
+        }
+    }
+
+    fn lock(&self) -> std::sync::MutexGuard<'_, Shared<V>> {
+        // The lock guards a count and an Option; no panic leaves them half set.
+        self.shared.lock().unwrap_or_else(PoisonError::into_inner)
+    }
+
+    /// The shared layout, built by `build` when no one holds it.
+    pub fn get(&'static self, build: impl FnOnce() -> Layout<V>) -> LayoutRef<V> {
+        let mut shared = self.lock();
+        let layout = match &shared.layout {
+            Some(layout) => Arc::clone(layout),
+            None => {
+                let layout = Arc::new(build());
+                shared.layout = Some(Arc::clone(&layout));
+                layout
+            }
+        };
+        shared.users += 1;
+        LayoutRef { layout, cell: self }
+    }
+
+    /// The model's GUID, without keeping its tables.
+    pub fn guid(&'static self, build: impl FnOnce() -> Layout<V>) -> &'static str {
+        let bytes = self.guid.get_or_init(|| {
+            let layout = self.get(build);
+            let mut bytes = [0u8; GUID_LEN];
+            bytes.copy_from_slice(layout.table.guid(layout.identifier).as_bytes());
+            bytes
+        });
+        std::str::from_utf8(bytes).expect("a GUID is ASCII")
+    }
+}
+
+impl<V> Default for LayoutCell<V> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// A use of a model's layout; the layout is freed after the last one drops.
+pub struct LayoutRef<V: 'static> {
+    layout: Arc<Layout<V>>,
+    cell: &'static LayoutCell<V>,
+}
+
+impl<V> std::ops::Deref for LayoutRef<V> {
+    type Target = Layout<V>;
+    fn deref(&self) -> &Layout<V> {
+        &self.layout
+    }
+}
+
+impl<V> Drop for LayoutRef<V> {
+    fn drop(&mut self) {
+        let mut shared = self.cell.lock();
+        shared.users -= 1;
+        if shared.users == 0 {
+            // This use's own Arc, dropped right after, is then the last.
+            shared.layout = None;
+        }
     }
 }
 
@@ -50,7 +147,11 @@ pub trait Model: Sized + Clone + Send + Persist + 'static {
     /// The handles to the model's variables.
     type Vars: Send + Sync + 'static;
 
-    fn layout() -> &'static Layout<Self::Vars>;
+    /// The model's layout, shared while any use of it is held.
+    fn layout() -> LayoutRef<Self::Vars>;
+
+    /// The model's GUID: a hash of its table, computed once per library load.
+    fn guid() -> &'static str;
 
     /// Validates the parameters in `values` and builds the model at sample 0.
     fn configure(vars: &Self::Vars, values: &Values) -> Result<Self, ParameterError>;

@@ -218,23 +218,35 @@ impl Table {
     /// A GUID derived from everything in the table that a tool relies on, and
     /// the crate version, so any change of interface gives a new GUID.
     pub fn guid(&self, model_identifier: &str) -> String {
-        let mut text = format!("{model_identifier}\n{}\n", env!("CARGO_PKG_VERSION"));
+        let mut text: Vec<u8> = Vec::with_capacity(64 * self.variables.len());
+        let mut field = |bytes: &[u8]| {
+            text.extend_from_slice(bytes);
+            text.push(0x1f);
+        };
+        field(model_identifier.as_bytes());
+        field(env!("CARGO_PKG_VERSION").as_bytes());
         for v in &self.variables {
-            text.push_str(&format!(
-                "{}|{}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}\n",
-                v.name,
-                v.value_reference,
-                v.kind,
-                v.causality,
-                v.start,
-                v.unit,
-                v.min,
-                v.max,
-                v.depends_on
-            ));
+            field(v.name.as_bytes());
+            field(&v.value_reference.to_le_bytes());
+            field(v.kind.xml_name().as_bytes());
+            field(v.causality.xml_name().as_bytes());
+            field(
+                v.start
+                    .as_ref()
+                    .map_or(String::new(), Start::xml_value)
+                    .as_bytes(),
+            );
+            field(v.unit.unwrap_or("").as_bytes());
+            for bound in [v.min, v.max] {
+                field(&bound.map_or([0xff; 8], f64::to_le_bytes));
+            }
+            for d in &v.depends_on {
+                field(&d.to_le_bytes());
+            }
+            field(b"\n");
         }
-        let hi = fnv1a(text.as_bytes(), 0xcbf2_9ce4_8422_2325);
-        let lo = fnv1a(text.as_bytes(), 0x6c62_272e_07bb_0142);
+        let hi = fnv1a(&text, 0xcbf2_9ce4_8422_2325);
+        let lo = fnv1a(&text, 0x6c62_272e_07bb_0142);
         format!(
             "{{{:08x}-{:04x}-{:04x}-{:04x}-{:012x}}}",
             hi >> 32,

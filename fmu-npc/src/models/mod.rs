@@ -18,7 +18,7 @@ use crate::fmi::model::Model;
 /// What is generated from one model's table.
 pub struct ModelDocuments {
     pub identifier: &'static str,
-    pub guid: &'static str,
+    pub guid: String,
     pub model_description: String,
     pub html: String,
     pub markdown: String,
@@ -27,7 +27,7 @@ pub struct ModelDocuments {
 fn documents<M: Model>() -> ModelDocuments {
     ModelDocuments {
         identifier: M::IDENTIFIER,
-        guid: &M::layout().guid,
+        guid: M::guid().to_string(),
         model_description: model_description::<M>(),
         html: html_documentation::<M>(),
         markdown: markdown_table::<M>(),
@@ -47,7 +47,7 @@ pub fn all_documents() -> Vec<ModelDocuments> {
 /// `(modelIdentifier, GUID)` of every model.
 pub fn identities() -> [(&'static str, &'static str); 4] {
     fn id<M: Model>() -> (&'static str, &'static str) {
-        (M::IDENTIFIER, &M::layout().guid)
+        (M::IDENTIFIER, M::guid())
     }
     [
         id::<NpcGenerator>(),
@@ -69,10 +69,10 @@ pub fn instantiate(
         Box::new(Instance::<M>::new(name, logger, on))
     }
     let make: Maker = match guid {
-        g if g == NpcGenerator::layout().guid => make::<NpcGenerator>,
-        g if g == NpcCompensator::layout().guid => make::<NpcCompensator>,
-        g if g == NetworkDelay::layout().guid => make::<NetworkDelay>,
-        g if g == ArxPlant::layout().guid => make::<ArxPlant>,
+        g if g == NpcGenerator::guid() => make::<NpcGenerator>,
+        g if g == NpcCompensator::guid() => make::<NpcCompensator>,
+        g if g == NetworkDelay::guid() => make::<NetworkDelay>,
+        g if g == ArxPlant::guid() => make::<ArxPlant>,
         _ => return Err(logger),
     };
     Ok(make(name, logger, logging_on))

@@ -1,12 +1,11 @@
 //! NetworkDelay: one network channel, used once per direction.
 
 use crate::codec::{DecodeError, Decoder, Encoder, Persist};
-use crate::fmi::model::{Events, Layout, Model};
+use crate::fmi::model::{Events, Layout, LayoutCell, LayoutRef, Model};
 use crate::fmi::variables::{BoolVar, Dependency, IntVar, RealArray, RealVar, StringVar, Values};
 use crate::generator::ParameterError;
 use crate::network::{Channel, DelayLaw, MAX_DELAY, PACKET_WIDTH, Packet};
 use std::path::Path;
-use std::sync::OnceLock;
 
 pub struct Vars {
     delay_min: IntVar,
@@ -46,76 +45,84 @@ fn saturate(x: i64) -> i32 {
     i32::try_from(x).unwrap_or(i32::MAX)
 }
 
+const IDENTIFIER: &str = "NetworkDelay";
+
+static LAYOUT: LayoutCell<Vars> = LayoutCell::new();
+
+fn build() -> Layout<Vars> {
+    Layout::new(IDENTIFIER, |t| {
+        let delay_min = t.integer_parameter("delayMin", 0, "Shortest delay in samples");
+        let delay_max = t.integer_parameter("delayMax", 0, "Longest delay in samples");
+        t.range(&delay_min, Some(0.0), Some(MAX_DELAY as f64));
+        t.range(&delay_max, Some(0.0), Some(MAX_DELAY as f64));
+        let drop_probability =
+            t.real_parameter("dropProbability", 0.0, "Probability that a packet is lost");
+        t.range(&drop_probability, Some(0.0), Some(1.0));
+        let seed = t.integer_parameter("seed", 0, "Seed of the delays and losses");
+        let trace = t.string_parameter(
+            "trace",
+            "",
+            "Delay trace file (one delay or 'drop' per line, entry s mod L for stamp s); \
+             empty: uniform delays",
+        );
+        let in_stamp = t.integer_input(
+            "in.stamp",
+            -1,
+            "Stamp of the packet sent now (-1: none; a repeated stamp is not sent again)",
+        );
+        let in_x = t.real_inputs("in.x", PACKET_WIDTH, "Packet value {i}");
+        let inputs: [&dyn Dependency; 2] = [&in_stamp, &in_x];
+        let out_stamp = t.integer_output(
+            "out.stamp",
+            "Stamp of the packet delivered last (-1: none yet)",
+            &inputs,
+        );
+        let out_x = t.real_outputs("out.x", PACKET_WIDTH, "Delivered packet value {i}", &inputs);
+        let out_arrived = t.boolean_output(
+            "out.arrived",
+            "A packet was delivered at this sample",
+            &inputs,
+        );
+        let sent = t.integer_output("sent", "Packets sent so far", &inputs);
+        let delivered = t.integer_output("delivered", "Packets delivered so far", &inputs);
+        let dropped = t.integer_output("dropped", "Packets lost so far", &inputs);
+        let superseded = t.integer_output(
+            "superseded",
+            "Packets that arrived with a newer one and were not delivered",
+            &inputs,
+        );
+        Vars {
+            delay_min,
+            delay_max,
+            drop_probability,
+            seed,
+            trace,
+            in_stamp,
+            in_x,
+            out_stamp,
+            out_x,
+            out_arrived,
+            sent,
+            delivered,
+            dropped,
+            superseded,
+        }
+    })
+}
+
 impl Model for NetworkDelay {
-    const IDENTIFIER: &'static str = "NetworkDelay";
+    const IDENTIFIER: &'static str = IDENTIFIER;
     const DESCRIPTION: &'static str = "Network channel for time-stamped packets: each packet is \
          delayed by a whole number of samples (uniform on delayMin..delayMax, or from a trace) or lost; \
          the newest arrival is delivered";
     type Vars = Vars;
 
-    fn layout() -> &'static Layout<Vars> {
-        static LAYOUT: OnceLock<Layout<Vars>> = OnceLock::new();
-        LAYOUT.get_or_init(|| {
-            Layout::new(Self::IDENTIFIER, |t| {
-                let delay_min = t.integer_parameter("delayMin", 0, "Shortest delay in samples");
-                let delay_max = t.integer_parameter("delayMax", 0, "Longest delay in samples");
-                t.range(&delay_min, Some(0.0), Some(MAX_DELAY as f64));
-                t.range(&delay_max, Some(0.0), Some(MAX_DELAY as f64));
-                let drop_probability =
-                    t.real_parameter("dropProbability", 0.0, "Probability that a packet is lost");
-                t.range(&drop_probability, Some(0.0), Some(1.0));
-                let seed = t.integer_parameter("seed", 0, "Seed of the delays and losses");
-                let trace = t.string_parameter(
-                    "trace",
-                    "",
-                    "Delay trace file (one delay or 'drop' per line, entry s mod L for stamp s); \
-                     empty: uniform delays",
-                );
-                let in_stamp = t.integer_input(
-                    "in.stamp",
-                    -1,
-                    "Stamp of the packet sent now (-1: none; a repeated stamp is not sent again)",
-                );
-                let in_x = t.real_inputs("in.x", PACKET_WIDTH, "Packet value {i}");
-                let inputs: [&dyn Dependency; 2] = [&in_stamp, &in_x];
-                let out_stamp = t.integer_output(
-                    "out.stamp",
-                    "Stamp of the packet delivered last (-1: none yet)",
-                    &inputs,
-                );
-                let out_x =
-                    t.real_outputs("out.x", PACKET_WIDTH, "Delivered packet value {i}", &inputs);
-                let out_arrived = t.boolean_output(
-                    "out.arrived",
-                    "A packet was delivered at this sample",
-                    &inputs,
-                );
-                let sent = t.integer_output("sent", "Packets sent so far", &inputs);
-                let delivered = t.integer_output("delivered", "Packets delivered so far", &inputs);
-                let dropped = t.integer_output("dropped", "Packets lost so far", &inputs);
-                let superseded = t.integer_output(
-                    "superseded",
-                    "Packets that arrived with a newer one and were not delivered",
-                    &inputs,
-                );
-                Vars {
-                    delay_min,
-                    delay_max,
-                    drop_probability,
-                    seed,
-                    trace,
-                    in_stamp,
-                    in_x,
-                    out_stamp,
-                    out_x,
-                    out_arrived,
-                    sent,
-                    delivered,
-                    dropped,
-                    superseded,
-                }
-            })
-        })
+    fn layout() -> LayoutRef<Vars> {
+        LAYOUT.get(build)
+    }
+
+    fn guid() -> &'static str {
+        LAYOUT.guid(build)
     }
 
     fn configure(v: &Vars, values: &Values) -> Result<Self, ParameterError> {

@@ -2,12 +2,11 @@
 
 use crate::codec::{DecodeError, Decoder, Encoder, Persist};
 use crate::compensator::{Compensator, ControlPacket, Fallback, PACKET_CONTROLS, REPORTED_OUTPUTS};
-use crate::fmi::model::{Events, Layout, Model};
+use crate::fmi::model::{Events, Layout, LayoutCell, LayoutRef, Model};
 use crate::fmi::variables::{BoolVar, IntVar, RealArray, RealVar, Values};
 use crate::generator::ParameterError;
 use crate::generator::design::MAX_HORIZON;
 use crate::packet::Verdict;
-use std::sync::OnceLock;
 
 pub struct Vars {
     horizon: IntVar,
@@ -38,79 +37,91 @@ fn control_packet<'a>(v: &Vars, values: &'a Values) -> Option<ControlPacket<'a>>
     })
 }
 
+const IDENTIFIER: &str = "NpcCompensator";
+
+static LAYOUT: LayoutCell<Vars> = LayoutCell::new();
+
+fn build() -> Layout<Vars> {
+    Layout::new(IDENTIFIER, |t| {
+        let horizon = t.integer_parameter(
+            "N",
+            25,
+            "Horizon of the control packets: u[0..N] hold predictions",
+        );
+        t.range(&horizon, Some(0.0), Some(MAX_HORIZON as f64));
+        let default_control = t.real_parameter(
+            "uDefault",
+            0.0,
+            "Control applied by fallback 2, and before any packet",
+        );
+        let fallback = t.integer_parameter(
+            "fallback",
+            0,
+            "When no prediction covers t: 0 hold the last u, 1 the packet's u[N], 2 uDefault",
+        );
+        t.range(&fallback, Some(0.0), Some(2.0));
+        let ctrl_stamp = t.integer_input(
+            "ctrl.stamp",
+            -1,
+            "Stamp s of the newest control packet received (-1: none)",
+        );
+        let ctrl_u = t.real_inputs("ctrl.u", PACKET_CONTROLS, "Control prediction u(s+{i}|s)");
+        let y = t.real_input("y", 0.0, "Plant output y(t)");
+        let u = t.real_output(
+            "u",
+            "Control applied: u(t|s) of the buffered packet, or the fallback",
+            &[&ctrl_stamp, &ctrl_u],
+        );
+        let age = t.integer_output(
+            "age",
+            "t - s of the buffered packet (-1: none)",
+            &[&ctrl_stamp, &ctrl_u],
+        );
+        let starved = t.boolean_output(
+            "starved",
+            "No packet yet, or the buffered one is older than N: the fallback is in use",
+            &[&ctrl_stamp, &ctrl_u],
+        );
+        let meas_stamp = t.integer_output(
+            "meas.stamp",
+            "Stamp of the measurement packet: the current sample t",
+            &[&y],
+        );
+        let meas_y = t.real_outputs(
+            "meas.y",
+            REPORTED_OUTPUTS,
+            "Measurement y(t-{i}) (0 before the start)",
+            &[&y],
+        );
+        Vars {
+            horizon,
+            default_control,
+            fallback,
+            ctrl_stamp,
+            ctrl_u,
+            y,
+            u,
+            age,
+            starved,
+            meas_stamp,
+            meas_y,
+        }
+    })
+}
+
 impl Model for NpcCompensator {
-    const IDENTIFIER: &'static str = "NpcCompensator";
+    const IDENTIFIER: &'static str = IDENTIFIER;
     const DESCRIPTION: &'static str = "Network delay compensator of networked predictive control \
          (Liu et al., IFAC 2005): applies u(t|s) of the newest control packet s (eq. 23) and sends \
          the measurement packet";
     type Vars = Vars;
 
-    fn layout() -> &'static Layout<Vars> {
-        static LAYOUT: OnceLock<Layout<Vars>> = OnceLock::new();
-        LAYOUT.get_or_init(|| {
-            Layout::new(Self::IDENTIFIER, |t| {
-                let horizon = t.integer_parameter(
-                    "N",
-                    25,
-                    "Horizon of the control packets: u[0..N] hold predictions",
-                );
-                t.range(&horizon, Some(0.0), Some(MAX_HORIZON as f64));
-                let default_control =
-                    t.real_parameter("uDefault", 0.0, "Control applied by fallback 2, and before any packet");
-                let fallback = t.integer_parameter(
-                    "fallback",
-                    0,
-                    "When no prediction covers t: 0 hold the last u, 1 the packet's u[N], 2 uDefault",
-                );
-                t.range(&fallback, Some(0.0), Some(2.0));
-                let ctrl_stamp = t.integer_input(
-                    "ctrl.stamp",
-                    -1,
-                    "Stamp s of the newest control packet received (-1: none)",
-                );
-                let ctrl_u = t.real_inputs("ctrl.u", PACKET_CONTROLS, "Control prediction u(s+{i}|s)");
-                let y = t.real_input("y", 0.0, "Plant output y(t)");
-                let u = t.real_output(
-                    "u",
-                    "Control applied: u(t|s) of the buffered packet, or the fallback",
-                    &[&ctrl_stamp, &ctrl_u],
-                );
-                let age = t.integer_output(
-                    "age",
-                    "t - s of the buffered packet (-1: none)",
-                    &[&ctrl_stamp, &ctrl_u],
-                );
-                let starved = t.boolean_output(
-                    "starved",
-                    "No packet yet, or the buffered one is older than N: the fallback is in use",
-                    &[&ctrl_stamp, &ctrl_u],
-                );
-                let meas_stamp = t.integer_output(
-                    "meas.stamp",
-                    "Stamp of the measurement packet: the current sample t",
-                    &[&y],
-                );
-                let meas_y = t.real_outputs(
-                    "meas.y",
-                    REPORTED_OUTPUTS,
-                    "Measurement y(t-{i}) (0 before the start)",
-                    &[&y],
-                );
-                Vars {
-                    horizon,
-                    default_control,
-                    fallback,
-                    ctrl_stamp,
-                    ctrl_u,
-                    y,
-                    u,
-                    age,
-                    starved,
-                    meas_stamp,
-                    meas_y,
-                }
-            })
-        })
+    fn layout() -> LayoutRef<Vars> {
+        LAYOUT.get(build)
+    }
+
+    fn guid() -> &'static str {
+        LAYOUT.guid(build)
     }
 
     fn configure(v: &Vars, values: &Values) -> Result<Self, ParameterError> {

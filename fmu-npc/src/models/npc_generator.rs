@@ -2,7 +2,7 @@
 
 use crate::codec::{DecodeError, Decoder, Encoder, Persist};
 use crate::compensator::PACKET_CONTROLS;
-use crate::fmi::model::{Events, Layout, Model};
+use crate::fmi::model::{Events, Layout, LayoutCell, LayoutRef, Model};
 use crate::fmi::variables::{IntVar, RealArray, RealVar, Values};
 use crate::generator::design::{COEFFICIENTS, MAX_HORIZON};
 use crate::generator::runtime::MAX_PREVIEW;
@@ -10,7 +10,6 @@ use crate::generator::{
     ControlPredictionGenerator, Design, MEASUREMENT_LEN, Measurement, ParameterError,
 };
 use crate::packet::Verdict;
-use std::sync::OnceLock;
 
 pub struct Vars {
     a: RealArray,
@@ -43,87 +42,104 @@ fn measurement<'a>(v: &Vars, values: &'a Values) -> Option<Measurement<'a>> {
     })
 }
 
+const IDENTIFIER: &str = "NpcGenerator";
+
+static LAYOUT: LayoutCell<Vars> = LayoutCell::new();
+
+fn build() -> Layout<Vars> {
+    Layout::new(IDENTIFIER, |t| {
+        let mut one = [0.0; COEFFICIENTS];
+        one[0] = 1.0;
+        let zero = [0.0; COEFFICIENTS];
+        let a = t.real_parameters(
+            "A",
+            &one,
+            "Predictor model: coefficient of z^-{i} in A(z^-1)",
+        );
+        let b = t.real_parameters(
+            "B",
+            &zero,
+            "Predictor model: coefficient of z^-{i} in B(z^-1)",
+        );
+        let delay = t.integer_parameter("delay", 1, "Predictor model: plant delay d >= 1");
+        t.range(&delay, Some(1.0), None);
+        let c = t.real_parameters(
+            "C",
+            &one,
+            "Nominal controller C u(t) = D e(t+d): coefficient of z^-{i} in C(z^-1)",
+        );
+        let d = t.real_parameters(
+            "D",
+            &zero,
+            "Nominal controller C u(t) = D e(t+d): coefficient of z^-{i} in D(z^-1)",
+        );
+        let horizon = t.integer_parameter(
+            "N",
+            25,
+            "Horizon: a packet holds u(t|t)..u(t+N|t); the largest forward delay compensated",
+        );
+        t.range(&horizon, Some(0.0), Some(MAX_HORIZON as f64));
+        let feedback_delay = t.integer_parameter(
+            "feedbackDelay",
+            0,
+            "Backward delay f: the predictor uses y(t-f) and predicts later outputs",
+        );
+        t.range(&feedback_delay, Some(0.0), None);
+        let preview = t.integer_parameter(
+            "preview",
+            0,
+            "The input r at sample t is the reference for sample t + preview",
+        );
+        t.range(&preview, Some(0.0), Some(MAX_PREVIEW as f64));
+        let meas_stamp = t.integer_input(
+            "meas.stamp",
+            -1,
+            "Stamp s of the newest measurement packet received (-1: none)",
+        );
+        let meas_y = t.real_inputs("meas.y", MEASUREMENT_LEN, "Measurement y(s-{i})");
+        let r = t.real_input("r", 0.0, "Reference r(t + preview)");
+        let ctrl_stamp = t.integer_output(
+            "ctrl.stamp",
+            "Stamp of the control packet: the current sample t",
+            &[&meas_stamp, &meas_y, &r],
+        );
+        let ctrl_u = t.real_outputs(
+            "ctrl.u",
+            PACKET_CONTROLS,
+            "Control prediction u(t+{i}|t) (0 beyond N)",
+            &[&meas_stamp, &meas_y, &r],
+        );
+        Vars {
+            a,
+            b,
+            delay,
+            c,
+            d,
+            horizon,
+            feedback_delay,
+            preview,
+            meas_stamp,
+            meas_y,
+            r,
+            ctrl_stamp,
+            ctrl_u,
+        }
+    })
+}
+
 impl Model for NpcGenerator {
-    const IDENTIFIER: &'static str = "NpcGenerator";
+    const IDENTIFIER: &'static str = IDENTIFIER;
     const DESCRIPTION: &'static str = "Control prediction generator of networked predictive control \
          (Liu et al., IFAC 2005): each sample, a packet stamped t with the controls u(t|t)..u(t+N|t) \
          of eq. (21), from a Diophantine output predictor and the nominal controller C u = D e";
     type Vars = Vars;
 
-    fn layout() -> &'static Layout<Vars> {
-        static LAYOUT: OnceLock<Layout<Vars>> = OnceLock::new();
-        LAYOUT.get_or_init(|| {
-            Layout::new(Self::IDENTIFIER, |t| {
-                let mut one = [0.0; COEFFICIENTS];
-                one[0] = 1.0;
-                let zero = [0.0; COEFFICIENTS];
-                let a = t.real_parameters("A", &one, "Predictor model: coefficient of z^-{i} in A(z^-1)");
-                let b = t.real_parameters("B", &zero, "Predictor model: coefficient of z^-{i} in B(z^-1)");
-                let delay = t.integer_parameter("delay", 1, "Predictor model: plant delay d >= 1");
-                t.range(&delay, Some(1.0), None);
-                let c = t.real_parameters(
-                    "C",
-                    &one,
-                    "Nominal controller C u(t) = D e(t+d): coefficient of z^-{i} in C(z^-1)",
-                );
-                let d = t.real_parameters(
-                    "D",
-                    &zero,
-                    "Nominal controller C u(t) = D e(t+d): coefficient of z^-{i} in D(z^-1)",
-                );
-                let horizon = t.integer_parameter(
-                    "N",
-                    25,
-                    "Horizon: a packet holds u(t|t)..u(t+N|t); the largest forward delay compensated",
-                );
-                t.range(&horizon, Some(0.0), Some(MAX_HORIZON as f64));
-                let feedback_delay = t.integer_parameter(
-                    "feedbackDelay",
-                    0,
-                    "Backward delay f: the predictor uses y(t-f) and predicts later outputs",
-                );
-                t.range(&feedback_delay, Some(0.0), None);
-                let preview = t.integer_parameter(
-                    "preview",
-                    0,
-                    "The input r at sample t is the reference for sample t + preview",
-                );
-                t.range(&preview, Some(0.0), Some(MAX_PREVIEW as f64));
-                let meas_stamp = t.integer_input(
-                    "meas.stamp",
-                    -1,
-                    "Stamp s of the newest measurement packet received (-1: none)",
-                );
-                let meas_y = t.real_inputs("meas.y", MEASUREMENT_LEN, "Measurement y(s-{i})");
-                let r = t.real_input("r", 0.0, "Reference r(t + preview)");
-                let ctrl_stamp = t.integer_output(
-                    "ctrl.stamp",
-                    "Stamp of the control packet: the current sample t",
-                    &[&meas_stamp, &meas_y, &r],
-                );
-                let ctrl_u = t.real_outputs(
-                    "ctrl.u",
-                    PACKET_CONTROLS,
-                    "Control prediction u(t+{i}|t) (0 beyond N)",
-                    &[&meas_stamp, &meas_y, &r],
-                );
-                Vars {
-                    a,
-                    b,
-                    delay,
-                    c,
-                    d,
-                    horizon,
-                    feedback_delay,
-                    preview,
-                    meas_stamp,
-                    meas_y,
-                    r,
-                    ctrl_stamp,
-                    ctrl_u,
-                }
-            })
-        })
+    fn layout() -> LayoutRef<Vars> {
+        LAYOUT.get(build)
+    }
+
+    fn guid() -> &'static str {
+        LAYOUT.guid(build)
     }
 
     fn configure(v: &Vars, values: &Values) -> Result<Self, ParameterError> {

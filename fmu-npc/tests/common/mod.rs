@@ -37,20 +37,20 @@ impl Messages {
 /// One instance with name-based access, for tests.
 pub struct Unit {
     pub fmu: Box<dyn Fmu>,
-    pub table: &'static Table,
+    pub table: Table,
     pub messages: Messages,
 }
 
 impl Unit {
     pub fn new<M: Model>(name: &str) -> Self {
         let messages = Messages::default();
-        let fmu = match instantiate(&M::layout().guid, name, Box::new(messages.clone()), false) {
+        let fmu = match instantiate(M::guid(), name, Box::new(messages.clone()), false) {
             Ok(f) => f,
             Err(_) => panic!("the model's own GUID is known"),
         };
         Unit {
             fmu,
-            table: &M::layout().table,
+            table: M::layout().table.clone(),
             messages,
         }
     }

@@ -941,7 +941,7 @@ mod tests {
         let table: &Table = &layout.table;
         assert_eq!(md.fmi_version, "2.0");
         assert_eq!(md.model_name, M::IDENTIFIER);
-        assert_eq!(md.guid, layout.guid);
+        assert_eq!(md.guid, M::guid());
         assert_eq!(md.co_simulation.model_identifier, M::IDENTIFIER);
         assert_eq!(md.variable_naming_convention, NamingConvention::Structured);
         assert_eq!(md.variables.len(), table.variables().len());
