@@ -293,6 +293,7 @@ fn ten_thousand_instances_created_and_freed_leave_no_growth() {
     let before = resident_kib();
     cycle(10_000);
     let grown = resident_kib().saturating_sub(before);
+    eprintln!("resident memory before {before} KiB, growth over 10,000 cycles {grown} KiB");
     assert!(
         grown < 1024,
         "resident memory grew by {grown} KiB over 10,000 cycles"

@@ -39,20 +39,23 @@ fn saved(npc: &mut NpcLoop) -> Vec<Box<dyn Any + Send>> {
 }
 
 #[test]
-fn a_restored_state_continues_bit_identically() {
-    let mut npc = random_loop();
-    npc.run(60, reference);
-    let states = saved(&mut npc);
-    let first = npc.run_from(60, 80, reference);
-    for (unit, state) in npc.units().into_iter().zip(&states) {
-        unit.fmu.set_state(state.as_ref()).unwrap();
+fn a_restored_state_continues_bit_identically_from_any_point() {
+    // Points of the run, some before and some after the reference step.
+    for at in [0usize, 3, 19, 20, 41, 77] {
+        let mut npc = random_loop();
+        npc.run(at, reference);
+        let states = saved(&mut npc);
+        let first = npc.run_from(at as i64, 80, reference);
+        for (unit, state) in npc.units().into_iter().zip(&states) {
+            unit.fmu.set_state(state.as_ref()).unwrap();
+        }
+        let again = npc.run_from(at as i64, 80, reference);
+        assert_eq!(first.y, again.y, "restored at {at}");
+        assert_eq!(first.u, again.u, "restored at {at}");
+        assert_eq!(first.age, again.age, "restored at {at}");
+        // The run did something: the reference step moved the output.
+        assert!(first.y.iter().any(|&y| y > 0.5), "restored at {at}");
     }
-    let again = npc.run_from(60, 80, reference);
-    assert_eq!(first.y, again.y);
-    assert_eq!(first.u, again.u);
-    assert_eq!(first.age, again.age);
-    // The run did something: the reference step moved the output.
-    assert!(first.y.iter().any(|&y| y > 0.5));
 }
 
 #[test]
