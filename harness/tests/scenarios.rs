@@ -9,9 +9,7 @@ use harness::table::Table;
 use std::path::PathBuf;
 
 fn system(name: &str) -> PathBuf {
-    common::repo()
-        .join("tests/systems")
-        .join(format!("{name}.ssd"))
+    common::systems().join(format!("{name}.ssd"))
 }
 
 fn run(name: &str, input: Option<&str>) -> Table {
