@@ -289,3 +289,36 @@ fn a_missing_input_column_variable_is_named() {
         text(&o)
     );
 }
+
+#[test]
+fn a_ssp_archive_with_its_fmus_inside_runs_like_the_ssd() {
+    // The archive holds SystemStructure.ssd and the FMUs under resources/.
+    let dir = scratch();
+    let ssd = fs::read_to_string(common::systems().join("example1_random25.ssd"))
+        .unwrap()
+        .replace("../../out/fmus/", "resources/");
+    let archive = dir.path().join("example1_random25.ssp");
+    let mut zip = zip::ZipWriter::new(fs::File::create(&archive).unwrap());
+    let options = zip::write::SimpleFileOptions::default();
+    zip.start_file("SystemStructure.ssd", options).unwrap();
+    std::io::Write::write_all(&mut zip, ssd.as_bytes()).unwrap();
+    for name in ["ArxPlant", "NpcCompensator", "NetworkDelay", "NpcGenerator"] {
+        zip.start_file(format!("resources/{name}.fmu"), options)
+            .unwrap();
+        let bytes = fs::read(common::packed_fmus().join(format!("{name}.fmu"))).unwrap();
+        std::io::Write::write_all(&mut zip, &bytes).unwrap();
+    }
+    zip.finish().unwrap();
+    let o = harness(&[
+        "run",
+        p(&archive),
+        "--input",
+        &reference(),
+        "--expect",
+        common::repo()
+            .join("tests/golden/example1_random25.csv")
+            .to_str()
+            .unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+}
