@@ -1,7 +1,7 @@
 //! Networked predictive control (Liu, Mu, Rees, Chai, IFAC 2005) as FMI 2.0
 //! co-simulation FMUs.
 //!
-//! The algorithm modules ([`poly`], [`generator`], [`compensator`],
+//! The algorithm modules ([`poly`], [`generator`], [`compensator`], [`stability`],
 //! [`plant`], [`network`]) know nothing of FMI; [`fmi`] is the generic export
 //! layer and [`models`] holds the four FMUs' variable tables and steps.
 
@@ -16,3 +16,4 @@ pub mod plant;
 pub mod poly;
 pub mod ring;
 pub mod rng;
+pub mod stability;

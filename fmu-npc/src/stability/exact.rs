@@ -1,0 +1,353 @@
+//! The exact switched state-space model of the implemented loop: plant,
+//! generator and compensator buffer as docs/semantics.md defines them, with
+//! an exact model, reference 0 and a constant backward delay.
+//!
+//! The paper's model (35) takes the characteristic polynomial (34) of each
+//! delay tuple, derived as if the tuple were constant, and switches between
+//! their companion forms. Here instead the state holds the signals the loop
+//! really keeps, and one sample is one linear map chosen by the age `a(t)`
+//! of the packet the compensator applies:
+//!
+//! ```text
+//! x(t) = [ y(t) .. y(t-ly+1) | U(t-1) .. U(t-lU) | u(t-1) .. u(t-lu) ]
+//! ```
+//!
+//! with y the plant output, `U(τ) = u(τ|τ)` the generator's own first
+//! controls (errata 10) and u the applied controls. At sample t:
+//!
+//! 1. the generator's effective outputs `Y_s(τ)`, `τ <= s - f`, are the
+//!    measured `y(τ)` for `τ <= s - f_b` (`f_b` the backward delay) and the
+//!    model's predictions from them and U beyond;
+//! 2. the packet of sample s is `u(s+i|s) = -Q_i Y_s(s-f) - S_i U(s-1)`
+//!    (eq. (21) with r = 0), and `U(t) = u(t|t)`;
+//! 3. the compensator applies `u(t) = u(t|t-a)` for `a <= N`; when starved
+//!    (no packet, or one older than N) it holds `u(t) = u(t-1)` (fallback 0);
+//! 4. the plant gives `y(t+1)` from `A y = z^-d B u`.
+//!
+//! The ages of successive samples satisfy `a(t+1) <= a(t) + 1` (the buffered
+//! packet ages by one sample unless a newer one arrives), the constraint of
+//! eq. (31). For constant `a = k <= N` and `f_b = f` the nonzero eigenvalues
+//! are the roots of (29); under switching the two models differ, and this one
+//! is the loop the FMUs compute (it is checked sample by sample against them
+//! in `tests/stability.rs`).
+
+use super::switched::SwitchedSystem;
+use crate::generator::{ClosedForm, Design};
+use nalgebra::{DMatrix, DVector};
+
+/// What the compensator applies at one sample.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mode {
+    /// `u(t) = u(t|t-a)`: the buffered packet is `a` samples old, `a <= N`.
+    Age(usize),
+    /// Fallback 0: no usable packet, `u(t) = u(t-1)`.
+    Hold,
+}
+
+/// The maps `x(t+1) = M x(t)` of the implemented loop, one per mode.
+#[derive(Clone, Debug)]
+pub struct LoopModel {
+    ly: usize,
+    lu_own: usize,
+    lu_applied: usize,
+    ages: Vec<DMatrix<f64>>,
+    hold: DMatrix<f64>,
+}
+
+/// Linear functionals over the state, built by following the semantics.
+struct Builder<'a> {
+    design: &'a Design,
+    form: ClosedForm,
+    backward_delay: usize,
+    ly: usize,
+    lu_own: usize,
+    lu_applied: usize,
+}
+
+type Row = DVector<f64>;
+
+impl Builder<'_> {
+    fn dim(&self) -> usize {
+        self.ly + self.lu_own + self.lu_applied
+    }
+
+    fn unit(&self, index: usize) -> Row {
+        let mut r = Row::zeros(self.dim());
+        r[index] = 1.0;
+        r
+    }
+
+    /// y(t - back), `back >= 0`.
+    fn y(&self, back: usize) -> Row {
+        assert!(back < self.ly, "y(t-{back}) is beyond the state");
+        self.unit(back)
+    }
+
+    /// U(t - back), `back >= 1`.
+    fn own(&self, back: usize) -> Row {
+        assert!(
+            (1..=self.lu_own).contains(&back),
+            "U(t-{back}) is beyond the state"
+        );
+        self.unit(self.ly + back - 1)
+    }
+
+    /// u(t - back), `back >= 1`.
+    fn applied(&self, back: usize) -> Row {
+        assert!(
+            (1..=self.lu_applied).contains(&back),
+            "u(t-{back}) is beyond the state"
+        );
+        self.unit(self.ly + self.lu_own + back - 1)
+    }
+
+    /// `u(s+i|s)` for `s = t - age`, `i = age`: the packet element applied now.
+    fn packet(&self, age: usize, i: usize) -> Row {
+        let f = self.design.feedback_delay();
+        let fb = self.backward_delay;
+        let a = self.design.a();
+        let b = self.design.b();
+        let d = self.design.plant_delay();
+        let q = self.form.q(i);
+        // Y_s(s - f - j) for j = 0..lq, as functionals; `back` counts from t.
+        // Predicted outputs s - fb + 1 ..= s - f, oldest first.
+        let newest_measured = age + fb; // s - fb = t - (age + fb)
+        let newest_used = age + f; // s - f
+        let mut predicted: Vec<Row> = Vec::new();
+        let effective = |back: usize, predicted: &[Row]| -> Row {
+            if back >= newest_measured {
+                self.y(back)
+            } else {
+                // predicted[0] is t - (newest_measured - 1).
+                predicted[newest_measured - 1 - back].clone()
+            }
+        };
+        if newest_measured > newest_used {
+            for back in (newest_used..newest_measured).rev() {
+                // Y(τ) = (Σ b_j U(τ-d-j) - Σ_{j>=1} a_j Y(τ-j)) / a0, τ = t - back.
+                let mut acc = Row::zeros(self.dim());
+                for (j, &bj) in b.coeffs().iter().enumerate() {
+                    acc += self.own(back + d + j) * bj;
+                }
+                for j in 1..=a.degree() {
+                    acc -= effective(back + j, &predicted) * a.coeff(j);
+                }
+                predicted.push(acc / a.coeff(0));
+            }
+        }
+        let mut row = Row::zeros(self.dim());
+        for (j, &qj) in q.iter().enumerate() {
+            row -= effective(newest_used + j, &predicted) * qj;
+        }
+        for (j, &sj) in self.form.s(i).iter().enumerate() {
+            // U(s - 1 - j) = U(t - (age + 1 + j)).
+            row -= self.own(age + 1 + j) * sj;
+        }
+        row
+    }
+
+    fn matrix(&self, mode: Mode) -> DMatrix<f64> {
+        let n = self.dim();
+        let own_now = self.packet(0, 0);
+        let u_now = match mode {
+            Mode::Age(a) => self.packet(a, a),
+            Mode::Hold => self.applied(1),
+        };
+        // y(t+1) = (Σ_j b_j u(t+1-d-j) - Σ_{j>=1} a_j y(t+1-j)) / a0.
+        let (a, b) = (self.design.a(), self.design.b());
+        let d = self.design.plant_delay();
+        let mut y_next = Row::zeros(n);
+        for (j, &bj) in b.coeffs().iter().enumerate() {
+            let back = d + j - 1; // u(t - back)
+            y_next += if back == 0 {
+                u_now.clone()
+            } else {
+                self.applied(back)
+            } * bj;
+        }
+        for j in 1..=a.degree() {
+            y_next -= self.y(j - 1) * a.coeff(j);
+        }
+        y_next /= a.coeff(0);
+
+        let mut m = DMatrix::<f64>::zeros(n, n);
+        m.set_row(0, &y_next.transpose());
+        for i in 1..self.ly {
+            m[(i, i - 1)] = 1.0;
+        }
+        m.set_row(self.ly, &own_now.transpose());
+        for i in 1..self.lu_own {
+            m[(self.ly + i, self.ly + i - 1)] = 1.0;
+        }
+        let base = self.ly + self.lu_own;
+        m.set_row(base, &u_now.transpose());
+        for i in 1..self.lu_applied {
+            m[(base + i, base + i - 1)] = 1.0;
+        }
+        m
+    }
+}
+
+impl LoopModel {
+    /// The loop of `design` (exact model; the generator's `f` is
+    /// `design.feedback_delay()`) with the constant backward delay
+    /// `backward_delay`, for packet ages `0..=max_age`.
+    ///
+    /// # Panics
+    /// If `max_age > design.horizon()`: the compensator holds instead.
+    pub fn new(design: &Design, backward_delay: usize, max_age: usize) -> Self {
+        assert!(
+            max_age <= design.horizon(),
+            "ages beyond N = {} are the hold mode",
+            design.horizon()
+        );
+        let form = ClosedForm::new(design);
+        let (_, lq, ls) = form.window_len();
+        let n = design.a().degree();
+        let m = design.b().degree();
+        let d = design.plant_delay();
+        let f = design.feedback_delay();
+        let fb = backward_delay;
+        // Oldest samples read: the packet of t - max_age reads y back to
+        // s - f - lq + 1 and, for predictions, s - fb - n + 1; U back to
+        // s - ls and s - fb - d - m + 1; the plant reads u back to t + 1 - d - m.
+        let ly = n.max(max_age + (f + lq).max(fb + n) + 1);
+        let lu_own = max_age + ls.max(fb + d + m) + 1;
+        let lu_applied = (d + m).max(2) - 1;
+        let builder = Builder {
+            design,
+            form,
+            backward_delay,
+            ly,
+            lu_own,
+            lu_applied,
+        };
+        LoopModel {
+            ages: (0..=max_age)
+                .map(|a| builder.matrix(Mode::Age(a)))
+                .collect(),
+            hold: builder.matrix(Mode::Hold),
+            ly,
+            lu_own,
+            lu_applied,
+        }
+    }
+
+    /// The state dimension.
+    pub fn dim(&self) -> usize {
+        self.ly + self.lu_own + self.lu_applied
+    }
+
+    /// The largest age modelled.
+    pub fn max_age(&self) -> usize {
+        self.ages.len() - 1
+    }
+
+    /// The map of one sample in `mode`.
+    ///
+    /// # Panics
+    /// If the age exceeds [`LoopModel::max_age`].
+    pub fn matrix(&self, mode: Mode) -> &DMatrix<f64> {
+        match mode {
+            Mode::Age(a) => &self.ages[a],
+            Mode::Hold => &self.hold,
+        }
+    }
+
+    /// The state at sample 0 of a loop at rest but for the plant output
+    /// `y(0) = y0` (the ArxPlant's `y0[0]`, with `y0[1..] = 0`).
+    pub fn initial_state(&self, y0: f64) -> DVector<f64> {
+        let mut x = DVector::zeros(self.dim());
+        x[0] = y0;
+        x
+    }
+
+    /// The plant output y(t) of the state x(t).
+    pub fn output(x: &DVector<f64>) -> f64 {
+        x[0]
+    }
+
+    /// y(0), y(1), ... from `x0` under the given modes (one per sample).
+    pub fn simulate(&self, x0: &DVector<f64>, modes: &[Mode]) -> Vec<f64> {
+        let mut x = x0.clone();
+        let mut y = Vec::with_capacity(modes.len());
+        for &mode in modes {
+            y.push(Self::output(&x));
+            x = self.matrix(mode) * &x;
+        }
+        y
+    }
+
+    /// The switched system of ages `0..=max_age` with the transitions
+    /// `a -> a'` for `a' <= a + 1` (eq. (31)'s constraint on the ages).
+    pub fn switched_system(&self) -> SwitchedSystem {
+        let k = self.max_age();
+        SwitchedSystem::new(
+            self.ages.clone(),
+            (0..=k).map(|a| format!("age {a}")).collect(),
+            (0..=k).map(|a| (0..=(a + 1).min(k)).collect()).collect(),
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::stability::polynomials::DelayPolynomials;
+    use crate::stability::roots::largest_root_modulus;
+    use crate::stability::switched::spectral_radius;
+
+    fn pendulum(horizon: i64, f: i64) -> Design {
+        Design::new(
+            &[1.0, -2.099, 1.0],
+            &[-0.005041, -0.005041],
+            1,
+            &[1.0, 0.0683, 0.2201],
+            &[-5.6419, -4.1665, -2.8598],
+            horizon,
+            f,
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn constant_ages_have_the_roots_of_eq_29() {
+        for f in 0..=4usize {
+            let design = pendulum(4, f as i64);
+            let model = LoopModel::new(&design, f, 4);
+            let polys = DelayPolynomials::new(&design, 4);
+            for k in 0..=4 {
+                let expected = largest_root_modulus(polys.fixed(k).coeffs(), &[]).value;
+                let radius = spectral_radius(model.matrix(Mode::Age(k)));
+                assert!(
+                    (radius - expected).abs() < 1e-8 * expected,
+                    "k = {k}, f = {f}: state space {radius}, eq. (29) {expected}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn a_backward_delay_within_f_changes_nothing() {
+        // The generator uses y(t - f); measurements that arrive earlier are
+        // not used earlier.
+        let design = pendulum(3, 3);
+        let reference = LoopModel::new(&design, 3, 3);
+        for fb in 0..3 {
+            let model = LoopModel::new(&design, fb, 3);
+            let modes = [
+                Mode::Hold,
+                Mode::Age(1),
+                Mode::Age(2),
+                Mode::Age(0),
+                Mode::Age(1),
+            ];
+            let x0 = model.initial_state(0.1);
+            let y = model.simulate(&x0, &modes.repeat(10));
+            let y_ref = reference.simulate(&reference.initial_state(0.1), &modes.repeat(10));
+            for (t, (a, b)) in y.iter().zip(&y_ref).enumerate() {
+                assert!((a - b).abs() < 1e-14, "fb = {fb}, t = {t}: {a} vs {b}");
+            }
+        }
+    }
+}

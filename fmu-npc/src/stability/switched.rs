@@ -1,0 +1,377 @@
+//! Constrained switched linear systems `x(t+1) = M_σ(t) x(t)`, where the
+//! mode sequence σ must follow the edges of a graph, and the paper's model
+//! (35) of the random forward delay.
+//!
+//! The joint spectral radius under the constraint,
+//! `ρ̂ = lim_L max ||M_σ(L-1) ... M_σ(0)||^(1/L)` over admissible sequences,
+//! decides stability: the system is stable for every admissible sequence iff
+//! ρ̂ < 1. Every closed walk (cycle) of the graph gives the lower bound
+//! `ρ(M_σ(L-1) ... M_σ(0))^(1/L) <= ρ̂`: the periodic sequence grows at
+//! that rate, so a cycle with a rate above 1 is an instability certificate.
+//! A mode with a self-loop is a cycle of length 1 (a constant delay).
+
+use super::polynomials::DelayPolynomials;
+use crate::rng::SplitMix64;
+use nalgebra::DMatrix;
+use std::collections::VecDeque;
+
+/// Modes, their names and the admissible transitions between them.
+#[derive(Clone, Debug)]
+pub struct SwitchedSystem {
+    modes: Vec<DMatrix<f64>>,
+    labels: Vec<String>,
+    successors: Vec<Vec<usize>>,
+}
+
+/// A closed walk of modes and the growth rate of its periodic sequence.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Cycle {
+    /// Mode indices in the order they are applied.
+    pub modes: Vec<usize>,
+    /// `ρ(M_last ... M_first)^(1 / len)`.
+    pub rate: f64,
+}
+
+impl SwitchedSystem {
+    /// # Panics
+    /// If the matrices are not square of one size, or the labels,
+    /// successor lists and modes differ in number, or a successor is out of
+    /// range.
+    pub fn new(modes: Vec<DMatrix<f64>>, labels: Vec<String>, successors: Vec<Vec<usize>>) -> Self {
+        let n = modes.first().map_or(0, |m| m.nrows());
+        assert!(
+            modes.iter().all(|m| m.nrows() == n && m.ncols() == n),
+            "every mode is an n x n matrix"
+        );
+        assert_eq!(modes.len(), labels.len(), "one label per mode");
+        assert_eq!(modes.len(), successors.len(), "one successor list per mode");
+        assert!(
+            successors.iter().flatten().all(|&s| s < modes.len()),
+            "successors name modes"
+        );
+        SwitchedSystem {
+            modes,
+            labels,
+            successors,
+        }
+    }
+
+    pub fn modes(&self) -> &[DMatrix<f64>] {
+        &self.modes
+    }
+
+    pub fn labels(&self) -> &[String] {
+        &self.labels
+    }
+
+    /// `successors()[i]`: the modes that may follow mode i.
+    pub fn successors(&self) -> &[Vec<usize>] {
+        &self.successors
+    }
+
+    /// The state dimension.
+    pub fn dim(&self) -> usize {
+        self.modes.first().map_or(0, |m| m.nrows())
+    }
+
+    /// The number of admissible transitions.
+    pub fn edges(&self) -> usize {
+        self.successors.iter().map(Vec::len).sum()
+    }
+
+    /// The spectral radius of every mode.
+    pub fn spectral_radii(&self) -> Vec<f64> {
+        self.modes.iter().map(spectral_radius).collect()
+    }
+
+    /// The best cycle found: every cycle of up to `max_len` modes (each
+    /// counted once, from its lowest mode), as far as `budget` matrix
+    /// products allow, then `random` random cycles of up to `4 max_len`
+    /// modes (a random walk closed by a shortest path back), from `seed`.
+    pub fn jsr_lower_bound(
+        &self,
+        max_len: usize,
+        budget: usize,
+        random: usize,
+        seed: u64,
+    ) -> Cycle {
+        let mut best = Cycle {
+            modes: Vec::new(),
+            rate: 0.0,
+        };
+        let mut consider = |modes: &[usize], product: &DMatrix<f64>| {
+            let rate = spectral_radius(product).powf(1.0 / modes.len() as f64);
+            if rate > best.rate {
+                best = Cycle {
+                    modes: modes.to_vec(),
+                    rate,
+                };
+            }
+        };
+        let mut products = 0usize;
+        for start in 0..self.modes.len() {
+            let mut path = vec![start];
+            let mut prefix = vec![self.modes[start].clone()];
+            // Depth-first over walks start -> ... whose other modes exceed
+            // `start`; `next[depth]` is the next successor to try.
+            let mut next = vec![0usize];
+            while let Some(&last) = path.last() {
+                let depth = path.len() - 1;
+                let succ = &self.successors[last];
+                if next[depth] >= succ.len() {
+                    path.pop();
+                    prefix.pop();
+                    next.pop();
+                    continue;
+                }
+                let s = succ[next[depth]];
+                next[depth] += 1;
+                if s == start {
+                    consider(&path, &prefix[depth]);
+                } else if s > start && path.len() < max_len && products < budget {
+                    products += 1;
+                    let product = &self.modes[s] * &prefix[depth];
+                    path.push(s);
+                    prefix.push(product);
+                    next.push(0);
+                }
+            }
+        }
+        let mut rng = SplitMix64::new(seed);
+        for _ in 0..random {
+            let start = (rng.next_u64() % self.modes.len() as u64) as usize;
+            let len = 1 + (rng.next_u64() % (4 * max_len.max(1)) as u64) as usize;
+            let mut walk = vec![start];
+            for _ in 1..len {
+                let succ = &self.successors[*walk.last().expect("walk is not empty")];
+                if succ.is_empty() {
+                    break;
+                }
+                walk.push(succ[(rng.next_u64() % succ.len() as u64) as usize]);
+            }
+            let last = *walk.last().expect("walk is not empty");
+            let Some(back) = self.path_back(last, start) else {
+                continue;
+            };
+            walk.extend(back);
+            let mut product = self.modes[walk[0]].clone();
+            for &m in &walk[1..] {
+                product = &self.modes[m] * &product;
+            }
+            consider(&walk, &product);
+        }
+        best
+    }
+
+    /// The modes after `from` on a shortest walk to a mode followed by
+    /// `to`, so that `walk ++ path` closes into a cycle through `to`.
+    fn path_back(&self, from: usize, to: usize) -> Option<Vec<usize>> {
+        let n = self.modes.len();
+        let mut parent = vec![usize::MAX; n];
+        let mut queue = VecDeque::from([from]);
+        parent[from] = from;
+        while let Some(v) = queue.pop_front() {
+            if self.successors[v].contains(&to) {
+                let mut path = Vec::new();
+                let mut w = v;
+                while w != from {
+                    path.push(w);
+                    w = parent[w];
+                }
+                path.reverse();
+                return Some(path);
+            }
+            for &s in &self.successors[v] {
+                if parent[s] == usize::MAX {
+                    parent[s] = v;
+                    queue.push_back(s);
+                }
+            }
+        }
+        None
+    }
+}
+
+/// The largest modulus among the eigenvalues of `m`.
+pub fn spectral_radius(m: &DMatrix<f64>) -> f64 {
+    if m.nrows() == 0 {
+        return 0.0;
+    }
+    m.complex_eigenvalues()
+        .iter()
+        .map(|z| z.norm())
+        .fold(0.0, f64::max)
+}
+
+/// Every delay tuple `(k_0, ..., k_m)` of eq. (31) with ages in `0..=max_age`
+/// and `k_i <= k_(i+1) + 1`, in lexicographic order.
+pub fn delay_tuples(max_age: usize, len: usize) -> Vec<Vec<usize>> {
+    let mut out = Vec::new();
+    let mut tuple = vec![0usize; len];
+    loop {
+        if tuple.windows(2).all(|w| w[0] <= w[1] + 1) {
+            out.push(tuple.clone());
+        }
+        // Next tuple in lexicographic order (last index fastest).
+        let mut i = len;
+        loop {
+            if i == 0 {
+                return out;
+            }
+            i -= 1;
+            if tuple[i] < max_age {
+                tuple[i] += 1;
+                for t in &mut tuple[i + 1..] {
+                    *t = 0;
+                }
+                break;
+            }
+        }
+    }
+}
+
+/// The companion matrix T of eq. (35) for `p(z^-1)` (coefficients in z^-1,
+/// `p[0] != 0`), of dimension `dim >= deg p` (padding adds zero roots):
+/// `x(t) = [w(t-dim+1), ..., w(t)]` and `x(t+1) = T x(t)` runs
+/// `p_0 w(t+1) = -p_1 w(t) - ... - p_dim w(t+1-dim)`.
+///
+/// # Panics
+/// If `dim` is below the degree of p or `p[0] == 0`.
+pub fn companion(p: &[f64], dim: usize) -> DMatrix<f64> {
+    let degree = p.iter().rposition(|&c| c != 0.0).unwrap_or(0);
+    assert!(
+        dim >= degree,
+        "companion of dimension {dim} < degree {degree}"
+    );
+    assert!(p[0] != 0.0, "p_0 must be nonzero");
+    let mut t = DMatrix::<f64>::zeros(dim, dim);
+    for i in 0..dim.saturating_sub(1) {
+        t[(i, i + 1)] = 1.0;
+    }
+    for j in 1..=degree {
+        t[(dim - 1, dim - j)] = -p[j] / p[0];
+    }
+    t
+}
+
+/// The paper's switched model (35) for forward delays in `0..=max_age`:
+/// one mode per delay tuple (eq. (31)), whose matrix is the companion of its
+/// polynomial (34), all padded to the largest degree. Tuple
+/// `(k_0, ..., k_m)` at t may be followed by `(k', k_0, ..., k_(m-1))` with
+/// `k' <= k_0 + 1`: the ages slide by one sample.
+///
+/// # Panics
+/// If `max_age > polys.max_forward()`.
+pub fn paper_model(polys: &DelayPolynomials, max_age: usize, len: usize) -> SwitchedSystem {
+    let tuples = delay_tuples(max_age, len);
+    let polynomials: Vec<_> = tuples.iter().map(|t| polys.tuple(t)).collect();
+    let dim = polynomials.iter().map(|p| p.degree()).max().unwrap_or(0);
+    let modes = polynomials
+        .iter()
+        .map(|p| companion(p.coeffs(), dim))
+        .collect();
+    let labels = tuples.iter().map(|t| format!("{t:?}")).collect();
+    let successors = tuples
+        .iter()
+        .map(|t| {
+            tuples
+                .iter()
+                .enumerate()
+                .filter(|(_, u)| u[0] <= t[0] + 1 && u[1..] == t[..len - 1])
+                .map(|(j, _)| j)
+                .collect()
+        })
+        .collect();
+    SwitchedSystem::new(modes, labels, successors)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::generator::Design;
+    use crate::stability::roots::largest_root_modulus;
+
+    #[test]
+    fn tuples_follow_the_constraint_and_are_all_there() {
+        let tuples = delay_tuples(2, 2);
+        // (k0, k1) with k0 <= k1 + 1 over 0..=2: all 9 pairs but (2, 0).
+        assert_eq!(tuples.len(), 8);
+        assert!(!tuples.contains(&vec![2, 0]));
+        // Counted independently: the number of length-3 words over 0..=3
+        // with each letter at most one above the next.
+        let mut count = 0;
+        for a in 0..=3usize {
+            for b in 0..=3usize {
+                for c in 0..=3usize {
+                    if a <= b + 1 && b <= c + 1 {
+                        count += 1;
+                    }
+                }
+            }
+        }
+        assert_eq!(delay_tuples(3, 3).len(), count);
+    }
+
+    #[test]
+    fn companion_eigenvalues_are_the_roots_and_it_runs_the_recursion() {
+        let p = [2.0, -1.0, 0.3, 0.1];
+        let t = companion(&p, 5);
+        let expected = largest_root_modulus(&p, &[]).value;
+        assert!((spectral_radius(&t) - expected).abs() < 1e-12);
+        // One step of x(t+1) = T x(t) is 2 w(t+1) = w(t) - 0.3 w(t-1) - 0.1 w(t-2).
+        let x = nalgebra::DVector::from_vec(vec![0.0, 0.5, -1.0, 2.0, 3.0]);
+        let next = &t * &x;
+        assert_eq!(next[3], 3.0);
+        assert!((next[4] - (3.0 - 0.3 * 2.0 + 0.1) / 2.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn cycle_search_finds_the_growing_alternation() {
+        // Each mode alone is stable (nilpotent), their product is not.
+        let a = DMatrix::from_row_slice(2, 2, &[0.0, 2.0, 0.0, 0.0]);
+        let b = DMatrix::from_row_slice(2, 2, &[0.0, 0.0, 2.0, 0.0]);
+        let free = SwitchedSystem::new(
+            vec![a.clone(), b.clone()],
+            vec!["a".into(), "b".into()],
+            vec![vec![0, 1], vec![0, 1]],
+        );
+        assert_eq!(free.spectral_radii(), vec![0.0, 0.0]);
+        let best = free.jsr_lower_bound(4, 1000, 0, 1);
+        // (B A) = diag(0, 4): rate 4^(1/2) = 2, the JSR.
+        assert!((best.rate - 2.0).abs() < 1e-12, "{best:?}");
+        // Forbidding a -> b and b -> a leaves the two stable modes alone.
+        let constrained = SwitchedSystem::new(
+            vec![a, b],
+            vec!["a".into(), "b".into()],
+            vec![vec![0], vec![1]],
+        );
+        assert_eq!(constrained.jsr_lower_bound(6, 1000, 50, 1).rate, 0.0);
+    }
+
+    #[test]
+    fn the_paper_model_repeats_only_constant_tuples() {
+        let design = Design::new(
+            &[1.0, -2.099, 1.0],
+            &[-0.005041, -0.005041],
+            1,
+            &[1.0, 0.0683, 0.2201],
+            &[-5.6419, -4.1665, -2.8598],
+            2,
+            1,
+        )
+        .unwrap();
+        let polys = DelayPolynomials::new(&design, 2);
+        let model = paper_model(&polys, 2, 2);
+        assert_eq!(model.modes().len(), 8);
+        for (i, succ) in model.successors().iter().enumerate() {
+            let self_loop = succ.contains(&i);
+            let label = &model.labels()[i];
+            let constant = label == "[0, 0]" || label == "[1, 1]" || label == "[2, 2]";
+            assert_eq!(self_loop, constant, "{label}");
+        }
+        // A constant tuple's companion has the roots of (29).
+        let k = model.labels().iter().position(|l| l == "[2, 2]").unwrap();
+        let expected = largest_root_modulus(polys.fixed(2).coeffs(), &[]).value;
+        assert!((model.spectral_radii()[k] - expected).abs() < 1e-9);
+    }
+}
