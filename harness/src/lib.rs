@@ -3,3 +3,4 @@
 //! project's own FMUs.
 
 pub mod pack;
+pub mod stability;

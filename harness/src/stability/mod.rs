@@ -1,0 +1,435 @@
+//! `harness stability`: the closed-loop stability criteria of Section 3 of
+//! the paper, for a generator design given by NpcGenerator parameters.
+//!
+//! - Fixed delays: eq. (29) over a grid of forward delays k and backward
+//!   delays f (the generator's f set to the backward delay, assumption c),
+//!   its largest root modulus and verdict; a CSV
+//!   `fwd,bwd,max_pole_modulus,stable`, a heat map like the paper's Fig. 5,
+//!   and optionally the polynomials themselves (format below), for an
+//!   independent check.
+//! - Random forward delays in `0..=K` with the constant backward delay f:
+//!   for the paper's switched model (35) and the exact model of the
+//!   implemented loop, the spectral radii, a lower bound on the joint
+//!   spectral radius from a cycle of admissible delays, and Lyapunov
+//!   upper bounds by semi-definite programming ([`sdp`]).
+//!
+//! Polynomial file (`--polys`): little-endian, the 8 bytes `NPCPOLY1`, the
+//! number of polynomials (u64), then for each grid point in CSV order
+//! `fwd` (u64), `bwd` (u64), the number of coefficients (u64) and the
+//! coefficients (f64) of eq. (29) in z^-1 from z^0 on: the order
+//! `numpy.roots` takes for the polynomial in z.
+
+pub mod design;
+pub mod plot;
+pub mod sdp;
+
+use fmu_npc::generator::Design;
+use fmu_npc::stability::exact::LoopModel;
+use fmu_npc::stability::grid::polynomial_roots;
+use fmu_npc::stability::switched::paper_model;
+use fmu_npc::stability::{Cycle, DelayPolynomials, GridPoint, SwitchedSystem, fixed_delay_grid};
+use indicatif::{ProgressBar, ProgressStyle};
+use sdp::{Bound, Lyapunov};
+use std::fmt::Write as _;
+use std::io::{IsTerminal, Write};
+use std::path::PathBuf;
+
+/// What `harness stability` was asked to do.
+#[derive(Clone, Debug)]
+pub struct Options {
+    pub design: Design,
+    /// Forward delays k of the grid (default: the design's N).
+    pub forward: Option<Vec<usize>>,
+    /// Backward delays f of the grid (default: the design's f).
+    pub backward: Option<Vec<usize>>,
+    pub out: Option<PathBuf>,
+    pub plot: Option<PathBuf>,
+    pub polys: Option<PathBuf>,
+    /// Random forward delays in 0..=K.
+    pub random: Option<usize>,
+    pub threads: usize,
+}
+
+/// Largest KKT system (nonzeros of the cones' scaling blocks) an SDP is
+/// attempted with: about 1 GB of memory and minutes of factorisation.
+pub const SDP_LIMIT: usize = 60_000_000;
+
+/// Runs the command; the report goes to `report`.
+pub fn run(options: &Options, report: &mut dyn Write) -> Result<(), String> {
+    let design = &options.design;
+    let write_fail = |e: std::io::Error| format!("writing the report: {e}");
+    let want_grid = options.forward.is_some()
+        || options.backward.is_some()
+        || options.out.is_some()
+        || options.plot.is_some()
+        || options.polys.is_some()
+        || options.random.is_none();
+    if want_grid {
+        let forward = options.forward.clone().unwrap_or(vec![design.horizon()]);
+        let backward = options
+            .backward
+            .clone()
+            .unwrap_or(vec![design.feedback_delay()]);
+        let text = fixed_delays(options, &forward, &backward)?;
+        report.write_all(text.as_bytes()).map_err(write_fail)?;
+    }
+    if let Some(k) = options.random {
+        let text = random_delays(design, k)?;
+        report.write_all(text.as_bytes()).map_err(write_fail)?;
+    }
+    Ok(())
+}
+
+fn fixed_delays(
+    options: &Options,
+    forward: &[usize],
+    backward: &[usize],
+) -> Result<String, String> {
+    let design = &options.design;
+    let total = forward.len() * backward.len();
+    let bar = std::io::stderr().is_terminal().then(|| {
+        let bar = ProgressBar::new(total as u64);
+        bar.set_style(
+            ProgressStyle::with_template("{bar:40} {pos}/{len} grid points, {eta} left")
+                .expect("the template is valid"),
+        );
+        bar
+    });
+    let progress = |n: usize| {
+        if let Some(bar) = &bar {
+            bar.set_position(n as u64);
+        }
+    };
+    let points = fixed_delay_grid(design, forward, backward, options.threads, &progress);
+    if let Some(bar) = bar {
+        bar.finish_and_clear();
+    }
+    let mut text = String::new();
+    if total == 1 {
+        text += &point_details(design, forward[0], backward[0], &points[0]);
+    } else {
+        let stable = points.iter().filter(|p| p.stable()).count();
+        let worst = points
+            .iter()
+            .max_by(|a, b| a.max_modulus.total_cmp(&b.max_modulus))
+            .expect("the grid is not empty");
+        let best = points
+            .iter()
+            .min_by(|a, b| a.max_modulus.total_cmp(&b.max_modulus))
+            .expect("the grid is not empty");
+        let _ = writeln!(
+            text,
+            "eq. (29) on {total} grid points (k = {}..{}, f = {}..{}): {stable} stable, {} unstable",
+            forward[0],
+            forward[forward.len() - 1],
+            backward[0],
+            backward[backward.len() - 1],
+            total - stable
+        );
+        let _ = writeln!(
+            text,
+            "largest pole modulus {:.9} at k = {}, f = {}; smallest {:.9} at k = {}, f = {}",
+            worst.max_modulus,
+            worst.forward,
+            worst.backward,
+            best.max_modulus,
+            best.forward,
+            best.backward
+        );
+    }
+    if let Some(path) = &options.out {
+        write_csv(path, &points)?;
+        let _ = writeln!(text, "wrote {}", path.display());
+    }
+    if let Some(path) = &options.plot {
+        let title = "Largest closed-loop pole modulus, eq. (29) (red: modulus 1)";
+        plot::heat_map(path, forward, backward, &points, title)?;
+        let _ = writeln!(text, "wrote {}", path.display());
+    }
+    if let Some(path) = &options.polys {
+        write_polynomials(path, design, forward, backward)?;
+        let _ = writeln!(text, "wrote {}", path.display());
+    }
+    Ok(text)
+}
+
+/// Q_k, S_k, the polynomial (29), its roots and the verdict at one point.
+fn point_details(design: &Design, k: usize, f: usize, point: &GridPoint) -> String {
+    let polys = DelayPolynomials::new(&design.with_feedback_delay(f), k);
+    let p = polys.fixed(k);
+    let mut text = String::new();
+    let list = |c: &[f64]| {
+        c.iter()
+            .map(|v| format!("{v:.9e}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let _ = writeln!(
+        text,
+        "forward delay k = {k}, backward delay f = {f} (generator f = {f}, N = {})",
+        design.horizon().max(k)
+    );
+    let _ = writeln!(text, "Q_{k} (on y(t-f-i)): [{}]", list(polys.q(k).coeffs()));
+    let _ = writeln!(
+        text,
+        "S_{k} (on u(t-1-i|t-1-i)): [{}]",
+        list(polys.s(k).coeffs())
+    );
+    let _ = writeln!(text, "S_0: [{}]", list(polys.s(0).coeffs()));
+    let _ = writeln!(
+        text,
+        "characteristic polynomial (29), degree {}, coefficients of z^-i: [{}]",
+        p.degree(),
+        list(p.coeffs())
+    );
+    let mut roots = polynomial_roots(&p);
+    roots.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
+    let shown = roots.len().min(12);
+    let _ = writeln!(text, "roots by modulus ({} of {}):", shown, roots.len());
+    for z in &roots[..shown] {
+        let _ = writeln!(text, "  {:+.9} {:+.9}i  |z| = {:.9}", z.re, z.im, z.norm());
+    }
+    let _ = writeln!(
+        text,
+        "largest pole modulus {:.12} (certified: no root beyond {:.12}): {}",
+        point.max_modulus,
+        point.upper,
+        if point.stable() { "stable" } else { "unstable" }
+    );
+    text
+}
+
+fn write_csv(path: &PathBuf, points: &[GridPoint]) -> Result<(), String> {
+    let mut csv = String::from("fwd,bwd,max_pole_modulus,stable\n");
+    for p in points {
+        let _ = writeln!(
+            csv,
+            "{},{},{},{}",
+            p.forward,
+            p.backward,
+            p.max_modulus,
+            p.stable()
+        );
+    }
+    std::fs::write(path, csv).map_err(|e| format!("writing {}: {e}", path.display()))
+}
+
+fn write_polynomials(
+    path: &PathBuf,
+    design: &Design,
+    forward: &[usize],
+    backward: &[usize],
+) -> Result<(), String> {
+    let max_forward = forward.iter().copied().max().unwrap_or(0);
+    let rows: Vec<DelayPolynomials> = backward
+        .iter()
+        .map(|&f| DelayPolynomials::new(&design.with_feedback_delay(f), max_forward))
+        .collect();
+    let mut bytes = b"NPCPOLY1".to_vec();
+    bytes.extend((forward.len() as u64 * backward.len() as u64).to_le_bytes());
+    for &k in forward {
+        for (polys, &f) in rows.iter().zip(backward) {
+            let p = polys.fixed(k);
+            for v in [k as u64, f as u64, p.coeffs().len() as u64] {
+                bytes.extend(v.to_le_bytes());
+            }
+            for c in p.coeffs() {
+                bytes.extend(c.to_le_bytes());
+            }
+        }
+    }
+    std::fs::write(path, bytes).map_err(|e| format!("writing {}: {e}", path.display()))
+}
+
+/// The verdicts for one switched model.
+#[derive(Clone, Debug)]
+pub struct ModelVerdict {
+    pub name: String,
+    pub dim: usize,
+    pub modes: usize,
+    pub edges: usize,
+    /// Largest spectral radius over all modes.
+    pub max_radius: f64,
+    /// Largest spectral radius over the modes that can repeat (constant delays).
+    pub max_radius_repeatable: f64,
+    pub lower: Cycle,
+    pub common: Result<Bound, String>,
+    pub graph: Result<Bound, String>,
+}
+
+impl ModelVerdict {
+    /// The stability verdict and the certificate behind it.
+    pub fn verdict(&self) -> String {
+        let certified = [
+            ("common quadratic", &self.common),
+            ("graph-dependent", &self.graph),
+        ]
+        .iter()
+        .filter_map(|(name, b)| b.as_ref().ok().and_then(|b| b.rate).map(|r| (*name, r)))
+        .filter(|&(_, r)| r < 1.0)
+        .min_by(|a, b| a.1.total_cmp(&b.1));
+        if self.lower.rate > 1.0 {
+            format!(
+                "UNSTABLE: the periodic admissible sequence of {} modes grows at rate {:.6} > 1 (instability certificate)",
+                self.lower.modes.len(),
+                self.lower.rate
+            )
+        } else if let Some((name, rate)) = certified {
+            format!(
+                "STABLE for every admissible delay sequence: the {name} Lyapunov function proves rate <= {rate:.6} < 1 (stability certificate)"
+            )
+        } else {
+            format!(
+                "UNDECIDED: lower bound {:.6} <= 1 and no Lyapunov certificate below 1",
+                self.lower.rate
+            )
+        }
+    }
+}
+
+/// Analyses one switched model: radii, a cycle, and both SDP bounds.
+pub fn analyse(name: &str, system: &SwitchedSystem) -> ModelVerdict {
+    let radii = system.spectral_radii();
+    let max_radius = radii.iter().copied().fold(0.0, f64::max);
+    let max_radius_repeatable = radii
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| system.successors()[*i].contains(i))
+        .map(|(_, r)| *r)
+        .fold(0.0, f64::max);
+    let n = system.dim().max(1) as f64;
+    let budget = ((2e9 / (n * n * n)) as usize).clamp(200, 20_000);
+    let lower = system.jsr_lower_bound(12, budget, budget / 48, 1);
+    let norm = system
+        .modes()
+        .iter()
+        .map(|m| m.singular_values().max())
+        .fold(0.0, f64::max);
+    let bound = |kind: Lyapunov| -> Result<Bound, String> {
+        let size = sdp::kkt_size(system, kind);
+        if size > SDP_LIMIT {
+            return Err(format!(
+                "not attempted: {} modes of dimension {} need a KKT system of {size:.1e} nonzeros (limit {SDP_LIMIT:.0e})",
+                system.modes().len(),
+                system.dim()
+            ));
+        }
+        Ok(sdp::smallest_rate(
+            system,
+            kind,
+            lower.rate * (1.0 - 1e-9),
+            norm * 1.0001 + 1e-9,
+            1e-3,
+        ))
+    };
+    ModelVerdict {
+        name: name.to_string(),
+        dim: system.dim(),
+        modes: system.modes().len(),
+        edges: system.edges(),
+        max_radius,
+        max_radius_repeatable,
+        common: bound(Lyapunov::Common),
+        graph: bound(Lyapunov::Graph),
+        lower,
+    }
+}
+
+/// Both switched models of forward delays random in `0..=k_max`, with the
+/// design's f as the constant backward delay.
+pub fn random_verdicts(
+    design: &Design,
+    k_max: usize,
+) -> Result<Vec<(ModelVerdict, SwitchedSystem)>, String> {
+    if k_max > design.horizon() {
+        return Err(format!(
+            "--random {k_max} exceeds the horizon N = {}: older packets are not compensated (set N >= K)",
+            design.horizon()
+        ));
+    }
+    let polys = DelayPolynomials::new(design, k_max);
+    let paper = paper_model(&polys, k_max, design.b().degree() + 1);
+    let exact = LoopModel::new(design, design.feedback_delay(), k_max).switched_system();
+    Ok(vec![
+        (
+            analyse(
+                "paper's model (35): companion forms of eq. (34) per delay tuple",
+                &paper,
+            ),
+            paper,
+        ),
+        (
+            analyse(
+                "exact model of the implemented loop (plant, generator, compensator buffer)",
+                &exact,
+            ),
+            exact,
+        ),
+    ])
+}
+
+fn random_delays(design: &Design, k_max: usize) -> Result<String, String> {
+    let mut text = String::new();
+    let _ = writeln!(
+        text,
+        "random forward delays in 0..={k_max}, constant backward delay f = {}, N = {}",
+        design.feedback_delay(),
+        design.horizon()
+    );
+    for (v, system) in random_verdicts(design, k_max)? {
+        let _ = writeln!(text, "\n{}", v.name);
+        let _ = writeln!(
+            text,
+            "  dimension {}, {} modes, {} admissible transitions",
+            v.dim, v.modes, v.edges
+        );
+        let _ = writeln!(
+            text,
+            "  largest spectral radius over all modes: {:.6}",
+            v.max_radius
+        );
+        let _ = writeln!(
+            text,
+            "  largest over the modes that can persist (constant delays; necessary): {:.6}",
+            v.max_radius_repeatable
+        );
+        let cycle: Vec<&str> = v
+            .lower
+            .modes
+            .iter()
+            .map(|&m| system.labels()[m].as_str())
+            .collect();
+        let _ = writeln!(
+            text,
+            "  JSR lower bound {:.6} from the cycle {}",
+            v.lower.rate,
+            cycle.join(" -> ")
+        );
+        for (name, bound) in [
+            ("common quadratic", &v.common),
+            ("graph-dependent", &v.graph),
+        ] {
+            let line = match bound {
+                Ok(Bound {
+                    rate: Some(r),
+                    solves,
+                    ..
+                }) => format!("JSR <= {r:.6} ({solves} SDPs)"),
+                Ok(Bound {
+                    rate: None,
+                    note,
+                    solves,
+                }) => {
+                    format!(
+                        "no certificate ({solves} SDPs{})",
+                        note.as_ref().map_or(String::new(), |n| format!("; {n}"))
+                    )
+                }
+                Err(why) => why.clone(),
+            };
+            let _ = writeln!(text, "  {name} Lyapunov function: {line}");
+        }
+        let _ = writeln!(text, "  verdict: {}", v.verdict());
+    }
+    Ok(text)
+}

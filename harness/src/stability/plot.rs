@@ -1,0 +1,202 @@
+//! The heat map of the largest closed-loop pole modulus over the delay grid
+//! (the paper's Fig. 5), with the unit contour drawn where the grid crosses
+//! modulus 1.
+
+use fmu_npc::stability::GridPoint;
+use plotters::prelude::*;
+use std::path::Path;
+
+/// A perceptually ordered colour ramp (dark blue, teal, yellow) at t in [0, 1].
+fn ramp(t: f64) -> RGBColor {
+    let stops = [
+        (0.0, (33.0, 25.0, 90.0)),
+        (0.35, (31.0, 120.0, 140.0)),
+        (0.7, (90.0, 190.0, 100.0)),
+        (1.0, (250.0, 230.0, 40.0)),
+    ];
+    let t = t.clamp(0.0, 1.0);
+    let k = stops.windows(2).position(|w| t <= w[1].0).unwrap_or(2);
+    let ((t0, c0), (t1, c1)) = (stops[k], stops[k + 1]);
+    let s = (t - t0) / (t1 - t0);
+    let mix = |a: f64, b: f64| (a + s * (b - a)).round() as u8;
+    RGBColor(mix(c0.0, c1.0), mix(c0.1, c1.1), mix(c0.2, c1.2))
+}
+
+/// Segments of the level-1 contour by marching squares over the grid
+/// (cell corners at the grid points, linear interpolation along edges).
+fn unit_contour(
+    forward: &[usize],
+    backward: &[usize],
+    value: &dyn Fn(usize, usize) -> f64,
+) -> Vec<[(f64, f64); 2]> {
+    let mut segments = Vec::new();
+    for i in 0..forward.len().saturating_sub(1) {
+        for j in 0..backward.len().saturating_sub(1) {
+            let corners = [(i, j), (i + 1, j), (i + 1, j + 1), (i, j + 1)];
+            let at = |c: (usize, usize)| {
+                (
+                    forward[c.0] as f64,
+                    backward[c.1] as f64,
+                    value(c.0, c.1) - 1.0,
+                )
+            };
+            let mut crossings = Vec::new();
+            for e in 0..4 {
+                let (x0, y0, v0) = at(corners[e]);
+                let (x1, y1, v1) = at(corners[(e + 1) % 4]);
+                if (v0 < 0.0) != (v1 < 0.0) {
+                    let s = v0 / (v0 - v1);
+                    crossings.push((x0 + s * (x1 - x0), y0 + s * (y1 - y0)));
+                }
+            }
+            // Two crossings: one segment; four (a saddle): two.
+            for pair in crossings.chunks_exact(2) {
+                segments.push([pair[0], pair[1]]);
+            }
+        }
+    }
+    segments
+}
+
+/// Writes the heat map of `points` (a full `forward x backward` grid, as
+/// [`fmu_npc::stability::fixed_delay_grid`] returns it) to a PNG file.
+pub fn heat_map(
+    path: &Path,
+    forward: &[usize],
+    backward: &[usize],
+    points: &[GridPoint],
+    title: &str,
+) -> Result<(), String> {
+    let fail = |e: &dyn std::fmt::Display| format!("plotting {}: {e}", path.display());
+    let value = |i: usize, j: usize| points[i * backward.len() + j].max_modulus;
+    let lo = points
+        .iter()
+        .map(|p| p.max_modulus)
+        .fold(f64::INFINITY, f64::min);
+    let hi = points
+        .iter()
+        .map(|p| p.max_modulus)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let span = (hi - lo).max(1e-12);
+    let root = BitMapBackend::new(path, (1000, 760)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| fail(&e))?;
+    let (plot_area, bar_area) = root.split_horizontally(860);
+    let half = |v: &[usize], k: usize| -> (f64, f64) {
+        // Cell k reaches halfway to its neighbours; the end cells as far out.
+        let x = v[k] as f64;
+        let gap = |a: usize, b: usize| (v[b] as f64 - v[a] as f64) * 0.5;
+        let (below, above) = match v.len() {
+            1 => (0.5, 0.5),
+            len => (
+                gap(
+                    k.saturating_sub(1).min(len - 2),
+                    k.saturating_sub(1).min(len - 2) + 1,
+                ),
+                gap(k.min(len - 2), k.min(len - 2) + 1),
+            ),
+        };
+        (x - below, x + above)
+    };
+    let x_range = half(forward, 0).0..half(forward, forward.len() - 1).1;
+    let y_range = half(backward, 0).0..half(backward, backward.len() - 1).1;
+    let mut chart = ChartBuilder::on(&plot_area)
+        .caption(title, ("sans-serif", 22))
+        .margin(12)
+        .x_label_area_size(48)
+        .y_label_area_size(60)
+        .build_cartesian_2d(x_range, y_range)
+        .map_err(|e| fail(&e))?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc("forward delay k (samples)")
+        .y_desc("backward delay f (samples)")
+        .label_style(("sans-serif", 16))
+        .draw()
+        .map_err(|e| fail(&e))?;
+    let cells = (0..forward.len()).flat_map(|i| (0..backward.len()).map(move |j| (i, j)));
+    chart
+        .draw_series(cells.map(|(i, j)| {
+            let (x0, x1) = half(forward, i);
+            let (y0, y1) = half(backward, j);
+            let colour = ramp((value(i, j) - lo) / span);
+            Rectangle::new([(x0, y0), (x1, y1)], colour.filled())
+        }))
+        .map_err(|e| fail(&e))?;
+    let contour = unit_contour(forward, backward, &value);
+    chart
+        .draw_series(
+            contour
+                .iter()
+                .map(|s| PathElement::new(s.to_vec(), ShapeStyle::from(&RED).stroke_width(3))),
+        )
+        .map_err(|e| fail(&e))?;
+    // Cells at or above modulus 1 are outlined, so that the unstable region
+    // shows even where the contour has no interior crossing.
+    chart
+        .draw_series(
+            (0..forward.len())
+                .flat_map(|i| (0..backward.len()).map(move |j| (i, j)))
+                .filter(|&(i, j)| value(i, j) >= 1.0)
+                .map(|(i, j)| {
+                    let (x0, x1) = half(forward, i);
+                    let (y0, y1) = half(backward, j);
+                    Rectangle::new([(x0, y0), (x1, y1)], ShapeStyle::from(&RED).stroke_width(1))
+                }),
+        )
+        .map_err(|e| fail(&e))?;
+    // Colour bar with the unit level marked.
+    let mut bar = ChartBuilder::on(&bar_area)
+        .margin_top(50)
+        .margin_bottom(60)
+        .margin_right(10)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..1.0, lo..lo + span)
+        .map_err(|e| fail(&e))?;
+    bar.configure_mesh()
+        .disable_mesh()
+        .disable_x_axis()
+        .y_desc("max |pole|")
+        .label_style(("sans-serif", 14))
+        .draw()
+        .map_err(|e| fail(&e))?;
+    let steps = 200;
+    bar.draw_series((0..steps).map(|s| {
+        let v0 = lo + span * s as f64 / steps as f64;
+        let v1 = lo + span * (s + 1) as f64 / steps as f64;
+        Rectangle::new(
+            [(0.0, v0), (1.0, v1)],
+            ramp(s as f64 / steps as f64).filled(),
+        )
+    }))
+    .map_err(|e| fail(&e))?;
+    if (lo..=lo + span).contains(&1.0) {
+        bar.draw_series(std::iter::once(PathElement::new(
+            vec![(0.0, 1.0), (1.0, 1.0)],
+            ShapeStyle::from(&RED).stroke_width(3),
+        )))
+        .map_err(|e| fail(&e))?;
+    }
+    root.present().map_err(|e| fail(&e))?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_contour_crosses_where_the_values_do() {
+        // Values k / 2 on a 4 x 2 grid: the unit level is the line k = 2.
+        let forward = [0, 1, 2, 3];
+        let backward = [0, 10];
+        let segments = unit_contour(&forward, &backward, &|i, _| forward[i] as f64 / 2.0 + 1e-9);
+        assert!(!segments.is_empty());
+        for s in &segments {
+            for &(x, _) in s {
+                assert!((x - 2.0).abs() < 1e-6, "{segments:?}");
+            }
+        }
+        assert!(unit_contour(&forward, &backward, &|_, _| 0.5).is_empty());
+    }
+}
