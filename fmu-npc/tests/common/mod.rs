@@ -298,3 +298,40 @@ impl NpcLoop {
         trace
     }
 }
+
+impl NpcLoop {
+    /// The loop of `cfg` with the forward channel's delays read from the
+    /// trace file `path` (NetworkDelay's `trace`: entry `s mod L` for stamp s).
+    pub fn with_forward_trace(cfg: &LoopConfig, path: &str) -> Self {
+        let mut l = NpcLoop::new(cfg);
+        let mut forward = Unit::new::<NetworkDelay>("fwd");
+        forward.initialize();
+        let vr = forward.vr("trace");
+        forward
+            .fmu
+            .set_string(&[vr], &[path])
+            .expect("NetworkDelay takes a trace file");
+        forward.start();
+        l.forward = forward;
+        l
+    }
+}
+
+/// The pendulum loop of Example 2 with an exact model: horizon N, the
+/// generator's f, and the two channels.
+pub fn pendulum_loop(
+    horizon: i32,
+    feedback_delay: i32,
+    forward: Channel,
+    backward: Channel,
+) -> LoopConfig {
+    LoopConfig {
+        plant: pendulum(),
+        model: pendulum(),
+        horizon,
+        feedback_delay,
+        preview: 1 + horizon,
+        forward,
+        backward,
+    }
+}

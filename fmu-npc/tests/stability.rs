@@ -1,0 +1,265 @@
+//! The stability criteria of Section 3 against the loop of the four FMUs.
+//!
+//! Growth rates are measured on the simulated output y by a Prony fit
+//! on a late window: `y(t) = c y(t-1)` when the criterion's dominant root is
+//! real, `y(t) = c1 y(t-1) + c2 y(t-2)` (rate `sqrt(-c2)`) when it is a
+//! complex pair. The window starts once the next distinct root modulus ρ2
+//! has fallen by e^-30 against the dominant ρ1, `t1 = 30 / ln(ρ1/ρ2)`, so
+//! the fit sees one mode; the criterion gives only where to look, the rate
+//! comes from the simulation.
+
+mod common;
+
+use common::{Channel, NpcLoop, pendulum_loop};
+use fmu_npc::generator::Design;
+use fmu_npc::stability::exact::{LoopModel, Mode};
+use fmu_npc::stability::grid::polynomial_roots;
+use fmu_npc::stability::switched::spectral_radius;
+use fmu_npc::stability::{DelayPolynomials, largest_root_modulus};
+use nalgebra::Complex;
+
+fn pendulum_design(horizon: usize, f: usize) -> Design {
+    Design::new(
+        &[1.0, -2.099, 1.0],
+        &[-0.005041, -0.005041],
+        1,
+        &[1.0, 0.0683, 0.2201],
+        &[-5.6419, -4.1665, -2.8598],
+        horizon as i64,
+        f as i64,
+    )
+    .unwrap()
+}
+
+/// The dominant root and the next distinct root modulus.
+fn dominant(roots: &[Complex<f64>]) -> (Complex<f64>, f64) {
+    let mut sorted = roots.to_vec();
+    sorted.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
+    let first = sorted[0];
+    let next = sorted
+        .iter()
+        .map(|z| z.norm())
+        .find(|&m| m < first.norm() * (1.0 - 1e-6))
+        .unwrap_or(0.0);
+    (first, next)
+}
+
+/// The Prony estimate of the growth rate of `y[from..to]`.
+fn prony_rate(y: &[f64], from: usize, to: usize, complex: bool) -> f64 {
+    let scale = y[from..to].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let v = |t: usize| y[t] / scale;
+    if complex {
+        // Normal equations of min Σ (v_t - c1 v_(t-1) - c2 v_(t-2))².
+        let (mut s11, mut s12, mut s22, mut r1, mut r2) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        for t in from + 2..to {
+            let (a, b, c) = (v(t - 1), v(t - 2), v(t));
+            s11 += a * a;
+            s12 += a * b;
+            s22 += b * b;
+            r1 += a * c;
+            r2 += b * c;
+        }
+        let det = s11 * s22 - s12 * s12;
+        let c2 = (s11 * r2 - s12 * r1) / det;
+        let c1 = (r1 * s22 - r2 * s12) / det;
+        let disc = c1 * c1 + 4.0 * c2;
+        if disc < 0.0 {
+            (-c2).sqrt()
+        } else {
+            ((c1.abs() + disc.sqrt()) / 2.0).abs()
+        }
+    } else {
+        let (mut num, mut den) = (0.0, 0.0);
+        for t in from + 1..to {
+            num += v(t) * v(t - 1);
+            den += v(t - 1) * v(t - 1);
+        }
+        (num / den).abs()
+    }
+}
+
+const WINDOW: usize = 400;
+
+/// Samples to simulate and the start of the fit window for these roots.
+fn windows(rho1: f64, rho2: f64) -> (usize, usize) {
+    let from = ((30.0 / (rho1 / rho2).ln()).ceil() as usize).clamp(200, 4000);
+    (from + WINDOW, from)
+}
+
+#[test]
+fn example2_constant_delays_decay_or_grow_at_the_rate_of_eq_29() {
+    // k, f = 0..=6 with N = 6 (Q_k, S_k do not depend on N >= k) and the
+    // generator's f equal to the backward delay (assumption c).
+    println!("| k | f | max modulus (29) | measured rate | |ln ratio| / |ln ρ| |");
+    println!("|---|---|---|---|---|");
+    for f in 0..=6usize {
+        let polys = DelayPolynomials::new(&pendulum_design(6, f), 6);
+        for k in 0..=6usize {
+            let p = polys.fixed(k);
+            let rho = largest_root_modulus(p.coeffs(), &[]).value;
+            let (root, rho2) = dominant(&polynomial_roots(&p));
+            assert!((root.norm() - rho).abs() < 1e-9 * rho);
+            let (steps, from) = windows(rho, rho2);
+            let cfg = pendulum_loop(
+                6,
+                f as i32,
+                Channel::constant(k as i32),
+                Channel::constant(f as i32),
+            );
+            let y = NpcLoop::new(&cfg).run(steps, |_| 0.0).y;
+            let complex = root.im.abs() > 1e-9;
+            let measured = prony_rate(&y, from, steps, complex);
+            let error = (measured.ln() - rho.ln()).abs() / rho.ln().abs();
+            println!("| {k} | {f} | {rho:.6} | {measured:.6} | {error:.1e} |");
+            assert_eq!(
+                measured < 1.0,
+                rho < 1.0,
+                "k = {k}, f = {f}: {measured} vs {rho}"
+            );
+            // 1 % of the exponent ln ρ, far stricter than 1 % of ρ (which
+            // would not tell 0.9944 from 1.004).
+            assert!(
+                error < 0.01,
+                "k = {k}, f = {f}: measured {measured}, eq. (29) {rho}"
+            );
+            // The output did decay or grow: its largest value over the
+            // first and the last third of the run.
+            let third = steps / 3;
+            let peak = |r: &[f64]| r.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let (early, late) = (peak(&y[..third]), peak(&y[steps - third..]));
+            assert_eq!(
+                late < early,
+                rho < 1.0,
+                "k = {k}, f = {f}: {early} then {late}"
+            );
+        }
+    }
+}
+
+/// The exact model's output under the modes the compensator reported.
+fn exact_output(model: &LoopModel, age: &[i32], starved: &[bool]) -> Vec<f64> {
+    let modes: Vec<Mode> = age
+        .iter()
+        .zip(starved)
+        .map(|(&a, &s)| if s { Mode::Hold } else { Mode::Age(a as usize) })
+        .collect();
+    model.simulate(&model.initial_state(0.1), &modes)
+}
+
+fn assert_same_output(fmus: &[f64], model: &[f64], what: &str) {
+    let scale = fmus.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    for (t, (a, b)) in fmus.iter().zip(model).enumerate() {
+        assert!(
+            (a - b).abs() <= 1e-9 * scale,
+            "{what}, t = {t}: FMUs {a}, exact model {b}"
+        );
+    }
+}
+
+#[test]
+fn the_exact_model_is_the_loop_of_the_fmus_under_random_delays() {
+    // Case c: forward delays uniform on 0..2, backward on 0..1, N = 2, f = 1;
+    // the backward delay never exceeds f, so the model's constant f_b = 1
+    // stands for it. And the backward delay 2 > f = 1 of case b, read with
+    // one design for all cases.
+    let design = pendulum_design(2, 1);
+    for seed in 1..=4 {
+        let cfg = pendulum_loop(
+            2,
+            1,
+            Channel {
+                min: 0,
+                max: 2,
+                seed,
+            },
+            Channel {
+                min: 0,
+                max: 1,
+                seed: seed + 100,
+            },
+        );
+        let trace = NpcLoop::new(&cfg).run(300, |_| 0.0);
+        let model = LoopModel::new(&design, 1, 2);
+        assert_same_output(
+            &trace.y,
+            &exact_output(&model, &trace.age, &trace.starved),
+            &format!("seed {seed}"),
+        );
+        assert!(trace.age[10..].iter().any(|&a| a == 0) && trace.age[10..].iter().any(|&a| a == 2));
+    }
+    let cfg = pendulum_loop(2, 1, Channel::constant(2), Channel::constant(2));
+    let trace = NpcLoop::new(&cfg).run(300, |_| 0.0);
+    let model = LoopModel::new(&design, 2, 2);
+    assert_same_output(
+        &trace.y,
+        &exact_output(&model, &trace.age, &trace.starved),
+        "case b, f = 1",
+    );
+}
+
+#[test]
+fn the_exact_model_is_the_loop_of_the_fmus_for_example_1() {
+    // DC motor, N = f = 25, forward delays uniform on 0..25, dimension ~110.
+    let design = Design::new(
+        &[1.0, -1.088, 0.2369],
+        &[0.009201, 0.005709],
+        1,
+        &[1.0, -1.0],
+        &[0.5, 0.1, 0.16],
+        25,
+        25,
+    )
+    .unwrap();
+    let mut cfg = pendulum_loop(
+        25,
+        25,
+        Channel {
+            min: 0,
+            max: 25,
+            seed: 5,
+        },
+        Channel::constant(25),
+    );
+    cfg.plant = common::dc_motor();
+    cfg.plant.y0 = vec![0.1];
+    cfg.model = common::dc_motor();
+    let trace = NpcLoop::new(&cfg).run(250, |_| 0.0);
+    let model = LoopModel::new(&design, 25, 25);
+    assert_same_output(
+        &trace.y,
+        &exact_output(&model, &trace.age, &trace.starved),
+        "Example 1",
+    );
+}
+
+#[test]
+fn example2_case_b_with_the_case_a_design_is_unstable() {
+    // One design for all three cases (N = 2, f = 1): in case b the backward
+    // delay 2 exceeds f, the generator predicts y(t-1) from y(t-2) with its
+    // own controls, and the loop is no longer the one of eq. (29).
+    let design = pendulum_design(2, 1);
+    let model = LoopModel::new(&design, 2, 2);
+    let rho = spectral_radius(model.matrix(Mode::Age(2)));
+    let eigen = model.matrix(Mode::Age(2)).complex_eigenvalues();
+    let (root, rho2) = dominant(eigen.as_slice());
+    assert!(
+        rho > 1.0,
+        "the implemented loop of case b is unstable: {rho}"
+    );
+    // Eq. (29) for this design at k = 2 (f = 1) says stable: it assumes
+    // the backward delay is f.
+    let criterion =
+        largest_root_modulus(DelayPolynomials::new(&design, 2).fixed(2).coeffs(), &[]).value;
+    assert!(criterion < 1.0);
+    let (steps, from) = windows(rho, rho2);
+    let cfg = pendulum_loop(2, 1, Channel::constant(2), Channel::constant(2));
+    let y = NpcLoop::new(&cfg).run(steps, |_| 0.0).y;
+    let measured = prony_rate(&y, from, steps, root.im.abs() > 1e-9);
+    println!(
+        "case b, N = 2, f = 1, backward 2: exact model {rho:.6}, measured {measured:.6}, eq. (29) for f = 1: {criterion:.6}"
+    );
+    assert!(
+        (measured.ln() - rho.ln()).abs() < 0.01 * rho.ln().abs(),
+        "{measured} vs {rho}"
+    );
+}
