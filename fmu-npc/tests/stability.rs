@@ -185,7 +185,7 @@ fn the_exact_model_is_the_loop_of_the_fmus_under_random_delays() {
             &exact_output(&model, &trace.age, &trace.starved),
             &format!("seed {seed}"),
         );
-        assert!(trace.age[10..].iter().any(|&a| a == 0) && trace.age[10..].iter().any(|&a| a == 2));
+        assert!(trace.age[10..].contains(&0) && trace.age[10..].contains(&2));
     }
     let cfg = pendulum_loop(2, 1, Channel::constant(2), Channel::constant(2));
     let trace = NpcLoop::new(&cfg).run(300, |_| 0.0);
