@@ -263,3 +263,125 @@ fn example2_case_b_with_the_case_a_design_is_unstable() {
         "{measured} vs {rho}"
     );
 }
+
+/// The Prony rate of the last `WINDOW` samples of a run, as the asymptotic
+/// growth rate of |y|: 2 000 samples of transient first.
+fn asymptotic_rate(y: &[f64]) -> f64 {
+    prony_rate(y, y.len() - WINDOW, y.len(), true)
+}
+
+#[test]
+fn example2_case_c_random_delays_decay_at_the_rate_the_switched_model_bounds() {
+    // Forward delays random on 0..2 (N = 2), backward on 0..1 (f = 1):
+    // i.i.d. uniform for several seeds, and bursts from trace files. Every
+    // admissible age sequence keeps the nominal loop's invariant part, so
+    // the JSR lower bound from cycles is its rate 0.994435; the measured
+    // rate must not exceed the joint spectral radius, and here it equals
+    // that bound: no delay law makes the loop grow.
+    let design = pendulum_design(2, 1);
+    let exact = LoopModel::new(&design, 1, 2).switched_system();
+    let lower = exact.jsr_lower_bound(8, 5_000, 100, 3).rate;
+    let steps = 2_000 + WINDOW;
+    let mut rates = Vec::new();
+    for seed in 1..=6 {
+        let cfg = pendulum_loop(
+            2,
+            1,
+            Channel {
+                min: 0,
+                max: 2,
+                seed,
+            },
+            Channel {
+                min: 0,
+                max: 1,
+                seed: seed + 50,
+            },
+        );
+        let y = NpcLoop::new(&cfg).run(steps, |_| 0.0).y;
+        rates.push((format!("uniform, seed {seed}"), asymptotic_rate(&y)));
+    }
+    let dir = std::env::temp_dir().join(format!("npc-stability-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for (name, pattern) in [
+        ("bursts of 2", "2\n2\n2\n2\n2\n2\n2\n2\n0\n0\n"),
+        ("alternating 2, 0", "2\n0\n"),
+        ("ramp 2, 1, 0", "2\n1\n0\n"),
+        (
+            "rare bursts",
+            "0\n0\n0\n0\n0\n0\n0\n0\n0\n0\n0\n0\n2\n2\n2\n1\n",
+        ),
+    ] {
+        let path = dir.join(format!("{}.txt", name.replace([' ', ','], "_")));
+        std::fs::write(&path, pattern).unwrap();
+        let cfg = pendulum_loop(
+            2,
+            1,
+            Channel::constant(0),
+            Channel {
+                min: 0,
+                max: 1,
+                seed: 9,
+            },
+        );
+        let run = NpcLoop::with_forward_trace(&cfg, path.to_str().unwrap()).run(steps, |_| 0.0);
+        assert!(
+            run.age[10..].iter().all(|&a| (0..=2).contains(&a)),
+            "{name}: ages {:?}",
+            &run.age[..20]
+        );
+        rates.push((name.to_string(), asymptotic_rate(&run.y)));
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+    for (name, rate) in &rates {
+        println!("case c, {name}: measured rate {rate:.6} (JSR lower bound {lower:.6})");
+        assert!(*rate < 1.0, "{name}: {rate}");
+        assert!(
+            (rate - lower).abs() < 1e-4,
+            "{name}: {rate} vs the bound {lower}"
+        );
+    }
+}
+
+#[test]
+fn example1_random_delays_up_to_25_decay_at_the_nominal_rate() {
+    let design = Design::new(
+        &[1.0, -1.088, 0.2369],
+        &[0.009201, 0.005709],
+        1,
+        &[1.0, -1.0],
+        &[0.5, 0.1, 0.16],
+        25,
+        25,
+    )
+    .unwrap();
+    let nominal = fmu_npc::stability::grid::nominal_roots(&design)
+        .iter()
+        .map(|z| z.norm())
+        .fold(0.0, f64::max);
+    for seed in [3, 4] {
+        let mut cfg = pendulum_loop(
+            25,
+            25,
+            Channel {
+                min: 0,
+                max: 25,
+                seed,
+            },
+            Channel {
+                min: 0,
+                max: 25,
+                seed: seed + 10,
+            },
+        );
+        cfg.plant = common::dc_motor();
+        cfg.plant.y0 = vec![0.1];
+        cfg.model = common::dc_motor();
+        let y = NpcLoop::new(&cfg).run(600, |_| 0.0).y;
+        let rate = prony_rate(&y, 200, 600, true);
+        println!(
+            "Example 1, uniform 0..25, seed {seed}: measured rate {rate:.6} (nominal {nominal:.6})"
+        );
+        assert!((rate - nominal).abs() < 1e-4, "{rate} vs {nominal}");
+    }
+}
