@@ -85,7 +85,6 @@ def main() -> int:
         print(f"{len(polys)} polynomials but {len(grid)} CSV rows", file=sys.stderr)
         return 1
     diffs = np.array([abs(grid[(k, f)] - m) for (k, f, _), m in zip(polys, numpy_max)])
-    worst = int(diffs.argmax())
     degrees = [c.size - 1 for _, _, c in polys]
     best = min(harness_times)
     print(f"grid: {len(polys)} polynomials, degree {min(degrees)}..{max(degrees)}")
@@ -93,11 +92,54 @@ def main() -> int:
           f"(all runs: {', '.join(f'{t:.3f}' for t in harness_times)})")
     print(f"numpy.roots on the same polynomials: {numpy_time:.2f} s")
     print(f"ratio numpy / harness: {numpy_time / best:.0f}")
-    k, f, _ = polys[worst]
-    print(f"largest |harness - numpy| of the largest modulus: {diffs[worst]:.2e} at k = {k}, f = {f}")
-    ok = bool(diffs.max() <= 1e-6)
-    print("agreement to 1e-6 on every grid point:", "yes" if ok else "NO")
+    agree = diffs <= 1e-6
+    print(f"largest modulus within 1e-6 of numpy: {int(agree.sum())} of {len(polys)} points "
+          f"(largest difference there {diffs[agree].max():.1e})")
+    # Where they differ, decide independently who is right: numpy's root must
+    # be a root (relative residual |p(z)| / sum |p_i| |z|^(n-i)), and the
+    # argument principle on the circle between the two radii counts the roots
+    # inside it.
+    refuted_numpy = refuted_harness = 0
+    disagree = np.flatnonzero(~agree)
+    for i in disagree:
+        k, f, c = polys[i]
+        ours, theirs = grid[(k, f)], numpy_max[i]
+        roots = np.roots(c)
+        z = roots[np.argmax(np.abs(roots))]
+        residual = abs(np.polyval(c, z)) / np.polyval(np.abs(c), abs(z))
+        radius = np.sqrt(ours * theirs)
+        count = roots_inside(c, radius, abs(np.log(theirs / ours)) / 2)
+        n = c.size - 1
+        if theirs > ours:
+            # All roots inside a circle below numpy's root: it is no root.
+            wrong_numpy, wrong_harness = count == n, count < n
+        else:
+            # A root outside a circle above numpy's largest: numpy missed it.
+            wrong_numpy, wrong_harness = count < n, count == n
+        refuted_numpy += wrong_numpy
+        refuted_harness += wrong_harness
+        if len(disagree) <= 12 or wrong_harness:
+            print(f"  k = {k}, f = {f}: harness {ours:.9f}, numpy {theirs:.9f} (numpy's root: relative "
+                  f"residual {residual:.1e}); {count} of {n} roots inside radius {radius:.9f}")
+    print(f"where they differ by more than 1e-6: numpy refuted at {refuted_numpy}, harness at "
+          f"{refuted_harness}, of {len(disagree)} points")
+    ok = refuted_harness == 0 and refuted_numpy == len(disagree)
+    print("harness right at every grid point (within 1e-6 of numpy, or numpy refuted):",
+          "yes" if ok else "NO")
     return 0 if ok else 1
+
+
+def roots_inside(c: np.ndarray, radius: float, gap: float) -> int:
+    """The number of roots of c (numpy order) inside |z| < radius: the winding
+    number of p on the circle, sampled densely enough to resolve roots at the
+    relative distance `gap` from it (about 40 samples per gap)."""
+    points = int(np.clip(40.0 / max(gap, 1e-12), 1 << 16, 1 << 23))
+    phase = np.empty(points + 1)
+    for chunk in np.array_split(np.arange(points + 1), max(1, points >> 18)):
+        z = radius * np.exp(2j * np.pi * chunk / points)
+        phase[chunk] = np.angle(np.polyval(c, z))
+    phase = np.unwrap(phase)
+    return int(round((phase[-1] - phase[0]) / (2.0 * np.pi)))
 
 
 if __name__ == "__main__":
