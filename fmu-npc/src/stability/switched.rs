@@ -192,6 +192,94 @@ impl SwitchedSystem {
     }
 }
 
+/// The split of a switched system along the largest subspace V on which
+/// every mode acts alike and which every mode maps into itself.
+///
+/// In an orthonormal basis `[W_o | W_v]` (W_v spanning V) every mode is
+/// block triangular, `[[E_σ, 0], [*, A_V]]`, with the same `A_V`, so the
+/// joint spectral radius is `max(ρ(A_V), JSR{E_σ})`: the quotient system
+/// `E_σ = W_o^T M_σ W_o` decides everything but the common part.
+#[derive(Clone, Debug)]
+pub struct CommonSplit {
+    /// The quotient system on V's orthogonal complement.
+    pub quotient: SwitchedSystem,
+    /// `A_V`, the common restriction to V.
+    pub common: DMatrix<f64>,
+    /// `max_σ ||W_o^T M_σ W_v||`: how far V is from invariant in floating
+    /// point (0 in exact arithmetic).
+    pub residual: f64,
+}
+
+impl SwitchedSystem {
+    /// V is found by the invariant-subspace recursion `V_0 = ∩ ker(M_σ - M_0)`,
+    /// `V_(j+1) = {x in V_j : M_0 x in V_j}`, each step a null space by SVD
+    /// (singular values below `1e-9 ||M_0||` count as zero), until it stops
+    /// shrinking.
+    pub fn common_split(&self) -> CommonSplit {
+        let n = self.dim();
+        let m0 = &self.modes[0];
+        let scale = m0.norm().max(1.0);
+        // Orthonormal basis of the null space of `a` (n columns).
+        let null_space = |a: &DMatrix<f64>| -> DMatrix<f64> {
+            let cols = a.ncols();
+            // Pad to at least `cols` rows so the SVD has cols singular values.
+            let mut padded = DMatrix::<f64>::zeros(a.nrows().max(cols), cols);
+            padded.view_mut((0, 0), (a.nrows(), cols)).copy_from(a);
+            let svd = padded.svd(false, true);
+            let v_t = svd.v_t.expect("requested");
+            let keep: Vec<usize> = (0..cols)
+                .filter(|&i| svd.singular_values[i] <= 1e-9 * scale)
+                .collect();
+            DMatrix::from_fn(cols, keep.len(), |r, c| v_t[(keep[c], r)])
+        };
+        let differences: Vec<DMatrix<f64>> = self.modes[1..].iter().map(|m| m - m0).collect();
+        let total: usize = differences.iter().map(|d| d.nrows()).sum();
+        let mut stacked = DMatrix::<f64>::zeros(total, n);
+        let mut row = 0;
+        for d in &differences {
+            stacked.view_mut((row, 0), (d.nrows(), n)).copy_from(d);
+            row += d.nrows();
+        }
+        let mut w_v = null_space(&stacked);
+        loop {
+            if w_v.ncols() == 0 {
+                break;
+            }
+            let image = m0 * &w_v;
+            let outside = &image - &w_v * (w_v.transpose() * &image);
+            let xi = null_space(&outside);
+            if xi.ncols() == w_v.ncols() {
+                break;
+            }
+            w_v = &w_v * xi;
+        }
+        // W_o: the orthogonal complement of W_v.
+        let projector = DMatrix::<f64>::identity(n, n) - &w_v * w_v.transpose();
+        let svd = projector.svd(true, false);
+        let u = svd.u.expect("requested");
+        let keep: Vec<usize> = (0..n).filter(|&i| svd.singular_values[i] > 0.5).collect();
+        let w_o = DMatrix::from_fn(n, keep.len(), |r, c| u[(r, keep[c])]);
+        let residual = self
+            .modes
+            .iter()
+            .map(|m| (w_o.transpose() * m * &w_v).norm())
+            .fold(0.0, f64::max);
+        let quotient = SwitchedSystem::new(
+            self.modes
+                .iter()
+                .map(|m| w_o.transpose() * m * &w_o)
+                .collect(),
+            self.labels.clone(),
+            self.successors.clone(),
+        );
+        CommonSplit {
+            quotient,
+            common: w_v.transpose() * m0 * &w_v,
+            residual,
+        }
+    }
+}
+
 /// The largest modulus among the eigenvalues of `m`.
 pub fn spectral_radius(m: &DMatrix<f64>) -> f64 {
     if m.nrows() == 0 {
@@ -290,6 +378,41 @@ mod tests {
     use super::*;
     use crate::generator::Design;
     use crate::stability::roots::largest_root_modulus;
+
+    #[test]
+    fn the_common_split_finds_a_hidden_block_triangular_form() {
+        // Modes [[E_σ, 0], [B_σ, A]] with a common A, in a rotated basis.
+        let mut rng = SplitMix64::new(5);
+        let mut r = || rng.next_f64() - 0.5;
+        let a = DMatrix::from_fn(2, 2, |_, _| r());
+        let modes: Vec<DMatrix<f64>> = (0..3)
+            .map(|_| {
+                let mut m = DMatrix::<f64>::zeros(5, 5);
+                m.view_mut((0, 0), (3, 3))
+                    .copy_from(&DMatrix::from_fn(3, 3, |_, _| r()));
+                m.view_mut((3, 0), (2, 3))
+                    .copy_from(&DMatrix::from_fn(2, 3, |_, _| r()));
+                m.view_mut((3, 3), (2, 2)).copy_from(&a);
+                m
+            })
+            .collect();
+        let q = DMatrix::from_fn(5, 5, |_, _| r()).qr().q();
+        let rotated: Vec<DMatrix<f64>> = modes.iter().map(|m| q.transpose() * m * &q).collect();
+        let system = SwitchedSystem::new(
+            rotated,
+            vec!["0".into(), "1".into(), "2".into()],
+            vec![vec![0, 1, 2]; 3],
+        );
+        let split = system.common_split();
+        assert_eq!(split.common.nrows(), 2);
+        assert_eq!(split.quotient.dim(), 3);
+        assert!(split.residual < 1e-12, "{}", split.residual);
+        assert!((spectral_radius(&split.common) - spectral_radius(&a)).abs() < 1e-12);
+        for (m, e) in modes.iter().zip(split.quotient.modes()) {
+            let expected = spectral_radius(&m.view((0, 0), (3, 3)).into_owned());
+            assert!((spectral_radius(e) - expected).abs() < 1e-10);
+        }
+    }
 
     #[test]
     fn tuples_follow_the_constraint_and_are_all_there() {

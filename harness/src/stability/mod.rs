@@ -26,7 +26,7 @@ pub mod sdp;
 use fmu_npc::generator::Design;
 use fmu_npc::stability::exact::LoopModel;
 use fmu_npc::stability::grid::polynomial_roots;
-use fmu_npc::stability::switched::paper_model;
+use fmu_npc::stability::switched::{paper_model, spectral_radius};
 use fmu_npc::stability::{Cycle, DelayPolynomials, GridPoint, SwitchedSystem, fixed_delay_grid};
 use indicatif::{ProgressBar, ProgressStyle};
 use sdp::{Bound, Lyapunov};
@@ -252,42 +252,75 @@ pub struct ModelVerdict {
     pub max_radius: f64,
     /// Largest spectral radius over the modes that can repeat (constant delays).
     pub max_radius_repeatable: f64,
-    pub lower: Cycle,
+    /// Dimension and spectral radius of the part all modes share
+    /// ([`SwitchedSystem::common_split`]), and how exactly it is invariant.
+    pub common_dim: usize,
+    pub common_radius: f64,
+    pub split_residual: f64,
+    /// The quotient system's dimension.
+    pub quotient_dim: usize,
+    /// The best cycle of the quotient system.
+    pub cycle: Cycle,
+    /// Lyapunov bounds on the quotient's JSR.
     pub common: Result<Bound, String>,
     pub graph: Result<Bound, String>,
 }
 
 impl ModelVerdict {
-    /// The stability verdict and the certificate behind it.
-    pub fn verdict(&self) -> String {
-        let certified = [
+    /// The lower bound on the joint spectral radius: the shared part's
+    /// radius (every sequence shows it) or the quotient's best cycle.
+    pub fn lower(&self) -> f64 {
+        self.common_radius.max(self.cycle.rate)
+    }
+
+    /// The best proven upper bound, `max(ρ(A_V), Lyapunov bound of the
+    /// quotient)`, and which Lyapunov function gave it.
+    pub fn upper(&self) -> Option<(&'static str, f64)> {
+        [
             ("common quadratic", &self.common),
             ("graph-dependent", &self.graph),
         ]
-        .iter()
-        .filter_map(|(name, b)| b.as_ref().ok().and_then(|b| b.rate).map(|r| (*name, r)))
-        .filter(|&(_, r)| r < 1.0)
-        .min_by(|a, b| a.1.total_cmp(&b.1));
-        if self.lower.rate > 1.0 {
+        .into_iter()
+        .filter_map(|(name, b)| {
+            b.as_ref()
+                .ok()
+                .and_then(|b| b.rate)
+                .map(|r| (name, r.max(self.common_radius)))
+        })
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+    }
+
+    /// The stability verdict and the certificate behind it.
+    pub fn verdict(&self) -> String {
+        if self.lower() > 1.0 {
+            if self.cycle.rate > 1.0 {
+                format!(
+                    "UNSTABLE: a periodic admissible delay sequence of {} samples grows at rate {:.6} > 1 (instability certificate)",
+                    self.cycle.modes.len(),
+                    self.cycle.rate
+                )
+            } else {
+                format!(
+                    "UNSTABLE: the part every mode shares has spectral radius {:.6} > 1",
+                    self.common_radius
+                )
+            }
+        } else if let Some((name, rate)) = self.upper().filter(|&(_, r)| r < 1.0) {
             format!(
-                "UNSTABLE: the periodic admissible sequence of {} modes grows at rate {:.6} > 1 (instability certificate)",
-                self.lower.modes.len(),
-                self.lower.rate
-            )
-        } else if let Some((name, rate)) = certified {
-            format!(
-                "STABLE for every admissible delay sequence: the {name} Lyapunov function proves rate <= {rate:.6} < 1 (stability certificate)"
+                "STABLE for every admissible delay sequence: JSR <= {rate:.6} < 1, by the {name} Lyapunov function of the quotient and the shared part's radius {:.6} (stability certificate)",
+                self.common_radius
             )
         } else {
             format!(
                 "UNDECIDED: lower bound {:.6} <= 1 and no Lyapunov certificate below 1",
-                self.lower.rate
+                self.lower()
             )
         }
     }
 }
 
-/// Analyses one switched model: radii, a cycle, and both SDP bounds.
+/// Analyses one switched model: radii, the split off of the part all modes
+/// share, a cycle and both SDP bounds of the quotient.
 pub fn analyse(name: &str, system: &SwitchedSystem) -> ModelVerdict {
     let radii = system.spectral_radii();
     let max_radius = radii.iter().copied().fold(0.0, f64::max);
@@ -297,27 +330,43 @@ pub fn analyse(name: &str, system: &SwitchedSystem) -> ModelVerdict {
         .filter(|(i, _)| system.successors()[*i].contains(i))
         .map(|(_, r)| *r)
         .fold(0.0, f64::max);
-    let n = system.dim().max(1) as f64;
+    let split = system.common_split();
+    let quotient = &split.quotient;
+    let common_radius = spectral_radius(&split.common);
+    let n = quotient.dim().max(1) as f64;
     let budget = ((2e9 / (n * n * n)) as usize).clamp(200, 20_000);
-    let lower = system.jsr_lower_bound(12, budget, budget / 48, 1);
-    let norm = system
+    let cycle = quotient.jsr_lower_bound(12, budget, budget / 48, 1);
+    let norm = quotient
         .modes()
         .iter()
-        .map(|m| m.singular_values().max())
+        .map(|m| {
+            if m.nrows() == 0 {
+                0.0
+            } else {
+                m.singular_values().max()
+            }
+        })
         .fold(0.0, f64::max);
     let bound = |kind: Lyapunov| -> Result<Bound, String> {
-        let size = sdp::kkt_size(system, kind);
+        if quotient.dim() == 0 {
+            return Ok(Bound {
+                rate: Some(0.0),
+                solves: 0,
+                note: None,
+            });
+        }
+        let size = sdp::kkt_size(quotient, kind);
         if size > SDP_LIMIT {
             return Err(format!(
                 "not attempted: {} modes of dimension {} need a KKT system of {size:.1e} nonzeros (limit {SDP_LIMIT:.0e})",
-                system.modes().len(),
-                system.dim()
+                quotient.modes().len(),
+                quotient.dim()
             ));
         }
         Ok(sdp::smallest_rate(
-            system,
+            quotient,
             kind,
-            lower.rate * (1.0 - 1e-9),
+            cycle.rate * (1.0 - 1e-9),
             norm * 1.0001 + 1e-9,
             1e-3,
         ))
@@ -329,9 +378,13 @@ pub fn analyse(name: &str, system: &SwitchedSystem) -> ModelVerdict {
         edges: system.edges(),
         max_radius,
         max_radius_repeatable,
+        common_dim: split.common.nrows(),
+        common_radius,
+        split_residual: split.residual,
+        quotient_dim: quotient.dim(),
         common: bound(Lyapunov::Common),
         graph: bound(Lyapunov::Graph),
-        lower,
+        cycle,
     }
 }
 
@@ -393,18 +446,24 @@ fn random_delays(design: &Design, k_max: usize) -> Result<String, String> {
             "  largest over the modes that can persist (constant delays; necessary): {:.6}",
             v.max_radius_repeatable
         );
+        let _ = writeln!(
+            text,
+            "  shared by every mode: dimension {}, spectral radius {:.6} (invariance residual {:.1e}); quotient dimension {}",
+            v.common_dim, v.common_radius, v.split_residual, v.quotient_dim
+        );
         let cycle: Vec<&str> = v
-            .lower
+            .cycle
             .modes
             .iter()
             .map(|&m| system.labels()[m].as_str())
             .collect();
         let _ = writeln!(
             text,
-            "  JSR lower bound {:.6} from the cycle {}",
-            v.lower.rate,
+            "  quotient: best cycle rate {:.6} ({})",
+            v.cycle.rate,
             cycle.join(" -> ")
         );
+        let _ = writeln!(text, "  JSR >= {:.6}", v.lower());
         for (name, bound) in [
             ("common quadratic", &v.common),
             ("graph-dependent", &v.graph),
@@ -427,7 +486,7 @@ fn random_delays(design: &Design, k_max: usize) -> Result<String, String> {
                 }
                 Err(why) => why.clone(),
             };
-            let _ = writeln!(text, "  {name} Lyapunov function: {line}");
+            let _ = writeln!(text, "  {name} Lyapunov function of the quotient: {line}");
         }
         let _ = writeln!(text, "  verdict: {}", v.verdict());
     }
