@@ -280,6 +280,106 @@ impl SwitchedSystem {
     }
 }
 
+/// An upper bound on the constrained JSR without semi-definite programming:
+/// a quadratic norm `||x||_P = sqrt(x^T P x)` and the products along
+/// admissible walks.
+#[derive(Clone, Debug, PartialEq)]
+pub struct NormBound {
+    /// `max ||M_w(L) ... M_w(1)||_P^(1/L)` over the admissible walks of
+    /// length L: an upper bound on the constrained JSR for every L.
+    pub rate: f64,
+    /// The walk length that gave it.
+    pub len: usize,
+    /// Products evaluated.
+    pub products: usize,
+}
+
+impl SwitchedSystem {
+    /// The mean-square Lyapunov matrix `P = I + (1/(m γ²)) Σ_σ M_σ^T P M_σ`
+    /// of i.i.d. uniform switching among all m modes, discounted by the
+    /// rate γ, by fixed-point iteration; `None` when the iteration does not
+    /// settle (the switched system is not mean-square stable at rate γ).
+    /// The smaller γ, the more the norm weighs long products, and the
+    /// closer `||.||_P` comes to an extremal norm.
+    pub fn mean_square_lyapunov(&self, gamma: f64) -> Option<DMatrix<f64>> {
+        let n = self.dim();
+        let m = self.modes.len() as f64 * gamma * gamma;
+        let mut p = DMatrix::<f64>::identity(n, n);
+        // The increments of a converging fixed-point iteration shrink
+        // geometrically; increments that do not shrink over 100 iterations
+        // mean it diverges.
+        let mut changes: Vec<f64> = Vec::new();
+        for _ in 0..20_000 {
+            let mut next = DMatrix::<f64>::identity(n, n);
+            for mode in &self.modes {
+                next += mode.transpose() * &p * mode / m;
+            }
+            let change = (&next - &p).norm() / next.norm();
+            p = next;
+            if change < 1e-12 {
+                return Some((&p + p.transpose()) * 0.5);
+            }
+            if !change.is_finite() || changes.len() >= 100 && change >= changes[changes.len() - 100]
+            {
+                return None;
+            }
+            changes.push(change);
+        }
+        None
+    }
+
+    /// [`NormBound`] for walk lengths `1..=max_len`, within `budget`
+    /// products per length, the best length kept.
+    pub fn norm_bound(&self, p: &DMatrix<f64>, max_len: usize, budget: usize) -> Option<NormBound> {
+        let chol = p.clone().cholesky()?;
+        let l = chol.l();
+        let l_inv = l.clone().try_inverse()?;
+        // ||M||_P = ||L^T M L^-T||_2 for P = L L^T.
+        let scaled: Vec<DMatrix<f64>> = self
+            .modes
+            .iter()
+            .map(|m| l.transpose() * m * l_inv.transpose())
+            .collect();
+        let norm = |m: &DMatrix<f64>| {
+            if m.nrows() == 0 {
+                0.0
+            } else {
+                m.singular_values().max()
+            }
+        };
+        let mut best: Option<NormBound> = None;
+        // Walks of the current length, ending in each mode: their products.
+        let mut walks: Vec<(usize, DMatrix<f64>)> = scaled.iter().cloned().enumerate().collect();
+        for len in 1..=max_len {
+            if len > 1 {
+                let mut next = Vec::new();
+                for (last, product) in &walks {
+                    for &s in &self.successors[*last] {
+                        next.push((s, &scaled[s] * product));
+                    }
+                }
+                if next.len() > budget {
+                    break;
+                }
+                walks = next;
+            }
+            let rate = walks
+                .iter()
+                .map(|(_, w)| norm(w))
+                .fold(0.0, f64::max)
+                .powf(1.0 / len as f64);
+            if best.as_ref().is_none_or(|b| rate < b.rate) {
+                best = Some(NormBound {
+                    rate,
+                    len,
+                    products: walks.len(),
+                });
+            }
+        }
+        best
+    }
+}
+
 /// The largest modulus among the eigenvalues of `m`.
 pub fn spectral_radius(m: &DMatrix<f64>) -> f64 {
     if m.nrows() == 0 {
@@ -412,6 +512,40 @@ mod tests {
             let expected = spectral_radius(&m.view((0, 0), (3, 3)).into_owned());
             assert!((spectral_radius(e) - expected).abs() < 1e-10);
         }
+    }
+
+    #[test]
+    fn the_norm_bound_is_an_upper_bound_that_tightens_with_longer_walks() {
+        // Two stable modes whose alternation grows slower than either norm
+        // suggests: the bound over longer walks approaches the JSR from
+        // above, and never falls below the best cycle.
+        let a = DMatrix::from_row_slice(2, 2, &[0.25, 0.5, 0.0, 0.25]);
+        let b = DMatrix::from_row_slice(2, 2, &[0.25, 0.0, 0.5, 0.25]);
+        let s = SwitchedSystem::new(
+            vec![a, b],
+            vec!["a".into(), "b".into()],
+            vec![vec![0, 1], vec![0, 1]],
+        );
+        let lower = s.jsr_lower_bound(8, 10_000, 0, 1).rate;
+        let p = s.mean_square_lyapunov(1.0).expect("mean-square stable");
+        let one = s.norm_bound(&p, 1, 1000).unwrap();
+        let six = s.norm_bound(&p, 6, 1000).unwrap();
+        assert!(
+            six.rate <= one.rate && six.rate >= lower - 1e-12,
+            "{lower} {one:?} {six:?}"
+        );
+        // The cycle a, b: A B = [[0.3125, 0.125], [0.125, 0.0625]], with
+        // eigenvalues (0.375 ± sqrt(0.125)) / 2.
+        let ab = (0.375 + 0.125f64.sqrt()) / 2.0;
+        assert!(lower >= ab.sqrt() - 1e-12, "{lower}");
+        // The mean-square equation has no solution when i.i.d. switching
+        // grows in mean square.
+        let big = SwitchedSystem::new(
+            vec![DMatrix::from_element(1, 1, 1.2)],
+            vec!["x".into()],
+            vec![vec![0]],
+        );
+        assert!(big.mean_square_lyapunov(1.0).is_none());
     }
 
     #[test]

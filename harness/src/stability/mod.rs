@@ -26,7 +26,7 @@ pub mod sdp;
 use fmu_npc::generator::Design;
 use fmu_npc::stability::exact::LoopModel;
 use fmu_npc::stability::grid::polynomial_roots;
-use fmu_npc::stability::switched::{paper_model, spectral_radius};
+use fmu_npc::stability::switched::{NormBound, paper_model, spectral_radius};
 use fmu_npc::stability::{Cycle, DelayPolynomials, GridPoint, SwitchedSystem, fixed_delay_grid};
 use indicatif::{ProgressBar, ProgressStyle};
 use sdp::{Bound, Lyapunov};
@@ -264,6 +264,9 @@ pub struct ModelVerdict {
     /// Lyapunov bounds on the quotient's JSR.
     pub common: Result<Bound, String>,
     pub graph: Result<Bound, String>,
+    /// The quadratic-norm bound of the quotient without SDP: the discount γ
+    /// of its mean-square Lyapunov matrix and the bound.
+    pub norm: Option<(f64, NormBound)>,
 }
 
 impl ModelVerdict {
@@ -276,17 +279,20 @@ impl ModelVerdict {
     /// The best proven upper bound, `max(ρ(A_V), Lyapunov bound of the
     /// quotient)`, and which Lyapunov function gave it.
     pub fn upper(&self) -> Option<(&'static str, f64)> {
+        let norm = self.norm.as_ref().map(|(_, b)| {
+            (
+                "quadratic-norm (mean-square P, admissible products)",
+                b.rate,
+            )
+        });
         [
             ("common quadratic", &self.common),
             ("graph-dependent", &self.graph),
         ]
         .into_iter()
-        .filter_map(|(name, b)| {
-            b.as_ref()
-                .ok()
-                .and_then(|b| b.rate)
-                .map(|r| (name, r.max(self.common_radius)))
-        })
+        .filter_map(|(name, b)| b.as_ref().ok().and_then(|b| b.rate).map(|r| (name, r)))
+        .chain(norm)
+        .map(|(name, r)| (name, r.max(self.common_radius)))
         .min_by(|a, b| a.1.total_cmp(&b.1))
     }
 
@@ -371,7 +377,19 @@ pub fn analyse(name: &str, system: &SwitchedSystem) -> ModelVerdict {
             1e-3,
         ))
     };
+    // Without SDP: a quadratic norm from the discounted mean-square
+    // Lyapunov equation, checked on every admissible product of up to two
+    // samples (within a budget of products).
+    let products = ((4e9 / (n * n * n)) as usize).clamp(100, 20_000);
+    let norm = [1.0, 0.98, 0.95, 0.92, 0.9]
+        .iter()
+        .filter_map(|&gamma| {
+            let p = quotient.mean_square_lyapunov(gamma)?;
+            quotient.norm_bound(&p, 2, products).map(|b| (gamma, b))
+        })
+        .min_by(|a, b| a.1.rate.total_cmp(&b.1.rate));
     ModelVerdict {
+        norm,
         name: name.to_string(),
         dim: system.dim(),
         modes: system.modes().len(),
@@ -488,6 +506,14 @@ fn random_delays(design: &Design, k_max: usize) -> Result<String, String> {
             };
             let _ = writeln!(text, "  {name} Lyapunov function of the quotient: {line}");
         }
+        let line = match &v.norm {
+            Some((gamma, b)) => format!(
+                "JSR <= {:.6} (P from γ = {gamma}, admissible products of {} samples, {} of them)",
+                b.rate, b.len, b.products
+            ),
+            None => "no mean-square Lyapunov matrix (the iteration does not settle)".to_string(),
+        };
+        let _ = writeln!(text, "  quadratic norm of the quotient without SDP: {line}");
         let _ = writeln!(text, "  verdict: {}", v.verdict());
     }
     Ok(text)
