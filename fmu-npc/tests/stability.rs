@@ -385,3 +385,79 @@ fn example1_random_delays_up_to_25_decay_at_the_nominal_rate() {
         assert!((rate - nominal).abs() < 1e-4, "{rate} vs {nominal}");
     }
 }
+
+/// Every admissible periodic age sequence of `len` samples (a(t+1) <= a(t) + 1,
+/// cyclically), ages in 0..=k_max.
+fn periodic_ages(k_max: usize, len: usize) -> Vec<Vec<usize>> {
+    let mut out = Vec::new();
+    let mut seq = vec![0usize; len];
+    loop {
+        let admissible = (0..len).all(|t| seq[(t + 1) % len] <= seq[t] + 1);
+        if admissible {
+            out.push(seq.clone());
+        }
+        let mut i = 0;
+        loop {
+            if i == len {
+                return out;
+            }
+            seq[i] += 1;
+            if seq[i] <= k_max {
+                break;
+            }
+            seq[i] = 0;
+            i += 1;
+        }
+    }
+}
+
+#[test]
+fn the_paper_model_and_the_exact_model_on_periodic_delay_sequences() {
+    // The growth rate of each periodic age sequence in both models, on
+    // the quotients (the shared nominal part is the same in both): the
+    // paper's tuple at t is (a(t), a(t-1)).
+    use fmu_npc::stability::switched::paper_model;
+    for (f, k_max) in [(1usize, 2usize), (0, 3)] {
+        let design = pendulum_design(k_max, f);
+        let exact = LoopModel::new(&design, f, k_max)
+            .switched_system()
+            .common_split()
+            .quotient;
+        let polys = DelayPolynomials::new(&design, k_max);
+        let paper_full = paper_model(&polys, k_max, 2);
+        let index: std::collections::HashMap<String, usize> = paper_full
+            .labels()
+            .iter()
+            .enumerate()
+            .map(|(i, l)| (l.clone(), i))
+            .collect();
+        let paper = paper_full.common_split().quotient;
+        let mut worst = (0.0f64, Vec::new(), 0.0, 0.0);
+        for len in 1..=6 {
+            for seq in periodic_ages(k_max, len) {
+                let mut pe = nalgebra::DMatrix::<f64>::identity(exact.dim(), exact.dim());
+                let mut pp = nalgebra::DMatrix::<f64>::identity(paper.dim(), paper.dim());
+                for t in 0..len {
+                    pe = &exact.modes()[seq[t]] * pe;
+                    let tuple = format!("{:?}", [seq[t], seq[(t + len - 1) % len]]);
+                    pp = &paper.modes()[index[&tuple]] * pp;
+                }
+                let re = spectral_radius(&pe).powf(1.0 / len as f64);
+                let rp = spectral_radius(&pp).powf(1.0 / len as f64);
+                // Rates near 0 come from defective zero eigenvalues and are
+                // rounding noise to the power 1/multiplicity.
+                let significant = re.max(rp) > 0.05;
+                if seq.iter().all(|&a| a == seq[0]) && significant {
+                    assert!((re - rp).abs() < 1e-7, "constant {seq:?}: {re} vs {rp}");
+                }
+                if significant && (re - rp).abs() > worst.0 {
+                    worst = ((re - rp).abs(), seq.clone(), re, rp);
+                }
+            }
+        }
+        println!(
+            "f = {f}, K = {k_max}: largest difference of quotient rates {:.2e} at ages {:?}: exact {:.6}, paper {:.6}",
+            worst.0, worst.1, worst.2, worst.3
+        );
+    }
+}
