@@ -9,6 +9,12 @@ VENV=$ROOT/python/.venv
 
 step() { printf '\n== %s\n' "$*"; }
 
+step "Debian packages"
+# Clarabel's SDP cones (harness stability) link the system's BLAS and LAPACK.
+if ! dpkg -s liblapack-dev libblas-dev >/dev/null 2>&1; then
+    apt-get update -qq && apt-get install -y -qq --no-install-recommends liblapack-dev libblas-dev
+fi
+
 step "Python environment ($VENV)"
 [ -x "$VENV/bin/python" ] || python3 -m venv "$VENV"
 "$VENV/bin/pip" install --quiet --disable-pip-version-check -r python/requirements.txt

@@ -78,7 +78,8 @@ def main() -> int:
         polys = read_polynomials(polys_path)
 
     start = time.perf_counter()
-    numpy_max = [np.abs(np.roots(c)).max() if c.size > 1 else 0.0 for _, _, c in polys]
+    numpy_roots = [np.roots(c) for _, _, c in polys]
+    numpy_max = [np.abs(r).max() if r.size else 0.0 for r in numpy_roots]
     numpy_time = time.perf_counter() - start
 
     if len(polys) != len(grid):
@@ -100,13 +101,15 @@ def main() -> int:
     # argument principle on the circle between the two radii counts the roots
     # inside it.
     refuted_numpy = refuted_harness = 0
+    residuals = []
     disagree = np.flatnonzero(~agree)
     for i in disagree:
         k, f, c = polys[i]
         ours, theirs = grid[(k, f)], numpy_max[i]
-        roots = np.roots(c)
+        roots = numpy_roots[i]
         z = roots[np.argmax(np.abs(roots))]
         residual = abs(np.polyval(c, z)) / np.polyval(np.abs(c), abs(z))
+        residuals.append(residual)
         radius = np.sqrt(ours * theirs)
         count = roots_inside(c, radius, abs(np.log(theirs / ours)) / 2)
         n = c.size - 1
@@ -118,11 +121,16 @@ def main() -> int:
             wrong_numpy, wrong_harness = count < n, count == n
         refuted_numpy += wrong_numpy
         refuted_harness += wrong_harness
-        if len(disagree) <= 12 or wrong_harness:
+        if wrong_harness:
             print(f"  k = {k}, f = {f}: harness {ours:.9f}, numpy {theirs:.9f} (numpy's root: relative "
                   f"residual {residual:.1e}); {count} of {n} roots inside radius {radius:.9f}")
     print(f"where they differ by more than 1e-6: numpy refuted at {refuted_numpy}, harness at "
           f"{refuted_harness}, of {len(disagree)} points")
+    if residuals:
+        print(f"  relative residual |p(z)| / sum |p_i| |z|^(n-i) of numpy's largest root there: "
+              f"{min(residuals):.1e} .. {max(residuals):.1e} (a backward-stable root has ~1e-15)")
+        gaps = np.array([abs(grid[polys[i][:2]] - numpy_max[i]) for i in disagree])
+        print(f"  differences {gaps.min():.1e} .. {gaps.max():.1e}")
     ok = refuted_harness == 0 and refuted_numpy == len(disagree)
     print("harness right at every grid point (within 1e-6 of numpy, or numpy refuted):",
           "yes" if ok else "NO")
@@ -133,7 +141,7 @@ def roots_inside(c: np.ndarray, radius: float, gap: float) -> int:
     """The number of roots of c (numpy order) inside |z| < radius: the winding
     number of p on the circle, sampled densely enough to resolve roots at the
     relative distance `gap` from it (about 40 samples per gap)."""
-    points = int(np.clip(40.0 / max(gap, 1e-12), 1 << 16, 1 << 23))
+    points = int(np.clip(40.0 / max(gap, 1e-12), 1 << 14, 1 << 22))
     phase = np.empty(points + 1)
     for chunk in np.array_split(np.arange(points + 1), max(1, points >> 18)):
         z = radius * np.exp(2j * np.pi * chunk / points)

@@ -26,5 +26,5 @@ pub mod switched;
 pub use exact::{LoopModel, Mode};
 pub use grid::{GridPoint, fixed_delay_grid};
 pub use polynomials::DelayPolynomials;
-pub use roots::{RootModulus, all_roots_within, largest_root_modulus};
+pub use roots::{RootModulus, all_roots_within, count_roots_inside, largest_root_modulus};
 pub use switched::{Cycle, SwitchedSystem};

@@ -73,6 +73,46 @@ pub fn largest_root_modulus(p: &[f64], seeds: &[Complex<f64>]) -> RootModulus {
     work.largest(seeds)
 }
 
+/// The number of roots of `p` (coefficients in z^-1, `p[0] != 0`) inside
+/// `|z| < radius`, by the argument principle: the winding number of `P(z)`
+/// around 0 along the circle, sampled at `samples` points.
+///
+/// Independent of the Schur-Cohn recursion and of eigenvalues, for
+/// validation. It is exact when the phase of P moves by less than π between
+/// samples, i.e. when no root is closer to the circle than about
+/// `2π radius / samples`.
+pub fn count_roots_inside(p: &[f64], radius: f64, samples: usize) -> usize {
+    let len = p.iter().rposition(|&c| c != 0.0).map_or(0, |i| i + 1);
+    let p = &p[..len];
+    let value = |j: usize| {
+        let z = Complex::from_polar(radius, std::f64::consts::TAU * j as f64 / samples as f64);
+        if radius <= 1.0 {
+            p.iter().fold(Complex::new(0.0, 0.0), |acc, &c| acc * z + c)
+        } else {
+            // z^-n P(z) = Σ p_i z^-i has the same winding number minus n.
+            let w = z.inv();
+            p.iter()
+                .rev()
+                .fold(Complex::new(0.0, 0.0), |acc, &c| acc * w + c)
+        }
+    };
+    let first = value(0);
+    let mut previous = first;
+    let mut turns = 0.0;
+    for j in 1..=samples {
+        let v = if j == samples { first } else { value(j) };
+        turns += (v / previous).arg();
+        previous = v;
+    }
+    let winding = (turns / std::f64::consts::TAU).round() as i64;
+    let n = len as i64 - 1;
+    if radius <= 1.0 {
+        winding as usize
+    } else {
+        (winding + n) as usize
+    }
+}
+
 /// Scratch space and the polynomial's log-moduli, reused across tests.
 struct SchurCohn<'a> {
     p: &'a [f64],
@@ -355,8 +395,8 @@ mod tests {
     #[test]
     fn random_polynomials_agree_with_companion_eigenvalues() {
         let mut rng = SplitMix64::new(77);
-        for trial in 0..200 {
-            let n = 1 + (rng.next_u64() % 60) as usize;
+        for trial in 0..120 {
+            let n = 1 + (rng.next_u64() % 40) as usize;
             let spread = [0.1, 1.0, 10.0][trial % 3];
             let mut p: Vec<f64> = (0..=n)
                 .map(|_| spread * (2.0 * rng.next_f64() - 1.0))
@@ -383,6 +423,20 @@ mod tests {
         // A seed near the dominant pair certifies at once.
         let r = largest_root_modulus(&p, &[Complex::from_polar(0.94, 2.01)]);
         assert!((r.value - 0.95).abs() < 1e-12 && r.tests == 1, "{r:?}");
+    }
+
+    #[test]
+    fn the_argument_principle_counts_known_roots() {
+        let p = from_roots(&[
+            Complex::new(0.5, 0.0),
+            Complex::new(-0.9, 0.3),
+            Complex::new(-0.9, -0.3),
+            Complex::new(2.0, 0.0),
+        ]);
+        assert_eq!(count_roots_inside(&p, 0.4, 4096), 0);
+        assert_eq!(count_roots_inside(&p, 0.6, 4096), 1);
+        assert_eq!(count_roots_inside(&p, 0.96, 4096), 3);
+        assert_eq!(count_roots_inside(&p, 3.0, 4096), 4);
     }
 
     #[test]

@@ -518,3 +518,163 @@ fn random_delays(design: &Design, k_max: usize) -> Result<String, String> {
     }
     Ok(text)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use fmu_npc::stability::count_roots_inside;
+
+    fn dc_motor() -> Design {
+        Design::new(
+            &[1.0, -1.088, 0.2369],
+            &[0.009201, 0.005709],
+            1,
+            &[1.0, -1.0],
+            &[0.5, 0.1, 0.16],
+            25,
+            25,
+        )
+        .unwrap()
+    }
+
+    fn pendulum(horizon: i64, f: i64) -> Design {
+        Design::new(
+            &[1.0, -2.099, 1.0],
+            &[-0.005041, -0.005041],
+            1,
+            &[1.0, 0.0683, 0.2201],
+            &[-5.6419, -4.1665, -2.8598],
+            horizon,
+            f,
+        )
+        .unwrap()
+    }
+
+    fn options(design: Design) -> Options {
+        Options {
+            design,
+            forward: None,
+            backward: None,
+            out: None,
+            plot: None,
+            polys: None,
+            random: None,
+            threads: 2,
+        }
+    }
+
+    fn temp(name: &str) -> PathBuf {
+        std::env::temp_dir().join(format!("harness-stability-{}-{name}", std::process::id()))
+    }
+
+    /// Reads the `--polys` file: (fwd, bwd, coefficients) per point.
+    fn read_polys(path: &PathBuf) -> Vec<(u64, u64, Vec<f64>)> {
+        let bytes = std::fs::read(path).unwrap();
+        assert_eq!(&bytes[..8], b"NPCPOLY1");
+        let word = |at: usize| u64::from_le_bytes(bytes[at..at + 8].try_into().unwrap());
+        let count = word(8) as usize;
+        let mut at = 16;
+        let mut out = Vec::new();
+        for _ in 0..count {
+            let (k, f, len) = (word(at), word(at + 8), word(at + 16) as usize);
+            at += 24;
+            let c = (0..len).map(|i| f64::from_bits(word(at + 8 * i))).collect();
+            at += 8 * len;
+            out.push((k, f, c));
+        }
+        assert_eq!(at, bytes.len(), "nothing after the last polynomial");
+        out
+    }
+
+    #[test]
+    fn the_grid_files_agree_with_each_other_and_with_eigenvalues() {
+        let (csv, polys, png) = (temp("grid.csv"), temp("grid.polys"), temp("grid.png"));
+        let mut o = options(dc_motor());
+        o.forward = Some(vec![0, 10, 30]);
+        o.backward = Some(vec![0, 3, 100]);
+        o.out = Some(csv.clone());
+        o.polys = Some(polys.clone());
+        o.plot = Some(png.clone());
+        let mut report = Vec::new();
+        run(&o, &mut report).unwrap();
+        let report = String::from_utf8(report).unwrap();
+        assert!(
+            report.contains("9 grid points") && report.contains("9 stable"),
+            "{report}"
+        );
+        let text = std::fs::read_to_string(&csv).unwrap();
+        let mut lines = text.lines();
+        assert_eq!(lines.next(), Some("fwd,bwd,max_pole_modulus,stable"));
+        let rows: Vec<Vec<String>> = lines
+            .map(|l| l.split(',').map(String::from).collect())
+            .collect();
+        let file = read_polys(&polys);
+        assert_eq!(rows.len(), 9);
+        assert_eq!(file.len(), 9);
+        for (row, (k, f, c)) in rows.iter().zip(&file) {
+            assert_eq!(
+                (
+                    row[0].parse::<u64>().unwrap(),
+                    row[1].parse::<u64>().unwrap()
+                ),
+                (*k, *f)
+            );
+            // The CSV's modulus bounds every root of the file's polynomial,
+            // and some root lies beyond 1 - 1e-3 of it, by the argument
+            // principle (companion eigenvalues are off by 6e-5 at f = 100:
+            // the roots cluster near the circle).
+            let value: f64 = row[2].parse().unwrap();
+            let n = c.iter().rposition(|&x| x != 0.0).unwrap();
+            let samples = 200_000;
+            assert_eq!(
+                count_roots_inside(c, value * (1.0 + 1e-4), samples),
+                n,
+                "k = {k}, f = {f}"
+            );
+            assert!(
+                count_roots_inside(c, value * (1.0 - 1e-4), samples) < n,
+                "k = {k}, f = {f}"
+            );
+            let expected = value;
+            assert_eq!(row[3], (expected < 1.0).to_string());
+        }
+        assert_eq!(&std::fs::read(&png).unwrap()[1..4], b"PNG");
+        for p in [csv, polys, png] {
+            std::fs::remove_file(p).unwrap();
+        }
+    }
+
+    #[test]
+    fn one_point_reports_the_polynomials_roots_and_verdict() {
+        // Example 2, case b with f equal to the backward delay.
+        let mut o = options(pendulum(2, 2));
+        o.forward = Some(vec![2]);
+        let mut report = Vec::new();
+        run(&o, &mut report).unwrap();
+        let report = String::from_utf8(report).unwrap();
+        for part in [
+            "Q_2",
+            "S_2",
+            "characteristic polynomial (29)",
+            "|z| = 0.994435",
+            "stable",
+        ] {
+            assert!(report.contains(part), "{part} missing from:\n{report}");
+        }
+    }
+
+    #[test]
+    fn random_delays_of_example_2_case_c_are_certified_stable() {
+        let verdicts = random_verdicts(&pendulum(2, 1), 2).unwrap();
+        for (v, _) in &verdicts {
+            // The joint spectral radius is the nominal loop's 0.994435:
+            // the lower bound meets the upper one.
+            assert!((v.lower() - 0.994435).abs() < 1e-6, "{v:?}");
+            let (_, upper) = v.upper().expect("a certificate");
+            assert!(upper < 1.0 && upper >= v.lower() - 1e-9, "{v:?}");
+            assert!(v.verdict().starts_with("STABLE"), "{}", v.verdict());
+        }
+        let e = random_verdicts(&pendulum(2, 1), 3).unwrap_err();
+        assert!(e.contains("--random 3") && e.contains("N = 2"), "{e}");
+    }
+}
