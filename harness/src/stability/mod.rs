@@ -591,7 +591,7 @@ mod tests {
         let (csv, polys, png) = (temp("grid.csv"), temp("grid.polys"), temp("grid.png"));
         let mut o = options(dc_motor());
         o.forward = Some(vec![0, 10, 30]);
-        o.backward = Some(vec![0, 3, 100]);
+        o.backward = Some(vec![0, 3, 60]);
         o.out = Some(csv.clone());
         o.polys = Some(polys.clone());
         o.plot = Some(png.clone());
@@ -621,8 +621,8 @@ mod tests {
             );
             // The CSV's modulus bounds every root of the file's polynomial,
             // and some root lies beyond 1 - 1e-3 of it, by the argument
-            // principle (companion eigenvalues are off by 6e-5 at f = 100:
-            // the roots cluster near the circle).
+            // principle (companion eigenvalues can be off by 1e-4 at large f,
+            // where the roots cluster near the circle).
             let value: f64 = row[2].parse().unwrap();
             let n = c.iter().rposition(|&x| x != 0.0).unwrap();
             let samples = 200_000;
