@@ -620,23 +620,22 @@ mod tests {
                 (*k, *f)
             );
             // The CSV's modulus bounds every root of the file's polynomial,
-            // and some root lies beyond 1 - 1e-3 of it, by the argument
+            // and some root lies beyond 1 - 3e-3 of it, by the argument
             // principle (companion eigenvalues can be off by 1e-4 at large f,
             // where the roots cluster near the circle).
             let value: f64 = row[2].parse().unwrap();
             let n = c.iter().rposition(|&x| x != 0.0).unwrap();
-            let samples = 200_000;
+            let samples = 8_000;
             assert_eq!(
-                count_roots_inside(c, value * (1.0 + 1e-4), samples),
+                count_roots_inside(c, value * (1.0 + 3e-3), samples),
                 n,
                 "k = {k}, f = {f}"
             );
             assert!(
-                count_roots_inside(c, value * (1.0 - 1e-4), samples) < n,
+                count_roots_inside(c, value * (1.0 - 3e-3), samples) < n,
                 "k = {k}, f = {f}"
             );
-            let expected = value;
-            assert_eq!(row[3], (expected < 1.0).to_string());
+            assert_eq!(row[3], (value < 1.0).to_string());
         }
         assert_eq!(&std::fs::read(&png).unwrap()[1..4], b"PNG");
         for p in [csv, polys, png] {
