@@ -99,8 +99,9 @@ impl SwitchedSystem {
             modes: Vec::new(),
             rate: 0.0,
         };
-        let mut consider = |modes: &[usize], product: &DMatrix<f64>| {
-            let rate = spectral_radius(product).powf(1.0 / modes.len() as f64);
+        let mut consider = |modes: &[usize], product: &Scaled| {
+            let rate = product.rate(modes.len());
+            // A NaN rate (no convergence) proves nothing and is skipped.
             if rate > best.rate {
                 best = Cycle {
                     modes: modes.to_vec(),
@@ -111,7 +112,7 @@ impl SwitchedSystem {
         let mut products = 0usize;
         for start in 0..self.modes.len() {
             let mut path = vec![start];
-            let mut prefix = vec![self.modes[start].clone()];
+            let mut prefix = vec![Scaled::new(&self.modes[start])];
             // Depth-first over walks start -> ... whose other modes exceed
             // `start`; `next[depth]` is the next successor to try.
             let mut next = vec![0usize];
@@ -130,7 +131,7 @@ impl SwitchedSystem {
                     consider(&path, &prefix[depth]);
                 } else if s > start && path.len() < max_len && products < budget {
                     products += 1;
-                    let product = &self.modes[s] * &prefix[depth];
+                    let product = prefix[depth].then(&self.modes[s]);
                     path.push(s);
                     prefix.push(product);
                     next.push(0);
@@ -154,9 +155,9 @@ impl SwitchedSystem {
                 continue;
             };
             walk.extend(back);
-            let mut product = self.modes[walk[0]].clone();
+            let mut product = Scaled::new(&self.modes[walk[0]]);
             for &m in &walk[1..] {
-                product = &self.modes[m] * &product;
+                product = product.then(&self.modes[m]);
             }
             consider(&walk, &product);
         }
@@ -380,15 +381,68 @@ impl SwitchedSystem {
     }
 }
 
-/// The largest modulus among the eigenvalues of `m`.
+/// The largest modulus among the eigenvalues of `m`; NaN when `m` is not
+/// finite or its Schur iteration does not converge.
 pub fn spectral_radius(m: &DMatrix<f64>) -> f64 {
     if m.nrows() == 0 {
         return 0.0;
     }
-    m.complex_eigenvalues()
-        .iter()
-        .map(|z| z.norm())
-        .fold(0.0, f64::max)
+    if !m.iter().all(|v| v.is_finite()) {
+        return f64::NAN;
+    }
+    match nalgebra::Schur::try_new(m.clone(), f64::EPSILON, 100 * m.nrows()) {
+        Some(schur) => schur
+            .complex_eigenvalues()
+            .iter()
+            .map(|z| z.norm())
+            .fold(0.0, f64::max),
+        None => f64::NAN,
+    }
+}
+
+/// A product of modes kept at unit norm, with the logarithm of its scale,
+/// so that long products neither overflow nor underflow.
+#[derive(Clone)]
+struct Scaled {
+    matrix: DMatrix<f64>,
+    log_scale: f64,
+}
+
+impl Scaled {
+    fn new(m: &DMatrix<f64>) -> Self {
+        Scaled {
+            matrix: m.clone(),
+            log_scale: 0.0,
+        }
+        .normalised()
+    }
+
+    fn then(&self, m: &DMatrix<f64>) -> Self {
+        Scaled {
+            matrix: m * &self.matrix,
+            log_scale: self.log_scale,
+        }
+        .normalised()
+    }
+
+    fn normalised(mut self) -> Self {
+        let norm = self.matrix.norm();
+        if norm > 0.0 && norm.is_finite() {
+            self.matrix /= norm;
+            self.log_scale += norm.ln();
+        }
+        self
+    }
+
+    /// `ρ(product)^(1/len)`.
+    fn rate(&self, len: usize) -> f64 {
+        let rho = spectral_radius(&self.matrix);
+        if rho > 0.0 {
+            ((rho.ln() + self.log_scale) / len as f64).exp()
+        } else {
+            rho
+        }
+    }
 }
 
 /// Every delay tuple `(k_0, ..., k_m)` of eq. (31) with ages in `0..=max_age`
