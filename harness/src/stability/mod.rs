@@ -50,9 +50,9 @@ pub struct Options {
     pub threads: usize,
 }
 
-/// Largest KKT system (nonzeros of the cones' scaling blocks) an SDP is
-/// attempted with: about 1 GB of memory and minutes of factorisation.
-pub const SDP_LIMIT: usize = 60_000_000;
+/// Largest KKT dimension ([`sdp::kkt_dimension`]) an SDP is attempted
+/// with: a bisection of about ten SDPs then takes a minute at most.
+pub const SDP_LIMIT: usize = 1_200;
 
 /// Runs the command; the report goes to `report`.
 pub fn run(options: &Options, report: &mut dyn Write) -> Result<(), String> {
@@ -361,10 +361,10 @@ pub fn analyse(name: &str, system: &SwitchedSystem) -> ModelVerdict {
                 note: None,
             });
         }
-        let size = sdp::kkt_size(quotient, kind);
+        let size = sdp::kkt_dimension(quotient, kind);
         if size > SDP_LIMIT {
             return Err(format!(
-                "not attempted: {} modes of dimension {} need a KKT system of {size:.1e} nonzeros (limit {SDP_LIMIT:.0e})",
+                "not attempted: {} modes of dimension {} give a KKT system of dimension {size} (limit {SDP_LIMIT}; the factorisation grows as its cube)",
                 quotient.modes().len(),
                 quotient.dim()
             ));
