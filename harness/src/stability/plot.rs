@@ -109,6 +109,8 @@ pub fn heat_map(
     chart
         .configure_mesh()
         .disable_mesh()
+        .x_label_formatter(&|v| format!("{v:.0}"))
+        .y_label_formatter(&|v| format!("{v:.0}"))
         .x_desc("forward delay k (samples)")
         .y_desc("backward delay f (samples)")
         .label_style(("sans-serif", 16))
