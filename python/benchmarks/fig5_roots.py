@@ -62,6 +62,8 @@ def main() -> int:
     parser.add_argument("--fwd", default="0..30")
     parser.add_argument("--bwd", default="0..200")
     parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--winding", type=int, default=40,
+                        help="points where they differ to check by the argument principle")
     args = parser.parse_args()
     sets = [arg for name, value in EXAMPLE1.items() for arg in ("--set", f"{name}={value}")]
     base = [args.harness, "stability", *sets, "--fwd", args.fwd, "--bwd", args.bwd]
@@ -95,21 +97,36 @@ def main() -> int:
     print(f"ratio numpy / harness: {numpy_time / best:.0f}")
     agree = diffs <= 1e-6
     print(f"largest modulus within 1e-6 of numpy: {int(agree.sum())} of {len(polys)} points "
-          f"(largest difference there {diffs[agree].max():.1e})")
+          f"(largest difference there {diffs[agree].max() if agree.any() else 0.0:.1e})")
     # Where they differ, decide independently who is right: numpy's root must
     # be a root (relative residual |p(z)| / sum |p_i| |z|^(n-i)), and the
     # argument principle on the circle between the two radii counts the roots
     # inside it.
-    refuted_numpy = refuted_harness = 0
-    residuals = []
+    # Where they differ, decide independently who is right. Numpy's largest
+    # root must be a root: its relative residual |p(z)| / sum |p_i| |z|^(n-i)
+    # is ~1e-15 for a backward-stable root. And the argument principle on the
+    # circle between the two answers counts the roots inside it (at an even
+    # sample of the points: each count evaluates p at up to 4 million points).
     disagree = np.flatnonzero(~agree)
-    for i in disagree:
+    if disagree.size == 0:
+        print("harness right at every point: within 1e-6 of numpy everywhere")
+        return 0
+    residuals = np.array([
+        abs(np.polyval(polys[i][2], z)) / np.polyval(np.abs(polys[i][2]), abs(z))
+        for i in disagree
+        for z in [numpy_roots[i][np.argmax(np.abs(numpy_roots[i]))]]
+    ])
+    not_roots = int((residuals > 1e-8).sum())
+    print(f"where they differ by more than 1e-6 ({len(disagree)} points): numpy's largest root has "
+          f"relative residual {residuals.min():.1e} .. {residuals.max():.1e}; above 1e-8 (not a root) "
+          f"at {not_roots}")
+    gaps = np.array([abs(grid[polys[i][:2]] - numpy_max[i]) for i in disagree])
+    print(f"  differences {gaps.min():.1e} .. {gaps.max():.1e}")
+    checked = disagree[:: max(1, len(disagree) // args.winding)]
+    refuted_numpy = refuted_harness = 0
+    for i in checked:
         k, f, c = polys[i]
         ours, theirs = grid[(k, f)], numpy_max[i]
-        roots = numpy_roots[i]
-        z = roots[np.argmax(np.abs(roots))]
-        residual = abs(np.polyval(c, z)) / np.polyval(np.abs(c), abs(z))
-        residuals.append(residual)
         radius = np.sqrt(ours * theirs)
         count = roots_inside(c, radius, abs(np.log(theirs / ours)) / 2)
         n = c.size - 1
@@ -122,17 +139,12 @@ def main() -> int:
         refuted_numpy += wrong_numpy
         refuted_harness += wrong_harness
         if wrong_harness:
-            print(f"  k = {k}, f = {f}: harness {ours:.9f}, numpy {theirs:.9f} (numpy's root: relative "
-                  f"residual {residual:.1e}); {count} of {n} roots inside radius {radius:.9f}")
-    print(f"where they differ by more than 1e-6: numpy refuted at {refuted_numpy}, harness at "
-          f"{refuted_harness}, of {len(disagree)} points")
-    if residuals:
-        print(f"  relative residual |p(z)| / sum |p_i| |z|^(n-i) of numpy's largest root there: "
-              f"{min(residuals):.1e} .. {max(residuals):.1e} (a backward-stable root has ~1e-15)")
-        gaps = np.array([abs(grid[polys[i][:2]] - numpy_max[i]) for i in disagree])
-        print(f"  differences {gaps.min():.1e} .. {gaps.max():.1e}")
-    ok = refuted_harness == 0 and refuted_numpy == len(disagree)
-    print("harness right at every grid point (within 1e-6 of numpy, or numpy refuted):",
+            print(f"  k = {k}, f = {f}: harness {ours:.9f}, numpy {theirs:.9f}: {count} of {n} roots "
+                  f"inside radius {radius:.9f}")
+    print(f"  argument principle at {len(checked)} of them: numpy refuted at {refuted_numpy}, "
+          f"harness at {refuted_harness}")
+    ok = refuted_harness == 0 and refuted_numpy == len(checked) and not_roots == len(disagree)
+    print("harness right at every point checked (within 1e-6 of numpy, or numpy refuted):",
           "yes" if ok else "NO")
     return 0 if ok else 1
 
