@@ -4,6 +4,13 @@
 # the harness, writing out/example1_random25.csv and a plot like Fig. 4.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
+# Clarabel's SDP cones (harness stability) link the system's BLAS and LAPACK.
+if ! dpkg -s liblapack-dev libblas-dev >/dev/null 2>&1; then
+    SUDO=""
+    [ "$(id -u)" -eq 0 ] || SUDO=sudo
+    $SUDO apt-get update -qq
+    $SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends liblapack-dev libblas-dev
+fi
 cargo build --release -p harness
 ./target/release/harness pack --out out/fmus
 ./target/release/harness run tests/systems/example1_random25.ssd \

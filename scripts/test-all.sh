@@ -13,16 +13,17 @@ step() { printf '\n== %s\n' "$*"; }
 
 step "Debian packages"
 # libclang-dev: bindgen in fmi-sys, the importer the harness's tests check against;
-# valgrind: the memory check of the harness on every scenario.
+# valgrind: the memory check of the harness on every scenario;
+# liblapack-dev, libblas-dev: Clarabel's SDP cones in harness stability.
 missing=()
-for package in libclang-dev valgrind; do
+for package in libclang-dev valgrind liblapack-dev libblas-dev; do
     dpkg -s "$package" >/dev/null 2>&1 || missing+=("$package")
 done
 if [ ${#missing[@]} -gt 0 ]; then
     SUDO=""
     [ "$(id -u)" -eq 0 ] || SUDO=sudo
     $SUDO apt-get update -qq
-    $SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${missing[@]}" >/dev/null
+    $SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 fi
 
 step "Python environment ($VENV)"

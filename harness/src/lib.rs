@@ -8,4 +8,5 @@ pub mod pack;
 pub mod plot;
 pub mod schedule;
 pub mod ssp;
+pub mod stability;
 pub mod table;

@@ -1,11 +1,13 @@
 //! The project's command line: runs SSP systems of FMI 2.0 co-simulation
-//! FMUs, packs the NPC FMUs and regenerates their model descriptions.
+//! FMUs, analyses the closed-loop stability of NPC designs, packs the NPC
+//! FMUs and regenerates their model descriptions.
 
 use clap::{Args, Parser, Subcommand};
 use harness::fmu::preload_global;
 use harness::master::{self, RunOptions, RunReport};
 use harness::plot::{Curve, plot_curves};
 use harness::schedule::Mode;
+use harness::stability::{self, design};
 use harness::table::Table;
 use harness::{pack, ssp};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -34,6 +36,10 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Closed-loop stability criteria of Section 3 for a generator design:
+    /// the parameter bindings of a generator component of SYSTEM, or the
+    /// NpcGenerator start values, with --set on top.
+    Stability(StabilityArgs),
     /// Write NpcGenerator, NpcCompensator, NetworkDelay and ArxPlant .fmu files.
     Pack {
         /// Folder for the .fmu files.
@@ -99,6 +105,128 @@ struct RunArgs {
     /// Shared libraries to load globally first (e.g. libpython for pythonfmu FMUs).
     #[arg(long)]
     preload: Vec<PathBuf>,
+}
+
+#[derive(Args)]
+struct StabilityArgs {
+    /// An SSP system holding the generator (default: none, the start values).
+    system: Option<PathBuf>,
+    /// The generator component of SYSTEM (default: its only NpcGenerator).
+    #[arg(long)]
+    generator: Option<String>,
+    /// NpcGenerator parameter, e.g. `--set A[1]=-1.088 --set N=25` (repeatable).
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    set: Vec<String>,
+    /// Forward delays k: `a`, `a..b` (inclusive) or `a..b:s` (default: N).
+    #[arg(long)]
+    fwd: Option<String>,
+    /// Backward delays f, the generator's f with them (default: feedbackDelay).
+    #[arg(long)]
+    bwd: Option<String>,
+    /// CSV of the grid: fwd,bwd,max_pole_modulus,stable.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// PNG heat map of the largest pole modulus over the grid.
+    #[arg(long)]
+    plot: Option<PathBuf>,
+    /// Binary file of the grid's polynomials (format: harness::stability).
+    #[arg(long)]
+    polys: Option<PathBuf>,
+    /// Verdicts for forward delays random in 0..=K (constant backward delay feedbackDelay).
+    #[arg(long, value_name = "K")]
+    random: Option<usize>,
+    /// Threads for the grid (default: the available cores).
+    #[arg(long)]
+    threads: Option<usize>,
+}
+
+/// The parameter values bound to the generator component of `system`.
+fn generator_bindings(
+    system: &std::path::Path,
+    generator: Option<&str>,
+) -> Result<std::collections::HashMap<String, String>, String> {
+    let system = ssp::load(system).map_err(|e| e.to_string())?;
+    let component = match generator {
+        Some(name) => system
+            .components
+            .iter()
+            .find(|c| c.name == name)
+            .ok_or_else(|| format!("{}: no component '{name}'", system.source.display()))?,
+        None => {
+            let mut generators = Vec::new();
+            for c in &system.components {
+                let fmu = harness::fmu::Fmu::open(&c.source).map_err(|e| e.to_string())?;
+                if fmu.description().co_simulation.model_identifier == "NpcGenerator" {
+                    generators.push(c);
+                }
+            }
+            match generators[..] {
+                [only] => only,
+                _ => {
+                    let names: Vec<&str> = generators.iter().map(|c| c.name.as_str()).collect();
+                    return Err(format!(
+                        "{}: {} NpcGenerator components ({}); name one with --generator",
+                        system.source.display(),
+                        names.len(),
+                        names.join(", ")
+                    ));
+                }
+            }
+        }
+    };
+    Ok(component
+        .parameters
+        .iter()
+        .map(|p| {
+            let text = match &p.value {
+                ssp::Value::Real(x) => x.to_string(),
+                ssp::Value::Integer(x) => x.to_string(),
+                ssp::Value::Boolean(x) => x.to_string(),
+                ssp::Value::String(x) => x.clone(),
+            };
+            (p.name.clone(), text)
+        })
+        .collect())
+}
+
+fn stability(args: StabilityArgs) -> Result<(), String> {
+    let mut values = match &args.system {
+        Some(system) => generator_bindings(system, args.generator.as_deref())?,
+        None if args.generator.is_some() => {
+            return Err("--generator names a component of a system: give the SYSTEM".into());
+        }
+        None => Default::default(),
+    };
+    let mut set = std::collections::HashMap::new();
+    for item in &args.set {
+        let (name, value) = item
+            .split_once('=')
+            .ok_or_else(|| format!("--set '{item}': expected NAME=VALUE"))?;
+        set.insert(name.trim().to_string(), value.to_string());
+    }
+    design::check_parameter_names(set.keys().map(String::as_str))
+        .map_err(|e| format!("--set: {e}"))?;
+    values.extend(set);
+    let design = design::generator_design(&|name| values.get(name).cloned())?;
+    let options = stability::Options {
+        design,
+        forward: args
+            .fwd
+            .map(|t| design::parse_range("--fwd", &t))
+            .transpose()?,
+        backward: args
+            .bwd
+            .map(|t| design::parse_range("--bwd", &t))
+            .transpose()?,
+        out: args.out,
+        plot: args.plot,
+        polys: args.polys,
+        random: args.random,
+        threads: args
+            .threads
+            .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
+    };
+    stability::run(&options, &mut std::io::stdout().lock())
 }
 
 /// Where the samples of a run that failed are written: next to --out, under
@@ -247,6 +375,7 @@ fn run(args: RunArgs) -> Result<(), String> {
 fn execute(cli: Cli) -> Result<(), String> {
     match cli.command {
         Command::Run(args) => run(args),
+        Command::Stability(args) => stability(args),
         Command::Expand { system, out } => {
             let system = ssp::load(&system).map_err(|e| e.to_string())?;
             let text = ssp::write_plain(&system);

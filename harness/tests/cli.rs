@@ -322,3 +322,53 @@ fn a_ssp_archive_with_its_fmus_inside_runs_like_the_ssd() {
     ]);
     assert!(o.status.success(), "{}", text(&o));
 }
+
+#[test]
+fn stability_reads_the_design_from_the_generator_of_a_system() {
+    // Example 2's generator (N = 2, f = 1) at its design point: eq. (29)
+    // gives the delay-free loop's poles, C A + D B, largest |z| = 0.994435.
+    let o = harness(&[
+        "stability",
+        &system("example2_case_a.ssd"),
+        "--fwd",
+        "2",
+        "--bwd",
+        "1",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(text(&o).contains("0.994435"), "{}", text(&o));
+    // --set overrides a binding: without the controller the pendulum is unstable.
+    let open = harness(&[
+        "stability",
+        &system("example2_case_a.ssd"),
+        "--generator",
+        "gen",
+        "--set",
+        "D[0]=0",
+        "--set",
+        "D[1]=0",
+        "--set",
+        "D[2]=0",
+        "--fwd",
+        "0",
+        "--bwd",
+        "0",
+    ]);
+    assert!(
+        text(&open).to_lowercase().contains("unstable"),
+        "{}",
+        text(&open)
+    );
+    let unknown = harness(&[
+        "stability",
+        &system("example2_case_a.ssd"),
+        "--generator",
+        "plantx",
+    ]);
+    assert!(!unknown.status.success());
+    assert!(
+        text(&unknown).contains("no component 'plantx'"),
+        "{}",
+        text(&unknown)
+    );
+}

@@ -1,0 +1,679 @@
+//! `harness stability`: the closed-loop stability criteria of Section 3 of
+//! the paper, for a generator design given by NpcGenerator parameters.
+//!
+//! - Fixed delays: eq. (29) over a grid of forward delays k and backward
+//!   delays f (the generator's f set to the backward delay, assumption c),
+//!   its largest root modulus and verdict; a CSV
+//!   `fwd,bwd,max_pole_modulus,stable`, a heat map like the paper's Fig. 5,
+//!   and optionally the polynomials themselves (format below), for an
+//!   independent check.
+//! - Random forward delays in `0..=K` with the constant backward delay f:
+//!   for the paper's switched model (35) and the exact model of the
+//!   implemented loop, the spectral radii, a lower bound on the joint
+//!   spectral radius from a cycle of admissible delays, and Lyapunov
+//!   upper bounds by semi-definite programming ([`sdp`]).
+//!
+//! Polynomial file (`--polys`): little-endian, the 8 bytes `NPCPOLY1`, the
+//! number of polynomials (u64), then for each grid point in CSV order
+//! `fwd` (u64), `bwd` (u64), the number of coefficients (u64) and the
+//! coefficients (f64) of eq. (29) in z^-1 from z^0 on: the order
+//! `numpy.roots` takes for the polynomial in z.
+
+pub mod design;
+pub mod plot;
+pub mod sdp;
+
+use fmu_npc::generator::Design;
+use fmu_npc::stability::exact::LoopModel;
+use fmu_npc::stability::grid::polynomial_roots;
+use fmu_npc::stability::switched::{NormBound, paper_model, spectral_radius};
+use fmu_npc::stability::{Cycle, DelayPolynomials, GridPoint, SwitchedSystem, fixed_delay_grid};
+use indicatif::{ProgressBar, ProgressStyle};
+use sdp::{Bound, Lyapunov};
+use std::fmt::Write as _;
+use std::io::{IsTerminal, Write};
+use std::path::PathBuf;
+
+/// What `harness stability` was asked to do.
+#[derive(Clone, Debug)]
+pub struct Options {
+    pub design: Design,
+    /// Forward delays k of the grid (default: the design's N).
+    pub forward: Option<Vec<usize>>,
+    /// Backward delays f of the grid (default: the design's f).
+    pub backward: Option<Vec<usize>>,
+    pub out: Option<PathBuf>,
+    pub plot: Option<PathBuf>,
+    pub polys: Option<PathBuf>,
+    /// Random forward delays in 0..=K.
+    pub random: Option<usize>,
+    pub threads: usize,
+}
+
+/// Largest KKT dimension ([`sdp::kkt_dimension`]) an SDP is attempted
+/// with: a bisection of about ten SDPs then takes a minute at most.
+pub const SDP_LIMIT: usize = 1_200;
+
+/// Runs the command; the report goes to `report`.
+pub fn run(options: &Options, report: &mut dyn Write) -> Result<(), String> {
+    let design = &options.design;
+    let write_fail = |e: std::io::Error| format!("writing the report: {e}");
+    let want_grid = options.forward.is_some()
+        || options.backward.is_some()
+        || options.out.is_some()
+        || options.plot.is_some()
+        || options.polys.is_some()
+        || options.random.is_none();
+    if want_grid {
+        let forward = options.forward.clone().unwrap_or(vec![design.horizon()]);
+        let backward = options
+            .backward
+            .clone()
+            .unwrap_or(vec![design.feedback_delay()]);
+        let text = fixed_delays(options, &forward, &backward)?;
+        report.write_all(text.as_bytes()).map_err(write_fail)?;
+    }
+    if let Some(k) = options.random {
+        let text = random_delays(design, k)?;
+        report.write_all(text.as_bytes()).map_err(write_fail)?;
+    }
+    Ok(())
+}
+
+fn fixed_delays(
+    options: &Options,
+    forward: &[usize],
+    backward: &[usize],
+) -> Result<String, String> {
+    let design = &options.design;
+    let total = forward.len() * backward.len();
+    let bar = std::io::stderr().is_terminal().then(|| {
+        let bar = ProgressBar::new(total as u64);
+        bar.set_style(
+            ProgressStyle::with_template("{bar:40} {pos}/{len} grid points, {eta} left")
+                .expect("the template is valid"),
+        );
+        bar
+    });
+    let progress = |n: usize| {
+        if let Some(bar) = &bar {
+            bar.set_position(n as u64);
+        }
+    };
+    let points = fixed_delay_grid(design, forward, backward, options.threads, &progress);
+    if let Some(bar) = bar {
+        bar.finish_and_clear();
+    }
+    let mut text = String::new();
+    if total == 1 {
+        text += &point_details(design, forward[0], backward[0], &points[0]);
+    } else {
+        let stable = points.iter().filter(|p| p.stable()).count();
+        let worst = points
+            .iter()
+            .max_by(|a, b| a.max_modulus.total_cmp(&b.max_modulus))
+            .expect("the grid is not empty");
+        let best = points
+            .iter()
+            .min_by(|a, b| a.max_modulus.total_cmp(&b.max_modulus))
+            .expect("the grid is not empty");
+        let _ = writeln!(
+            text,
+            "eq. (29) on {total} grid points (k = {}..{}, f = {}..{}): {stable} stable, {} unstable",
+            forward[0],
+            forward[forward.len() - 1],
+            backward[0],
+            backward[backward.len() - 1],
+            total - stable
+        );
+        let _ = writeln!(
+            text,
+            "largest pole modulus {:.9} at k = {}, f = {}; smallest {:.9} at k = {}, f = {}",
+            worst.max_modulus,
+            worst.forward,
+            worst.backward,
+            best.max_modulus,
+            best.forward,
+            best.backward
+        );
+    }
+    if let Some(path) = &options.out {
+        write_csv(path, &points)?;
+        let _ = writeln!(text, "wrote {}", path.display());
+    }
+    if let Some(path) = &options.plot {
+        let title = "Largest closed-loop pole modulus, eq. (29) (red: modulus 1)";
+        plot::heat_map(path, forward, backward, &points, title)?;
+        let _ = writeln!(text, "wrote {}", path.display());
+    }
+    if let Some(path) = &options.polys {
+        write_polynomials(path, design, forward, backward)?;
+        let _ = writeln!(text, "wrote {}", path.display());
+    }
+    Ok(text)
+}
+
+/// Q_k, S_k, the polynomial (29), its roots and the verdict at one point.
+fn point_details(design: &Design, k: usize, f: usize, point: &GridPoint) -> String {
+    let polys = DelayPolynomials::new(&design.with_feedback_delay(f), k);
+    let p = polys.fixed(k);
+    let mut text = String::new();
+    let list = |c: &[f64]| {
+        c.iter()
+            .map(|v| format!("{v:.9e}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let _ = writeln!(
+        text,
+        "forward delay k = {k}, backward delay f = {f} (generator f = {f}, N = {})",
+        design.horizon().max(k)
+    );
+    let _ = writeln!(text, "Q_{k} (on y(t-f-i)): [{}]", list(polys.q(k).coeffs()));
+    let _ = writeln!(
+        text,
+        "S_{k} (on u(t-1-i|t-1-i)): [{}]",
+        list(polys.s(k).coeffs())
+    );
+    let _ = writeln!(text, "S_0: [{}]", list(polys.s(0).coeffs()));
+    let _ = writeln!(
+        text,
+        "characteristic polynomial (29), degree {}, coefficients of z^-i: [{}]",
+        p.degree(),
+        list(p.coeffs())
+    );
+    let mut roots = polynomial_roots(&p);
+    roots.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
+    let shown = roots.len().min(12);
+    let _ = writeln!(text, "roots by modulus ({} of {}):", shown, roots.len());
+    for z in &roots[..shown] {
+        let _ = writeln!(text, "  {:+.9} {:+.9}i  |z| = {:.9}", z.re, z.im, z.norm());
+    }
+    let _ = writeln!(
+        text,
+        "largest pole modulus {:.12} (certified: no root beyond {:.12}): {}",
+        point.max_modulus,
+        point.upper,
+        if point.stable() { "stable" } else { "unstable" }
+    );
+    text
+}
+
+fn write_csv(path: &PathBuf, points: &[GridPoint]) -> Result<(), String> {
+    let mut csv = String::from("fwd,bwd,max_pole_modulus,stable\n");
+    for p in points {
+        let _ = writeln!(
+            csv,
+            "{},{},{},{}",
+            p.forward,
+            p.backward,
+            p.max_modulus,
+            p.stable()
+        );
+    }
+    std::fs::write(path, csv).map_err(|e| format!("writing {}: {e}", path.display()))
+}
+
+fn write_polynomials(
+    path: &PathBuf,
+    design: &Design,
+    forward: &[usize],
+    backward: &[usize],
+) -> Result<(), String> {
+    let max_forward = forward.iter().copied().max().unwrap_or(0);
+    let rows: Vec<DelayPolynomials> = backward
+        .iter()
+        .map(|&f| DelayPolynomials::new(&design.with_feedback_delay(f), max_forward))
+        .collect();
+    let mut bytes = b"NPCPOLY1".to_vec();
+    bytes.extend((forward.len() as u64 * backward.len() as u64).to_le_bytes());
+    for &k in forward {
+        for (polys, &f) in rows.iter().zip(backward) {
+            let p = polys.fixed(k);
+            for v in [k as u64, f as u64, p.coeffs().len() as u64] {
+                bytes.extend(v.to_le_bytes());
+            }
+            for c in p.coeffs() {
+                bytes.extend(c.to_le_bytes());
+            }
+        }
+    }
+    std::fs::write(path, bytes).map_err(|e| format!("writing {}: {e}", path.display()))
+}
+
+/// The verdicts for one switched model.
+#[derive(Clone, Debug)]
+pub struct ModelVerdict {
+    pub name: String,
+    pub dim: usize,
+    pub modes: usize,
+    pub edges: usize,
+    /// Largest spectral radius over all modes.
+    pub max_radius: f64,
+    /// Largest spectral radius over the modes that can repeat (constant delays).
+    pub max_radius_repeatable: f64,
+    /// Dimension and spectral radius of the part all modes share
+    /// ([`SwitchedSystem::common_split`]), and how exactly it is invariant.
+    pub common_dim: usize,
+    pub common_radius: f64,
+    pub split_residual: f64,
+    /// The quotient system's dimension.
+    pub quotient_dim: usize,
+    /// The best cycle of the quotient system.
+    pub cycle: Cycle,
+    /// Lyapunov bounds on the quotient's JSR.
+    pub common: Result<Bound, String>,
+    pub graph: Result<Bound, String>,
+    /// The quadratic-norm bound of the quotient without SDP: the discount γ
+    /// of its mean-square Lyapunov matrix and the bound.
+    pub norm: Option<(f64, NormBound)>,
+}
+
+impl ModelVerdict {
+    /// The lower bound on the joint spectral radius: the shared part's
+    /// radius (every sequence shows it) or the quotient's best cycle.
+    pub fn lower(&self) -> f64 {
+        self.common_radius.max(self.cycle.rate)
+    }
+
+    /// The best proven upper bound, `max(ρ(A_V), Lyapunov bound of the
+    /// quotient)`, and which Lyapunov function gave it.
+    pub fn upper(&self) -> Option<(&'static str, f64)> {
+        let norm = self.norm.as_ref().map(|(_, b)| {
+            (
+                "quadratic-norm (mean-square P, admissible products)",
+                b.rate,
+            )
+        });
+        [
+            ("common quadratic", &self.common),
+            ("graph-dependent", &self.graph),
+        ]
+        .into_iter()
+        .filter_map(|(name, b)| b.as_ref().ok().and_then(|b| b.rate).map(|r| (name, r)))
+        .chain(norm)
+        .map(|(name, r)| (name, r.max(self.common_radius)))
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+    }
+
+    /// The stability verdict and the certificate behind it.
+    pub fn verdict(&self) -> String {
+        if self.lower() > 1.0 {
+            if self.cycle.rate > 1.0 {
+                format!(
+                    "UNSTABLE: a periodic admissible delay sequence of {} samples grows at rate {:.6} > 1 (instability certificate)",
+                    self.cycle.modes.len(),
+                    self.cycle.rate
+                )
+            } else {
+                format!(
+                    "UNSTABLE: the part every mode shares has spectral radius {:.6} > 1",
+                    self.common_radius
+                )
+            }
+        } else if let Some((name, rate)) = self.upper().filter(|&(_, r)| r < 1.0) {
+            format!(
+                "STABLE for every admissible delay sequence: JSR <= {rate:.6} < 1, by the {name} Lyapunov function of the quotient and the shared part's radius {:.6} (stability certificate)",
+                self.common_radius
+            )
+        } else {
+            format!(
+                "UNDECIDED: lower bound {:.6} <= 1 and no Lyapunov certificate below 1",
+                self.lower()
+            )
+        }
+    }
+}
+
+/// Analyses one switched model: radii, the split off of the part all modes
+/// share, a cycle and both SDP bounds of the quotient.
+pub fn analyse(name: &str, system: &SwitchedSystem) -> ModelVerdict {
+    let radii = system.spectral_radii();
+    let max_radius = radii.iter().copied().fold(0.0, f64::max);
+    let max_radius_repeatable = radii
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| system.successors()[*i].contains(i))
+        .map(|(_, r)| *r)
+        .fold(0.0, f64::max);
+    let split = system.common_split();
+    let quotient = &split.quotient;
+    let common_radius = spectral_radius(&split.common);
+    let n = quotient.dim().max(1) as f64;
+    let budget = ((2e9 / (n * n * n)) as usize).clamp(200, 20_000);
+    let cycle = quotient.jsr_lower_bound(12, budget, budget / 48, 1);
+    let norm = quotient
+        .modes()
+        .iter()
+        .map(|m| {
+            if m.nrows() == 0 {
+                0.0
+            } else {
+                m.singular_values().max()
+            }
+        })
+        .fold(0.0, f64::max);
+    let bound = |kind: Lyapunov| -> Result<Bound, String> {
+        if quotient.dim() == 0 {
+            return Ok(Bound {
+                rate: Some(0.0),
+                solves: 0,
+                note: None,
+            });
+        }
+        let size = sdp::kkt_dimension(quotient, kind);
+        if size > SDP_LIMIT {
+            return Err(format!(
+                "not attempted: {} modes of dimension {} give a KKT system of dimension {size} (limit {SDP_LIMIT}; the factorisation grows as its cube)",
+                quotient.modes().len(),
+                quotient.dim()
+            ));
+        }
+        Ok(sdp::smallest_rate(
+            quotient,
+            kind,
+            cycle.rate * (1.0 - 1e-9),
+            norm * 1.0001 + 1e-9,
+            1e-3,
+        ))
+    };
+    // Without SDP: a quadratic norm from the discounted mean-square
+    // Lyapunov equation, checked on every admissible product of up to two
+    // samples (within a budget of products).
+    let products = ((4e9 / (n * n * n)) as usize).clamp(100, 20_000);
+    let norm = [1.0, 0.98, 0.95, 0.92, 0.9]
+        .iter()
+        .filter_map(|&gamma| {
+            let p = quotient.mean_square_lyapunov(gamma)?;
+            quotient.norm_bound(&p, 2, products).map(|b| (gamma, b))
+        })
+        .min_by(|a, b| a.1.rate.total_cmp(&b.1.rate));
+    ModelVerdict {
+        norm,
+        name: name.to_string(),
+        dim: system.dim(),
+        modes: system.modes().len(),
+        edges: system.edges(),
+        max_radius,
+        max_radius_repeatable,
+        common_dim: split.common.nrows(),
+        common_radius,
+        split_residual: split.residual,
+        quotient_dim: quotient.dim(),
+        common: bound(Lyapunov::Common),
+        graph: bound(Lyapunov::Graph),
+        cycle,
+    }
+}
+
+/// Both switched models of forward delays random in `0..=k_max`, with the
+/// design's f as the constant backward delay.
+pub fn random_verdicts(
+    design: &Design,
+    k_max: usize,
+) -> Result<Vec<(ModelVerdict, SwitchedSystem)>, String> {
+    if k_max > design.horizon() {
+        return Err(format!(
+            "--random {k_max} exceeds the horizon N = {}: older packets are not compensated (set N >= K)",
+            design.horizon()
+        ));
+    }
+    let polys = DelayPolynomials::new(design, k_max);
+    let paper = paper_model(&polys, k_max, design.b().degree() + 1);
+    let exact = LoopModel::new(design, design.feedback_delay(), k_max).switched_system();
+    Ok(vec![
+        (
+            analyse(
+                "paper's model (35): companion forms of eq. (34) per delay tuple",
+                &paper,
+            ),
+            paper,
+        ),
+        (
+            analyse(
+                "exact model of the implemented loop (plant, generator, compensator buffer)",
+                &exact,
+            ),
+            exact,
+        ),
+    ])
+}
+
+fn random_delays(design: &Design, k_max: usize) -> Result<String, String> {
+    let mut text = String::new();
+    let _ = writeln!(
+        text,
+        "random forward delays in 0..={k_max}, constant backward delay f = {}, N = {}",
+        design.feedback_delay(),
+        design.horizon()
+    );
+    for (v, system) in random_verdicts(design, k_max)? {
+        let _ = writeln!(text, "\n{}", v.name);
+        let _ = writeln!(
+            text,
+            "  dimension {}, {} modes, {} admissible transitions",
+            v.dim, v.modes, v.edges
+        );
+        let _ = writeln!(
+            text,
+            "  largest spectral radius over all modes: {:.6}",
+            v.max_radius
+        );
+        let _ = writeln!(
+            text,
+            "  largest over the modes that can persist (constant delays; necessary): {:.6}",
+            v.max_radius_repeatable
+        );
+        let _ = writeln!(
+            text,
+            "  shared by every mode: dimension {}, spectral radius {:.6} (invariance residual {:.1e}); quotient dimension {}",
+            v.common_dim, v.common_radius, v.split_residual, v.quotient_dim
+        );
+        let cycle: Vec<&str> = v
+            .cycle
+            .modes
+            .iter()
+            .map(|&m| system.labels()[m].as_str())
+            .collect();
+        let _ = writeln!(
+            text,
+            "  quotient: best cycle rate {:.6} ({})",
+            v.cycle.rate,
+            cycle.join(" -> ")
+        );
+        let _ = writeln!(text, "  JSR >= {:.6}", v.lower());
+        for (name, bound) in [
+            ("common quadratic", &v.common),
+            ("graph-dependent", &v.graph),
+        ] {
+            let line = match bound {
+                Ok(Bound {
+                    rate: Some(r),
+                    solves,
+                    ..
+                }) => format!("JSR <= {r:.6} ({solves} SDPs)"),
+                Ok(Bound {
+                    rate: None,
+                    note,
+                    solves,
+                }) => {
+                    format!(
+                        "no certificate ({solves} SDPs{})",
+                        note.as_ref().map_or(String::new(), |n| format!("; {n}"))
+                    )
+                }
+                Err(why) => why.clone(),
+            };
+            let _ = writeln!(text, "  {name} Lyapunov function of the quotient: {line}");
+        }
+        let line = match &v.norm {
+            Some((gamma, b)) => format!(
+                "JSR <= {:.6} (P from γ = {gamma}, admissible products of {} samples, {} of them)",
+                b.rate, b.len, b.products
+            ),
+            None => "no mean-square Lyapunov matrix (the iteration does not settle)".to_string(),
+        };
+        let _ = writeln!(text, "  quadratic norm of the quotient without SDP: {line}");
+        let _ = writeln!(text, "  verdict: {}", v.verdict());
+    }
+    Ok(text)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use fmu_npc::stability::count_roots_inside;
+
+    fn dc_motor() -> Design {
+        Design::new(
+            &[1.0, -1.088, 0.2369],
+            &[0.009201, 0.005709],
+            1,
+            &[1.0, -1.0],
+            &[0.5, 0.1, 0.16],
+            25,
+            25,
+        )
+        .unwrap()
+    }
+
+    fn pendulum(horizon: i64, f: i64) -> Design {
+        Design::new(
+            &[1.0, -2.099, 1.0],
+            &[-0.005041, -0.005041],
+            1,
+            &[1.0, 0.0683, 0.2201],
+            &[-5.6419, -4.1665, -2.8598],
+            horizon,
+            f,
+        )
+        .unwrap()
+    }
+
+    fn options(design: Design) -> Options {
+        Options {
+            design,
+            forward: None,
+            backward: None,
+            out: None,
+            plot: None,
+            polys: None,
+            random: None,
+            threads: 2,
+        }
+    }
+
+    fn temp(name: &str) -> PathBuf {
+        std::env::temp_dir().join(format!("harness-stability-{}-{name}", std::process::id()))
+    }
+
+    /// Reads the `--polys` file: (fwd, bwd, coefficients) per point.
+    fn read_polys(path: &PathBuf) -> Vec<(u64, u64, Vec<f64>)> {
+        let bytes = std::fs::read(path).unwrap();
+        assert_eq!(&bytes[..8], b"NPCPOLY1");
+        let word = |at: usize| u64::from_le_bytes(bytes[at..at + 8].try_into().unwrap());
+        let count = word(8) as usize;
+        let mut at = 16;
+        let mut out = Vec::new();
+        for _ in 0..count {
+            let (k, f, len) = (word(at), word(at + 8), word(at + 16) as usize);
+            at += 24;
+            let c = (0..len).map(|i| f64::from_bits(word(at + 8 * i))).collect();
+            at += 8 * len;
+            out.push((k, f, c));
+        }
+        assert_eq!(at, bytes.len(), "nothing after the last polynomial");
+        out
+    }
+
+    #[test]
+    fn the_grid_files_agree_with_each_other_and_with_eigenvalues() {
+        let (csv, polys, png) = (temp("grid.csv"), temp("grid.polys"), temp("grid.png"));
+        let mut o = options(dc_motor());
+        o.forward = Some(vec![0, 10, 30]);
+        o.backward = Some(vec![0, 3, 60]);
+        o.out = Some(csv.clone());
+        o.polys = Some(polys.clone());
+        o.plot = Some(png.clone());
+        let mut report = Vec::new();
+        run(&o, &mut report).unwrap();
+        let report = String::from_utf8(report).unwrap();
+        assert!(
+            report.contains("9 grid points") && report.contains("9 stable"),
+            "{report}"
+        );
+        let text = std::fs::read_to_string(&csv).unwrap();
+        let mut lines = text.lines();
+        assert_eq!(lines.next(), Some("fwd,bwd,max_pole_modulus,stable"));
+        let rows: Vec<Vec<String>> = lines
+            .map(|l| l.split(',').map(String::from).collect())
+            .collect();
+        let file = read_polys(&polys);
+        assert_eq!(rows.len(), 9);
+        assert_eq!(file.len(), 9);
+        for (row, (k, f, c)) in rows.iter().zip(&file) {
+            assert_eq!(
+                (
+                    row[0].parse::<u64>().unwrap(),
+                    row[1].parse::<u64>().unwrap()
+                ),
+                (*k, *f)
+            );
+            // The CSV's modulus bounds every root of the file's polynomial,
+            // and some root lies beyond 1 - 3e-3 of it, by the argument
+            // principle (companion eigenvalues can be off by 1e-4 at large f,
+            // where the roots cluster near the circle).
+            let value: f64 = row[2].parse().unwrap();
+            let n = c.iter().rposition(|&x| x != 0.0).unwrap();
+            let samples = 8_000;
+            assert_eq!(
+                count_roots_inside(c, value * (1.0 + 3e-3), samples),
+                n,
+                "k = {k}, f = {f}"
+            );
+            assert!(
+                count_roots_inside(c, value * (1.0 - 3e-3), samples) < n,
+                "k = {k}, f = {f}"
+            );
+            assert_eq!(row[3], (value < 1.0).to_string());
+        }
+        assert_eq!(&std::fs::read(&png).unwrap()[1..4], b"PNG");
+        for p in [csv, polys, png] {
+            std::fs::remove_file(p).unwrap();
+        }
+    }
+
+    #[test]
+    fn one_point_reports_the_polynomials_roots_and_verdict() {
+        // Example 2, case b with f equal to the backward delay.
+        let mut o = options(pendulum(2, 2));
+        o.forward = Some(vec![2]);
+        let mut report = Vec::new();
+        run(&o, &mut report).unwrap();
+        let report = String::from_utf8(report).unwrap();
+        for part in [
+            "Q_2",
+            "S_2",
+            "characteristic polynomial (29)",
+            "|z| = 0.994435",
+            "stable",
+        ] {
+            assert!(report.contains(part), "{part} missing from:\n{report}");
+        }
+    }
+
+    #[test]
+    fn random_delays_of_example_2_case_c_are_certified_stable() {
+        let verdicts = random_verdicts(&pendulum(2, 1), 2).unwrap();
+        for (v, _) in &verdicts {
+            // The joint spectral radius is the nominal loop's 0.994435:
+            // the lower bound meets the upper one.
+            assert!((v.lower() - 0.994435).abs() < 1e-6, "{v:?}");
+            let (_, upper) = v.upper().expect("a certificate");
+            assert!(upper < 1.0 && upper >= v.lower() - 1e-9, "{v:?}");
+            assert!(v.verdict().starts_with("STABLE"), "{}", v.verdict());
+        }
+        let e = random_verdicts(&pendulum(2, 1), 3).unwrap_err();
+        assert!(e.contains("--random 3") && e.contains("N = 2"), "{e}");
+    }
+}
