@@ -62,7 +62,7 @@ def test_pythonfmu_model_runs_in_this_interpreter(foreign_plant, tmp_path, monke
 # In a child process: a master that called the FMU after fmi2Fatal would
 # corrupt the interpreter (see open_fmu), and may crash it, not only fail.
 FATAL_ERRORS = """
-import gc, sys
+import gc, os, sys
 from fmpy.fmi1 import FMICallException
 from npc_fmu.config import PlantConfig
 from npc_fmu.loop import open_fmu
@@ -84,7 +84,12 @@ for _ in range(3):
     except FMICallException as error:
         print(error.function, error.status)
     gc.collect()
-print("references to the model class lost:", references - sys.getrefcount(model))
+print("references to the model class lost:", references - sys.getrefcount(model), flush=True)
+# The abandoned pythonfmu instances still own C++ objects that point into the
+# interpreter; tearing the interpreter down under them aborted once in CI
+# ("corrupted double-linked list" after the last line above). What is tested
+# ends here, so leave without finalization.
+os._exit(0)
 """
 
 
