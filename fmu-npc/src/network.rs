@@ -170,9 +170,26 @@ pub struct Channel {
 }
 
 /// A packet's fate when it enters the channel.
+#[derive(Clone, Copy)]
 enum Fate {
     Due(i64),
     Lost,
+}
+
+/// The current sample's outcome, before it is committed.
+struct Arrival {
+    delivery: Delivery,
+    /// The delivered packet is the one entering now (delay 0).
+    from_input: bool,
+    /// The fate of the entering packet when it is a new one.
+    fate: Option<Fate>,
+}
+
+/// `dst` takes `src`, cut or padded with zeros to its length.
+fn fill(dst: &mut [f64], src: &[f64]) {
+    let n = src.len().min(dst.len());
+    dst[..n].copy_from_slice(&src[..n]);
+    dst[n..].fill(0.0);
 }
 
 impl Channel {
@@ -223,26 +240,18 @@ impl Channel {
     /// The output at the current sample given the packet entering now;
     /// `values` receives the delivered packet's values. The channel is unchanged.
     pub fn evaluate(&self, input: Option<Packet>, values: &mut [f64]) -> Delivery {
-        let (delivery, from_input) = self.deliver(input);
-        let src: &[f64] = match (from_input, input) {
+        let arrival = self.arrival(input);
+        let src: &[f64] = match (arrival.from_input, input) {
             (true, Some(p)) => p.values,
-            _ => {
-                let due = &self.slots[self.slot_index(self.sample)];
-                if delivery.arrived && due.due == self.sample {
-                    &due.values
-                } else {
-                    &self.output.values
-                }
-            }
+            _ if arrival.delivery.arrived => &self.slots[self.slot_index(self.sample)].values,
+            _ => &self.output.values,
         };
-        for (k, v) in values.iter_mut().enumerate() {
-            *v = src.get(k).copied().unwrap_or(0.0);
-        }
-        delivery
+        fill(values, src);
+        arrival.delivery
     }
 
-    /// Who is delivered now: `(delivery, true)` when it is the input itself.
-    fn deliver(&self, input: Option<Packet>) -> (Delivery, bool) {
+    /// What happens at the current sample given the packet entering now.
+    fn arrival(&self, input: Option<Packet>) -> Arrival {
         let mut counters = self.counters;
         let slot = &self.slots[self.slot_index(self.sample)];
         let (mut stamp, mut arrivals) = if slot.due == self.sample {
@@ -251,10 +260,11 @@ impl Channel {
             (-1, 0)
         };
         let mut from_input = false;
-        if self.is_new(&input) {
-            let p = input.expect("is_new implies a packet");
+        let mut fate = None;
+        if let Some(p) = input.filter(|_| self.is_new(&input)) {
             counters.sent += 1;
-            match self.fate(p.stamp) {
+            let f = self.fate(p.stamp);
+            match f {
                 Fate::Lost => counters.dropped += 1,
                 Fate::Due(due) if due == self.sample => {
                     arrivals += 1;
@@ -266,6 +276,7 @@ impl Channel {
                 }
                 Fate::Due(_) => {}
             }
+            fate = Some(f);
         }
         let arrived = arrivals > 0;
         if arrived {
@@ -274,49 +285,48 @@ impl Channel {
         } else {
             stamp = self.output.stamp;
         }
-        (
-            Delivery {
+        Arrival {
+            delivery: Delivery {
                 stamp,
                 arrived,
                 counters,
             },
             from_input,
-        )
+            fate,
+        }
     }
 
     /// Ends the current sample.
     pub fn commit(&mut self, input: Option<Packet>) {
-        let mut delivered = [0.0; PACKET_WIDTH];
-        let delivery = self.evaluate(input, &mut delivered);
-        if self.is_new(&input) {
-            let p = input.expect("is_new implies a packet");
-            if let Fate::Due(due) = self.fate(p.stamp)
-                && due > self.sample
-            {
-                let index = self.slot_index(due);
-                let slot = &mut self.slots[index];
-                if slot.due != due {
-                    *slot = Slot {
-                        due,
-                        ..Slot::default()
-                    };
-                }
-                slot.arrivals += 1;
-                if p.stamp >= slot.stamp {
-                    slot.stamp = p.stamp;
-                    slot.values = [0.0; PACKET_WIDTH];
-                    let n = p.values.len().min(PACKET_WIDTH);
-                    slot.values[..n].copy_from_slice(&p.values[..n]);
-                }
+        let arrival = self.arrival(input);
+        let now = self.slot_index(self.sample);
+        if arrival.delivery.arrived {
+            self.output.stamp = arrival.delivery.stamp;
+            match input.filter(|_| arrival.from_input) {
+                Some(p) => fill(&mut self.output.values, p.values),
+                // Not the input: the slot due now holds the delivered packet.
+                None => self.output.values = self.slots[now].values,
             }
         }
-        if delivery.arrived {
-            self.output.stamp = delivery.stamp;
-            self.output.values = delivered;
+        if let (Some(p), Some(Fate::Due(due))) = (input, arrival.fate)
+            && due > self.sample
+        {
+            let index = self.slot_index(due);
+            let slot = &mut self.slots[index];
+            if slot.due != due {
+                *slot = Slot {
+                    due,
+                    ..Slot::default()
+                };
+            }
+            slot.arrivals += 1;
+            if p.stamp >= slot.stamp {
+                slot.stamp = p.stamp;
+                fill(&mut slot.values, p.values);
+            }
         }
-        let now = self.slot_index(self.sample);
         self.slots[now] = Slot::default();
-        self.counters = delivery.counters;
+        self.counters = arrival.delivery.counters;
         self.previous_input = input.map_or(-1, |p| p.stamp);
         self.sample += 1;
     }
