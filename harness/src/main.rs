@@ -239,7 +239,7 @@ fn incomplete_path(out: &Path) -> PathBuf {
 }
 
 fn summary(system: &ssp::System, report: &RunReport) -> String {
-    let samples = report.table.times.len();
+    let samples = report.table.times().len();
     let looped = report.loop_time.as_secs_f64().max(1e-12);
     let share = 100.0 * report.fmu_time.as_secs_f64() / looped;
     let mut text = format!(
@@ -247,8 +247,8 @@ fn summary(system: &ssp::System, report: &RunReport) -> String {
          {:.0} samples/s, {share:.0} % inside FMI calls).",
         system.document_name,
         report.step,
-        report.table.times.first().copied().unwrap_or(0.0),
-        report.table.times.last().copied().unwrap_or(0.0),
+        report.table.times().first().copied().unwrap_or(0.0),
+        report.table.times().last().copied().unwrap_or(0.0),
         report.wall_time.as_secs_f64(),
         looped,
         samples as f64 / looped,
@@ -267,14 +267,14 @@ fn plot(path: &Path, system: &ssp::System, table: &Table, names: &[String]) -> R
     let columns: Vec<Vec<f64>> = names
         .iter()
         .map(|n| match table.columns.iter().position(|c| c == n) {
-            Some(j) => Ok(table.rows.iter().map(|r| r[j]).collect()),
+            Some(j) => Ok(table.column(j)),
             None => Err(format!("--plot-signals: '{n}' was not recorded")),
         })
         .collect::<Result<_, _>>()?;
     for (name, values) in names.iter().zip(&columns) {
         curves.push(Curve { name, values });
     }
-    plot_curves(path, &system.document_name, &table.times, &curves)
+    plot_curves(path, &system.document_name, table.times(), &curves)
 }
 
 fn run(args: RunArgs) -> Result<(), String> {
@@ -329,7 +329,7 @@ fn run(args: RunArgs) -> Result<(), String> {
                 match recorded.write(&path) {
                     Ok(()) => message.push_str(&format!(
                         "\nthe {} samples recorded before the fault are in {} (not in {})",
-                        recorded.times.len(),
+                        recorded.times().len(),
                         path.display(),
                         out.display()
                     )),

@@ -71,7 +71,8 @@ pub struct RunReport {
     pub wall_time: Duration,
     /// The run alone: from the first communication point to the last.
     pub loop_time: Duration,
-    /// The part of `loop_time` spent inside FMI calls.
+    /// The part of `loop_time` spent inside FMI calls, estimated from the
+    /// samples that [`TIMING_STRIDE`] picks.
     pub fmu_time: Duration,
     pub channels: Vec<ChannelCounts>,
     /// Columns worth plotting by default: outputs that depend on no input
@@ -330,16 +331,42 @@ struct Buffers {
     boolean: Vec<bool>,
 }
 
+/// One sample in this many has its FMI calls timed: reading the clock
+/// around every call would cost a few per cent of a sample.
+pub const TIMING_STRIDE: usize = 16;
+
 /// Runs the schedule's calls and the steps, and keeps the time spent in FMUs.
 struct Engine {
     instances: Vec<Instance>,
     buffers: Vec<Buffers>,
+    /// Whether the calls of the current sample are timed.
+    timed: bool,
+    /// The time inside FMI calls of the timed samples.
     fmu_time: Duration,
 }
 
 impl Engine {
+    fn new(instances: Vec<Instance>, buffers: Vec<Buffers>) -> Self {
+        Engine {
+            instances,
+            buffers,
+            timed: false,
+            fmu_time: Duration::ZERO,
+        }
+    }
+
+    fn clock(&self) -> Option<Instant> {
+        self.timed.then(Instant::now)
+    }
+
+    fn account(&mut self, started: Option<Instant>) {
+        if let Some(started) = started {
+            self.fmu_time += started.elapsed();
+        }
+    }
+
     fn exchange(&mut self, s: &schedule::Schedule, store: &mut [f64]) -> Result<(), CallError> {
-        let started = Instant::now();
+        let started = self.clock();
         for (op, b) in s.ops.iter().zip(self.buffers.iter_mut()) {
             let fmu = &mut self.instances[op.component];
             let vrs = &op.value_references;
@@ -382,16 +409,16 @@ impl Engine {
                 }
             }
         }
-        self.fmu_time += started.elapsed();
+        self.account(started);
         Ok(())
     }
 
     fn step(&mut self, time: f64, h: f64) -> Result<(), CallError> {
-        let started = Instant::now();
+        let started = self.clock();
         for fmu in &mut self.instances {
             fmu.do_step(time, h)?;
         }
-        self.fmu_time += started.elapsed();
+        self.account(started);
         Ok(())
     }
 
@@ -588,12 +615,7 @@ pub fn run(system: &System, options: &RunOptions) -> Result<RunReport, RunError>
             Ok(())
         })();
         if let Err(e) = init {
-            Engine {
-                instances,
-                buffers: Vec::new(),
-                fmu_time: Duration::ZERO,
-            }
-            .finish();
+            Engine::new(instances, Vec::new()).finish();
             return Err(e);
         }
         instances.push(fmu);
@@ -611,11 +633,7 @@ pub fn run(system: &System, options: &RunOptions) -> Result<RunReport, RunError>
             }
         })
         .collect();
-    let mut engine = Engine {
-        instances,
-        buffers,
-        fmu_time: Duration::ZERO,
-    };
+    let mut engine = Engine::new(instances, buffers);
 
     // The signal store starts at the inputs' start values, which external
     // inputs keep until the first row of the input file.
@@ -631,10 +649,13 @@ pub fn run(system: &System, options: &RunOptions) -> Result<RunReport, RunError>
     let columns: Vec<String> = recorded.iter().map(|p| r.full_name(*p)).collect();
     let record_slots: Vec<usize> = recorded.iter().map(|p| schedule.slot_of_port[p]).collect();
     let mut table = Table::new(columns);
+    table.reserve(last + 1);
+    let mut row = vec![0.0; record_slots.len()];
     let tolerance = 1e-9 * h;
     let loop_started = Instant::now();
     for n in 0..=last {
         let time = start + n as f64 * h;
+        engine.timed = n % TIMING_STRIDE == 0;
         if let Some((_, input)) = &options.input
             && let Some(row) = input.row_at(time, tolerance)
         {
@@ -662,7 +683,9 @@ pub fn run(system: &System, options: &RunOptions) -> Result<RunReport, RunError>
         if let Err(e) = engine.exchange(&schedule, &mut store) {
             return stopped(engine, table, failed(&e));
         }
-        let row: Vec<f64> = record_slots.iter().map(|&s| store[s]).collect();
+        for (v, &slot) in row.iter_mut().zip(&record_slots) {
+            *v = store[slot];
+        }
         if !options.allow_non_finite
             && let Some(j) = row.iter().position(|v| !v.is_finite())
         {
@@ -677,7 +700,7 @@ pub fn run(system: &System, options: &RunOptions) -> Result<RunReport, RunError>
                 ),
             );
         }
-        table.push(time, row);
+        table.push(time, &row);
         if n < last
             && let Err(e) = engine.step(time, h)
         {
@@ -703,7 +726,10 @@ pub fn run(system: &System, options: &RunOptions) -> Result<RunReport, RunError>
         })
         .map(|p| r.full_name(*p))
         .collect();
-    let fmu_time = engine.fmu_time;
+    let timed_samples = last / TIMING_STRIDE + 1;
+    let fmu_time = engine
+        .fmu_time
+        .mul_f64((last + 1) as f64 / timed_samples as f64);
     engine.finish();
     Ok(RunReport {
         table,

@@ -32,9 +32,10 @@ impl std::error::Error for TableError {}
 pub struct Table {
     /// Column names after `time`.
     pub columns: Vec<String>,
-    pub times: Vec<f64>,
-    /// `rows[i][j]`: column j at `times[i]`.
-    pub rows: Vec<Vec<f64>>,
+    times: Vec<f64>,
+    /// Row after row in one buffer (one allocation, not one per sample):
+    /// column j at `times[i]` is `values[i * columns.len() + j]`.
+    values: Vec<f64>,
 }
 
 impl Table {
@@ -42,8 +43,35 @@ impl Table {
         Table {
             columns,
             times: Vec::new(),
-            rows: Vec::new(),
+            values: Vec::new(),
         }
+    }
+
+    /// The time of each row.
+    pub fn times(&self) -> &[f64] {
+        &self.times
+    }
+
+    /// Room for `rows` more rows without reallocating.
+    pub fn reserve(&mut self, rows: usize) {
+        self.times.reserve(rows);
+        self.values.reserve(rows * self.columns.len());
+    }
+
+    /// Row `i`: its value of every column.
+    pub fn row(&self, i: usize) -> &[f64] {
+        let width = self.columns.len();
+        &self.values[i * width..(i + 1) * width]
+    }
+
+    /// The rows in time order.
+    pub fn rows(&self) -> impl Iterator<Item = &[f64]> {
+        (0..self.times.len()).map(|i| self.row(i))
+    }
+
+    /// Column `j` over time.
+    pub fn column(&self, j: usize) -> Vec<f64> {
+        self.rows().map(|r| r[j]).collect()
     }
 
     /// Reads a CSV table; the first column must be `time`, increasing.
@@ -100,7 +128,7 @@ impl Table {
                 })?;
                 values.push(v);
             }
-            let time = values.remove(0);
+            let time = values[0];
             if let Some(&last) = table.times.last()
                 && time <= last
             {
@@ -109,8 +137,7 @@ impl Table {
                     format!("time {time} does not increase (the previous row has {last})"),
                 ));
             }
-            table.times.push(time);
-            table.rows.push(values);
+            table.push(time, &values[1..]);
         }
         Ok(table)
     }
@@ -119,13 +146,14 @@ impl Table {
     /// most `time` (within `tolerance`), or `None` before the first row.
     pub fn row_at(&self, time: f64, tolerance: f64) -> Option<&[f64]> {
         let after = self.times.partition_point(|&t| t <= time + tolerance);
-        after.checked_sub(1).map(|i| self.rows[i].as_slice())
+        after.checked_sub(1).map(|i| self.row(i))
     }
 
-    pub fn push(&mut self, time: f64, values: Vec<f64>) {
-        debug_assert_eq!(values.len(), self.columns.len());
+    /// Appends the row of `values` (one per column) at `time`.
+    pub fn push(&mut self, time: f64, values: &[f64]) {
+        assert_eq!(values.len(), self.columns.len(), "one value per column");
         self.times.push(time);
-        self.rows.push(values);
+        self.values.extend_from_slice(values);
     }
 
     fn to_csv(&self) -> String {
@@ -135,7 +163,7 @@ impl Table {
             s.push_str(c);
         }
         s.push('\n');
-        for (t, row) in self.times.iter().zip(&self.rows) {
+        for (t, row) in self.times.iter().zip(self.rows()) {
             s.push_str(&format!("{t}"));
             for v in row {
                 s.push_str(&format!(",{v}"));
@@ -189,8 +217,8 @@ impl Table {
         for (i, ((t, row), (te, expected_row))) in self
             .times
             .iter()
-            .zip(&self.rows)
-            .zip(expected.times.iter().zip(&expected.rows))
+            .zip(self.rows())
+            .zip(expected.times.iter().zip(expected.rows()))
             .enumerate()
         {
             let close = |a: f64, b: f64| a == b || (a - b).abs() <= atol + rtol * b.abs();
@@ -335,8 +363,8 @@ mod tests {
     #[test]
     fn writes_round_trip_exactly_and_atomically() {
         let mut t = Table::new(vec!["a.y".into(), "b.n".into()]);
-        t.push(0.0, vec![0.1 + 0.2, -3.0]);
-        t.push(1.0, vec![1e-300, 7.0]);
+        t.push(0.0, &[0.1 + 0.2, -3.0]);
+        t.push(1.0, &[1e-300, 7.0]);
         let path = write_temp("out.csv", "old");
         t.write(&path).unwrap();
         assert!(!path.with_extension("csv.part").exists());
@@ -348,10 +376,11 @@ mod tests {
     #[test]
     fn reports_the_first_mismatching_column_and_sample() {
         let mut a = Table::new(vec!["y".into(), "u".into()]);
-        a.push(0.0, vec![1.0, 2.0]);
-        a.push(1.0, vec![1.0, 2.5]);
-        let mut b = a.clone();
-        b.rows[1][1] = 2.5 + 1e-6;
+        a.push(0.0, &[1.0, 2.0]);
+        a.push(1.0, &[1.0, 2.5]);
+        let mut b = Table::new(a.columns.clone());
+        b.push(0.0, &[1.0, 2.0]);
+        b.push(1.0, &[1.0, 2.5 + 1e-6]);
         match a.first_mismatch(&b, 1e-9, 0.0) {
             Some(Mismatch::Value { column, sample, .. }) => {
                 assert_eq!((column.as_str(), sample), ("u", 1))

@@ -34,7 +34,7 @@ fn column<'a>(t: &'a Table, name: &str) -> impl Iterator<Item = f64> + 'a {
         .iter()
         .position(|c| c == name)
         .unwrap_or_else(|| panic!("no column {name}"));
-    t.rows.iter().map(move |r| r[j])
+    t.rows().map(move |r| r[j])
 }
 
 fn check_golden(name: &str, t: &Table) {

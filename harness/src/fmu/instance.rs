@@ -24,6 +24,8 @@ pub struct Instance {
     book: Arc<LogBook>,
     name: String,
     fmu: Live,
+    /// fmi2Boolean buffer reused by every Boolean get and set.
+    booleans: Vec<c_int>,
 }
 
 /// A share of the FMU counted as a live instance while it is held.
@@ -198,6 +200,7 @@ impl Instance {
                 book,
                 name: name.to_string(),
                 fmu: live,
+                booleans: Vec::new(),
             }),
             None => Err(CallError {
                 instance: name.to_string(),
@@ -359,12 +362,17 @@ impl Instance {
     pub fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> Result<Fmi2Res, CallError> {
         let function = "fmi2GetBoolean";
         same_length(vrs.len(), values.len()).map_err(|why| self.refuse(function, why))?;
-        let mut raw = vec![0; vrs.len()];
-        let status = self.call(function, |c| c.get_boolean(vrs, &mut raw))?;
-        for (value, r) in values.iter_mut().zip(raw) {
-            *value = r != 0;
+        let mut raw = std::mem::take(&mut self.booleans);
+        raw.clear();
+        raw.resize(vrs.len(), 0);
+        let status = self.call(function, |c| c.get_boolean(vrs, &mut raw));
+        if status.is_ok() {
+            for (value, r) in values.iter_mut().zip(&raw) {
+                *value = *r != 0;
+            }
         }
-        Ok(status)
+        self.booleans = raw;
+        status
     }
 
     /// fmi2GetString; a NULL string from the FMU is an error.
@@ -398,8 +406,12 @@ impl Instance {
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Result<Fmi2Res, CallError> {
         let function = "fmi2SetBoolean";
         same_length(vrs.len(), values.len()).map_err(|why| self.refuse(function, why))?;
-        let raw: Vec<c_int> = values.iter().map(|&b| c_int::from(b)).collect();
-        self.call(function, |c| c.set_boolean(vrs, &raw))
+        let mut raw = std::mem::take(&mut self.booleans);
+        raw.clear();
+        raw.extend(values.iter().map(|&b| c_int::from(b)));
+        let status = self.call(function, |c| c.set_boolean(vrs, &raw));
+        self.booleans = raw;
+        status
     }
 
     pub fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Result<Fmi2Res, CallError> {

@@ -2,7 +2,7 @@
 //! echoed on standard error as far as [`set_echo`] asks.
 
 use fmu_npc::fmi::status::LogStatus;
-use std::sync::atomic::{AtomicU8, Ordering};
+use std::sync::atomic::{AtomicU8, AtomicUsize, Ordering};
 use std::sync::{Mutex, PoisonError};
 
 /// One message an FMU logged.
@@ -71,6 +71,8 @@ pub struct LogBook {
     /// The name the harness instantiated the FMU with.
     instance: String,
     records: Mutex<Vec<LogRecord>>,
+    /// `records.len()`, readable without the lock: every FMU call takes a mark.
+    count: AtomicUsize,
 }
 
 impl LogBook {
@@ -78,6 +80,7 @@ impl LogBook {
         LogBook {
             instance: instance.to_string(),
             records: Mutex::new(Vec::new()),
+            count: AtomicUsize::new(0),
         }
     }
 
@@ -112,12 +115,14 @@ impl LogBook {
                 record.message
             );
         }
-        self.records().push(record);
+        let mut records = self.records();
+        records.push(record);
+        self.count.store(records.len(), Ordering::Release);
     }
 
     /// How many records there are: a mark for [`Self::since`].
     pub fn len(&self) -> usize {
-        self.records().len()
+        self.count.load(Ordering::Acquire)
     }
 
     /// The records from `mark` on (those of the call that began there).
@@ -130,7 +135,9 @@ impl LogBook {
 
     /// Removes and returns every record.
     pub fn take(&self) -> Vec<LogRecord> {
-        std::mem::take(&mut *self.records())
+        let mut records = self.records();
+        self.count.store(0, Ordering::Release);
+        std::mem::take(&mut *records)
     }
 }
 
