@@ -182,7 +182,7 @@ fn call(
             None => fmu.get_integer(&[], &mut []),
         },
         Function::GetBoolean => match p.boolean_output {
-            Some(vr) => fmu.get_boolean(&[vr], &mut [false]),
+            Some(vr) => fmu.get_boolean(&[vr], &mut [0]),
             None => fmu.get_boolean(&[], &mut []),
         },
         Function::GetString => fmu.get_string(&[], &mut Vec::new()),

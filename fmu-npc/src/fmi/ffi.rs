@@ -142,6 +142,7 @@ fn with_component(
 }
 
 /// The `n` values behind `ptr`, which the host passes as an array of `n`.
+#[inline]
 fn input<'a, T>(
     fmu: &mut dyn Fmu,
     f: Function,
@@ -152,11 +153,8 @@ fn input<'a, T>(
     if n == 0 {
         return Ok(&[]);
     }
-    if ptr.is_null() {
-        return Err(fmu.fail(f, &format!("{what} is NULL but holds {n} values")));
-    }
-    if n > MAX_VALUES {
-        return Err(fmu.fail(f, &format!("{n} values is implausibly many for {what}")));
+    if ptr.is_null() || n > MAX_VALUES {
+        return Err(bad_array(fmu, f, what, ptr.is_null(), n, "holds"));
     }
     // SAFETY: non-NULL, and the standard has the host pass an array of `n`
     // initialised elements that stays valid during the call.
@@ -164,6 +162,7 @@ fn input<'a, T>(
 }
 
 /// Room for `n` values behind `ptr`.
+#[inline]
 fn output<'a, T>(
     fmu: &mut dyn Fmu,
     f: Function,
@@ -174,15 +173,29 @@ fn output<'a, T>(
     if n == 0 {
         return Ok(&mut []);
     }
-    if ptr.is_null() {
-        return Err(fmu.fail(f, &format!("{what} is NULL but must hold {n} values")));
-    }
-    if n > MAX_VALUES {
-        return Err(fmu.fail(f, &format!("{n} values is implausibly many for {what}")));
+    if ptr.is_null() || n > MAX_VALUES {
+        return Err(bad_array(fmu, f, what, ptr.is_null(), n, "must hold"));
     }
     // SAFETY: non-NULL, and the standard has the host pass room for `n`
     // elements, not aliased by anything else during the call.
     Ok(unsafe { std::slice::from_raw_parts_mut(ptr, n) })
+}
+
+/// The error for an array argument that is NULL or implausibly long.
+#[cold]
+fn bad_array(
+    fmu: &mut dyn Fmu,
+    f: Function,
+    what: &str,
+    null: bool,
+    n: usize,
+    holds: &str,
+) -> Fmi2Error {
+    if null {
+        fmu.fail(f, &format!("{what} is NULL but {holds} {n} values"))
+    } else {
+        fmu.fail(f, &format!("{n} values is implausibly many for {what}"))
+    }
 }
 
 /// A UTF-8 string the host passes.
@@ -500,12 +513,7 @@ pub unsafe extern "C" fn fmi2GetBoolean(
         let fmu = comp.fmu.as_mut();
         let vrs = input(fmu, f, "vr", vr, nvr)?;
         let out = output(fmu, f, "value", value, nvr)?;
-        let mut flags = vec![false; nvr];
-        let status = fmu.get_boolean(vrs, &mut flags)?;
-        for (o, flag) in out.iter_mut().zip(flags) {
-            *o = fmi2Boolean::from(flag);
-        }
-        Ok(status)
+        fmu.get_boolean(vrs, out)
     })
 }
 
@@ -583,11 +591,8 @@ pub unsafe extern "C" fn fmi2SetBoolean(
     with_component(c, f, |comp| {
         let fmu = comp.fmu.as_mut();
         let vrs = input(fmu, f, "vr", vr, nvr)?;
-        let values: Vec<bool> = input(fmu, f, "value", value, nvr)?
-            .iter()
-            .map(|&b| b != 0)
-            .collect();
-        fmu.set_boolean(vrs, &values)
+        let values = input(fmu, f, "value", value, nvr)?;
+        fmu.set_boolean(vrs, values)
     })
 }
 

@@ -137,6 +137,7 @@ impl Function {
     /// co-simulation state machine, as the Reference FMUs' masks give it;
     /// fmi2Terminate is also allowed after an error, so a master can always
     /// end a run the same way).
+    #[inline]
     pub fn allowed_states(self) -> &'static [State] {
         use Function::*;
         match self {
@@ -259,11 +260,13 @@ pub trait Fmu: Send {
     fn free_instance(&mut self);
     fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Fmi2Result;
     fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Fmi2Result;
-    fn get_boolean(&mut self, vrs: &[u32], out: &mut [bool]) -> Fmi2Result;
+    /// Booleans as fmi2Boolean: 1 true, 0 false.
+    fn get_boolean(&mut self, vrs: &[u32], out: &mut [i32]) -> Fmi2Result;
     fn get_string(&mut self, vrs: &[u32], out: &mut Vec<String>) -> Fmi2Result;
     fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Fmi2Result;
     fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Fmi2Result;
-    fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Fmi2Result;
+    /// Booleans as fmi2Boolean: any value but 0 is true.
+    fn set_boolean(&mut self, vrs: &[u32], values: &[i32]) -> Fmi2Result;
     fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Fmi2Result;
     fn get_state(&mut self) -> Result<Box<dyn Any + Send>, Fmi2Error>;
     /// fmi2GetFMUstate into a state handle this instance's model made before.
@@ -363,20 +366,29 @@ impl<M: Model> Instance<M> {
         Fmi2Error::Error
     }
 
-    /// The one place that decides whether `f` may be called now.
+    /// The one place that decides whether `f` may be called now. Inlined:
+    /// `f` is a constant at each call, so the check folds to a comparison.
+    #[inline]
     fn enter(&mut self, f: Function) -> Result<(), Fmi2Error> {
         if self.logging[CALLS] {
             self.log(LogStatus::Ok, "logCalls", f.name());
         }
-        let state = self.now.state;
-        if f.allowed_states().contains(&state) {
-            return Ok(());
+        if f.allowed_states().contains(&self.now.state) {
+            Ok(())
+        } else {
+            Err(self.refuse_call(f))
         }
+    }
+
+    /// The error for a call that is not allowed in the current state.
+    #[cold]
+    fn refuse_call(&mut self, f: Function) -> Fmi2Error {
+        let state = self.now.state;
         if state == State::Fatal {
-            return Err(self.error(
+            return self.error(
                 f,
                 "the instance is unusable after fmi2Fatal; only fmi2FreeInstance is allowed",
-            ));
+            );
         }
         let allowed: Vec<String> = f.allowed_states().iter().map(|s| s.to_string()).collect();
         let allowed = if allowed.is_empty() {
@@ -384,10 +396,10 @@ impl<M: Model> Instance<M> {
         } else {
             format!("state {}", allowed.join(", "))
         };
-        Err(self.error(
+        self.error(
             f,
             &format!("not allowed in state {state}; it may be called in {allowed}"),
-        ))
+        )
     }
 
     /// The error for a value reference that is unknown or of another kind.
@@ -550,30 +562,63 @@ impl<M: Model> Instance<M> {
             State::Instantiated | State::InitializationMode
         );
         let access = self.layout.table.access();
-        for (&vr, &x) in vrs.iter().zip(values) {
-            let allowed = match access.get(vr as usize) {
-                Some(a) if a.kind == kind => match a.causality {
+        let mut sets_parameter = false;
+        let accepted = vrs.iter().zip(values).all(|(&vr, &x)| {
+            access.get(vr as usize).is_some_and(|a| {
+                let settable = match a.causality {
                     Causality::Input => true,
-                    Causality::Parameter => parameters_settable,
+                    Causality::Parameter => {
+                        sets_parameter = true;
+                        parameters_settable
+                    }
                     Causality::Output => false,
-                },
-                _ => return Err(self.bad_reference(f, vr, kind)),
-            };
-            if !allowed || !finite(x) {
-                return Err(self.refuse_set(f, vr, &x));
-            }
+                };
+                a.kind == kind && settable && finite(x)
+            })
+        });
+        if !accepted {
+            return Err(self.refuse_values(f, kind, vrs, values, finite));
         }
         for (&vr, &x) in vrs.iter().zip(values) {
-            let a = access[vr as usize];
-            write(&mut self.now.values, a.slot as usize, x);
-            if a.causality == Causality::Parameter {
-                self.now.parameters_changed = true;
-            }
+            write(&mut self.now.values, access[vr as usize].slot as usize, x);
+        }
+        if sets_parameter {
+            self.now.parameters_changed = true;
         }
         if !vrs.is_empty() {
             self.now.outputs_fresh = false;
         }
         Ok(Fmi2Res::Ok)
+    }
+
+    /// The error for the first of `values` that [`Self::set`] refused.
+    #[cold]
+    fn refuse_values<T: Copy + fmt::Display>(
+        &mut self,
+        f: Function,
+        kind: Kind,
+        vrs: &[u32],
+        values: &[T],
+        finite: impl Fn(T) -> bool,
+    ) -> Fmi2Error {
+        let parameters_settable = matches!(
+            self.now.state,
+            State::Instantiated | State::InitializationMode
+        );
+        for (&vr, &x) in vrs.iter().zip(values) {
+            let allowed = match self.layout.table.access().get(vr as usize) {
+                Some(a) if a.kind == kind => match a.causality {
+                    Causality::Input => true,
+                    Causality::Parameter => parameters_settable,
+                    Causality::Output => false,
+                },
+                _ => return self.bad_reference(f, vr, kind),
+            };
+            if !allowed || !finite(x) {
+                return self.refuse_set(f, vr, &x);
+            }
+        }
+        self.error(f, "a value was refused")
     }
 
     fn snapshot_of<'s>(
@@ -779,9 +824,9 @@ impl<M: Model> Fmu for Instance<M> {
         })
     }
 
-    fn get_boolean(&mut self, vrs: &[u32], out: &mut [bool]) -> Fmi2Result {
+    fn get_boolean(&mut self, vrs: &[u32], out: &mut [i32]) -> Fmi2Result {
         self.get(Function::GetBoolean, Kind::Boolean, vrs, out, |v, s| {
-            v.boolean[s]
+            i32::from(v.boolean[s])
         })
     }
 
@@ -821,14 +866,14 @@ impl<M: Model> Fmu for Instance<M> {
         )
     }
 
-    fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Fmi2Result {
+    fn set_boolean(&mut self, vrs: &[u32], values: &[i32]) -> Fmi2Result {
         self.set(
             Function::SetBoolean,
             Kind::Boolean,
             vrs,
             values,
             |_| true,
-            |v, s, x| v.boolean[s] = x,
+            |v, s, x| v.boolean[s] = x != 0,
         )
     }
 

@@ -99,9 +99,9 @@ impl Unit {
 
     pub fn boolean(&mut self, name: &str) -> bool {
         let vr = self.vr(name);
-        let mut out = [false];
+        let mut out = [0];
         self.fmu.get_boolean(&[vr], &mut out).expect(name);
-        out[0]
+        out[0] != 0
     }
 
     pub fn initialize(&mut self) {
