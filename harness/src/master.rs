@@ -326,6 +326,8 @@ fn step_size(r: &Resolved, step: Option<f64>) -> Result<f64, RunError> {
 
 /// Per-op buffers, allocated once.
 struct Buffers {
+    /// The op's slots when they are one range (Real ops then use the store).
+    range: Option<std::ops::Range<usize>>,
     real: Vec<f64>,
     integer: Vec<i32>,
     boolean: Vec<bool>,
@@ -370,38 +372,44 @@ impl Engine {
         for (op, b) in s.ops.iter().zip(self.buffers.iter_mut()) {
             let fmu = &mut self.instances[op.component];
             let vrs = &op.value_references;
-            match (op.direction, op.kind) {
-                (Direction::Get, Kind::Real) => {
+            match (op.direction, op.kind, b.range.clone()) {
+                (Direction::Get, Kind::Real, Some(range)) => {
+                    fmu.get_real(vrs, &mut store[range])?;
+                }
+                (Direction::Set, Kind::Real, Some(range)) => {
+                    fmu.set_real(vrs, &store[range])?;
+                }
+                (Direction::Get, Kind::Real, None) => {
                     fmu.get_real(vrs, &mut b.real)?;
                     for (slot, v) in op.slots.iter().zip(&b.real) {
                         store[*slot] = *v;
                     }
                 }
-                (Direction::Get, Kind::Integer) => {
+                (Direction::Get, Kind::Integer, _) => {
                     fmu.get_integer(vrs, &mut b.integer)?;
                     for (slot, v) in op.slots.iter().zip(&b.integer) {
                         store[*slot] = f64::from(*v);
                     }
                 }
-                (Direction::Get, Kind::Boolean) => {
+                (Direction::Get, Kind::Boolean, _) => {
                     fmu.get_boolean(vrs, &mut b.boolean)?;
                     for (slot, v) in op.slots.iter().zip(&b.boolean) {
                         store[*slot] = f64::from(u8::from(*v));
                     }
                 }
-                (Direction::Set, Kind::Real) => {
+                (Direction::Set, Kind::Real, None) => {
                     for (v, slot) in b.real.iter_mut().zip(&op.slots) {
                         *v = store[*slot];
                     }
                     fmu.set_real(vrs, &b.real)?;
                 }
-                (Direction::Set, Kind::Integer) => {
+                (Direction::Set, Kind::Integer, _) => {
                     for (v, slot) in b.integer.iter_mut().zip(&op.slots) {
                         *v = store[*slot] as i32;
                     }
                     fmu.set_integer(vrs, &b.integer)?;
                 }
-                (Direction::Set, Kind::Boolean) => {
+                (Direction::Set, Kind::Boolean, _) => {
                     for (v, slot) in b.boolean.iter_mut().zip(&op.slots) {
                         *v = store[*slot] != 0.0;
                     }
@@ -626,8 +634,11 @@ pub fn run(system: &System, options: &RunOptions) -> Result<RunReport, RunError>
         .iter()
         .map(|op| {
             let n = op.slots.len();
+            let range = op.slot_range();
+            let gathered_real = op.kind == Kind::Real && range.is_none();
             Buffers {
-                real: vec![0.0; if op.kind == Kind::Real { n } else { 0 }],
+                range,
+                real: vec![0.0; if gathered_real { n } else { 0 }],
                 integer: vec![0; if op.kind == Kind::Integer { n } else { 0 }],
                 boolean: vec![false; if op.kind == Kind::Boolean { n } else { 0 }],
             }

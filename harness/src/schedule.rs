@@ -81,6 +81,17 @@ pub struct Op {
     pub slots: Vec<usize>,
 }
 
+impl Op {
+    /// The slots as one range when they follow each other, as they do for
+    /// an array read whole or set from one: the values then move without
+    /// a gather or scatter.
+    pub fn slot_range(&self) -> Option<std::ops::Range<usize>> {
+        let first = *self.slots.first()?;
+        let consecutive = self.slots.iter().zip(first..).all(|(&s, n)| s == n);
+        consecutive.then(|| first..first + self.slots.len())
+    }
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Direction {
     Get,
@@ -424,6 +435,22 @@ fn find_cycle(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn slots_that_follow_each_other_form_a_range() {
+        let op = |slots: Vec<usize>| Op {
+            component: 0,
+            direction: Direction::Get,
+            kind: Kind::Real,
+            value_references: (0..slots.len() as u32).collect(),
+            slots,
+        };
+        assert_eq!(op(vec![4, 5, 6]).slot_range(), Some(4..7));
+        assert_eq!(op(vec![9]).slot_range(), Some(9..10));
+        assert_eq!(op(vec![4, 6, 7]).slot_range(), None);
+        assert_eq!(op(vec![5, 4]).slot_range(), None);
+        assert_eq!(op(vec![]).slot_range(), None);
+    }
 
     fn port(name: &str, vr: u32, kind: Kind, role: Role) -> Port {
         Port {
