@@ -2,8 +2,10 @@
 networks, compensator, plant; N = 25): the harness against the same loop
 driven from Python through fmpy's FMU2Slave (npc_fmu.loop.run_loop), in one run.
 
-Each side runs the loop for two lengths; the difference of the wall times over
-the difference of the lengths is the stepping rate, free of the setup time.
+Each side runs the loop for two lengths, each length `--repeat` times keeping
+the shortest wall time (the machine is shared; interruptions only add time);
+the difference of the lengths over the difference of the wall times is the
+stepping rate, free of the setup time.
 
     cd <repo> && cargo build --release -p harness && ./target/release/harness pack
     python/.venv/bin/python python/benchmarks/loop_throughput.py
@@ -46,20 +48,24 @@ def fmpy_seconds(fmu_dir: Path, samples: int) -> float:
     return time.perf_counter() - start
 
 
-def rate(seconds, short: int, long: int) -> float:
-    return (long - short) / (seconds(long) - seconds(short))
+def rate(seconds, short: int, long: int, repeat: int) -> float:
+    def best(n: int) -> float:
+        return min(seconds(n) for _ in range(repeat))
+
+    return (long - short) / (best(long) - best(short))
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--fmu-dir", type=Path, default=REPO / "out" / "fmus")
     parser.add_argument("--samples", type=int, default=20_000, help="fmpy's longer run")
+    parser.add_argument("--repeat", type=int, default=3, help="runs per length, the fastest kept")
     args = parser.parse_args()
     fmpy_short, fmpy_long = args.samples // 4, args.samples
     harness_short, harness_long = 50 * fmpy_short, 50 * fmpy_long
 
-    fmpy = rate(lambda n: fmpy_seconds(args.fmu_dir, n), fmpy_short, fmpy_long)
-    harness = rate(lambda n: harness_seconds(n)[0], harness_short, harness_long)
+    fmpy = rate(lambda n: fmpy_seconds(args.fmu_dir, n), fmpy_short, fmpy_long, args.repeat)
+    harness = rate(lambda n: harness_seconds(n)[0], harness_short, harness_long, args.repeat)
     _, summary = harness_seconds(harness_long)
     share = float(re.search(r"(\d+) % inside FMI calls", summary).group(1)) / 100
 
