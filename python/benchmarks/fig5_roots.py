@@ -98,10 +98,6 @@ def main() -> int:
     agree = diffs <= 1e-6
     print(f"largest modulus within 1e-6 of numpy: {int(agree.sum())} of {len(polys)} points "
           f"(largest difference there {diffs[agree].max() if agree.any() else 0.0:.1e})")
-    # Where they differ, decide independently who is right: numpy's root must
-    # be a root (relative residual |p(z)| / sum |p_i| |z|^(n-i)), and the
-    # argument principle on the circle between the two radii counts the roots
-    # inside it.
     # Where they differ, decide independently who is right. Numpy's largest
     # root must be a root: its relative residual |p(z)| / sum |p_i| |z|^(n-i)
     # is ~1e-15 for a backward-stable root. And the argument principle on the
