@@ -71,8 +71,8 @@ pub struct RunReport {
     pub wall_time: Duration,
     /// The run alone: from the first communication point to the last.
     pub loop_time: Duration,
-    /// The part of `loop_time` spent inside FMI calls, estimated from the
-    /// samples that [`TIMING_STRIDE`] picks.
+    /// The part of `loop_time` spent inside FMI calls, estimated as the
+    /// share of it in the samples that [`TIMING_STRIDE`] picks.
     pub fmu_time: Duration,
     pub channels: Vec<ChannelCounts>,
     /// Columns worth plotting by default: outputs that depend on no input
@@ -664,9 +664,11 @@ pub fn run(system: &System, options: &RunOptions) -> Result<RunReport, RunError>
     let mut row = vec![0.0; record_slots.len()];
     let tolerance = 1e-9 * h;
     let loop_started = Instant::now();
+    let mut timed_samples_time = Duration::ZERO;
     for n in 0..=last {
         let time = start + n as f64 * h;
         engine.timed = n % TIMING_STRIDE == 0;
+        let sample_started = engine.clock();
         if let Some((_, input)) = &options.input
             && let Some(row) = input.row_at(time, tolerance)
         {
@@ -717,6 +719,9 @@ pub fn run(system: &System, options: &RunOptions) -> Result<RunReport, RunError>
         {
             return stopped(engine, table, failed(&e));
         }
+        if let Some(started) = sample_started {
+            timed_samples_time += started.elapsed();
+        }
         if let Some(progress) = &options.progress {
             progress(n + 1, last + 1);
         }
@@ -737,10 +742,9 @@ pub fn run(system: &System, options: &RunOptions) -> Result<RunReport, RunError>
         })
         .map(|p| r.full_name(*p))
         .collect();
-    let timed_samples = last / TIMING_STRIDE + 1;
-    let fmu_time = engine
-        .fmu_time
-        .mul_f64((last + 1) as f64 / timed_samples as f64);
+    // The timed samples' share inside FMI calls, applied to the whole loop.
+    let share = engine.fmu_time.as_secs_f64() / timed_samples_time.as_secs_f64().max(1e-12);
+    let fmu_time = loop_time.mul_f64(share);
     engine.finish();
     Ok(RunReport {
         table,
