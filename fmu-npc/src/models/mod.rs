@@ -13,7 +13,19 @@ pub use npc_generator::NpcGenerator;
 
 use crate::fmi::description::{html_documentation, markdown_table, model_description};
 use crate::fmi::instance::{Fmu, Instance, Logger};
-use crate::fmi::model::Model;
+use crate::fmi::model::{Events, Model};
+use crate::packet::Verdict;
+
+/// Notes (logEvents) why a packet of the named kind was ignored; packets
+/// used, and stale ones, which eq. (23) ignores by design, go unnoted.
+fn note_ignored_packet(events: &mut Events, kind: &str, stamp: i64, verdict: Verdict) {
+    let why = match verdict {
+        Verdict::Impossible => "no sample can send it now",
+        Verdict::NotFinite => "a value is not finite",
+        Verdict::New | Verdict::Stale => return,
+    };
+    events.note(|| format!("{kind} packet stamped {stamp} ignored: {why}"));
+}
 
 /// What is generated from one model's table.
 pub struct ModelDocuments {

@@ -6,7 +6,6 @@ use crate::fmi::model::{Events, Layout, LayoutCell, LayoutRef, Model};
 use crate::fmi::variables::{BoolVar, IntVar, RealArray, RealVar, Values};
 use crate::generator::ParameterError;
 use crate::generator::design::MAX_HORIZON;
-use crate::packet::Verdict;
 
 pub struct Vars {
     horizon: IntVar,
@@ -163,21 +162,7 @@ impl Model for NpcCompensator {
     fn step(&mut self, v: &Vars, values: &Values, events: &mut Events) {
         let packet = control_packet(v, values);
         if let Some(p) = &packet {
-            match self.compensator.verdict(p) {
-                Verdict::Impossible => events.note(|| {
-                    format!(
-                        "control packet stamped {} ignored: no sample can send it now",
-                        p.stamp
-                    )
-                }),
-                Verdict::NotFinite => events.note(|| {
-                    format!(
-                        "control packet stamped {} ignored: a control is not finite",
-                        p.stamp
-                    )
-                }),
-                Verdict::New | Verdict::Stale => {}
-            }
+            super::note_ignored_packet(events, "control", p.stamp, self.compensator.verdict(p));
         }
         let starved = values.boolean(v.starved);
         if starved != self.was_starved {

@@ -9,7 +9,6 @@ use crate::generator::runtime::MAX_PREVIEW;
 use crate::generator::{
     ControlPredictionGenerator, Design, MEASUREMENT_LEN, Measurement, ParameterError,
 };
-use crate::packet::Verdict;
 
 pub struct Vars {
     a: RealArray,
@@ -180,21 +179,7 @@ impl Model for NpcGenerator {
     fn step(&mut self, v: &Vars, values: &Values, events: &mut Events) {
         let packet = measurement(v, values);
         if let Some(p) = &packet {
-            match self.generator.verdict(p) {
-                Verdict::Impossible => events.note(|| {
-                    format!(
-                        "measurement packet stamped {} ignored: no sample can send it now",
-                        p.stamp
-                    )
-                }),
-                Verdict::NotFinite => events.note(|| {
-                    format!(
-                        "measurement packet stamped {} ignored: a value is not finite",
-                        p.stamp
-                    )
-                }),
-                Verdict::New | Verdict::Stale => {}
-            }
+            super::note_ignored_packet(events, "measurement", p.stamp, self.generator.verdict(p));
         }
         let control_now = values.reals(v.ctrl_u)[0];
         self.generator.commit(packet, values.real(v.r), control_now);
