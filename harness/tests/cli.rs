@@ -372,3 +372,41 @@ fn stability_reads_the_design_from_the_generator_of_a_system() {
         text(&unknown)
     );
 }
+
+#[test]
+fn stability_marks_eigenvalues_beyond_the_certified_bound() {
+    // At k = 30, f = 200 the coefficients of (29) span 64 decades and the
+    // companion matrix's eigenvalues lie near 0.93, beyond the certified
+    // largest modulus 0.891815 of the nominal loop.
+    let far = harness(&[
+        "stability",
+        &system("example1_random25.ssd"),
+        "--fwd",
+        "30",
+        "--bwd",
+        "200",
+    ]);
+    assert!(far.status.success(), "{}", text(&far));
+    let out = text(&far);
+    assert!(out.contains("largest pole modulus 0.891814"), "{out}");
+    assert!(
+        out.contains("(beyond the certified bound: not a root)"),
+        "{out}"
+    );
+    assert!(out.contains("lie beyond the certified bound"), "{out}");
+    // Near the design point the eigenvalues are accurate: nothing is marked.
+    let near = harness(&[
+        "stability",
+        &system("example1_random25.ssd"),
+        "--fwd",
+        "2",
+        "--bwd",
+        "2",
+    ]);
+    assert!(near.status.success(), "{}", text(&near));
+    assert!(
+        !text(&near).contains("beyond the certified bound"),
+        "{}",
+        text(&near)
+    );
+}

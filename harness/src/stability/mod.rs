@@ -153,6 +153,14 @@ fn fixed_delays(
     Ok(text)
 }
 
+/// log10 of the ratio of the largest to the smallest nonzero coefficient.
+fn coefficient_decades(c: &[f64]) -> f64 {
+    let magnitudes = c.iter().map(|x| x.abs()).filter(|&m| m > 0.0);
+    let largest = magnitudes.clone().fold(0.0, f64::max);
+    let smallest = magnitudes.fold(f64::INFINITY, f64::min);
+    (largest / smallest).log10()
+}
+
 /// Q_k, S_k, the polynomial (29), its roots and the verdict at one point.
 fn point_details(design: &Design, k: usize, f: usize, point: &GridPoint) -> String {
     let polys = DelayPolynomials::new(&design.with_feedback_delay(f), k);
@@ -185,9 +193,38 @@ fn point_details(design: &Design, k: usize, f: usize, point: &GridPoint) -> Stri
     let mut roots = polynomial_roots(&p);
     roots.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
     let shown = roots.len().min(12);
-    let _ = writeln!(text, "roots by modulus ({} of {}):", shown, roots.len());
+    let _ = writeln!(
+        text,
+        "roots by modulus, eigenvalues of the companion matrix ({} of {}):",
+        shown,
+        roots.len()
+    );
     for z in &roots[..shown] {
-        let _ = writeln!(text, "  {:+.9} {:+.9}i  |z| = {:.9}", z.re, z.im, z.norm());
+        let mark = if z.norm() > point.upper {
+            "  (beyond the certified bound: not a root)"
+        } else {
+            ""
+        };
+        let _ = writeln!(
+            text,
+            "  {:+.9} {:+.9}i  |z| = {:.9}{mark}",
+            z.re,
+            z.im,
+            z.norm()
+        );
+    }
+    let beyond = roots.iter().filter(|z| z.norm() > point.upper).count();
+    if beyond > 0 {
+        // Eigenvalues are backward stable only normwise: an error of about
+        // 1e-16 of the largest coefficient, on coefficients down to 1e-60,
+        // moves the small roots out to where these lie.
+        let _ = writeln!(
+            text,
+            "  {beyond} eigenvalue(s) lie beyond the certified bound: the coefficients span {:.0} \
+             decades, too many for eigenvalues in double precision; the Schur-Cohn count on the \
+             coefficients themselves decides",
+            coefficient_decades(p.coeffs())
+        );
     }
     let _ = writeln!(
         text,
