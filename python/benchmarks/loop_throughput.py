@@ -2,10 +2,11 @@
 networks, compensator, plant; N = 25): the harness against the same loop
 driven from Python through fmpy's FMU2Slave (npc_fmu.loop.run_loop), in one run.
 
-Each side runs the loop for two lengths, each length `--repeat` times keeping
-the shortest wall time (the machine is shared; interruptions only add time);
-the difference of the lengths over the difference of the wall times is the
-stepping rate, free of the setup time.
+Each side runs the loop for two lengths; the difference of the lengths over
+the difference of the wall times is the stepping rate, free of the setup
+time. The four runs are made `--repeat` times in turn, keeping the shortest
+wall time of each: the machine is shared, interruptions only add time, and
+taking turns exposes both sides to the same slow and fast spells.
 
     cd <repo> && cargo build --release -p harness && ./target/release/harness pack
     python/.venv/bin/python python/benchmarks/loop_throughput.py
@@ -48,11 +49,14 @@ def fmpy_seconds(fmu_dir: Path, samples: int) -> float:
     return time.perf_counter() - start
 
 
-def rate(seconds, short: int, long: int, repeat: int) -> float:
-    def best(n: int) -> float:
-        return min(seconds(n) for _ in range(repeat))
-
-    return (long - short) / (best(long) - best(short))
+def best_times(runs: dict, repeat: int) -> dict:
+    """The shortest wall time of each run in `runs` (name -> callable), the
+    runs taking turns `repeat` times."""
+    best = {name: float("inf") for name in runs}
+    for _ in range(repeat):
+        for name, run in runs.items():
+            best[name] = min(best[name], run())
+    return best
 
 
 def main():
@@ -64,8 +68,14 @@ def main():
     fmpy_short, fmpy_long = args.samples // 4, args.samples
     harness_short, harness_long = 50 * fmpy_short, 50 * fmpy_long
 
-    fmpy = rate(lambda n: fmpy_seconds(args.fmu_dir, n), fmpy_short, fmpy_long, args.repeat)
-    harness = rate(lambda n: harness_seconds(n)[0], harness_short, harness_long, args.repeat)
+    t = best_times({
+        "fmpy short": lambda: fmpy_seconds(args.fmu_dir, fmpy_short),
+        "fmpy long": lambda: fmpy_seconds(args.fmu_dir, fmpy_long),
+        "harness short": lambda: harness_seconds(harness_short)[0],
+        "harness long": lambda: harness_seconds(harness_long)[0],
+    }, args.repeat)
+    fmpy = (fmpy_long - fmpy_short) / (t["fmpy long"] - t["fmpy short"])
+    harness = (harness_long - harness_short) / (t["harness long"] - t["harness short"])
     _, summary = harness_seconds(harness_long)
     share = float(re.search(r"(\d+) % inside FMI calls", summary).group(1)) / 100
 

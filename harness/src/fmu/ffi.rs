@@ -329,6 +329,11 @@ struct Kept {
 // any thread, and the binary's function table is plain function pointers.
 unsafe impl Send for Component {}
 
+// SAFETY: every FFI call takes `&mut self`; through `&self` only the
+// abandoned flag can be read, so sharing references across threads lets
+// no two calls meet.
+unsafe impl Sync for Component {}
+
 impl Component {
     /// fmi2Instantiate for Co-Simulation, invisible; messages go to `book`.
     /// `None` when the FMU returns NULL (its messages are in `book`).

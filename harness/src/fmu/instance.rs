@@ -8,19 +8,21 @@ use super::log::{LogBook, LogRecord};
 use fmu_npc::fmi::status::{Fmi2Error, Fmi2Res};
 use std::ffi::{CStr, CString, c_int};
 use std::fmt;
+use std::sync::atomic::AtomicBool;
 use std::sync::atomic::Ordering;
-use std::sync::{Arc, Mutex, MutexGuard, PoisonError, Weak};
+use std::sync::{Arc, Mutex, PoisonError};
 
 /// One Co-Simulation instance of an FMU.
 ///
 /// Dropping it frees its states and then the instance (fmi2FreeInstance),
 /// exactly once. It is `Send` (and `Sync`): FMI 2.0 binds an instance to no
 /// thread and only forbids concurrent calls on it, and every call here goes
-/// through `&mut self` or the instance's lock (a [`State`] being dropped on
-/// another thread takes it too).
+/// through `&mut self`. No call takes a lock: a [`State`] dropped elsewhere
+/// is handed back and freed at the instance's next call.
 pub struct Instance {
     /// Declared first: the instance is freed before `fmu` lets go of the binary.
-    component: Arc<Mutex<Component>>,
+    component: Component,
+    returned: Arc<ReturnedStates>,
     book: Arc<LogBook>,
     name: String,
     fmu: Live,
@@ -38,21 +40,47 @@ impl Drop for Live {
 }
 
 /// A saved FMU state (fmi2GetFMUstate, fmi2DeSerializeFMUstate) of one
-/// instance; dropping it frees it (fmi2FreeFMUstate) unless the instance
-/// is gone, which freed it already.
+/// instance. Dropping it hands it back to the instance, which frees it
+/// (fmi2FreeFMUstate) at its next call, or frees it with itself.
 pub struct State {
-    owner: Weak<Mutex<Component>>,
+    returned: Arc<ReturnedStates>,
     id: StateId,
     instance: String,
 }
 
 impl Drop for State {
     fn drop(&mut self) {
-        if let Some(component) = self.owner.upgrade() {
-            // The status cannot be acted on in a drop; the FMU's messages
-            // are in the instance's log.
-            let _ = lock(&component).free_state(self.id);
+        self.returned.give_back(self.id);
+    }
+}
+
+/// The states of one instance dropped since its last call.
+#[derive(Default)]
+struct ReturnedStates {
+    /// Set when `ids` may hold something: the one thing a call reads.
+    pending: AtomicBool,
+    ids: Mutex<Vec<StateId>>,
+}
+
+impl ReturnedStates {
+    fn ids(&self) -> std::sync::MutexGuard<'_, Vec<StateId>> {
+        // A push or a take cannot leave the list half done.
+        self.ids.lock().unwrap_or_else(PoisonError::into_inner)
+    }
+
+    fn give_back(&self, id: StateId) {
+        self.ids().push(id);
+        self.pending.store(true, Ordering::Release);
+    }
+
+    /// The states given back so far.
+    fn take(&self) -> Vec<StateId> {
+        if !self.pending.load(Ordering::Acquire) {
+            return Vec::new();
         }
+        // Cleared first: a state given back meanwhile sets it again.
+        self.pending.store(false, Ordering::Release);
+        std::mem::take(&mut *self.ids())
     }
 }
 
@@ -70,12 +98,6 @@ impl fmt::Debug for Instance {
             self.name, self.fmu.0.description.model_name
         )
     }
-}
-
-fn lock(component: &Mutex<Component>) -> MutexGuard<'_, Component> {
-    // A panic while locked happens before or after an FMU call, never in
-    // one, so the component is as sound as the FMU left it.
-    component.lock().unwrap_or_else(PoisonError::into_inner)
 }
 
 /// How an FMI call failed.
@@ -196,7 +218,8 @@ impl Instance {
         }
         match Component::instantiate(Arc::clone(&live.0.binary), args, Arc::clone(&book)) {
             Some(component) => Ok(Instance {
-                component: Arc::new(Mutex::new(component)),
+                component,
+                returned: Arc::default(),
                 book,
                 name: name.to_string(),
                 fmu: live,
@@ -273,9 +296,8 @@ impl Instance {
         function: &'static str,
         body: impl FnOnce(&mut Component) -> c_int,
     ) -> Result<Fmi2Res, CallError> {
-        let mut component = lock(&self.component);
+        let component = self.component();
         if component.is_abandoned() {
-            drop(component);
             return Err(self.refuse(
                 function,
                 "the instance returned fmi2Fatal before, after which FMI 2.0 allows no call; \
@@ -284,14 +306,23 @@ impl Instance {
             ));
         }
         let mark = self.book.len();
-        let code = body(&mut component);
+        let code = body(&mut self.component);
         let result = self.check(function, code, mark);
         if let Err(e) = &result
             && e.status() == Fmi2Error::Fatal
         {
-            component.abandon();
+            self.component.abandon();
         }
         result
+    }
+
+    /// The component, after freeing the states given back since the last
+    /// call (statuses ignored, as in a drop; the FMU's messages are logged).
+    fn component(&mut self) -> &mut Component {
+        for id in self.returned.take() {
+            let _ = self.component.free_state(id);
+        }
+        &mut self.component
     }
 
     /// fmi2SetDebugLogging: `categories` empty means all of them.
@@ -380,7 +411,7 @@ impl Instance {
         let function = "fmi2GetString";
         same_length(vrs.len(), values.len()).map_err(|why| self.refuse(function, why))?;
         let mark = self.book.len();
-        let (code, texts) = lock(&self.component).get_string(vrs);
+        let (code, texts) = self.component().get_string(vrs);
         let status = self.check(function, code, mark)?;
         for ((value, text), vr) in values.iter_mut().zip(texts).zip(vrs) {
             *value = text.ok_or_else(|| {
@@ -456,7 +487,7 @@ impl Instance {
         mark: usize,
     ) -> Result<State, CallError> {
         let state = id.map(|id| State {
-            owner: Arc::downgrade(&self.component),
+            returned: Arc::clone(&self.returned),
             id,
             instance: self.name.clone(),
         });
@@ -470,7 +501,7 @@ impl Instance {
 
     /// The id of `state` if it belongs to this instance.
     fn own(&self, function: &'static str, state: &State) -> Result<StateId, CallError> {
-        if std::ptr::eq(state.owner.as_ptr(), Arc::as_ptr(&self.component)) {
+        if Arc::ptr_eq(&state.returned, &self.returned) {
             Ok(state.id)
         } else {
             let why = format!("the state belongs to instance '{}'", state.instance);
@@ -484,7 +515,7 @@ impl Instance {
         let function = "fmi2GetFMUstate";
         self.capable(function, false)?;
         let mark = self.book.len();
-        let made = lock(&self.component).get_state();
+        let made = self.component().get_state();
         self.new_state(function, made, mark)
     }
 
@@ -493,7 +524,7 @@ impl Instance {
         let function = "fmi2SetFMUstate";
         let id = self.own(function, state)?;
         let mark = self.book.len();
-        let code = lock(&self.component).set_state(id);
+        let code = self.component().set_state(id);
         match code {
             Some(code) => self.check(function, code, mark),
             None => Err(self.refuse(function, "the state was freed".into())),
@@ -508,12 +539,12 @@ impl Instance {
         let id = self.own(size_function, state)?;
         let freed = |this: &Self| this.refuse(function, "the state was freed".into());
         let mark = self.book.len();
-        let sized = lock(&self.component).serialized_state_size(id);
+        let sized = self.component().serialized_state_size(id);
         let (code, size) = sized.ok_or_else(|| freed(self))?;
         self.check(size_function, code, mark)?;
         let mut bytes = vec![0u8; size];
         let mark = self.book.len();
-        let code = lock(&self.component).serialize_state(id, &mut bytes);
+        let code = self.component().serialize_state(id, &mut bytes);
         self.check(function, code.ok_or_else(|| freed(self))?, mark)?;
         Ok(bytes)
     }
@@ -523,7 +554,7 @@ impl Instance {
         let function = "fmi2DeSerializeFMUstate";
         self.capable(function, true)?;
         let mark = self.book.len();
-        let made = lock(&self.component).deserialize_state(bytes);
+        let made = self.component().deserialize_state(bytes);
         self.new_state(function, made, mark)
     }
 }

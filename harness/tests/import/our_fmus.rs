@@ -272,6 +272,35 @@ fn saved_and_serialized_states_continue_identically() {
 }
 
 #[test]
+fn a_dropped_state_is_freed_at_the_next_call_even_from_another_thread() {
+    let fmu = open("ArxPlant");
+    let mut plant = initialized(&fmu, "plant", &[]);
+    ok(plant.set_debug_logging(true, &["logCalls"]));
+    let y = vr(plant.description(), "y");
+    let calls = |plant: &mut harness::fmu::Instance| -> Vec<String> {
+        let mut out = [0.0];
+        ok(plant.get_real(&[y], &mut out));
+        plant
+            .take_log()
+            .into_iter()
+            .filter(|r| r.category == "logCalls")
+            .map(|r| r.message)
+            .collect()
+    };
+    let here = ok(plant.get_state());
+    let there = ok(plant.get_state());
+    calls(&mut plant);
+    drop(here);
+    std::thread::spawn(move || drop(there)).join().unwrap();
+    assert_eq!(
+        calls(&mut plant),
+        ["fmi2FreeFMUstate", "fmi2FreeFMUstate", "fmi2GetReal"]
+    );
+    // Nothing is freed twice: the next call is the call alone.
+    assert_eq!(calls(&mut plant), ["fmi2GetReal"]);
+}
+
+#[test]
 fn debug_logging_reaches_the_instance_log() {
     let fmu = open("ArxPlant");
     let mut plant = ok(fmu.instantiate("logged", true));
