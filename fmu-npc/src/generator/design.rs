@@ -184,22 +184,11 @@ impl Design {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn dc_motor(horizon: i64, f: i64) -> Result<Design, ParameterError> {
-        Design::new(
-            &[1.0, -1.088, 0.2369],
-            &[0.009201, 0.005709],
-            1,
-            &[1.0, -1.0],
-            &[0.5, 0.1, 0.16],
-            horizon,
-            f,
-        )
-    }
+    use crate::generator::examples::try_dc_motor;
 
     #[test]
     fn accepts_the_papers_example() {
-        let d = dc_motor(25, 25).unwrap();
+        let d = try_dc_motor(25, 25).unwrap();
         assert_eq!(d.a().degree(), 2);
         assert_eq!(d.horizon(), 25);
         assert!((d.denominator() - (1.0 + 0.5 * 0.009201)).abs() < 1e-15);
@@ -207,9 +196,9 @@ mod tests {
 
     #[test]
     fn names_the_parameter_that_breaks_a_rule() {
-        assert_eq!(dc_motor(33, 0).unwrap_err().parameter, "N");
-        assert_eq!(dc_motor(-1, 0).unwrap_err().parameter, "N");
-        assert_eq!(dc_motor(3, -2).unwrap_err().parameter, "feedbackDelay");
+        assert_eq!(try_dc_motor(33, 0).unwrap_err().parameter, "N");
+        assert_eq!(try_dc_motor(-1, 0).unwrap_err().parameter, "N");
+        assert_eq!(try_dc_motor(3, -2).unwrap_err().parameter, "feedbackDelay");
         let e = Design::new(&[0.0, 1.0], &[1.0], 1, &[1.0], &[1.0], 1, 0).unwrap_err();
         assert_eq!(e.parameter, "A[0]");
         let e = Design::new(&[1.0], &[1.0], 0, &[1.0], &[1.0], 1, 0).unwrap_err();

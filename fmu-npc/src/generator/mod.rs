@@ -2,6 +2,8 @@
 
 pub mod closed_form;
 pub mod design;
+#[cfg(test)]
+pub(crate) mod examples;
 pub mod rollout;
 pub mod runtime;
 
@@ -11,6 +13,7 @@ pub use runtime::{ControlPredictionGenerator, MEASUREMENT_LEN, Measurement};
 
 #[cfg(test)]
 mod tests {
+    use super::examples::dc_motor;
     use super::rollout::{Histories, rollout};
     use super::*;
     use crate::rng::SplitMix64;
@@ -37,19 +40,6 @@ mod tests {
         let horizon = (rng.next_u64() % 12) as i64;
         let f = (rng.next_u64() % 7) as i64;
         Design::new(&a, &b, delay, &c, &d, horizon, f).expect("valid random design")
-    }
-
-    fn dc_motor(horizon: i64, f: i64) -> Design {
-        Design::new(
-            &[1.0, -1.088, 0.2369],
-            &[0.009201, 0.005709],
-            1,
-            &[1.0, -1.0],
-            &[0.5, 0.1, 0.16],
-            horizon,
-            f,
-        )
-        .unwrap()
     }
 
     /// Evaluates eq. (21) on histories given as functions.

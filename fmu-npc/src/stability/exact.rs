@@ -293,22 +293,10 @@ impl LoopModel {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::generator::examples::pendulum;
     use crate::stability::polynomials::DelayPolynomials;
     use crate::stability::roots::largest_root_modulus;
     use crate::stability::switched::spectral_radius;
-
-    fn pendulum(horizon: i64, f: i64) -> Design {
-        Design::new(
-            &[1.0, -2.099, 1.0],
-            &[-0.005041, -0.005041],
-            1,
-            &[1.0, 0.0683, 0.2201],
-            &[-5.6419, -4.1665, -2.8598],
-            horizon,
-            f,
-        )
-        .unwrap()
-    }
 
     #[test]
     fn constant_ages_have_the_roots_of_eq_29() {

@@ -136,25 +136,13 @@ pub fn fixed_delay_grid(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn dc_motor() -> Design {
-        Design::new(
-            &[1.0, -1.088, 0.2369],
-            &[0.009201, 0.005709],
-            1,
-            &[1.0, -1.0],
-            &[0.5, 0.1, 0.16],
-            25,
-            0,
-        )
-        .unwrap()
-    }
+    use crate::generator::examples::dc_motor;
 
     #[test]
     fn grid_points_agree_with_companion_eigenvalues() {
         // A corner of Example 1's Fig. 5 grid, against all roots computed
         // independently from the companion matrix.
-        let design = dc_motor();
+        let design = dc_motor(25, 0);
         let forward = [0, 7, 30];
         let backward = [0, 1, 13, 40];
         let points = fixed_delay_grid(&design, &forward, &backward, 2, &|_| {});

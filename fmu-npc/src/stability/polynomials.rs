@@ -134,32 +134,7 @@ impl DelayPolynomials {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn pendulum(horizon: i64, f: i64) -> Design {
-        Design::new(
-            &[1.0, -2.099, 1.0],
-            &[-0.005041, -0.005041],
-            1,
-            &[1.0, 0.0683, 0.2201],
-            &[-5.6419, -4.1665, -2.8598],
-            horizon,
-            f,
-        )
-        .unwrap()
-    }
-
-    fn dc_motor(horizon: i64, f: i64) -> Design {
-        Design::new(
-            &[1.0, -1.088, 0.2369],
-            &[0.009201, 0.005709],
-            1,
-            &[1.0, -1.0],
-            &[0.5, 0.1, 0.16],
-            horizon,
-            f,
-        )
-        .unwrap()
-    }
+    use crate::generator::examples::{dc_motor, pendulum};
 
     fn assert_same(a: &Poly, b: &Poly, tol: f64, what: &str) {
         let n = a.coeffs().len().max(b.coeffs().len());

@@ -530,7 +530,6 @@ pub fn paper_model(polys: &DelayPolynomials, max_age: usize, len: usize) -> Swit
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::generator::Design;
     use crate::stability::roots::largest_root_modulus;
 
     #[test]
@@ -661,16 +660,7 @@ mod tests {
 
     #[test]
     fn the_paper_model_repeats_only_constant_tuples() {
-        let design = Design::new(
-            &[1.0, -2.099, 1.0],
-            &[-0.005041, -0.005041],
-            1,
-            &[1.0, 0.0683, 0.2201],
-            &[-5.6419, -4.1665, -2.8598],
-            2,
-            1,
-        )
-        .unwrap();
+        let design = crate::generator::examples::pendulum(2, 1);
         let polys = DelayPolynomials::new(&design, 2);
         let model = paper_model(&polys, 2, 2);
         assert_eq!(model.modes().len(), 8);
