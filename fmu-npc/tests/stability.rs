@@ -12,6 +12,7 @@ mod common;
 
 use common::{Channel, NpcLoop, pendulum_loop};
 use fmu_npc::generator::Design;
+use fmu_npc::generator::examples::pendulum;
 use fmu_npc::stability::exact::{LoopModel, Mode};
 use fmu_npc::stability::grid::polynomial_roots;
 use fmu_npc::stability::switched::spectral_radius;
@@ -19,16 +20,7 @@ use fmu_npc::stability::{DelayPolynomials, largest_root_modulus};
 use nalgebra::Complex;
 
 fn pendulum_design(horizon: usize, f: usize) -> Design {
-    Design::new(
-        &[1.0, -2.099, 1.0],
-        &[-0.005041, -0.005041],
-        1,
-        &[1.0, 0.0683, 0.2201],
-        &[-5.6419, -4.1665, -2.8598],
-        horizon as i64,
-        f as i64,
-    )
-    .unwrap()
+    pendulum(horizon as i64, f as i64)
 }
 
 /// The dominant root and the next distinct root modulus.

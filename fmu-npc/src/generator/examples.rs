@@ -1,5 +1,5 @@
-//! The paper's two designs, for the unit tests of the generator and of the
-//! stability analysis.
+//! The paper's two designs, Examples 1 and 2, for tests, benchmarks and
+//! worked examples.
 
 use super::{Design, ParameterError};
 
@@ -18,11 +18,17 @@ pub fn try_dc_motor(horizon: i64, f: i64) -> Result<Design, ParameterError> {
 }
 
 /// Example 1 for an admissible N and f.
+///
+/// # Panics
+/// When N or f is outside the ranges [`Design::new`] accepts.
 pub fn dc_motor(horizon: i64, f: i64) -> Design {
     try_dc_motor(horizon, f).expect("Example 1 is a valid design")
 }
 
 /// Example 2, the inverted pendulum, for an admissible N and f.
+///
+/// # Panics
+/// When N or f is outside the ranges [`Design::new`] accepts.
 pub fn pendulum(horizon: i64, f: i64) -> Design {
     Design::new(
         &[1.0, -2.099, 1.0],

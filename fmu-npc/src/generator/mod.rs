@@ -2,8 +2,7 @@
 
 pub mod closed_form;
 pub mod design;
-#[cfg(test)]
-pub(crate) mod examples;
+pub mod examples;
 pub mod rollout;
 pub mod runtime;
 

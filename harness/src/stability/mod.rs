@@ -559,33 +559,8 @@ fn random_delays(design: &Design, k_max: usize) -> Result<String, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use fmu_npc::generator::examples::{dc_motor, pendulum};
     use fmu_npc::stability::count_roots_inside;
-
-    fn dc_motor() -> Design {
-        Design::new(
-            &[1.0, -1.088, 0.2369],
-            &[0.009201, 0.005709],
-            1,
-            &[1.0, -1.0],
-            &[0.5, 0.1, 0.16],
-            25,
-            25,
-        )
-        .unwrap()
-    }
-
-    fn pendulum(horizon: i64, f: i64) -> Design {
-        Design::new(
-            &[1.0, -2.099, 1.0],
-            &[-0.005041, -0.005041],
-            1,
-            &[1.0, 0.0683, 0.2201],
-            &[-5.6419, -4.1665, -2.8598],
-            horizon,
-            f,
-        )
-        .unwrap()
-    }
 
     fn options(design: Design) -> Options {
         Options {
@@ -626,7 +601,7 @@ mod tests {
     #[test]
     fn the_grid_files_agree_with_each_other_and_with_eigenvalues() {
         let (csv, polys, png) = (temp("grid.csv"), temp("grid.polys"), temp("grid.png"));
-        let mut o = options(dc_motor());
+        let mut o = options(dc_motor(25, 25));
         o.forward = Some(vec![0, 10, 30]);
         o.backward = Some(vec![0, 3, 60]);
         o.out = Some(csv.clone());
