@@ -86,10 +86,11 @@ fn the_compensator_ignores_impossible_stale_and_duplicate_packets() {
 fn drive_generator(stream: &[(i32, Vec<f64>)]) -> Vec<Vec<f64>> {
     let mut g = Unit::new::<NpcGenerator>("gen");
     g.initialize();
-    g.set_reals("A", &[1.0, -1.088, 0.2369]);
-    g.set_reals("B", &[0.009201, 0.005709]);
-    g.set_reals("C", &[1.0, -1.0]);
-    g.set_reals("D", &[0.5, 0.1, 0.16]);
+    let example = dc_motor();
+    g.set_reals("A", &example.a);
+    g.set_reals("B", &example.b);
+    g.set_reals("C", &example.c);
+    g.set_reals("D", &example.d);
     g.set_integer("N", 5);
     g.set_integer("feedbackDelay", 2);
     g.start();

@@ -12,7 +12,7 @@ mod common;
 
 use common::{Channel, NpcLoop, pendulum_loop};
 use fmu_npc::generator::Design;
-use fmu_npc::generator::examples::pendulum;
+use fmu_npc::generator::examples::{dc_motor, pendulum};
 use fmu_npc::stability::exact::{LoopModel, Mode};
 use fmu_npc::stability::grid::polynomial_roots;
 use fmu_npc::stability::switched::spectral_radius;
@@ -192,16 +192,7 @@ fn the_exact_model_is_the_loop_of_the_fmus_under_random_delays() {
 #[test]
 fn the_exact_model_is_the_loop_of_the_fmus_for_example_1() {
     // DC motor, N = f = 25, forward delays uniform on 0..25, dimension ~110.
-    let design = Design::new(
-        &[1.0, -1.088, 0.2369],
-        &[0.009201, 0.005709],
-        1,
-        &[1.0, -1.0],
-        &[0.5, 0.1, 0.16],
-        25,
-        25,
-    )
-    .unwrap();
+    let design = dc_motor(25, 25);
     let mut cfg = pendulum_loop(
         25,
         25,
@@ -337,16 +328,7 @@ fn example2_case_c_random_delays_decay_at_the_rate_the_switched_model_bounds() {
 
 #[test]
 fn example1_random_delays_up_to_25_decay_at_the_nominal_rate() {
-    let design = Design::new(
-        &[1.0, -1.088, 0.2369],
-        &[0.009201, 0.005709],
-        1,
-        &[1.0, -1.0],
-        &[0.5, 0.1, 0.16],
-        25,
-        25,
-    )
-    .unwrap();
+    let design = dc_motor(25, 25);
     let nominal = fmu_npc::stability::grid::nominal_roots(&design)
         .iter()
         .map(|z| z.norm())
