@@ -192,6 +192,8 @@ fn point_details(design: &Design, k: usize, f: usize, point: &GridPoint) -> Stri
     );
     let mut roots = polynomial_roots(&p);
     roots.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
+    // Sorted by modulus, so the roots beyond the certified bound come first.
+    let beyond = roots.partition_point(|z| z.norm() > point.upper);
     let shown = roots.len().min(12);
     let _ = writeln!(
         text,
@@ -199,8 +201,8 @@ fn point_details(design: &Design, k: usize, f: usize, point: &GridPoint) -> Stri
         shown,
         roots.len()
     );
-    for z in &roots[..shown] {
-        let mark = if z.norm() > point.upper {
+    for (i, z) in roots[..shown].iter().enumerate() {
+        let mark = if i < beyond {
             "  (beyond the certified bound: not a root)"
         } else {
             ""
@@ -213,7 +215,6 @@ fn point_details(design: &Design, k: usize, f: usize, point: &GridPoint) -> Stri
             z.norm()
         );
     }
-    let beyond = roots.iter().filter(|z| z.norm() > point.upper).count();
     if beyond > 0 {
         // Eigenvalues are backward stable only normwise: an error of about
         // 1e-16 of the largest coefficient, on coefficients down to 1e-60,
