@@ -402,6 +402,19 @@ impl<M: Model> Instance<M> {
         )
     }
 
+    /// Whether a variable of this causality may be set now: inputs always,
+    /// parameters until initialization ends, outputs never.
+    fn settable(&self, causality: Causality) -> bool {
+        match causality {
+            Causality::Input => true,
+            Causality::Parameter => matches!(
+                self.now.state,
+                State::Instantiated | State::InitializationMode
+            ),
+            Causality::Output => false,
+        }
+    }
+
     /// The error for a value reference that is unknown or of another kind.
     #[cold]
     fn bad_reference(&mut self, f: Function, vr: u32, kind: Kind) -> Fmi2Error {
@@ -526,12 +539,7 @@ impl<M: Model> Instance<M> {
         let v = &self.layout.table.variables()[vr as usize];
         let message = match v.causality {
             Causality::Output => format!("'{}' is an output: it cannot be set", v.name),
-            Causality::Parameter
-                if !matches!(
-                    self.now.state,
-                    State::Instantiated | State::InitializationMode
-                ) =>
-            {
+            Causality::Parameter if !self.settable(Causality::Parameter) => {
                 format!(
                     "parameter '{}' is fixed: it can only be set before \
                      fmi2ExitInitializationMode",
@@ -557,23 +565,12 @@ impl<M: Model> Instance<M> {
         write: impl Fn(&mut Values, usize, T),
     ) -> Fmi2Result {
         self.enter(f)?;
-        let parameters_settable = matches!(
-            self.now.state,
-            State::Instantiated | State::InitializationMode
-        );
         let access = self.layout.table.access();
         let mut sets_parameter = false;
         let accepted = vrs.iter().zip(values).all(|(&vr, &x)| {
             access.get(vr as usize).is_some_and(|a| {
-                let settable = match a.causality {
-                    Causality::Input => true,
-                    Causality::Parameter => {
-                        sets_parameter = true;
-                        parameters_settable
-                    }
-                    Causality::Output => false,
-                };
-                a.kind == kind && settable && finite(x)
+                sets_parameter |= a.causality == Causality::Parameter;
+                a.kind == kind && self.settable(a.causality) && finite(x)
             })
         });
         if !accepted {
@@ -601,17 +598,9 @@ impl<M: Model> Instance<M> {
         values: &[T],
         finite: impl Fn(T) -> bool,
     ) -> Fmi2Error {
-        let parameters_settable = matches!(
-            self.now.state,
-            State::Instantiated | State::InitializationMode
-        );
         for (&vr, &x) in vrs.iter().zip(values) {
             let allowed = match self.layout.table.access().get(vr as usize) {
-                Some(a) if a.kind == kind => match a.causality {
-                    Causality::Input => true,
-                    Causality::Parameter => parameters_settable,
-                    Causality::Output => false,
-                },
+                Some(a) if a.kind == kind => self.settable(a.causality),
                 _ => return self.bad_reference(f, vr, kind),
             };
             if !allowed || !finite(x) {
