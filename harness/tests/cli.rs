@@ -374,10 +374,11 @@ fn stability_reads_the_design_from_the_generator_of_a_system() {
 }
 
 #[test]
-fn stability_marks_eigenvalues_beyond_the_certified_bound() {
-    // At k = 30, f = 200 the coefficients of (29) span 64 decades and the
-    // companion matrix's eigenvalues lie near 0.93, beyond the certified
-    // largest modulus 0.891815 of the nominal loop.
+fn stability_lists_the_roots_of_a_polynomial_spanning_64_decades() {
+    // At k = 30, f = 200 the coefficients of (29) fall from 1 to 1e-64; the
+    // scaled companion matrix still gives the certified largest modulus
+    // 0.891815 of the nominal loop first, and the next ones near 0.80, where
+    // the Newton polygon of the coefficients puts them.
     let far = harness(&[
         "stability",
         &system("example1_random25.ssd"),
@@ -389,24 +390,16 @@ fn stability_marks_eigenvalues_beyond_the_certified_bound() {
     assert!(far.status.success(), "{}", text(&far));
     let out = text(&far);
     assert!(out.contains("largest pole modulus 0.891814"), "{out}");
+    assert!(!out.contains("beyond the certified bound"), "{out}");
+    let moduli: Vec<f64> = out
+        .lines()
+        .filter_map(|l| l.split("|z| = ").nth(1))
+        .map(|m| m.trim().parse().unwrap())
+        .collect();
+    assert_eq!(moduli.len(), 12, "{out}");
+    assert!((moduli[0] - 0.891814541).abs() < 1e-9 && (moduli[1] - moduli[0]).abs() < 1e-9);
     assert!(
-        out.contains("(beyond the certified bound: not a root)"),
+        moduli[2..].iter().all(|m| (0.79..0.81).contains(m)),
         "{out}"
-    );
-    assert!(out.contains("lie beyond the certified bound"), "{out}");
-    // Near the design point the eigenvalues are accurate: nothing is marked.
-    let near = harness(&[
-        "stability",
-        &system("example1_random25.ssd"),
-        "--fwd",
-        "2",
-        "--bwd",
-        "2",
-    ]);
-    assert!(near.status.success(), "{}", text(&near));
-    assert!(
-        !text(&near).contains("beyond the certified bound"),
-        "{}",
-        text(&near)
     );
 }

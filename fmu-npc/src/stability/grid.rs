@@ -13,6 +13,7 @@ use super::polynomials::DelayPolynomials;
 use super::roots::largest_root_modulus;
 use crate::generator::Design;
 use crate::poly::Poly;
+use nalgebra::linalg::balancing::balance_parlett_reinsch;
 use nalgebra::{Complex, DMatrix};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -41,22 +42,48 @@ pub fn nominal_roots(design: &Design) -> Vec<Complex<f64>> {
     polynomial_roots(&nominal)
 }
 
-/// All roots of a polynomial in z^-1, from its companion matrix (for small
-/// degrees: seeds and tests).
+/// All roots of a polynomial in z^-1: the eigenvalues of the balanced
+/// companion matrix of `p(ρw)`, times ρ, with ρ = `|p_n / p_0|^(1/n)` the
+/// geometric mean of the root moduli.
+///
+/// Why the scaling: an eigenvalue solver is backward stable only normwise,
+/// about 1e-16 of the largest coefficient. The coefficients of (29) at large
+/// f fall off geometrically to 1e-64, and such an error on them moves
+/// hundreds of small roots out past the dominant one (by 2.5e-2 at k = 30,
+/// f = 200 for Example 1). In w the first and last coefficients are equal
+/// and the fall-off is levelled; balancing then evens out what the scaling
+/// makes large.
 pub fn polynomial_roots(p: &Poly) -> Vec<Complex<f64>> {
     let c = p.coeffs();
-    let n = p.degree();
-    if n == 0 || c.is_empty() {
-        return Vec::new();
+    match p.degree() {
+        0 => Vec::new(),
+        n => companion_roots(c, root_scale(c[0], c[n], n)),
     }
+}
+
+/// `|last / first|^(1/n)`, or 1 when that is zero or not finite.
+fn root_scale(first: f64, last: f64, n: usize) -> f64 {
+    let rho = (last / first).abs().powf(1.0 / n as f64);
+    if rho.is_normal() { rho } else { 1.0 }
+}
+
+/// The eigenvalues of the balanced companion matrix of `c(ρw)`, times ρ.
+fn companion_roots(c: &[f64], rho: f64) -> Vec<Complex<f64>> {
+    let n = c.len() - 1;
+    let ln_rho = rho.ln();
     let mut m = DMatrix::<f64>::zeros(n, n);
     for i in 0..n {
-        m[(0, i)] = -c[i + 1] / c[0];
+        // -c_i ρ^-i / c_0 from logarithms: ρ^-i alone may overflow.
+        let ratio = -c[i + 1] / c[0];
+        if ratio != 0.0 {
+            m[(0, i)] = ratio.signum() * (ratio.abs().ln() - (i + 1) as f64 * ln_rho).exp();
+        }
     }
     for i in 1..n {
         m[(i, i - 1)] = 1.0;
     }
-    m.complex_eigenvalues().iter().copied().collect()
+    balance_parlett_reinsch(&mut m);
+    m.complex_eigenvalues().iter().map(|z| z * rho).collect()
 }
 
 /// Eq. (29) for every `(k, f)` of `forward x backward`, in that order
@@ -161,5 +188,40 @@ mod tests {
             assert!(p.stable() == (expected < 1.0));
         }
         assert_eq!((points[4].forward, points[4].backward), (7, 0));
+    }
+
+    #[test]
+    fn roots_of_a_graded_polynomial_come_from_the_scaled_companion_matrix() {
+        // Example 1 at k = 30, f = 200: coefficients from 1 down to 1e-64.
+        let design = dc_motor(25, 200);
+        let p = DelayPolynomials::new(&design, 30).fixed(30);
+        let c = p.coeffs();
+        let certified = largest_root_modulus(c, &nominal_roots(&design));
+        let largest = |roots: &[Complex<f64>]| roots.iter().map(|z| z.norm()).fold(0.0, f64::max);
+        let roots = polynomial_roots(&p);
+        assert_eq!(roots.len(), p.degree());
+        assert!(
+            (largest(&roots) - certified.value).abs() < 1e-9,
+            "{} against {certified:?}",
+            largest(&roots)
+        );
+        // Each is a root of p with its coefficients perturbed by at most 1e-6
+        // of themselves (relative residual |p(z)| / Σ |c_i| |z|^(n-i)); the
+        // dominant one to 1e-11.
+        let residual = |z: &Complex<f64>| {
+            let (value, scale) = c.iter().fold((Complex::new(0.0, 0.0), 0.0), |(v, s), &ci| {
+                (v * z + ci, s * z.norm() + ci.abs())
+            });
+            value.norm() / scale
+        };
+        assert!(roots.iter().all(|z| residual(z) < 1e-6));
+        let dominant = roots
+            .iter()
+            .max_by(|a, b| a.norm().total_cmp(&b.norm()))
+            .unwrap();
+        assert!(residual(dominant) < 1e-11, "{}", residual(dominant));
+        // Unscaled, the eigenvalues put small roots out beyond the dominant one.
+        let unscaled = companion_roots(c, 1.0);
+        assert!(largest(&unscaled) > certified.upper + 1e-3);
     }
 }

@@ -29,6 +29,7 @@ use fmu_npc::stability::grid::polynomial_roots;
 use fmu_npc::stability::switched::{NormBound, paper_model, spectral_radius};
 use fmu_npc::stability::{Cycle, DelayPolynomials, GridPoint, SwitchedSystem, fixed_delay_grid};
 use indicatif::{ProgressBar, ProgressStyle};
+use nalgebra::Complex;
 use sdp::{Bound, Lyapunov};
 use std::fmt::Write as _;
 use std::io::{IsTerminal, Write};
@@ -191,14 +192,32 @@ fn point_details(design: &Design, k: usize, f: usize, point: &GridPoint) -> Stri
         list(p.coeffs())
     );
     let mut roots = polynomial_roots(&p);
+    write_roots(
+        &mut text,
+        &mut roots,
+        point.upper,
+        coefficient_decades(p.coeffs()),
+    );
+    let _ = writeln!(
+        text,
+        "largest pole modulus {:.12} (certified: no root beyond {:.12}): {}",
+        point.max_modulus,
+        point.upper,
+        if point.stable() { "stable" } else { "unstable" }
+    );
+    text
+}
+
+/// The largest `roots` by modulus, each marked when it lies beyond the
+/// certified bound `upper`, which the eigenvalues then contradict.
+fn write_roots(text: &mut String, roots: &mut [Complex<f64>], upper: f64, decades: f64) {
     roots.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
     // Sorted by modulus, so the roots beyond the certified bound come first.
-    let beyond = roots.partition_point(|z| z.norm() > point.upper);
+    let beyond = roots.partition_point(|z| z.norm() > upper);
     let shown = roots.len().min(12);
     let _ = writeln!(
         text,
-        "roots by modulus, eigenvalues of the companion matrix ({} of {}):",
-        shown,
+        "roots by modulus, eigenvalues of the scaled companion matrix ({shown} of {}):",
         roots.len()
     );
     for (i, z) in roots[..shown].iter().enumerate() {
@@ -216,25 +235,13 @@ fn point_details(design: &Design, k: usize, f: usize, point: &GridPoint) -> Stri
         );
     }
     if beyond > 0 {
-        // Eigenvalues are backward stable only normwise: an error of about
-        // 1e-16 of the largest coefficient, on coefficients down to 1e-60,
-        // moves the small roots out to where these lie.
         let _ = writeln!(
             text,
-            "  {beyond} eigenvalue(s) lie beyond the certified bound: the coefficients span {:.0} \
-             decades, too many for eigenvalues in double precision; the Schur-Cohn count on the \
-             coefficients themselves decides",
-            coefficient_decades(p.coeffs())
+            "  {beyond} eigenvalue(s) lie beyond the certified bound: eigenvalues are backward \
+             stable only normwise and the coefficients span {decades:.0} decades; the Schur-Cohn \
+             count on the coefficients themselves decides"
         );
     }
-    let _ = writeln!(
-        text,
-        "largest pole modulus {:.12} (certified: no root beyond {:.12}): {}",
-        point.max_modulus,
-        point.upper,
-        if point.stable() { "stable" } else { "unstable" }
-    );
-    text
 }
 
 fn write_csv(path: &PathBuf, points: &[GridPoint]) -> Result<(), String> {
@@ -673,6 +680,21 @@ mod tests {
         ] {
             assert!(report.contains(part), "{part} missing from:\n{report}");
         }
+    }
+
+    #[test]
+    fn eigenvalues_beyond_the_certified_bound_are_marked() {
+        let mut roots = [0.5, 0.95, -0.93].map(|re| Complex::new(re, 0.0));
+        let mut text = String::new();
+        write_roots(&mut text, &mut roots, 0.94, 60.0);
+        let lines: Vec<&str> = text.lines().collect();
+        assert!(lines[0].contains("(3 of 3)"), "{text}");
+        assert!(lines[1].contains("|z| = 0.950000000  (beyond the certified bound"));
+        assert!(lines[2].ends_with("|z| = 0.930000000") && lines[3].ends_with("0.500000000"));
+        assert!(lines[4].contains("1 eigenvalue(s) lie beyond") && lines[4].contains("60 decades"));
+        let mut inside = String::new();
+        write_roots(&mut inside, &mut roots, 0.96, 60.0);
+        assert!(!inside.contains("beyond"), "{inside}");
     }
 
     #[test]
