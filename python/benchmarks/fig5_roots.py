@@ -3,8 +3,12 @@
 In one run:
 1. `harness stability` writes the grid's polynomials of eq. (29) (`--polys`, format in
    harness/src/stability/mod.rs) and, in separate timed runs, the grid CSV alone;
-2. numpy.roots computes every polynomial's roots (timed);
-3. the largest root modulus of each grid point is compared, to 1e-6.
+2. numpy.roots computes every polynomial's roots (timed), twice: on the coefficients as
+   written, and on the same polynomial in the scaled variable w = z / rho, rho the
+   geometric mean of the root moduli (`scaled_roots`);
+3. the largest root modulus of each grid point is compared, to 1e-6: numpy on the scaled
+   variable must agree everywhere; where numpy on the raw coefficients disagrees, its
+   largest root is checked independently (residual, argument principle).
 
 Usage (from the repository root, after `cargo build --release -p harness`):
     python/.venv/bin/python python/benchmarks/fig5_roots.py [--harness target/release/harness]
@@ -83,20 +87,29 @@ def main() -> int:
     numpy_roots = [np.roots(c) for _, _, c in polys]
     numpy_max = [np.abs(r).max() if r.size else 0.0 for r in numpy_roots]
     numpy_time = time.perf_counter() - start
+    start = time.perf_counter()
+    scaled_max = [np.abs(r).max() if r.size else 0.0 for r in (scaled_roots(c) for _, _, c in polys)]
+    scaled_time = time.perf_counter() - start
 
     if len(polys) != len(grid):
         print(f"{len(polys)} polynomials but {len(grid)} CSV rows", file=sys.stderr)
         return 1
-    diffs = np.array([abs(grid[(k, f)] - m) for (k, f, _), m in zip(polys, numpy_max)])
     degrees = [c.size - 1 for _, _, c in polys]
     best = min(harness_times)
     print(f"grid: {len(polys)} polynomials, degree {min(degrees)}..{max(degrees)}")
     print(f"harness stability (whole command, best of {args.repeat}): {best:.3f} s "
           f"(all runs: {', '.join(f'{t:.3f}' for t in harness_times)})")
-    print(f"numpy.roots on the same polynomials: {numpy_time:.2f} s")
-    print(f"ratio numpy / harness: {numpy_time / best:.0f}")
+    print(f"numpy.roots on the coefficients: {numpy_time:.2f} s, ratio numpy / harness "
+          f"{numpy_time / best:.0f}")
+    print(f"numpy.roots in the scaled variable: {scaled_time:.2f} s, ratio numpy / harness "
+          f"{scaled_time / best:.0f}")
+    scaled_diffs = np.array([abs(grid[(k, f)] - m) for (k, f, _), m in zip(polys, scaled_max)])
+    scaled_agree = int((scaled_diffs <= 1e-6).sum())
+    print(f"largest modulus within 1e-6 of numpy in the scaled variable: {scaled_agree} of "
+          f"{len(polys)} points (largest difference {scaled_diffs.max():.1e})")
+    diffs = np.array([abs(grid[(k, f)] - m) for (k, f, _), m in zip(polys, numpy_max)])
     agree = diffs <= 1e-6
-    print(f"largest modulus within 1e-6 of numpy: {int(agree.sum())} of {len(polys)} points "
+    print(f"largest modulus within 1e-6 of numpy on the coefficients: {int(agree.sum())} of {len(polys)} points "
           f"(largest difference there {diffs[agree].max() if agree.any() else 0.0:.1e})")
     # Where they differ, decide independently who is right. Numpy's largest
     # root must be a root: its relative residual |p(z)| / sum |p_i| |z|^(n-i)
@@ -105,8 +118,9 @@ def main() -> int:
     # sample of the points: each count evaluates p at up to 4 million points).
     disagree = np.flatnonzero(~agree)
     if disagree.size == 0:
-        print("harness right at every point: within 1e-6 of numpy everywhere")
-        return 0
+        ok = scaled_agree == len(polys)
+        print("within 1e-6 of numpy everywhere, both ways:", "yes" if ok else "NO")
+        return 0 if ok else 1
     residuals = np.array([
         abs(np.polyval(polys[i][2], z)) / np.polyval(np.abs(polys[i][2]), abs(z))
         for i in disagree
@@ -139,10 +153,28 @@ def main() -> int:
                   f"inside radius {radius:.9f}")
     print(f"  argument principle at {len(checked)} of them: numpy refuted at {refuted_numpy}, "
           f"harness at {refuted_harness}")
-    ok = refuted_harness == 0 and refuted_numpy == len(checked) and not_roots == len(disagree)
-    print("harness right at every point checked (within 1e-6 of numpy, or numpy refuted):",
-          "yes" if ok else "NO")
+    refuted_ok = refuted_harness == 0 and refuted_numpy == len(checked) and not_roots == len(disagree)
+    print("where numpy on the coefficients differs, numpy refuted at every point checked:",
+          "yes" if refuted_ok else "NO")
+    ok = refuted_ok and scaled_agree == len(polys)
+    print("within 1e-6 of numpy in the scaled variable at every grid point:",
+          "yes" if scaled_agree == len(polys) else "NO")
     return 0 if ok else 1
+
+
+def scaled_roots(c: np.ndarray) -> np.ndarray:
+    """numpy.roots of c (numpy order) in the variable w = z / rho, times rho, with rho =
+    |c_n / c_0|^(1/n) the geometric mean of the root moduli: the same polynomial, but its
+    coefficients, which here fall off geometrically to 1e-64, are levelled. numpy's
+    eigenvalues are backward stable only normwise (1e-16 of the largest coefficient),
+    which on the raw coefficients moves small roots out past the dominant one."""
+    n = c.size - 1
+    rho = abs(c[-1] / c[0]) ** (1.0 / n) if n > 0 else 1.0
+    if not (np.isfinite(rho) and rho > 0.0):
+        rho = 1.0
+    with np.errstate(divide="ignore"):
+        magnitude = np.log(np.abs(c)) - np.arange(n + 1) * np.log(rho)
+    return np.roots(np.sign(c) * np.exp(magnitude)) * rho
 
 
 def roots_inside(c: np.ndarray, radius: float, gap: float) -> int:
