@@ -10,7 +10,7 @@
 //! certificate usually accepts at once, so most points cost one O(n²) test.
 
 use super::polynomials::DelayPolynomials;
-use super::roots::largest_root_modulus;
+use super::roots::{largest_root_modulus, monic_scaled};
 use crate::generator::Design;
 use crate::poly::Poly;
 use nalgebra::linalg::balancing::balance_parlett_reinsch;
@@ -70,14 +70,10 @@ fn root_scale(first: f64, last: f64, n: usize) -> f64 {
 /// The eigenvalues of the balanced companion matrix of `c(ρw)`, times ρ.
 fn companion_roots(c: &[f64], rho: f64) -> Vec<Complex<f64>> {
     let n = c.len() - 1;
-    let ln_rho = rho.ln();
+    let (log_abs, ln_rho) = (c.iter().map(|x| x.abs().ln()).collect::<Vec<_>>(), rho.ln());
     let mut m = DMatrix::<f64>::zeros(n, n);
     for i in 0..n {
-        // -c_i ρ^-i / c_0 from logarithms: ρ^-i alone may overflow.
-        let ratio = -c[i + 1] / c[0];
-        if ratio != 0.0 {
-            m[(0, i)] = ratio.signum() * (ratio.abs().ln() - (i + 1) as f64 * ln_rho).exp();
-        }
+        m[(0, i)] = -monic_scaled(c, &log_abs, i + 1, ln_rho);
     }
     for i in 1..n {
         m[(i, i - 1)] = 1.0;

@@ -113,6 +113,18 @@ pub fn count_roots_inside(p: &[f64], radius: f64, samples: usize) -> usize {
     }
 }
 
+/// `p_i ρ^-i / p_0`, the coefficient of w^(n-i) in the monic
+/// `P(ρw) / (p_0 ρ^n)`, from `log_abs[i] = ln |p_i|` and `ln_rho = ln ρ`:
+/// `ρ^-i` alone may overflow. Zero for a zero coefficient.
+#[inline]
+pub(crate) fn monic_scaled(p: &[f64], log_abs: &[f64], i: usize, ln_rho: f64) -> f64 {
+    if p[i] == 0.0 {
+        return 0.0;
+    }
+    let magnitude = (log_abs[i] - log_abs[0] - i as f64 * ln_rho).exp();
+    magnitude * (p[i].signum() * p[0].signum())
+}
+
 /// Scratch space and the polynomial's log-moduli, reused across tests.
 struct SchurCohn<'a> {
     p: &'a [f64],
@@ -152,19 +164,13 @@ impl<'a> SchurCohn<'a> {
             return true;
         }
         let ln_r = radius.ln();
-        // The monic P(radius w) / (p_0 radius^n): the coefficient of
-        // w^(n-i) is p_i radius^-i / p_0, formed from logarithms. One beyond
-        // the floating-point range (inf) makes the test fail, rightly: a
+        // The monic P(radius w) / (p_0 radius^n). A coefficient beyond the
+        // floating-point range (inf) makes the test fail, rightly: a
         // monic polynomial with all roots in the unit disk, and every
         // polynomial of the recursion below it, has coefficients of at most
         // C(n, j) <= 2^n.
-        for (i, (&c, &l)) in self.p.iter().zip(&self.log_abs).enumerate() {
-            let magnitude = (l - self.log_abs[0] - i as f64 * ln_r).exp();
-            let value = if c == 0.0 {
-                0.0
-            } else {
-                magnitude * (c.signum() * self.p[0].signum())
-            };
+        for i in 0..=n {
+            let value = monic_scaled(self.p, &self.log_abs, i, ln_r);
             self.v[n - i] = value;
             self.r[i] = value;
         }
