@@ -607,7 +607,7 @@ mod tests {
     }
 
     #[test]
-    fn the_grid_files_agree_with_each_other_and_with_eigenvalues() {
+    fn the_grid_files_agree_with_each_other_and_with_the_argument_principle() {
         let (csv, polys, png) = (temp("grid.csv"), temp("grid.polys"), temp("grid.png"));
         let mut o = options(dc_motor(25, 25));
         o.forward = Some(vec![0, 10, 30]);
@@ -641,8 +641,8 @@ mod tests {
             );
             // The CSV's modulus bounds every root of the file's polynomial,
             // and some root lies beyond 1 - 3e-3 of it, by the argument
-            // principle (companion eigenvalues can be off by 1e-4 at large f,
-            // where the roots cluster near the circle).
+            // principle: a count that uses neither the Schur-Cohn recursion
+            // nor eigenvalues.
             let value: f64 = row[2].parse().unwrap();
             let n = c.iter().rposition(|&x| x != 0.0).unwrap();
             let samples = 8_000;
