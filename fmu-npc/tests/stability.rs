@@ -10,7 +10,7 @@
 
 mod common;
 
-use common::{Channel, NpcLoop, pendulum_loop};
+use common::{Channel, LoopConfig, NpcLoop, Trace, pendulum_loop};
 use fmu_npc::generator::Design;
 use fmu_npc::generator::examples::{dc_motor, pendulum};
 use fmu_npc::stability::exact::{LoopModel, Mode};
@@ -128,24 +128,31 @@ fn example2_constant_delays_decay_or_grow_at_the_rate_of_eq_29() {
     }
 }
 
-/// The exact model's output under the modes the compensator reported.
-fn exact_output(model: &LoopModel, age: &[i32], starved: &[bool]) -> Vec<f64> {
-    let modes: Vec<Mode> = age
+/// Runs the FMU loop of `cfg` for `steps` samples at reference 0 and checks
+/// that its output is the exact model's, started from y(0) = 0.1 and driven
+/// by the modes the compensator reported, to 1e-9 of the largest |y|.
+fn assert_fmus_follow_the_exact_model(
+    cfg: &LoopConfig,
+    model: &LoopModel,
+    steps: usize,
+    what: &str,
+) -> Trace {
+    let trace = NpcLoop::new(cfg).run(steps, |_| 0.0);
+    let modes: Vec<Mode> = trace
+        .age
         .iter()
-        .zip(starved)
+        .zip(&trace.starved)
         .map(|(&a, &s)| if s { Mode::Hold } else { Mode::Age(a as usize) })
         .collect();
-    model.simulate(&model.initial_state(0.1), &modes)
-}
-
-fn assert_same_output(fmus: &[f64], model: &[f64], what: &str) {
-    let scale = fmus.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    for (t, (a, b)) in fmus.iter().zip(model).enumerate() {
+    let exact = model.simulate(&model.initial_state(0.1), &modes);
+    let scale = trace.y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    for (t, (a, b)) in trace.y.iter().zip(&exact).enumerate() {
         assert!(
             (a - b).abs() <= 1e-9 * scale,
             "{what}, t = {t}: FMUs {a}, exact model {b}"
         );
     }
+    trace
 }
 
 #[test]
@@ -170,23 +177,13 @@ fn the_exact_model_is_the_loop_of_the_fmus_under_random_delays() {
                 seed: seed + 100,
             },
         );
-        let trace = NpcLoop::new(&cfg).run(300, |_| 0.0);
         let model = LoopModel::new(&design, 1, 2);
-        assert_same_output(
-            &trace.y,
-            &exact_output(&model, &trace.age, &trace.starved),
-            &format!("seed {seed}"),
-        );
+        let trace = assert_fmus_follow_the_exact_model(&cfg, &model, 300, &format!("seed {seed}"));
         assert!(trace.age[10..].contains(&0) && trace.age[10..].contains(&2));
     }
     let cfg = pendulum_loop(2, 1, Channel::constant(2), Channel::constant(2));
-    let trace = NpcLoop::new(&cfg).run(300, |_| 0.0);
     let model = LoopModel::new(&design, 2, 2);
-    assert_same_output(
-        &trace.y,
-        &exact_output(&model, &trace.age, &trace.starved),
-        "case b, f = 1",
-    );
+    assert_fmus_follow_the_exact_model(&cfg, &model, 300, "case b, f = 1");
 }
 
 #[test]
@@ -206,13 +203,8 @@ fn the_exact_model_is_the_loop_of_the_fmus_for_example_1() {
     cfg.plant = common::dc_motor();
     cfg.plant.y0 = vec![0.1];
     cfg.model = common::dc_motor();
-    let trace = NpcLoop::new(&cfg).run(250, |_| 0.0);
     let model = LoopModel::new(&design, 25, 25);
-    assert_same_output(
-        &trace.y,
-        &exact_output(&model, &trace.age, &trace.starved),
-        "Example 1",
-    );
+    assert_fmus_follow_the_exact_model(&cfg, &model, 250, "Example 1");
 }
 
 #[test]
