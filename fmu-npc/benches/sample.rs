@@ -2,15 +2,17 @@
 //! outputs, fmi2DoStep. Also the two formulations of eq. (21) side by side.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use fmu_npc::fmi::model::Model;
+use fmi_export::Model;
 use fmu_npc::generator::rollout::{Histories, rollout};
 use fmu_npc::generator::{ClosedForm, Design};
 use fmu_npc::models::{NpcCompensator, NpcGenerator};
 use std::hint::black_box;
 
 /// The calls through the C ABI, exactly as a host makes them.
+#[allow(unsafe_code)]
 mod ffi {
-    use fmu_npc::fmi::ffi::*;
+    use fmi_abi::fmi2::*;
+    use fmu_npc::ffi::*;
     use std::ffi::CString;
 
     pub struct Instance(fmi2Component);

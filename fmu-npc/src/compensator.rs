@@ -5,14 +5,9 @@
 //! packet with the newest stamp is enough, since a newer packet always holds
 //! a prediction for t while its age is at most N.
 
-use crate::codec::{DecodeError, Decoder, Encoder, Persist};
-use crate::packet::{Verdict, classify};
+use crate::packet::{CONTROLS, MEASUREMENTS, Verdict, classify};
 use crate::ring::Ring;
-
-/// The most controls a packet carries: u(t|t) ... u(t+32|t).
-pub const PACKET_CONTROLS: usize = 33;
-/// The most past outputs the compensator reports per measurement packet.
-pub const REPORTED_OUTPUTS: usize = 8;
+use state_codec::{DecodeError, Decoder, Encoder, Persist};
 
 /// What to apply when the buffered packet holds no prediction for now.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -62,26 +57,26 @@ pub struct Compensator {
     default_control: f64,
     sample: i64,
     buffered_stamp: i64,
-    buffered: [f64; PACKET_CONTROLS],
+    buffered: [f64; CONTROLS],
     last_applied: f64,
     outputs: Ring<f64>,
 }
 
 impl Compensator {
     /// # Panics
-    /// If `horizon >= PACKET_CONTROLS` (the FMU validates it first).
+    /// If `horizon >= CONTROLS` (the FMU validates it first).
     pub fn new(horizon: usize, fallback: Fallback, default_control: f64) -> Self {
-        assert!(horizon < PACKET_CONTROLS, "horizon {horizon} too long");
+        assert!(horizon < CONTROLS, "horizon {horizon} too long");
         Compensator {
             horizon,
             fallback,
             default_control,
             sample: 0,
             buffered_stamp: -1,
-            buffered: [0.0; PACKET_CONTROLS],
+            buffered: [0.0; CONTROLS],
             // Before the first sample the "last applied" control is the default.
             last_applied: default_control,
-            outputs: Ring::new(REPORTED_OUTPUTS),
+            outputs: Ring::new(MEASUREMENTS),
         }
     }
 
@@ -151,8 +146,8 @@ impl Compensator {
     pub fn commit(&mut self, packet: Option<ControlPacket>, y_now: f64) {
         let applied = self.apply(packet);
         if let Some(p) = packet.filter(|p| self.verdict(p) == Verdict::New) {
-            let n = p.controls.len().min(PACKET_CONTROLS);
-            self.buffered = [0.0; PACKET_CONTROLS];
+            let n = p.controls.len().min(CONTROLS);
+            self.buffered = [0.0; CONTROLS];
             self.buffered[..n].copy_from_slice(&p.controls[..n]);
             self.buffered_stamp = p.stamp;
         }
@@ -194,9 +189,8 @@ mod tests {
         arrivals
             .iter()
             .map(|&s| {
-                let controls: Vec<f64> = (0..PACKET_CONTROLS)
-                    .map(|i| 100.0 * s as f64 + i as f64)
-                    .collect();
+                let controls: Vec<f64> =
+                    (0..CONTROLS).map(|i| 100.0 * s as f64 + i as f64).collect();
                 let p = if s >= 0 { packet(s, &controls) } else { None };
                 let a = c.apply(p);
                 c.commit(p, 0.0);
@@ -239,7 +233,7 @@ mod tests {
     #[test]
     fn ignores_impossible_and_non_finite_packets() {
         let c = Compensator::new(4, Fallback::Default, -1.0);
-        let bad = [f64::NAN; PACKET_CONTROLS];
+        let bad = [f64::NAN; CONTROLS];
         assert_eq!(
             c.verdict(&ControlPacket {
                 stamp: 0,
@@ -248,7 +242,7 @@ mod tests {
             Verdict::NotFinite
         );
         assert_eq!(c.apply(packet(0, &bad)).control, -1.0);
-        let ok = [3.0; PACKET_CONTROLS];
+        let ok = [3.0; CONTROLS];
         assert_eq!(
             c.verdict(&ControlPacket {
                 stamp: 5,
@@ -263,7 +257,7 @@ mod tests {
     #[test]
     fn reports_the_output_history() {
         let mut c = Compensator::new(2, Fallback::HoldLast, 0.0);
-        let mut out = [9.0; REPORTED_OUTPUTS];
+        let mut out = [9.0; MEASUREMENTS];
         c.measurement(1.5, &mut out);
         assert_eq!(out, [1.5, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
         for t in 0..10 {

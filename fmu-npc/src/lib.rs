@@ -2,12 +2,13 @@
 //! co-simulation FMUs.
 //!
 //! The algorithm modules ([`poly`], [`generator`], [`compensator`], [`stability`],
-//! [`plant`], [`network`]) know nothing of FMI; [`fmi`] is the generic export
-//! layer and [`models`] holds the four FMUs' variable tables and steps.
+//! [`plant`], [`network`], and [`packet`], the packet format they share) know
+//! nothing of FMI; [`models`] holds the four FMUs' variable tables and steps
+//! and their registry, which the generic `fmi-export` layer exports as C
+//! symbols in [`ffi`].
 
-pub mod codec;
 pub mod compensator;
-pub mod fmi;
+pub mod ffi;
 pub mod generator;
 pub mod models;
 pub mod network;

@@ -4,13 +4,12 @@
 //! The fate of a packet is a pure function of the seed and its stamp, so the
 //! realisation does not depend on how the channel is driven.
 
-use crate::codec::{DecodeError, Decoder, Encoder, Persist};
 use crate::generator::ParameterError;
+use crate::packet::WIDTH;
 use crate::rng::{Stream, keyed_bits, uniform_int, unit_interval};
+use state_codec::{DecodeError, Decoder, Encoder, Persist};
 use std::path::Path;
 
-/// The widest packet a channel carries.
-pub const PACKET_WIDTH: usize = 33;
 /// The longest delay a channel holds a packet, in samples.
 pub const MAX_DELAY: i64 = 10_000;
 
@@ -143,7 +142,7 @@ struct Slot {
     due: i64,
     stamp: i64,
     arrivals: i64,
-    values: [f64; PACKET_WIDTH],
+    values: [f64; WIDTH],
 }
 
 impl Default for Slot {
@@ -152,7 +151,7 @@ impl Default for Slot {
             due: -1,
             stamp: -1,
             arrivals: 0,
-            values: [0.0; PACKET_WIDTH],
+            values: [0.0; WIDTH],
         }
     }
 }
@@ -384,7 +383,7 @@ mod tests {
                     stamp: t,
                     values: &v,
                 });
-                let mut out = [0.0; PACKET_WIDTH];
+                let mut out = [0.0; WIDTH];
                 let d = ch.evaluate(p, &mut out);
                 ch.commit(p);
                 (d.stamp, d.arrived, out[0])

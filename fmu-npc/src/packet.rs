@@ -1,4 +1,37 @@
-//! What a receiver does with a time-stamped packet (assumption d).
+//! The time-stamped packets of the loop: their widths, how a stamp says
+//! "no packet", and what a receiver does with one (assumption d). Every
+//! other module takes the packet format from here.
+
+/// The longest horizon N a control packet can carry.
+pub const MAX_HORIZON: usize = 32;
+/// Controls per control packet: u(t|t) ... u(t+MAX_HORIZON|t).
+pub const CONTROLS: usize = MAX_HORIZON + 1;
+/// Outputs per measurement packet: y(t), y(t-1), ..., y(t-7).
+pub const MEASUREMENTS: usize = 8;
+/// Values a network channel carries per packet: room for either kind.
+pub const WIDTH: usize = if CONTROLS > MEASUREMENTS {
+    CONTROLS
+} else {
+    MEASUREMENTS
+};
+const _: () = assert!(WIDTH >= CONTROLS && WIDTH >= MEASUREMENTS);
+
+/// The stamp input that means "no packet has been received".
+pub const NO_PACKET: i32 = -1;
+
+/// The stamp of the packet a receiver's stamp input announces, or `None`
+/// for [`NO_PACKET`]. Any other negative stamp is a packet, and an
+/// impossible one ([`classify`]).
+pub fn received(stamp: i32) -> Option<i64> {
+    (stamp != NO_PACKET).then_some(i64::from(stamp))
+}
+
+/// The stamp of the packet a sender offers a network channel now: only
+/// stamps >= 0 are packets; [`NO_PACKET`] and other negative values send
+/// nothing.
+pub fn offered(stamp: i32) -> Option<i64> {
+    (stamp >= 0).then_some(i64::from(stamp))
+}
 
 /// The verdict on a packet, by its stamp and values.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -32,6 +65,16 @@ pub fn classify(stamp: i64, values: &[f64], newest: i64, now: i64) -> Verdict {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn only_the_no_packet_stamp_means_nothing_received() {
+        assert_eq!(received(NO_PACKET), None);
+        assert_eq!(received(-2), Some(-2));
+        assert_eq!(received(0), Some(0));
+        assert_eq!(offered(NO_PACKET), None);
+        assert_eq!(offered(-2), None);
+        assert_eq!(offered(7), Some(7));
+    }
 
     #[test]
     fn sorts_packets_by_stamp_and_values() {

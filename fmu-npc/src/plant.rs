@@ -1,11 +1,11 @@
 //! The ARX plant `A(z^-1) y(t) = z^-d B(z^-1) u(t) + e(t)` of eq. (30), with
 //! white Gaussian noise e.
 
-use crate::codec::{DecodeError, Decoder, Encoder, Persist};
 use crate::generator::ParameterError;
 use crate::generator::design::{COEFFICIENTS, MAX_PLANT_DELAY, finite_poly};
 use crate::ring::Ring;
 use crate::rng::standard_normal;
+use state_codec::{DecodeError, Decoder, Encoder, Persist};
 
 #[derive(Clone, Debug)]
 pub struct ArxPlant {

@@ -2,15 +2,17 @@
 //! GUIDs, bad strings, and thousands of instances created and freed.
 //! (Messages are routed to standard error here: these calls pass no logger.)
 
-use fmu_npc::fmi::model::Model;
-use fmu_npc::models::{ArxPlant, NetworkDelay, NpcCompensator, NpcGenerator};
+use fmi_export::Model;
+use fmu_npc::models::{MODELS, NetworkDelay};
 
 const OK: i32 = 0;
 const ERROR: i32 = 3;
 
 /// Every call through the C ABI; the only unsafe code of this test.
+#[allow(unsafe_code)]
 mod c {
-    use fmu_npc::fmi::ffi::*;
+    use fmi_abi::fmi2::*;
+    use fmu_npc::ffi::*;
     use std::ffi::{CString, c_char};
     use std::ptr;
 
@@ -125,13 +127,9 @@ mod c {
     }
 }
 
-fn guids() -> [String; 4] {
-    [
-        NpcGenerator::guid().to_string(),
-        NpcCompensator::guid().to_string(),
-        NetworkDelay::guid().to_string(),
-        ArxPlant::guid().to_string(),
-    ]
+/// The GUID of every model in the registry.
+fn guids() -> Vec<&'static str> {
+    MODELS.iter().map(|m| (m.guid)()).collect()
 }
 
 #[test]
@@ -142,7 +140,7 @@ fn version_and_platform() {
 #[test]
 fn instantiate_refuses_bad_arguments_with_null() {
     let guids = guids();
-    let guid = &guids[0];
+    let guid = guids[0];
     let refused: Vec<(&str, c::Args)> = vec![
         (
             "wrong GUID",
@@ -220,7 +218,7 @@ fn instantiate_refuses_bad_arguments_with_null() {
 
 #[test]
 fn null_pointers_are_errors_not_crashes() {
-    let comp = c::instantiate(&c::Args::new(&guids()[3]));
+    let comp = c::instantiate(&c::Args::new(guids()[0]));
     assert_eq!(c::setup_and_enter(comp), (OK, OK));
     let mut out = [0.0; 2];
     let vrs = [0u32, 1];
@@ -229,14 +227,14 @@ fn null_pointers_are_errors_not_crashes() {
         ERROR
     );
     c::free(comp);
-    let comp = c::instantiate(&c::Args::new(&guids()[3]));
+    let comp = c::instantiate(&c::Args::new(guids()[0]));
     c::setup_and_enter(comp);
     assert_eq!(
         c::get_real_raw(comp, vrs.as_ptr(), 2, std::ptr::null_mut()),
         ERROR
     );
     c::free(comp);
-    let comp = c::instantiate(&c::Args::new(&guids()[3]));
+    let comp = c::instantiate(&c::Args::new(guids()[0]));
     c::setup_and_enter(comp);
     // Zero values with NULL arrays is a valid, empty call.
     assert_eq!(
@@ -281,7 +279,7 @@ fn resident_kib() -> usize {
 fn ten_thousand_instances_created_and_freed_leave_no_growth() {
     let cycle = |n: usize| {
         for i in 0..n {
-            let guid = &guids()[i % 4];
+            let guid = guids()[i % MODELS.len()];
             let comp = c::instantiate(&c::Args::new(guid));
             assert!(!comp.is_null());
             assert_eq!(c::setup_and_enter(comp), (OK, OK));

@@ -4,7 +4,9 @@
 mod common;
 
 use common::{Channel, LoopConfig, NpcLoop, Unit, dc_motor};
-use fmu_npc::models::{ArxPlant, NpcGenerator};
+use fmi_export::fmi2::Function;
+use fmi_export::variables::{Causality, Kind};
+use fmu_npc::models::{ArxPlant, MODELS, NpcGenerator};
 use std::any::Any;
 
 fn random_loop() -> NpcLoop {
@@ -69,10 +71,7 @@ fn a_deserialized_state_continues_bit_identically_in_a_fresh_loop() {
         .zip(&states)
         .map(|(u, s)| {
             u.fmu
-                .serialize_state(
-                    fmu_npc::fmi::instance::Function::SerializeFMUstate,
-                    s.as_ref(),
-                )
+                .serialize_state(Function::SerializeFMUstate, s.as_ref())
                 .unwrap()
         })
         .collect();
@@ -90,7 +89,7 @@ fn a_deserialized_state_continues_bit_identically_in_a_fresh_loop() {
 
 #[test]
 fn states_of_another_model_or_truncated_bytes_are_rejected() {
-    let f = fmu_npc::fmi::instance::Function::SerializeFMUstate;
+    let f = Function::SerializeFMUstate;
     let mut plant = Unit::new::<ArxPlant>("plant");
     plant.initialize();
     plant.start();
@@ -138,4 +137,55 @@ fn states_of_another_model_or_truncated_bytes_are_rejected() {
     let mut longer = bytes.clone();
     longer.push(0);
     assert!(plant.fmu.deserialize_state(&longer).is_err());
+}
+
+/// Steps `unit` over samples `from..to` with its Real inputs driven by a
+/// signal of the sample, and returns every Real output at every sample.
+fn drive(unit: &mut Unit, from: i32, to: i32) -> Vec<f64> {
+    let table = unit.table.clone();
+    let of = |causality| -> Vec<u32> {
+        table
+            .variables()
+            .iter()
+            .filter(|v| v.kind == Kind::Real && v.causality == causality)
+            .map(|v| v.value_reference)
+            .collect()
+    };
+    let (inputs, outputs) = (of(Causality::Input), of(Causality::Output));
+    let mut seen = Vec::new();
+    for n in from..to {
+        let values: Vec<f64> = (0..inputs.len())
+            .map(|i| (f64::from(n) * 0.7 + i as f64).sin())
+            .collect();
+        unit.fmu.set_real(&inputs, &values).unwrap();
+        let mut out = vec![0.0; outputs.len()];
+        unit.fmu.get_real(&outputs, &mut out).unwrap();
+        seen.extend(out);
+        unit.fmu.do_step(f64::from(n), 1.0).unwrap();
+    }
+    seen
+}
+
+/// The registry drives the loop: every model's serialized state, restored
+/// in a fresh instance, continues bit-identically.
+#[test]
+fn every_model_continues_bit_identically_from_a_deserialized_state() {
+    for model in &MODELS {
+        let mut original = Unit::of(model, "original");
+        original.initialize();
+        original.start();
+        drive(&mut original, 0, 7);
+        let state = original.fmu.get_state().unwrap();
+        let bytes = original
+            .fmu
+            .serialize_state(Function::SerializeFMUstate, state.as_ref())
+            .unwrap();
+        let first = drive(&mut original, 7, 15);
+
+        let mut copy = Unit::of(model, "copy");
+        let restored = copy.fmu.deserialize_state(&bytes).unwrap();
+        copy.fmu.set_state(restored.as_ref()).unwrap();
+        let again = drive(&mut copy, 7, 15);
+        assert_eq!(first, again, "{}", model.identifier);
+    }
 }

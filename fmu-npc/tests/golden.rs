@@ -2,7 +2,8 @@
 //! drift: modelDescription/*.xml and the README's variable tables.
 //! `UPDATE_GOLDEN=1 cargo test -p fmu-npc --test golden` regenerates them.
 
-use fmu_npc::models::all_documents;
+use fmi_export::Documents;
+use fmu_npc::models::MODELS;
 use std::fs;
 use std::path::{Path, PathBuf};
 
@@ -42,9 +43,31 @@ fn check(path: &Path, expected: &str) {
     }
 }
 
+fn documents() -> impl Iterator<Item = Documents> {
+    MODELS.iter().map(|m| (m.documents)())
+}
+
+/// One committed model description per registry entry, and no other.
 #[test]
 fn model_descriptions_match_the_variable_tables() {
-    for doc in all_documents() {
+    let folder = repo().join("modelDescription");
+    let mut committed: Vec<String> = fs::read_dir(&folder)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    committed.sort();
+    let mut expected: Vec<String> = MODELS
+        .iter()
+        .map(|m| format!("{}.xml", m.identifier))
+        .collect();
+    expected.sort();
+    if !updating() {
+        assert_eq!(
+            committed, expected,
+            "modelDescription/ holds one file per model"
+        );
+    }
+    for doc in documents() {
         let path = repo()
             .join("modelDescription")
             .join(format!("{}.xml", doc.identifier));
@@ -57,7 +80,7 @@ fn model_descriptions_match_the_variable_tables() {
 /// `<!-- END variables X -->` with the generated table.
 fn with_tables(readme: &str) -> String {
     let mut text = readme.to_string();
-    for doc in all_documents() {
+    for doc in documents() {
         let begin = format!("<!-- BEGIN variables {} -->\n", doc.identifier);
         let end = format!("<!-- END variables {} -->", doc.identifier);
         let start = text

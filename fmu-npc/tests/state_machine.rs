@@ -6,10 +6,11 @@
 mod common;
 
 use common::Unit;
-use fmu_npc::fmi::instance::{Function, State, StatusKind};
-use fmu_npc::fmi::model::Model;
-use fmu_npc::fmi::status::{Fmi2Error, Fmi2Res};
-use fmu_npc::models::{ArxPlant, NetworkDelay, NpcCompensator, NpcGenerator};
+use fmi_abi::{Fmi2Error, Fmi2Res};
+use fmi_export::ModelEntry;
+use fmi_export::fmi2::{Function, State, StatusKind};
+use fmi_export::variables::{Causality, Kind};
+use fmu_npc::models::MODELS;
 
 /// The standard's table of allowed calls for co-simulation (FMI 2.0.4,
 /// section 4.2.4), restricted to the states these FMUs can be in: their
@@ -102,10 +103,10 @@ fn allowed(function: Function, state: State) -> bool {
     row[1 + column] != "."
 }
 
-/// An instance of `M` brought into `state` by legal calls (the error state
-/// by an unknown value reference).
-fn in_state<M: Model>(state: State) -> Unit {
-    let mut u = Unit::new::<M>("probe");
+/// An instance of `model` brought into `state` by legal calls (the error
+/// state by an unknown value reference).
+fn in_state(model: &ModelEntry, state: State) -> Unit {
+    let mut u = Unit::of(model, "probe");
     if state == State::Instantiated {
         return u;
     }
@@ -134,10 +135,9 @@ struct Probe {
     boolean_output: Option<u32>,
 }
 
-fn probe<M: Model>() -> Probe {
-    use fmu_npc::fmi::variables::{Causality, Kind};
-    let layout = M::layout();
-    let vars = layout.table.variables();
+fn probe(model: &ModelEntry) -> Probe {
+    let table = (model.table)();
+    let vars = table.variables();
     let find = |kind: Kind, causality: Causality| {
         vars.iter()
             .find(|v| v.kind == kind && v.causality == causality)
@@ -232,15 +232,15 @@ fn expected_when_allowed(f: Function) -> Result<Fmi2Res, Fmi2Error> {
     }
 }
 
-fn matrix<M: Model>() -> usize {
-    let p = probe::<M>();
+fn matrix(model: &ModelEntry) -> usize {
+    let p = probe(model);
     let mut cases = 0;
     for state in STATES {
         for f in FUNCTIONS {
-            let mut u = in_state::<M>(state);
+            let mut u = in_state(model, state);
             let before = u.messages.errors().len();
-            let got = call(&mut u, &p, f, &|| in_state::<M>(State::StepComplete));
-            let context = format!("{} {} in state {state}", M::IDENTIFIER, f.name());
+            let got = call(&mut u, &p, f, &|| in_state(model, State::StepComplete));
+            let context = format!("{} {} in state {state}", model.identifier, f.name());
             if allowed(f, state) {
                 assert_eq!(
                     got,
@@ -270,11 +270,10 @@ fn matrix<M: Model>() -> usize {
     cases
 }
 
+/// The registry drives the loop: a model added to it is covered here
+/// without an edit.
 #[test]
 fn every_function_in_every_state_of_every_model() {
-    let cases = matrix::<NpcGenerator>()
-        + matrix::<NpcCompensator>()
-        + matrix::<NetworkDelay>()
-        + matrix::<ArxPlant>();
-    assert_eq!(cases, 4 * STATES.len() * FUNCTIONS.len());
+    let cases: usize = MODELS.iter().map(matrix).sum();
+    assert_eq!(cases, MODELS.len() * STATES.len() * FUNCTIONS.len());
 }

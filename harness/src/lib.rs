@@ -1,12 +1,21 @@
 //! The co-simulation harness: imports FMI 2.0 co-simulation FMUs, runs SSP
-//! systems of them, records and checks the results, and packs this
-//! project's own FMUs.
+//! systems of them, records and checks the results; with the `npc` feature
+//! (the default) it also packs this project's own FMUs and analyses the
+//! stability of its designs.
+//!
+//! The generic part ([`fmu`], [`ssp`], [`schedule`], [`master`], [`table`],
+//! [`plot`]) knows no model: what is NPC-specific sits in [`npc`],
+//! [`pack`] and [`stability`], behind the feature.
 
 pub mod fmu;
 pub mod master;
+#[cfg(feature = "npc")]
+pub mod npc;
+#[cfg(feature = "npc")]
 pub mod pack;
 pub mod plot;
 pub mod schedule;
 pub mod ssp;
+#[cfg(feature = "npc")]
 pub mod stability;
 pub mod table;

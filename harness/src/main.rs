@@ -1,15 +1,16 @@
 //! The project's command line: runs SSP systems of FMI 2.0 co-simulation
-//! FMUs, analyses the closed-loop stability of NPC designs, packs the NPC
-//! FMUs and regenerates their model descriptions.
+//! FMUs; with the `npc` feature also analyses the closed-loop stability of
+//! NPC designs, packs the NPC FMUs and regenerates their model descriptions.
 
 use clap::{Args, Parser, Subcommand};
 use harness::fmu::preload_global;
 use harness::master::{self, RunOptions, RunReport};
 use harness::plot::{Curve, plot_curves};
 use harness::schedule::Mode;
-use harness::stability::{self, design};
+use harness::ssp;
 use harness::table::Table;
-use harness::{pack, ssp};
+#[cfg(feature = "npc")]
+use harness::{npc, pack, stability};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -39,8 +40,10 @@ enum Command {
     /// Closed-loop stability criteria of Section 3 for a generator design:
     /// the parameter bindings of a generator component of SYSTEM, or the
     /// NpcGenerator start values, with --set on top.
+    #[cfg(feature = "npc")]
     Stability(StabilityArgs),
-    /// Write NpcGenerator, NpcCompensator, NetworkDelay and ArxPlant .fmu files.
+    /// Write the .fmu file of every model of the NPC FMU binary.
+    #[cfg(feature = "npc")]
     Pack {
         /// Folder for the .fmu files.
         #[arg(long, default_value = "out/fmus")]
@@ -50,6 +53,7 @@ enum Command {
         binary: Option<PathBuf>,
     },
     /// Regenerate the committed modelDescription/*.xml from the variable tables.
+    #[cfg(feature = "npc")]
     ModelDescriptions {
         #[arg(long, default_value = "modelDescription")]
         out: PathBuf,
@@ -107,6 +111,7 @@ struct RunArgs {
     preload: Vec<PathBuf>,
 }
 
+#[cfg(feature = "npc")]
 #[derive(Args)]
 struct StabilityArgs {
     /// An SSP system holding the generator (default: none, the start values).
@@ -140,58 +145,10 @@ struct StabilityArgs {
     threads: Option<usize>,
 }
 
-/// The parameter values bound to the generator component of `system`.
-fn generator_bindings(
-    system: &std::path::Path,
-    generator: Option<&str>,
-) -> Result<std::collections::HashMap<String, String>, String> {
-    let system = ssp::load(system).map_err(|e| e.to_string())?;
-    let component = match generator {
-        Some(name) => system
-            .components
-            .iter()
-            .find(|c| c.name == name)
-            .ok_or_else(|| format!("{}: no component '{name}'", system.source.display()))?,
-        None => {
-            let mut generators = Vec::new();
-            for c in &system.components {
-                let fmu = harness::fmu::Fmu::open(&c.source).map_err(|e| e.to_string())?;
-                if fmu.description().co_simulation.model_identifier == "NpcGenerator" {
-                    generators.push(c);
-                }
-            }
-            match generators[..] {
-                [only] => only,
-                _ => {
-                    let names: Vec<&str> = generators.iter().map(|c| c.name.as_str()).collect();
-                    return Err(format!(
-                        "{}: {} NpcGenerator components ({}); name one with --generator",
-                        system.source.display(),
-                        names.len(),
-                        names.join(", ")
-                    ));
-                }
-            }
-        }
-    };
-    Ok(component
-        .parameters
-        .iter()
-        .map(|p| {
-            let text = match &p.value {
-                ssp::Value::Real(x) => x.to_string(),
-                ssp::Value::Integer(x) => x.to_string(),
-                ssp::Value::Boolean(x) => x.to_string(),
-                ssp::Value::String(x) => x.clone(),
-            };
-            (p.name.clone(), text)
-        })
-        .collect())
-}
-
+#[cfg(feature = "npc")]
 fn stability(args: StabilityArgs) -> Result<(), String> {
     let mut values = match &args.system {
-        Some(system) => generator_bindings(system, args.generator.as_deref())?,
+        Some(system) => stability::generator_bindings(system, args.generator.as_deref())?,
         None if args.generator.is_some() => {
             return Err("--generator names a component of a system: give the SYSTEM".into());
         }
@@ -204,19 +161,19 @@ fn stability(args: StabilityArgs) -> Result<(), String> {
             .ok_or_else(|| format!("--set '{item}': expected NAME=VALUE"))?;
         set.insert(name.trim().to_string(), value.to_string());
     }
-    design::check_parameter_names(set.keys().map(String::as_str))
+    stability::design::check_parameter_names(set.keys().map(String::as_str))
         .map_err(|e| format!("--set: {e}"))?;
     values.extend(set);
-    let design = design::generator_design(&|name| values.get(name).cloned())?;
+    let design = stability::design::generator_design(&|name| values.get(name).cloned())?;
     let options = stability::Options {
         design,
         forward: args
             .fwd
-            .map(|t| design::parse_range("--fwd", &t))
+            .map(|t| stability::design::parse_range("--fwd", &t))
             .transpose()?,
         backward: args
             .bwd
-            .map(|t| design::parse_range("--bwd", &t))
+            .map(|t| stability::design::parse_range("--bwd", &t))
             .transpose()?,
         out: args.out,
         plot: args.plot,
@@ -242,9 +199,9 @@ fn summary(system: &ssp::System, report: &RunReport) -> String {
     let samples = report.table.times().len();
     let looped = report.loop_time.as_secs_f64().max(1e-12);
     let share = 100.0 * report.fmu_time.as_secs_f64() / looped;
-    let mut text = format!(
+    format!(
         "{}: {samples} samples of {} s from {} to {} in {:.3} s ({:.3} s of them stepping: \
-         {:.0} samples/s, {share:.0} % inside FMI calls).",
+         {:.0} samples/s, {share:.0} % inside FMI calls).{}",
         system.document_name,
         report.step,
         report.table.times().first().copied().unwrap_or(0.0),
@@ -252,14 +209,19 @@ fn summary(system: &ssp::System, report: &RunReport) -> String {
         report.wall_time.as_secs_f64(),
         looped,
         samples as f64 / looped,
-    );
-    for c in &report.channels {
-        text.push_str(&format!(
-            " {}: {} packets sent, {} delivered, {} dropped, {} superseded.",
-            c.component, c.sent, c.delivered, c.dropped, c.superseded
-        ));
-    }
-    text
+        counts_summary(report),
+    )
+}
+
+/// What the summary says of [`RunReport::counts`].
+#[cfg(feature = "npc")]
+fn counts_summary(report: &RunReport) -> String {
+    npc::channel_summary(&report.counts)
+}
+
+#[cfg(not(feature = "npc"))]
+fn counts_summary(_: &RunReport) -> String {
+    String::new()
 }
 
 fn plot(path: &Path, system: &ssp::System, table: &Table, names: &[String]) -> Result<(), String> {
@@ -315,7 +277,10 @@ fn run(args: RunArgs) -> Result<(), String> {
                 b.set_position(done as u64);
             })
         }),
+        ..RunOptions::default()
     };
+    #[cfg(feature = "npc")]
+    let options = npc::with_conventions(options);
     let result = master::run(&system, &options);
     if let Some(b) = bar {
         b.finish_and_clear();
@@ -375,12 +340,14 @@ fn run(args: RunArgs) -> Result<(), String> {
 fn execute(cli: Cli) -> Result<(), String> {
     match cli.command {
         Command::Run(args) => run(args),
+        #[cfg(feature = "npc")]
         Command::Stability(args) => stability(args),
         Command::Expand { system, out } => {
             let system = ssp::load(&system).map_err(|e| e.to_string())?;
             let text = ssp::write_plain(&system);
             std::fs::write(&out, text).map_err(|e| format!("writing {}: {e}", out.display()))
         }
+        #[cfg(feature = "npc")]
         Command::Pack { out, binary } => {
             let binary = match binary {
                 Some(b) => b,
@@ -391,6 +358,7 @@ fn execute(cli: Cli) -> Result<(), String> {
             }
             Ok(())
         }
+        #[cfg(feature = "npc")]
         Command::ModelDescriptions { out } => {
             for path in pack::write_model_descriptions(&out)? {
                 println!("wrote {}", path.display());

@@ -4,8 +4,9 @@
 //! At every communication point it moves values between the FMUs in the
 //! order of [`schedule`](crate::schedule), records the chosen variables, then
 //! steps every FMU. The step size is `--step`, else the common value of the
-//! components' `Ts` parameters, else the common `stepSize` of their default
-//! experiments.
+//! components' step parameter (a name the caller gives, such as `Ts`), else
+//! the common `stepSize` of their default experiments. The master knows no
+//! model: what it reports beyond the recorded values, it is asked for.
 
 use crate::fmu::{
     CallError, Causality, Dependencies, Fmi2Error, Fmu, Instance, ModelDescription, VariableType,
@@ -36,6 +37,12 @@ pub struct RunOptions {
     pub allow_non_finite: bool,
     /// Called after each communication point with (done, total).
     pub progress: Option<Box<dyn Fn(usize, usize)>>,
+    /// A parameter whose common value over the components that have it is
+    /// the step size when `step` is `None`.
+    pub step_parameter: Option<String>,
+    /// Integer outputs read at the end of the run from every component
+    /// that has all of them ([`RunReport::counts`]).
+    pub counters: Vec<String>,
 }
 
 impl Default for RunOptions {
@@ -49,18 +56,18 @@ impl Default for RunOptions {
             fmu_logging: false,
             allow_non_finite: false,
             progress: None,
+            step_parameter: None,
+            counters: Vec::new(),
         }
     }
 }
 
-/// The packet counters of a network channel at the end of a run.
+/// The values of [`RunOptions::counters`] of one component at the end of a run.
 #[derive(Clone, Debug, PartialEq)]
-pub struct ChannelCounts {
+pub struct Counts {
     pub component: String,
-    pub sent: i64,
-    pub delivered: i64,
-    pub dropped: i64,
-    pub superseded: i64,
+    /// In the order of [`RunOptions::counters`].
+    pub values: Vec<i64>,
 }
 
 /// What a finished run produced.
@@ -74,7 +81,7 @@ pub struct RunReport {
     /// The part of `loop_time` spent inside FMI calls, estimated as the
     /// share of it in the samples that [`TIMING_STRIDE`] picks.
     pub fmu_time: Duration,
-    pub channels: Vec<ChannelCounts>,
+    pub counts: Vec<Counts>,
     /// Columns worth plotting by default: outputs that depend on no input
     /// (a plant's outputs) and inputs fed from the input file.
     pub default_plot: Vec<String>,
@@ -262,9 +269,13 @@ impl<'s> Resolved<'s> {
     }
 }
 
-/// The step size: `--step`, else the components' common `Ts`, else their
-/// common default-experiment step.
-fn step_size(r: &Resolved, step: Option<f64>) -> Result<f64, RunError> {
+/// The step size: `--step`, else the components' common step parameter,
+/// else their common default-experiment step.
+fn step_size(
+    r: &Resolved,
+    step: Option<f64>,
+    step_parameter: Option<&str>,
+) -> Result<f64, RunError> {
     if let Some(h) = step {
         if h.is_finite() && h > 0.0 {
             return Ok(h);
@@ -287,21 +298,23 @@ fn step_size(r: &Resolved, step: Option<f64>) -> Result<f64, RunError> {
         }
         Ok(Some(first))
     };
-    let mut ts = Vec::new();
-    for (ci, c) in r.system.components.iter().enumerate() {
-        let Some(v) = r.fmus[ci].description().variable("Ts") else {
-            continue;
-        };
-        let bound = c.parameters.iter().rev().find(|p| p.name == "Ts");
-        let value = match bound.map(|p| &p.value) {
-            Some(Value::Real(x)) => *x,
-            Some(Value::Integer(x)) => f64::from(*x),
-            _ => start_value(&v.ty),
-        };
-        ts.push((format!("{}.Ts", c.name), value));
-    }
-    if let Some(h) = common(ts, "sample period Ts")? {
-        return Ok(h);
+    if let Some(name) = step_parameter {
+        let mut bound_values = Vec::new();
+        for (ci, c) in r.system.components.iter().enumerate() {
+            let Some(v) = r.fmus[ci].description().variable(name) else {
+                continue;
+            };
+            let bound = c.parameters.iter().rev().find(|p| p.name == name);
+            let value = match bound.map(|p| &p.value) {
+                Some(Value::Real(x)) => *x,
+                Some(Value::Integer(x)) => f64::from(*x),
+                _ => start_value(&v.ty),
+            };
+            bound_values.push((format!("{}.{name}", c.name), value));
+        }
+        if let Some(h) = common(bound_values, &format!("step parameter {name}"))? {
+            return Ok(h);
+        }
     }
     let defaults: Vec<(String, f64)> = r
         .system
@@ -319,7 +332,11 @@ fn step_size(r: &Resolved, step: Option<f64>) -> Result<f64, RunError> {
     match common(defaults, "default step size")? {
         Some(h) => Ok(h),
         None => {
-            fail("no step size: no component has a Ts parameter or a default step; give --step")
+            let parameter =
+                step_parameter.map_or(String::new(), |n| format!("a {n} parameter or "));
+            fail(format!(
+                "no step size: no component has {parameter}a default step; give --step"
+            ))
         }
     }
 }
@@ -589,7 +606,7 @@ pub fn run(system: &System, options: &RunOptions) -> Result<RunReport, RunError>
             recorded: None,
         })?;
 
-    let h = step_size(&r, options.step)?;
+    let h = step_size(&r, options.step, options.step_parameter.as_deref())?;
     let start = system.start_time.unwrap_or(0.0);
     let Some(stop) = options.stop_time.or(system.stop_time) else {
         return fail(format!(
@@ -728,7 +745,7 @@ pub fn run(system: &System, options: &RunOptions) -> Result<RunReport, RunError>
     }
 
     let loop_time = loop_started.elapsed();
-    let channels = channel_counts(&r, &mut engine);
+    let counts = final_counts(&r, &mut engine, &options.counters);
     let default_plot = recorded
         .iter()
         .filter(|p| {
@@ -752,19 +769,20 @@ pub fn run(system: &System, options: &RunOptions) -> Result<RunReport, RunError>
         wall_time: wall.elapsed(),
         loop_time,
         fmu_time,
-        channels,
+        counts,
         default_plot,
     })
 }
 
-/// The counters of every component that has the outputs of a network
-/// channel (`sent`, `delivered`, `dropped`, `superseded`).
-fn channel_counts(r: &Resolved, engine: &mut Engine) -> Vec<ChannelCounts> {
-    const COUNTERS: [&str; 4] = ["sent", "delivered", "dropped", "superseded"];
+/// The integer outputs `names` of every component that has all of them.
+fn final_counts(r: &Resolved, engine: &mut Engine, names: &[String]) -> Vec<Counts> {
     let mut found = Vec::new();
+    if names.is_empty() {
+        return found;
+    }
     for (ci, c) in r.system.components.iter().enumerate() {
         let d = r.fmus[ci].description();
-        let vrs: Option<Vec<u32>> = COUNTERS
+        let vrs: Option<Vec<u32>> = names
             .iter()
             .map(|n| {
                 d.variable(n)
@@ -775,14 +793,11 @@ fn channel_counts(r: &Resolved, engine: &mut Engine) -> Vec<ChannelCounts> {
             })
             .collect();
         let Some(vrs) = vrs else { continue };
-        let mut values = [0i32; 4];
+        let mut values = vec![0i32; vrs.len()];
         if engine.instances[ci].get_integer(&vrs, &mut values).is_ok() {
-            found.push(ChannelCounts {
+            found.push(Counts {
                 component: c.name.clone(),
-                sent: i64::from(values[0]),
-                delivered: i64::from(values[1]),
-                dropped: i64::from(values[2]),
-                superseded: i64::from(values[3]),
+                values: values.into_iter().map(i64::from).collect(),
             });
         }
     }

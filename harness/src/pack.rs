@@ -1,15 +1,14 @@
 //! `harness pack`: writes the four .fmu archives from the cdylib and the
 //! documents generated from each model's variable table.
 
-use fmu_npc::models::{ModelDocuments, all_documents};
+use crate::fmu::PLATFORM;
+use fmi_export::Documents;
+use fmu_npc::models::MODELS;
 use std::fs::{self, File};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use zip::write::SimpleFileOptions;
 use zip::{CompressionMethod, DateTime, ZipWriter};
-
-/// The FMI platform folder of this build.
-pub const PLATFORM: &str = "linux64";
 
 /// The cdylib cargo builds with the harness: next to the executable, or in
 /// its `deps` folder when cargo built it as a dependency; the newer wins.
@@ -44,7 +43,7 @@ fn options() -> SimpleFileOptions {
         .last_modified_time(DateTime::default())
 }
 
-fn write_fmu(path: &Path, model: &ModelDocuments, binary: &[u8]) -> Result<(), String> {
+fn write_fmu(path: &Path, model: &Documents, binary: &[u8]) -> Result<(), String> {
     let fail = |e: &dyn std::fmt::Display| format!("writing {}: {e}", path.display());
     let file = File::create(path).map_err(|e| fail(&e))?;
     let mut zip = ZipWriter::new(file);
@@ -84,7 +83,7 @@ pub fn pack(out: &Path, binary: &Path) -> Result<Vec<PathBuf>, String> {
     })?;
     fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     let mut written = Vec::new();
-    for model in all_documents() {
+    for model in MODELS.iter().map(|m| (m.documents)()) {
         let path = out.join(format!("{}.fmu", model.identifier));
         write_fmu(&path, &model, &library)?;
         written.push(path);
@@ -96,7 +95,7 @@ pub fn pack(out: &Path, binary: &Path) -> Result<Vec<PathBuf>, String> {
 pub fn write_model_descriptions(out: &Path) -> Result<Vec<PathBuf>, String> {
     fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     let mut written = Vec::new();
-    for model in all_documents() {
+    for model in MODELS.iter().map(|m| (m.documents)()) {
         let path = out.join(format!("{}.xml", model.identifier));
         fs::write(&path, &model.model_description)
             .map_err(|e| format!("writing {}: {e}", path.display()))?;

@@ -4,14 +4,14 @@
 //! always brings an instance back.
 #![no_main]
 
-use fmu_npc::fmi::model::Model;
-use fmu_npc::fmi::variables::{Kind, Table};
-use fmu_npc::models::{ArxPlant, NetworkDelay, NpcCompensator, NpcGenerator};
+use fmi_export::variables::{Kind, Table};
+use fmu_npc::models::MODELS;
 use libfuzzer_sys::fuzz_target;
 
 /// The C calls; the only unsafe code of the fuzz target.
 mod c {
-    use fmu_npc::fmi::ffi::*;
+    use fmi_abi::fmi2::*;
+    use fmu_npc::ffi::*;
     use std::ffi::{CString, c_char, c_int, c_void};
 
     unsafe extern "C" {
@@ -234,16 +234,10 @@ impl Bytes<'_> {
     }
 }
 
+/// The table and GUID of the registry's model picked by `model`.
 fn table_of(model: u8) -> (Table, &'static str) {
-    fn of<M: Model>() -> (Table, &'static str) {
-        (M::layout().table.clone(), M::guid())
-    }
-    match model % 4 {
-        0 => of::<NpcGenerator>(),
-        1 => of::<NpcCompensator>(),
-        2 => of::<NetworkDelay>(),
-        _ => of::<ArxPlant>(),
-    }
+    let entry = &MODELS[usize::from(model) % MODELS.len()];
+    ((entry.table)(), (entry.guid)())
 }
 
 fuzz_target!(|data: &[u8]| {

@@ -1,10 +1,9 @@
 //! The design data of a control prediction generator and its validation.
 
+use crate::packet::MAX_HORIZON;
 use crate::poly::Poly;
 use std::fmt;
 
-/// The longest horizon a packet can carry: `N + 1 <= 33` controls.
-pub const MAX_HORIZON: usize = 32;
 /// Bounds on the delays, chosen to keep every buffer small and bounded.
 pub const MAX_PLANT_DELAY: usize = 10_000;
 pub const MAX_FEEDBACK_DELAY: usize = 10_000;

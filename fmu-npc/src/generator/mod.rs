@@ -8,7 +8,7 @@ pub mod runtime;
 
 pub use closed_form::ClosedForm;
 pub use design::{Design, ParameterError};
-pub use runtime::{ControlPredictionGenerator, MEASUREMENT_LEN, Measurement};
+pub use runtime::{ControlPredictionGenerator, Measurement};
 
 #[cfg(test)]
 mod tests {

@@ -3,12 +3,10 @@
 
 use super::closed_form::ClosedForm;
 use super::design::Design;
-use crate::codec::{DecodeError, Decoder, Encoder, Persist};
-use crate::packet::{Verdict, classify};
+use crate::packet::{MEASUREMENTS, Verdict, classify};
 use crate::ring::Ring;
+use state_codec::{DecodeError, Decoder, Encoder, Persist};
 
-/// Most outputs one measurement packet carries: y(s), y(s-1), ..., y(s-7).
-pub const MEASUREMENT_LEN: usize = 8;
 /// The largest preview of the reference, in samples.
 pub const MAX_PREVIEW: usize = 100_000;
 /// Extra history kept beyond what eq. (21) reads, so that gaps left by lost
@@ -62,7 +60,7 @@ impl ControlPredictionGenerator {
         let m = design.b().degree();
         let f = design.feedback_delay();
         let d = design.plant_delay();
-        let output_history = f + lq + n + MEASUREMENT_LEN + HISTORY_MARGIN;
+        let output_history = f + lq + n + MEASUREMENTS + HISTORY_MARGIN;
         let control_history = ls.max(output_history + d + m) + 1;
         let reference_history = preview + lp + 1;
         let window = vec![0.0; form.padded_window_len()];
@@ -330,7 +328,7 @@ mod tests {
                 // its values depend on the stamp so "newest wins" is visible.
                 let age = (rng.next_u64() % 14) as i64 - 2;
                 let stamp = t - age;
-                let values: Vec<f64> = (0..MEASUREMENT_LEN as i64)
+                let values: Vec<f64> = (0..MEASUREMENTS as i64)
                     .map(|j| ((stamp - j) as f64 * 0.3).sin() + 0.01 * stamp as f64)
                     .collect();
                 let packet = (rng.next_f64() < 0.7).then_some(Measurement {

@@ -1,24 +1,23 @@
 //! NpcCompensator: the network delay compensator on the plant side.
 
-use crate::codec::{DecodeError, Decoder, Encoder, Persist};
-use crate::compensator::{Compensator, ControlPacket, Fallback, PACKET_CONTROLS, REPORTED_OUTPUTS};
-use crate::fmi::model::{Events, Layout, LayoutCell, LayoutRef, Model};
-use crate::fmi::variables::{BoolVar, IntVar, RealArray, RealVar, Values};
+use crate::compensator::{Compensator, ControlPacket, Fallback};
 use crate::generator::ParameterError;
-use crate::generator::design::MAX_HORIZON;
+use crate::packet::{self, CONTROLS, MAX_HORIZON, MEASUREMENTS};
+use fmi_export::{Array, Events, LayoutCell, Model, Package, TableBuilder, Values, Var};
+use state_codec::{DecodeError, Decoder, Encoder, Persist};
 
 pub struct Vars {
-    horizon: IntVar,
-    default_control: RealVar,
-    fallback: IntVar,
-    ctrl_stamp: IntVar,
-    ctrl_u: RealArray,
-    y: RealVar,
-    u: RealVar,
-    age: IntVar,
-    starved: BoolVar,
-    meas_stamp: IntVar,
-    meas_y: RealArray,
+    horizon: Var<i32>,
+    default_control: Var<f64>,
+    fallback: Var<i32>,
+    ctrl_stamp: Var<i32>,
+    ctrl_u: Array<f64>,
+    y: Var<f64>,
+    u: Var<f64>,
+    age: Var<i32>,
+    starved: Var<bool>,
+    meas_stamp: Var<i32>,
+    meas_y: Array<f64>,
 }
 
 #[derive(Clone, Debug)]
@@ -29,66 +28,72 @@ pub struct NpcCompensator {
 }
 
 fn control_packet<'a>(v: &Vars, values: &'a Values) -> Option<ControlPacket<'a>> {
-    let stamp = values.integer(v.ctrl_stamp);
-    (stamp != -1).then(|| ControlPacket {
-        stamp: i64::from(stamp),
-        controls: values.reals(v.ctrl_u),
+    packet::received(values.get(v.ctrl_stamp)).map(|stamp| ControlPacket {
+        stamp,
+        controls: values.slice(v.ctrl_u),
     })
 }
 
-const IDENTIFIER: &str = "NpcCompensator";
+impl Model for NpcCompensator {
+    const IDENTIFIER: &'static str = "NpcCompensator";
+    const DESCRIPTION: &'static str = "Network delay compensator of networked predictive control \
+         (Liu et al., IFAC 2005): applies u(t|s) of the newest control packet s (eq. 23) and sends \
+         the measurement packet";
+    const PACKAGE: Package = super::PACKAGE;
+    const EVENTS: &'static str = super::EVENTS;
+    const DEFAULT_STOP_TIME: f64 = super::DEFAULT_STOP_TIME;
+    type Vars = Vars;
+    type ConfigError = ParameterError;
 
-static LAYOUT: LayoutCell<Vars> = LayoutCell::new();
-
-fn build() -> Layout<Vars> {
-    Layout::new(IDENTIFIER, |t| {
-        let horizon = t.integer_parameter(
+    fn declare(t: &mut TableBuilder) -> Vars {
+        t.sample_period(1.0);
+        let horizon = t.parameter(
             "N",
             25,
             "Horizon of the control packets: u[0..N] hold predictions",
         );
         t.range(&horizon, Some(0.0), Some(MAX_HORIZON as f64));
-        let default_control = t.real_parameter(
+        let default_control = t.parameter(
             "uDefault",
             0.0,
             "Control applied by fallback 2, and before any packet",
         );
-        let fallback = t.integer_parameter(
+        let fallback = t.parameter(
             "fallback",
             0,
             "When no prediction covers t: 0 hold the last u, 1 the packet's u[N], 2 uDefault",
         );
         t.range(&fallback, Some(0.0), Some(2.0));
-        let ctrl_stamp = t.integer_input(
+        let ctrl_stamp = t.input(
             "ctrl.stamp",
-            -1,
+            packet::NO_PACKET,
             "Stamp s of the newest control packet received (-1: none)",
         );
-        let ctrl_u = t.real_inputs("ctrl.u", PACKET_CONTROLS, "Control prediction u(s+{i}|s)");
-        let y = t.real_input("y", 0.0, "Plant output y(t)");
-        let u = t.real_output(
+        let ctrl_u = t.inputs("ctrl.u", CONTROLS, 0.0, "Control prediction u(s+{i}|s)");
+        let y = t.input("y", 0.0, "Plant output y(t)");
+        let u = t.output(
             "u",
             "Control applied: u(t|s) of the buffered packet, or the fallback",
             &[&ctrl_stamp, &ctrl_u],
         );
-        let age = t.integer_output(
+        let age = t.output(
             "age",
             "t - s of the buffered packet (-1: none)",
             &[&ctrl_stamp, &ctrl_u],
         );
-        let starved = t.boolean_output(
+        let starved = t.output(
             "starved",
             "No packet yet, or the buffered one is older than N: the fallback is in use",
             &[&ctrl_stamp, &ctrl_u],
         );
-        let meas_stamp = t.integer_output(
+        let meas_stamp = t.output(
             "meas.stamp",
             "Stamp of the measurement packet: the current sample t",
             &[&y],
         );
-        let meas_y = t.real_outputs(
+        let meas_y = t.outputs(
             "meas.y",
-            REPORTED_OUTPUTS,
+            MEASUREMENTS,
             "Measurement y(t-{i}) (0 before the start)",
             &[&y],
         );
@@ -105,33 +110,22 @@ fn build() -> Layout<Vars> {
             meas_stamp,
             meas_y,
         }
-    })
-}
-
-impl Model for NpcCompensator {
-    const IDENTIFIER: &'static str = IDENTIFIER;
-    const DESCRIPTION: &'static str = "Network delay compensator of networked predictive control \
-         (Liu et al., IFAC 2005): applies u(t|s) of the newest control packet s (eq. 23) and sends \
-         the measurement packet";
-    type Vars = Vars;
-
-    fn layout() -> LayoutRef<Vars> {
-        LAYOUT.get(build)
     }
 
-    fn guid() -> &'static str {
-        LAYOUT.guid(build)
+    fn layout_cell() -> &'static LayoutCell<Vars> {
+        static CELL: LayoutCell<Vars> = LayoutCell::new();
+        &CELL
     }
 
     fn configure(v: &Vars, values: &Values) -> Result<Self, ParameterError> {
-        let horizon = values.integer(v.horizon);
+        let horizon = values.get(v.horizon);
         if !(0..=MAX_HORIZON as i32).contains(&horizon) {
             return Err(ParameterError::new(
                 "N",
                 format!("is {horizon}: the horizon must be in 0..={MAX_HORIZON}"),
             ));
         }
-        let code = values.integer(v.fallback);
+        let code = values.get(v.fallback);
         let fallback = Fallback::from_code(code).ok_or_else(|| {
             ParameterError::new(
                 "fallback",
@@ -142,7 +136,7 @@ impl Model for NpcCompensator {
             compensator: Compensator::new(
                 horizon as usize,
                 fallback,
-                values.real(v.default_control),
+                values.get(v.default_control),
             ),
             was_starved: false,
         })
@@ -150,13 +144,13 @@ impl Model for NpcCompensator {
 
     fn evaluate(&mut self, v: &Vars, values: &mut Values) {
         let applied = self.compensator.apply(control_packet(v, values));
-        let y = values.real(v.y);
+        let y = values.get(v.y);
         let stamp = i32::try_from(self.compensator.sample()).unwrap_or(i32::MAX);
-        values.set_real(v.u, applied.control);
-        values.set_integer(v.age, i32::try_from(applied.age).unwrap_or(i32::MAX));
-        values.set_boolean(v.starved, applied.starved);
-        values.set_integer(v.meas_stamp, stamp);
-        self.compensator.measurement(y, values.reals_mut(v.meas_y));
+        values.set(v.u, applied.control);
+        values.set(v.age, i32::try_from(applied.age).unwrap_or(i32::MAX));
+        values.set(v.starved, applied.starved);
+        values.set(v.meas_stamp, stamp);
+        self.compensator.measurement(y, values.slice_mut(v.meas_y));
     }
 
     fn step(&mut self, v: &Vars, values: &Values, events: &mut Events) {
@@ -164,9 +158,9 @@ impl Model for NpcCompensator {
         if let Some(p) = &packet {
             super::note_ignored_packet(events, "control", p.stamp, self.compensator.verdict(p));
         }
-        let starved = values.boolean(v.starved);
+        let starved = values.get(v.starved);
         if starved != self.was_starved {
-            let age = values.integer(v.age);
+            let age = values.get(v.age);
             events.note(|| {
                 if starved {
                     format!("fallback engaged: no prediction for now (packet age {age})")
@@ -176,7 +170,7 @@ impl Model for NpcCompensator {
             });
         }
         self.was_starved = starved;
-        self.compensator.commit(packet, values.real(v.y));
+        self.compensator.commit(packet, values.get(v.y));
     }
 }
 

@@ -1,110 +1,113 @@
 //! NpcGenerator: the control prediction generator on the controller side.
 
-use crate::codec::{DecodeError, Decoder, Encoder, Persist};
-use crate::compensator::PACKET_CONTROLS;
-use crate::fmi::model::{Events, Layout, LayoutCell, LayoutRef, Model};
-use crate::fmi::variables::{IntVar, RealArray, RealVar, Values};
-use crate::generator::design::{COEFFICIENTS, MAX_HORIZON};
+use crate::generator::design::COEFFICIENTS;
 use crate::generator::runtime::MAX_PREVIEW;
-use crate::generator::{
-    ControlPredictionGenerator, Design, MEASUREMENT_LEN, Measurement, ParameterError,
-};
+use crate::generator::{ControlPredictionGenerator, Design, Measurement, ParameterError};
+use crate::packet::{self, CONTROLS, MAX_HORIZON, MEASUREMENTS};
+use fmi_export::{Array, Events, LayoutCell, Model, Package, TableBuilder, Values, Var};
+use state_codec::{DecodeError, Decoder, Encoder, Persist};
 
 pub struct Vars {
-    a: RealArray,
-    b: RealArray,
-    delay: IntVar,
-    c: RealArray,
-    d: RealArray,
-    horizon: IntVar,
-    feedback_delay: IntVar,
-    preview: IntVar,
-    meas_stamp: IntVar,
-    meas_y: RealArray,
-    r: RealVar,
-    ctrl_stamp: IntVar,
-    ctrl_u: RealArray,
+    a: Array<f64>,
+    b: Array<f64>,
+    delay: Var<i32>,
+    c: Array<f64>,
+    d: Array<f64>,
+    horizon: Var<i32>,
+    feedback_delay: Var<i32>,
+    preview: Var<i32>,
+    meas_stamp: Var<i32>,
+    meas_y: Array<f64>,
+    r: Var<f64>,
+    ctrl_stamp: Var<i32>,
+    ctrl_u: Array<f64>,
 }
 
 #[derive(Clone, Debug)]
 pub struct NpcGenerator {
     generator: ControlPredictionGenerator,
     horizon: usize,
-    controls: [f64; PACKET_CONTROLS],
+    controls: [f64; CONTROLS],
 }
 
 fn measurement<'a>(v: &Vars, values: &'a Values) -> Option<Measurement<'a>> {
-    let stamp = values.integer(v.meas_stamp);
-    (stamp != -1).then(|| Measurement {
-        stamp: i64::from(stamp),
-        outputs: values.reals(v.meas_y),
+    packet::received(values.get(v.meas_stamp)).map(|stamp| Measurement {
+        stamp,
+        outputs: values.slice(v.meas_y),
     })
 }
 
-const IDENTIFIER: &str = "NpcGenerator";
+impl Model for NpcGenerator {
+    const IDENTIFIER: &'static str = "NpcGenerator";
+    const DESCRIPTION: &'static str = "Control prediction generator of networked predictive control \
+         (Liu et al., IFAC 2005): each sample, a packet stamped t with the controls u(t|t)..u(t+N|t) \
+         of eq. (21), from a Diophantine output predictor and the nominal controller C u = D e";
+    const PACKAGE: Package = super::PACKAGE;
+    const EVENTS: &'static str = super::EVENTS;
+    const DEFAULT_STOP_TIME: f64 = super::DEFAULT_STOP_TIME;
+    type Vars = Vars;
+    type ConfigError = ParameterError;
 
-static LAYOUT: LayoutCell<Vars> = LayoutCell::new();
-
-fn build() -> Layout<Vars> {
-    Layout::new(IDENTIFIER, |t| {
+    fn declare(t: &mut TableBuilder) -> Vars {
+        t.sample_period(1.0);
         let mut one = [0.0; COEFFICIENTS];
         one[0] = 1.0;
         let zero = [0.0; COEFFICIENTS];
-        let a = t.real_parameters(
+        let a = t.parameters(
             "A",
             &one,
             "Predictor model: coefficient of z^-{i} in A(z^-1)",
         );
-        let b = t.real_parameters(
+        let b = t.parameters(
             "B",
             &zero,
             "Predictor model: coefficient of z^-{i} in B(z^-1)",
         );
-        let delay = t.integer_parameter("delay", 1, "Predictor model: plant delay d >= 1");
+        let delay = t.parameter("delay", 1, "Predictor model: plant delay d >= 1");
         t.range(&delay, Some(1.0), None);
-        let c = t.real_parameters(
+        let c = t.parameters(
             "C",
             &one,
             "Nominal controller C u(t) = D e(t+d): coefficient of z^-{i} in C(z^-1)",
         );
-        let d = t.real_parameters(
+        let d = t.parameters(
             "D",
             &zero,
             "Nominal controller C u(t) = D e(t+d): coefficient of z^-{i} in D(z^-1)",
         );
-        let horizon = t.integer_parameter(
+        let horizon = t.parameter(
             "N",
             25,
             "Horizon: a packet holds u(t|t)..u(t+N|t); the largest forward delay compensated",
         );
         t.range(&horizon, Some(0.0), Some(MAX_HORIZON as f64));
-        let feedback_delay = t.integer_parameter(
+        let feedback_delay = t.parameter(
             "feedbackDelay",
             0,
             "Backward delay f: the predictor uses y(t-f) and predicts later outputs",
         );
         t.range(&feedback_delay, Some(0.0), None);
-        let preview = t.integer_parameter(
+        let preview = t.parameter(
             "preview",
             0,
             "The input r at sample t is the reference for sample t + preview",
         );
         t.range(&preview, Some(0.0), Some(MAX_PREVIEW as f64));
-        let meas_stamp = t.integer_input(
+        let meas_stamp = t.input(
             "meas.stamp",
-            -1,
+            packet::NO_PACKET,
             "Stamp s of the newest measurement packet received (-1: none)",
         );
-        let meas_y = t.real_inputs("meas.y", MEASUREMENT_LEN, "Measurement y(s-{i})");
-        let r = t.real_input("r", 0.0, "Reference r(t + preview)");
-        let ctrl_stamp = t.integer_output(
+        let meas_y = t.inputs("meas.y", MEASUREMENTS, 0.0, "Measurement y(s-{i})");
+        let r = t.input("r", 0.0, "Reference r(t + preview)");
+        let ctrl_stamp = t.output(
             "ctrl.stamp",
             "Stamp of the control packet: the current sample t",
             &[&meas_stamp, &meas_y, &r],
         );
-        let ctrl_u = t.real_outputs(
+        let ctrl_u = t.outputs(
             "ctrl.u",
-            PACKET_CONTROLS,
+            CONTROLS,
             "Control prediction u(t+{i}|t) (0 beyond N)",
             &[&meas_stamp, &meas_y, &r],
         );
@@ -123,35 +126,24 @@ fn build() -> Layout<Vars> {
             ctrl_stamp,
             ctrl_u,
         }
-    })
-}
-
-impl Model for NpcGenerator {
-    const IDENTIFIER: &'static str = IDENTIFIER;
-    const DESCRIPTION: &'static str = "Control prediction generator of networked predictive control \
-         (Liu et al., IFAC 2005): each sample, a packet stamped t with the controls u(t|t)..u(t+N|t) \
-         of eq. (21), from a Diophantine output predictor and the nominal controller C u = D e";
-    type Vars = Vars;
-
-    fn layout() -> LayoutRef<Vars> {
-        LAYOUT.get(build)
     }
 
-    fn guid() -> &'static str {
-        LAYOUT.guid(build)
+    fn layout_cell() -> &'static LayoutCell<Vars> {
+        static CELL: LayoutCell<Vars> = LayoutCell::new();
+        &CELL
     }
 
     fn configure(v: &Vars, values: &Values) -> Result<Self, ParameterError> {
         let design = Design::new(
-            values.reals(v.a),
-            values.reals(v.b),
-            i64::from(values.integer(v.delay)),
-            values.reals(v.c),
-            values.reals(v.d),
-            i64::from(values.integer(v.horizon)),
-            i64::from(values.integer(v.feedback_delay)),
+            values.slice(v.a),
+            values.slice(v.b),
+            i64::from(values.get(v.delay)),
+            values.slice(v.c),
+            values.slice(v.d),
+            i64::from(values.get(v.horizon)),
+            i64::from(values.get(v.feedback_delay)),
         )?;
-        let preview = values.integer(v.preview);
+        let preview = values.get(v.preview);
         if !(0..=MAX_PREVIEW as i32).contains(&preview) {
             return Err(ParameterError::new(
                 "preview",
@@ -161,17 +153,17 @@ impl Model for NpcGenerator {
         Ok(NpcGenerator {
             generator: ControlPredictionGenerator::new(&design, preview as usize),
             horizon: design.horizon(),
-            controls: [0.0; PACKET_CONTROLS],
+            controls: [0.0; CONTROLS],
         })
     }
 
     fn evaluate(&mut self, v: &Vars, values: &mut Values) {
-        let reference = values.real(v.r);
+        let reference = values.get(v.r);
         self.generator
             .predict(measurement(v, values), reference, &mut self.controls);
         let stamp = i32::try_from(self.generator.sample()).unwrap_or(i32::MAX);
-        values.set_integer(v.ctrl_stamp, stamp);
-        let out = values.reals_mut(v.ctrl_u);
+        values.set(v.ctrl_stamp, stamp);
+        let out = values.slice_mut(v.ctrl_u);
         out[..=self.horizon].copy_from_slice(&self.controls[..=self.horizon]);
         out[self.horizon + 1..].fill(0.0);
     }
@@ -181,8 +173,8 @@ impl Model for NpcGenerator {
         if let Some(p) = &packet {
             super::note_ignored_packet(events, "measurement", p.stamp, self.generator.verdict(p));
         }
-        let control_now = values.reals(v.ctrl_u)[0];
-        self.generator.commit(packet, values.real(v.r), control_now);
+        let control_now = values.slice(v.ctrl_u)[0];
+        self.generator.commit(packet, values.get(v.r), control_now);
     }
 }
 

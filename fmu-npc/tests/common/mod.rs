@@ -2,11 +2,11 @@
 //! exported functions call), and wires the paper's loop of eq. (27).
 #![allow(dead_code)]
 
-use fmu_npc::fmi::instance::{Fmu, Logger};
-use fmu_npc::fmi::model::Model;
-use fmu_npc::fmi::status::LogStatus;
-use fmu_npc::fmi::variables::Table;
-use fmu_npc::models::{ArxPlant, NetworkDelay, NpcCompensator, NpcGenerator, instantiate};
+use fmi_abi::LogStatus;
+use fmi_export::fmi2::Fmu;
+use fmi_export::variables::Table;
+use fmi_export::{Logger, Model, ModelEntry, registry};
+use fmu_npc::models::{ArxPlant, MODELS, NetworkDelay, NpcCompensator, NpcGenerator};
 use std::sync::{Arc, Mutex};
 
 /// Collects every message an instance logs.
@@ -43,14 +43,17 @@ pub struct Unit {
 
 impl Unit {
     pub fn new<M: Model>(name: &str) -> Self {
+        let entry = registry::by_identifier(&MODELS, M::IDENTIFIER)
+            .unwrap_or_else(|| panic!("{} is not in the registry", M::IDENTIFIER));
+        Self::of(entry, name)
+    }
+
+    /// An instance of the registry's model `entry`.
+    pub fn of(entry: &ModelEntry, name: &str) -> Self {
         let messages = Messages::default();
-        let fmu = match instantiate(M::guid(), name, Box::new(messages.clone()), false) {
-            Ok(f) => f,
-            Err(_) => panic!("the model's own GUID is known"),
-        };
         Unit {
-            fmu,
-            table: M::layout().table.clone(),
+            fmu: (entry.instantiate_fmi2)(name, Box::new(messages.clone()), false),
+            table: (entry.table)(),
             messages,
         }
     }

@@ -5,42 +5,17 @@
 //! What leaves this module is safe: [`Binary`] and [`Component`] take Rust
 //! slices and strings, check their lengths, and return the raw `fmi2Status`
 //! codes for the caller to interpret.
-#![allow(non_camel_case_types)]
+#![allow(unsafe_code)]
 
 use super::log::LogBook;
-use std::ffi::{CStr, CString, c_char, c_int, c_uint, c_void};
+use std::ffi::{CStr, CString, c_char, c_int, c_void};
 use std::mem::ManuallyDrop;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::Path;
 use std::ptr::{self, NonNull};
 use std::sync::Arc;
 
-type fmi2Component = *mut c_void;
-type fmi2FMUstate = *mut c_void;
-type fmi2ValueReference = c_uint;
-type fmi2Real = f64;
-type fmi2Integer = c_int;
-type fmi2Boolean = c_int;
-type fmi2String = *const c_char;
-type fmi2Byte = c_char;
-type fmi2Status = c_int;
-type fmi2Type = c_int;
-
-/// fmi2CoSimulation in the fmi2Type enumeration.
-const FMI2_COSIMULATION: fmi2Type = 1;
-
-type fmi2CallbackLogger =
-    unsafe extern "C" fn(*mut c_void, fmi2String, fmi2Status, fmi2String, fmi2String, ...);
-
-/// fmi2CallbackFunctions, field for field.
-#[repr(C)]
-struct CallbackFunctions {
-    logger: Option<fmi2CallbackLogger>,
-    allocate_memory: Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>,
-    free_memory: Option<unsafe extern "C" fn(*mut c_void)>,
-    step_finished: Option<unsafe extern "C" fn(*mut c_void, fmi2Status)>,
-    component_environment: *mut c_void,
-}
+use fmi_abi::fmi2::*;
 
 // The C half, compiled by build.rs from callbacks.c.
 // SAFETY: these declarations repeat callbacks.c's definitions exactly.
@@ -117,27 +92,24 @@ extern "C" fn log_sink(
     }));
 }
 
+/// The shapes the table's functions share; passing a table entry where one
+/// of these is expected checks that the two spell the same signature.
 type Transition = unsafe extern "C" fn(fmi2Component) -> fmi2Status;
 type Get<T> =
     unsafe extern "C" fn(fmi2Component, *const fmi2ValueReference, usize, *mut T) -> fmi2Status;
 type Set<T> =
     unsafe extern "C" fn(fmi2Component, *const fmi2ValueReference, usize, *const T) -> fmi2Status;
 
-/// Declares the function table: the functions the harness calls are kept;
-/// the others of the 34 are looked up only, so a binary without one of them
-/// is refused at load time like any other incomplete binary.
+/// Declares the function table: the functions the harness calls, each with
+/// the signature `fmi_abi::fmi2` gives it. All 34 functions are looked up,
+/// so a binary without one of them is refused at load time like any other
+/// incomplete binary.
 macro_rules! function_table {
-    (
-        called { $($called:ident: $ty:ty,)* }
-        looked_up { $($checked:ident,)* }
-    ) => {
+    ($($called:ident: $ty:ty,)*) => {
         #[allow(non_snake_case)]
         struct Functions {
             $($called: $ty,)*
         }
-
-        /// All 34 function names of FMI 2.0 for Co-Simulation.
-        const FUNCTION_NAMES: [&str; 34] = [$(stringify!($called),)* $(stringify!($checked),)*];
 
         impl Functions {
             /// The table, or the names of the functions `library` lacks.
@@ -168,63 +140,31 @@ macro_rules! function_table {
 }
 
 function_table! {
-    called {
-        fmi2GetTypesPlatform: unsafe extern "C" fn() -> *const c_char,
-        fmi2GetVersion: unsafe extern "C" fn() -> *const c_char,
-        fmi2SetDebugLogging:
-            unsafe extern "C" fn(fmi2Component, fmi2Boolean, usize, *const fmi2String) -> fmi2Status,
-        fmi2Instantiate: unsafe extern "C" fn(
-            fmi2String,
-            fmi2Type,
-            fmi2String,
-            fmi2String,
-            *const CallbackFunctions,
-            fmi2Boolean,
-            fmi2Boolean,
-        ) -> fmi2Component,
-        fmi2FreeInstance: unsafe extern "C" fn(fmi2Component),
-        fmi2SetupExperiment: unsafe extern "C" fn(
-            fmi2Component,
-            fmi2Boolean,
-            fmi2Real,
-            fmi2Real,
-            fmi2Boolean,
-            fmi2Real,
-        ) -> fmi2Status,
-        fmi2EnterInitializationMode: Transition,
-        fmi2ExitInitializationMode: Transition,
-        fmi2Terminate: Transition,
-        fmi2Reset: Transition,
-        fmi2GetReal: Get<fmi2Real>,
-        fmi2GetInteger: Get<fmi2Integer>,
-        fmi2GetBoolean: Get<fmi2Boolean>,
-        fmi2GetString: Get<fmi2String>,
-        fmi2SetReal: Set<fmi2Real>,
-        fmi2SetInteger: Set<fmi2Integer>,
-        fmi2SetBoolean: Set<fmi2Boolean>,
-        fmi2SetString: Set<fmi2String>,
-        fmi2GetFMUstate: unsafe extern "C" fn(fmi2Component, *mut fmi2FMUstate) -> fmi2Status,
-        fmi2SetFMUstate: unsafe extern "C" fn(fmi2Component, fmi2FMUstate) -> fmi2Status,
-        fmi2FreeFMUstate: unsafe extern "C" fn(fmi2Component, *mut fmi2FMUstate) -> fmi2Status,
-        fmi2SerializedFMUstateSize:
-            unsafe extern "C" fn(fmi2Component, fmi2FMUstate, *mut usize) -> fmi2Status,
-        fmi2SerializeFMUstate:
-            unsafe extern "C" fn(fmi2Component, fmi2FMUstate, *mut fmi2Byte, usize) -> fmi2Status,
-        fmi2DeSerializeFMUstate:
-            unsafe extern "C" fn(fmi2Component, *const fmi2Byte, usize, *mut fmi2FMUstate) -> fmi2Status,
-        fmi2DoStep: unsafe extern "C" fn(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean) -> fmi2Status,
-    }
-    looked_up {
-        fmi2GetDirectionalDerivative,
-        fmi2SetRealInputDerivatives,
-        fmi2GetRealOutputDerivatives,
-        fmi2CancelStep,
-        fmi2GetStatus,
-        fmi2GetRealStatus,
-        fmi2GetIntegerStatus,
-        fmi2GetBooleanStatus,
-        fmi2GetStringStatus,
-    }
+    fmi2GetTypesPlatform: fmi2GetTypesPlatformTYPE,
+    fmi2GetVersion: fmi2GetVersionTYPE,
+    fmi2SetDebugLogging: fmi2SetDebugLoggingTYPE,
+    fmi2Instantiate: fmi2InstantiateTYPE,
+    fmi2FreeInstance: fmi2FreeInstanceTYPE,
+    fmi2SetupExperiment: fmi2SetupExperimentTYPE,
+    fmi2EnterInitializationMode: fmi2EnterInitializationModeTYPE,
+    fmi2ExitInitializationMode: fmi2ExitInitializationModeTYPE,
+    fmi2Terminate: fmi2TerminateTYPE,
+    fmi2Reset: fmi2ResetTYPE,
+    fmi2GetReal: fmi2GetRealTYPE,
+    fmi2GetInteger: fmi2GetIntegerTYPE,
+    fmi2GetBoolean: fmi2GetBooleanTYPE,
+    fmi2GetString: fmi2GetStringTYPE,
+    fmi2SetReal: fmi2SetRealTYPE,
+    fmi2SetInteger: fmi2SetIntegerTYPE,
+    fmi2SetBoolean: fmi2SetBooleanTYPE,
+    fmi2SetString: fmi2SetStringTYPE,
+    fmi2GetFMUstate: fmi2GetFMUstateTYPE,
+    fmi2SetFMUstate: fmi2SetFMUstateTYPE,
+    fmi2FreeFMUstate: fmi2FreeFMUstateTYPE,
+    fmi2SerializedFMUstateSize: fmi2SerializedFMUstateSizeTYPE,
+    fmi2SerializeFMUstate: fmi2SerializeFMUstateTYPE,
+    fmi2DeSerializeFMUstate: fmi2DeSerializeFMUstateTYPE,
+    fmi2DoStep: fmi2DoStepTYPE,
 }
 
 /// Why a binary cannot be used.
@@ -318,7 +258,7 @@ pub struct Component {
 struct Kept {
     binary: Arc<Binary>,
     /// Boxed: the FMU holds pointers to them.
-    _callbacks: Box<CallbackFunctions>,
+    _callbacks: Box<fmi2CallbackFunctions>,
     _environment: Box<Environment>,
     _args: InstantiateArgs,
 }
@@ -346,12 +286,12 @@ impl Component {
             sink: log_sink,
             book,
         });
-        let callbacks = Box::new(CallbackFunctions {
+        let callbacks = Box::new(fmi2CallbackFunctions {
             logger: Some(harness_fmi2_logger),
-            allocate_memory: Some(harness_fmi2_allocate),
-            free_memory: Some(harness_fmi2_free),
-            step_finished: None,
-            component_environment: &mut *environment as *mut Environment as *mut c_void,
+            allocateMemory: Some(harness_fmi2_allocate),
+            freeMemory: Some(harness_fmi2_free),
+            stepFinished: None,
+            componentEnvironment: &mut *environment as *mut Environment as *mut c_void,
         });
         // SAFETY: the strings are NUL-terminated, and they, the callbacks and
         // the environment stay where they are until the instance is freed

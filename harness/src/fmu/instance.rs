@@ -5,7 +5,8 @@ use super::Unpacked;
 use super::description::ModelDescription;
 use super::ffi::{Component, InstantiateArgs, StateId};
 use super::log::{LogBook, LogRecord};
-use fmu_npc::fmi::status::{Fmi2Error, Fmi2Res};
+use fmi_abi::status::result_of;
+use fmi_abi::{Fmi2Error, Fmi2Res};
 use std::ffi::{CStr, CString, c_int};
 use std::fmt;
 use std::sync::atomic::AtomicBool;
@@ -139,20 +140,12 @@ impl CallError {
     }
 }
 
-fn error_name(e: Fmi2Error) -> &'static str {
-    match e {
-        Fmi2Error::Discard => "fmi2Discard",
-        Fmi2Error::Error => "fmi2Error",
-        Fmi2Error::Fatal => "fmi2Fatal",
-    }
-}
-
 impl fmt::Display for CallError {
     /// `instance 'gen': fmi2DoStep returned fmi2Error: <the FMU's messages>`.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "instance '{}': {} ", self.instance, self.function)?;
         match &self.failure {
-            Failure::Status(s) => write!(f, "returned {}", error_name(*s))?,
+            Failure::Status(s) => write!(f, "returned {}", s.name())?,
             Failure::InvalidStatus(code) => {
                 write!(f, "returned {code}, which is no fmi2Status (0..4)")?
             }
@@ -277,13 +270,10 @@ impl Instance {
         code: c_int,
         mark: usize,
     ) -> Result<Fmi2Res, CallError> {
-        let failure = match code {
-            0 => return Ok(Fmi2Res::Ok),
-            1 => return Ok(Fmi2Res::Warning),
-            2 => Failure::Status(Fmi2Error::Discard),
-            3 => Failure::Status(Fmi2Error::Error),
-            4 => Failure::Status(Fmi2Error::Fatal),
-            other => Failure::InvalidStatus(other),
+        let failure = match result_of(code) {
+            Some(Ok(res)) => return Ok(res),
+            Some(Err(e)) => Failure::Status(e),
+            None => Failure::InvalidStatus(code),
         };
         Err(self.error(function, failure, mark))
     }

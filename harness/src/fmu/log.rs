@@ -1,7 +1,7 @@
 //! The messages FMUs send through fmi2CallbackLogger: kept per instance, and
 //! echoed on standard error as far as [`set_echo`] asks.
 
-use fmu_npc::fmi::status::LogStatus;
+use fmi_abi::LogStatus;
 use std::sync::atomic::{AtomicU8, AtomicUsize, Ordering};
 use std::sync::{Mutex, PoisonError};
 
@@ -40,30 +40,6 @@ fn echoes(status: LogStatus) -> bool {
     echo == Echo::Everything as u8 || (echo == Echo::Problems as u8 && status != LogStatus::Ok)
 }
 
-/// The standard's name of a status: `fmi2OK`, `fmi2Warning`, ...
-pub fn status_name(status: LogStatus) -> &'static str {
-    match status {
-        LogStatus::Ok => "fmi2OK",
-        LogStatus::Warning => "fmi2Warning",
-        LogStatus::Discard => "fmi2Discard",
-        LogStatus::Error => "fmi2Error",
-        LogStatus::Fatal => "fmi2Fatal",
-    }
-}
-
-/// The `fmi2Status` for code `code` (fmi2OK = 0 ... fmi2Fatal = 4).
-pub fn log_status(code: i32) -> Option<LogStatus> {
-    [
-        LogStatus::Ok,
-        LogStatus::Warning,
-        LogStatus::Discard,
-        LogStatus::Error,
-        LogStatus::Fatal,
-    ]
-    .into_iter()
-    .find(|s| s.code() == code)
-}
-
 /// The log of one instance; the logger callback writes to it from whatever
 /// thread the FMU calls it on.
 #[derive(Debug)]
@@ -93,7 +69,7 @@ impl LogBook {
     /// (`None` for NULL); a status code outside 0..=4 is kept as an error
     /// whose text names the code.
     pub fn record(&self, instance: Option<&str>, code: i32, category: &str, message: String) {
-        let (status, message) = match log_status(code) {
+        let (status, message) = match LogStatus::from_code(code) {
             Some(status) => (status, message),
             None => (
                 LogStatus::Error,
@@ -110,7 +86,7 @@ impl LogBook {
             eprintln!(
                 "[fmu] instance '{}' {} [{}]: {}",
                 record.instance,
-                status_name(status),
+                status.name(),
                 record.category,
                 record.message
             );
@@ -146,11 +122,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn status_codes_round_trip_and_unknown_codes_are_kept_as_errors() {
-        for code in 0..=4 {
-            assert_eq!(log_status(code).map(LogStatus::code), Some(code));
-        }
-        assert_eq!(log_status(5), None);
+    fn records_keep_the_instance_and_unknown_codes_are_kept_as_errors() {
         let book = LogBook::new("inst");
         book.record(None, 0, "logCalls", "first".into());
         let mark = book.len();

@@ -38,18 +38,21 @@ pub use description::{
     Causality, CoSimulation, DefaultExperiment, Dependencies, DescriptionError, Initial,
     ModelDescription, NamingConvention, ScalarVariable, Unknown, Variability, VariableType,
 };
-pub use fmu_npc::fmi::status::{Fmi2Error, Fmi2Res, LogStatus};
+pub use fmi_abi::{Fmi2Error, Fmi2Res, LogStatus};
 pub use instance::{CallError, Failure, Instance, State};
 pub use log::{Echo, LogRecord, set_echo};
 
-use crate::pack::PLATFORM;
 use archive::MODEL_DESCRIPTION;
 use ffi::{Binary, LoadError};
+use fmi_abi::fmi2;
 use std::fmt;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::AtomicUsize;
 use tempfile::TempDir;
+
+/// The FMI platform folder of binaries this build can load.
+pub const PLATFORM: &str = "linux64";
 
 /// An opened FMU: its unpacked files, model description and loaded binary.
 /// Instances keep what they need alive, so an `Fmu` may be dropped before
@@ -121,10 +124,15 @@ impl Fmu {
             },
         })?;
         let reported = [
-            ("fmi2GetVersion", loaded.version(), "2.0"),
-            ("fmi2GetTypesPlatform", loaded.types_platform(), "default"),
+            ("fmi2GetVersion", loaded.version(), fmi2::VERSION),
+            (
+                "fmi2GetTypesPlatform",
+                loaded.types_platform(),
+                fmi2::TYPES_PLATFORM,
+            ),
         ];
         for (function, found, expected) in reported {
+            let expected = expected.to_str().expect("the standard's strings are ASCII");
             if found.as_deref() != Some(expected) {
                 return Err(ImportError::Binary {
                     fmu,

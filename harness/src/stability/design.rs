@@ -1,8 +1,8 @@
 //! The generator design from NpcGenerator parameter values, and the delay
 //! ranges of the command line.
 
-use fmu_npc::fmi::model::Model;
-use fmu_npc::fmi::variables::{Causality, Kind, Start, Variable};
+use fmi_export::Model;
+use fmi_export::variables::{Causality, Kind, Start, Variable};
 use fmu_npc::generator::Design;
 use fmu_npc::models::NpcGenerator;
 

@@ -23,7 +23,10 @@ pub mod design;
 pub mod plot;
 pub mod sdp;
 
+use crate::ssp;
+use fmi_export::Model;
 use fmu_npc::generator::Design;
+use fmu_npc::models::NpcGenerator;
 use fmu_npc::stability::exact::LoopModel;
 use fmu_npc::stability::grid::polynomial_roots;
 use fmu_npc::stability::switched::{NormBound, paper_model, spectral_radius};
@@ -31,9 +34,10 @@ use fmu_npc::stability::{Cycle, DelayPolynomials, GridPoint, SwitchedSystem, fix
 use indicatif::{ProgressBar, ProgressStyle};
 use nalgebra::Complex;
 use sdp::{Bound, Lyapunov};
+use std::collections::HashMap;
 use std::fmt::Write as _;
 use std::io::{IsTerminal, Write};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// What `harness stability` was asked to do.
 #[derive(Clone, Debug)]
@@ -49,6 +53,55 @@ pub struct Options {
     /// Random forward delays in 0..=K.
     pub random: Option<usize>,
     pub threads: usize,
+}
+
+/// The parameter values bound to the generator component of `system`.
+pub fn generator_bindings(
+    system: &Path,
+    generator: Option<&str>,
+) -> Result<HashMap<String, String>, String> {
+    let system = ssp::load(system).map_err(|e| e.to_string())?;
+    let component = match generator {
+        Some(name) => system
+            .components
+            .iter()
+            .find(|c| c.name == name)
+            .ok_or_else(|| format!("{}: no component '{name}'", system.source.display()))?,
+        None => {
+            let mut generators = Vec::new();
+            for c in &system.components {
+                let fmu = crate::fmu::Fmu::open(&c.source).map_err(|e| e.to_string())?;
+                if fmu.description().co_simulation.model_identifier == NpcGenerator::IDENTIFIER {
+                    generators.push(c);
+                }
+            }
+            match generators[..] {
+                [only] => only,
+                _ => {
+                    let names: Vec<&str> = generators.iter().map(|c| c.name.as_str()).collect();
+                    return Err(format!(
+                        "{}: {} NpcGenerator components ({}); name one with --generator",
+                        system.source.display(),
+                        names.len(),
+                        names.join(", ")
+                    ));
+                }
+            }
+        }
+    };
+    Ok(component
+        .parameters
+        .iter()
+        .map(|p| {
+            let text = match &p.value {
+                ssp::Value::Real(x) => x.to_string(),
+                ssp::Value::Integer(x) => x.to_string(),
+                ssp::Value::Boolean(x) => x.to_string(),
+                ssp::Value::String(x) => x.clone(),
+            };
+            (p.name.clone(), text)
+        })
+        .collect())
 }
 
 /// Largest KKT dimension ([`sdp::kkt_dimension`]) an SDP is attempted

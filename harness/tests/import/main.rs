@@ -5,6 +5,7 @@
 //! One test binary, so the FMUs are packed once (see `common::fmus`).
 
 mod common;
+mod descriptions;
 mod errors;
 mod foreign;
 mod our_fmus;

@@ -1,55 +1,25 @@
-//! The FMI 2.0 C interface: all 34 common and co-simulation functions, the
-//! C types written out by hand, and every `unsafe` block of the crate.
+//! The FMI 2.0 C interface: all 34 common and co-simulation functions, and
+//! every `unsafe` block of the crate.
 //!
 //! Each function checks its pointers, turns them into safe slices and strings,
 //! and hands over to the instance; a panic is caught here, logged, and turns
-//! the instance fatal.
-#![allow(non_camel_case_types, non_snake_case)]
+//! the instance fatal. The functions here have the C signatures but Rust
+//! linkage: the crate that lists the models exports them as C symbols with
+//! [`export_fmi2!`](crate::export_fmi2), which checks every signature
+//! against the shared types of `fmi_abi::fmi2`.
+#![allow(non_snake_case, unsafe_code, clippy::missing_safety_doc)]
 
-use super::instance::{Fmu, Function, Logger, StatusKind};
-use super::status::{Fmi2Error, Fmi2Res, Fmi2Result, LogStatus, status_code};
-use crate::models;
+use super::instance::Fmu;
+use super::state_machine::{Function, StatusKind};
+use crate::log::Logger;
+use crate::registry::{self, ModelEntry};
+use fmi_abi::fmi2::*;
+use fmi_abi::status::status_code;
+use fmi_abi::{Fmi2Error, Fmi2Res, Fmi2Result, LogStatus};
 use std::any::Any;
-use std::ffi::{CStr, CString, c_char, c_int, c_uint, c_void};
+use std::ffi::{CStr, CString, c_char};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::ptr;
-
-pub type fmi2Component = *mut c_void;
-pub type fmi2ComponentEnvironment = *mut c_void;
-pub type fmi2FMUstate = *mut c_void;
-pub type fmi2ValueReference = c_uint;
-pub type fmi2Real = f64;
-pub type fmi2Integer = c_int;
-pub type fmi2Boolean = c_int;
-pub type fmi2String = *const c_char;
-pub type fmi2Byte = c_char;
-pub type fmi2Status = c_int;
-pub type fmi2Type = c_int;
-pub type fmi2StatusKind = c_int;
-
-/// fmi2CoSimulation in the fmi2Type enumeration.
-const FMI2_COSIMULATION: fmi2Type = 1;
-
-pub type fmi2CallbackLogger = unsafe extern "C" fn(
-    fmi2ComponentEnvironment,
-    fmi2String,
-    fmi2Status,
-    fmi2String,
-    fmi2String,
-    ...
-);
-pub type fmi2CallbackAllocateMemory = unsafe extern "C" fn(usize, usize) -> *mut c_void;
-pub type fmi2CallbackFreeMemory = unsafe extern "C" fn(*mut c_void);
-pub type fmi2StepFinished = unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2Status);
-
-#[repr(C)]
-pub struct fmi2CallbackFunctions {
-    pub logger: Option<fmi2CallbackLogger>,
-    pub allocateMemory: Option<fmi2CallbackAllocateMemory>,
-    pub freeMemory: Option<fmi2CallbackFreeMemory>,
-    pub stepFinished: Option<fmi2StepFinished>,
-    pub componentEnvironment: fmi2ComponentEnvironment,
-}
 
 /// The most values one call may name; more is taken for a corrupt count.
 const MAX_VALUES: usize = 1 << 24;
@@ -224,20 +194,17 @@ fn write<T>(fmu: &mut dyn Fmu, f: Function, what: &str, ptr: *mut T, value: T) -
 // Inquire version numbers and set debug logging
 // ---------------------------------------------------------------------------
 
-#[unsafe(no_mangle)]
-pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
-    c"default".as_ptr()
+pub fn fmi2GetTypesPlatform() -> *const c_char {
+    TYPES_PLATFORM.as_ptr()
 }
 
-#[unsafe(no_mangle)]
-pub extern "C" fn fmi2GetVersion() -> *const c_char {
-    c"2.0".as_ptr()
+pub fn fmi2GetVersion() -> *const c_char {
+    VERSION.as_ptr()
 }
 
 /// # Safety
 /// `c` is a live component; `categories` holds `n` C strings.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetDebugLogging(
+pub unsafe fn fmi2SetDebugLogging(
     c: fmi2Component,
     loggingOn: fmi2Boolean,
     n: usize,
@@ -259,10 +226,13 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
 // Creation and destruction of instances
 // ---------------------------------------------------------------------------
 
+/// fmi2Instantiate of one of `models`, chosen by the GUID.
+///
 /// # Safety
 /// Strings are NULL or NUL-terminated; `functions` is NULL or a valid struct.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2Instantiate(
+#[allow(clippy::too_many_arguments)]
+pub unsafe fn fmi2Instantiate(
+    models: &[ModelEntry],
     instanceName: fmi2String,
     fmuType: fmi2Type,
     fmuGUID: fmi2String,
@@ -273,6 +243,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
 ) -> fmi2Component {
     let made = catch_unwind(|| {
         instantiate(
+            models,
             instanceName,
             fmuType,
             fmuGUID,
@@ -301,6 +272,7 @@ fn optional_text<'a>(s: fmi2String) -> Result<Option<&'a str>, ()> {
 }
 
 fn instantiate(
+    models: &[ModelEntry],
     name: fmi2String,
     fmu_type: fmi2Type,
     guid: fmi2String,
@@ -361,15 +333,18 @@ fn instantiate(
         Err(()) => return refuse(&logger, "fmuResourceLocation is not valid UTF-8"),
         _ => {}
     }
-    match models::instantiate(guid, instance_name, Box::new(logger), logging_on != 0) {
-        Ok(fmu) => Box::into_raw(Box::new(Component {
-            fmu,
-            strings: Vec::new(),
-        })) as fmi2Component,
-        Err(logger) => {
-            let known: Vec<String> = models::identities()
+    match registry::by_guid(models, guid) {
+        Some(model) => {
+            let fmu = (model.instantiate_fmi2)(instance_name, Box::new(logger), logging_on != 0);
+            Box::into_raw(Box::new(Component {
+                fmu,
+                strings: Vec::new(),
+            })) as fmi2Component
+        }
+        None => {
+            let known: Vec<String> = models
                 .iter()
-                .map(|(id, g)| format!("{id} {g}"))
+                .map(|m| format!("{} {}", m.identifier, (m.guid)()))
                 .collect();
             logger.log(
                 LogStatus::Error,
@@ -387,8 +362,7 @@ fn instantiate(
 
 /// # Safety
 /// `c` is NULL or a live component, not used afterwards.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
+pub unsafe fn fmi2FreeInstance(c: fmi2Component) {
     if c.is_null() {
         return;
     }
@@ -412,8 +386,7 @@ pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
 
 /// # Safety
 /// `c` is a live component.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetupExperiment(
+pub unsafe fn fmi2SetupExperiment(
     c: fmi2Component,
     _toleranceDefined: fmi2Boolean,
     _tolerance: fmi2Real,
@@ -429,8 +402,7 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
 
 /// # Safety
 /// `c` is a live component.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
+pub unsafe fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
     with_component(c, Function::EnterInitializationMode, |comp| {
         comp.fmu.enter_initialization_mode()
     })
@@ -438,8 +410,7 @@ pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2St
 
 /// # Safety
 /// `c` is a live component.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
+pub unsafe fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
     with_component(c, Function::ExitInitializationMode, |comp| {
         comp.fmu.exit_initialization_mode()
     })
@@ -447,15 +418,13 @@ pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Sta
 
 /// # Safety
 /// `c` is a live component.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
+pub unsafe fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
     with_component(c, Function::Terminate, |comp| comp.fmu.terminate())
 }
 
 /// # Safety
 /// `c` is a live component.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
+pub unsafe fn fmi2Reset(c: fmi2Component) -> fmi2Status {
     with_component(c, Function::Reset, |comp| comp.fmu.reset())
 }
 
@@ -465,8 +434,7 @@ pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
 
 /// # Safety
 /// `c` is a live component; `vr` and `value` hold `nvr` elements.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetReal(
+pub unsafe fn fmi2GetReal(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
@@ -483,8 +451,7 @@ pub unsafe extern "C" fn fmi2GetReal(
 
 /// # Safety
 /// `c` is a live component; `vr` and `value` hold `nvr` elements.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetInteger(
+pub unsafe fn fmi2GetInteger(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
@@ -501,8 +468,7 @@ pub unsafe extern "C" fn fmi2GetInteger(
 
 /// # Safety
 /// `c` is a live component; `vr` and `value` hold `nvr` elements.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetBoolean(
+pub unsafe fn fmi2GetBoolean(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
@@ -520,8 +486,7 @@ pub unsafe extern "C" fn fmi2GetBoolean(
 /// # Safety
 /// `c` is a live component; `vr` and `value` hold `nvr` elements. The strings
 /// returned stay valid until the next fmi2GetString on this instance.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetString(
+pub unsafe fn fmi2GetString(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
@@ -544,8 +509,7 @@ pub unsafe extern "C" fn fmi2GetString(
 
 /// # Safety
 /// `c` is a live component; `vr` and `value` hold `nvr` elements.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetReal(
+pub unsafe fn fmi2SetReal(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
@@ -562,8 +526,7 @@ pub unsafe extern "C" fn fmi2SetReal(
 
 /// # Safety
 /// `c` is a live component; `vr` and `value` hold `nvr` elements.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetInteger(
+pub unsafe fn fmi2SetInteger(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
@@ -580,8 +543,7 @@ pub unsafe extern "C" fn fmi2SetInteger(
 
 /// # Safety
 /// `c` is a live component; `vr` and `value` hold `nvr` elements.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetBoolean(
+pub unsafe fn fmi2SetBoolean(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
@@ -598,8 +560,7 @@ pub unsafe extern "C" fn fmi2SetBoolean(
 
 /// # Safety
 /// `c` is a live component; `vr` and `value` hold `nvr` elements.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetString(
+pub unsafe fn fmi2SetString(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
@@ -624,8 +585,7 @@ pub unsafe extern "C" fn fmi2SetString(
 
 /// # Safety
 /// `c` is a live component; `state` points to NULL or to a state of this model.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
+pub unsafe fn fmi2GetFMUstate(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
     let f = Function::GetFMUstate;
     with_component(c, f, |comp| {
         let fmu = comp.fmu.as_mut();
@@ -645,8 +605,7 @@ pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, state: *mut fmi2FMUst
 
 /// # Safety
 /// `c` is a live component; `state` is a live state.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
+pub unsafe fn fmi2SetFMUstate(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
     let f = Function::SetFMUstate;
     with_component(c, f, |comp| {
         if state.is_null() {
@@ -660,11 +619,7 @@ pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, state: fmi2FMUstate) 
 
 /// # Safety
 /// `c` is a live component; `state` points to NULL or a live state, which is freed.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2FreeFMUstate(
-    c: fmi2Component,
-    state: *mut fmi2FMUstate,
-) -> fmi2Status {
+pub unsafe fn fmi2FreeFMUstate(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
     let f = Function::FreeFMUstate;
     with_component(c, f, |comp| {
         let fmu = comp.fmu.as_mut();
@@ -691,8 +646,7 @@ fn serialized(fmu: &mut dyn Fmu, f: Function, state: fmi2FMUstate) -> Result<Vec
 
 /// # Safety
 /// `c` is a live component; `state` is a live state; `size` points to a `size_t`.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+pub unsafe fn fmi2SerializedFMUstateSize(
     c: fmi2Component,
     state: fmi2FMUstate,
     size: *mut usize,
@@ -707,8 +661,7 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
 
 /// # Safety
 /// `c` is a live component; `state` is a live state; `buffer` holds `size` bytes.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SerializeFMUstate(
+pub unsafe fn fmi2SerializeFMUstate(
     c: fmi2Component,
     state: fmi2FMUstate,
     buffer: *mut fmi2Byte,
@@ -739,8 +692,7 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
 /// # Safety
 /// `c` is a live component; `buffer` holds `size` bytes; `state` points to a
 /// writable `fmi2FMUstate`, which receives a new state (its old value is not read).
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+pub unsafe fn fmi2DeSerializeFMUstate(
     c: fmi2Component,
     buffer: *const fmi2Byte,
     size: usize,
@@ -766,8 +718,7 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
 
 /// # Safety
 /// `c` is a live component.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
+pub unsafe fn fmi2GetDirectionalDerivative(
     c: fmi2Component,
     _vUnknown_ref: *const fmi2ValueReference,
     _nUnknown: usize,
@@ -785,8 +736,7 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
 
 /// # Safety
 /// `c` is a live component.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
+pub unsafe fn fmi2SetRealInputDerivatives(
     c: fmi2Component,
     _vr: *const fmi2ValueReference,
     _nvr: usize,
@@ -801,8 +751,7 @@ pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
 
 /// # Safety
 /// `c` is a live component.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
+pub unsafe fn fmi2GetRealOutputDerivatives(
     c: fmi2Component,
     _vr: *const fmi2ValueReference,
     _nvr: usize,
@@ -821,8 +770,7 @@ pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
 
 /// # Safety
 /// `c` is a live component.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2DoStep(
+pub unsafe fn fmi2DoStep(
     c: fmi2Component,
     currentCommunicationPoint: fmi2Real,
     communicationStepSize: fmi2Real,
@@ -836,8 +784,7 @@ pub unsafe extern "C" fn fmi2DoStep(
 
 /// # Safety
 /// `c` is a live component.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
+pub unsafe fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
     let f = Function::CancelStep;
     with_component(c, f, |comp| {
         comp.fmu.unsupported(f, "canRunAsynchronuously is false")
@@ -846,8 +793,7 @@ pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
 
 /// # Safety
 /// `c` is a live component; `value` points to writable storage.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetStatus(
+pub unsafe fn fmi2GetStatus(
     c: fmi2Component,
     s: fmi2StatusKind,
     _value: *mut fmi2Status,
@@ -860,8 +806,7 @@ pub unsafe extern "C" fn fmi2GetStatus(
 
 /// # Safety
 /// `c` is a live component; `value` points to writable storage.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetRealStatus(
+pub unsafe fn fmi2GetRealStatus(
     c: fmi2Component,
     s: fmi2StatusKind,
     value: *mut fmi2Real,
@@ -879,8 +824,7 @@ pub unsafe extern "C" fn fmi2GetRealStatus(
 
 /// # Safety
 /// `c` is a live component; `value` points to writable storage.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetIntegerStatus(
+pub unsafe fn fmi2GetIntegerStatus(
     c: fmi2Component,
     s: fmi2StatusKind,
     _value: *mut fmi2Integer,
@@ -893,8 +837,7 @@ pub unsafe extern "C" fn fmi2GetIntegerStatus(
 
 /// # Safety
 /// `c` is a live component; `value` points to writable storage.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetBooleanStatus(
+pub unsafe fn fmi2GetBooleanStatus(
     c: fmi2Component,
     s: fmi2StatusKind,
     value: *mut fmi2Boolean,
@@ -912,8 +855,7 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(
 
 /// # Safety
 /// `c` is a live component; `value` points to writable storage.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetStringStatus(
+pub unsafe fn fmi2GetStringStatus(
     c: fmi2Component,
     s: fmi2StatusKind,
     _value: *mut fmi2String,
@@ -922,4 +864,103 @@ pub unsafe extern "C" fn fmi2GetStringStatus(
     with_component(c, f, |comp| {
         comp.fmu.unavailable_status(f, StatusKind::from_code(s))
     })
+}
+
+/// Exports the 34 functions of FMI 2.0 for Co-Simulation as C symbols of the
+/// calling crate, instantiating from `$models` (a `[ModelEntry]`). Invoke it
+/// once, in the crate's FFI module, which allows `unsafe_code`:
+///
+/// ```ignore
+/// fmi_export::export_fmi2!(crate::MODELS);
+/// ```
+///
+/// Each symbol forwards to the function of the same name in
+/// [`fmi_export::fmi2::ffi`](self) and is checked at compile time against
+/// the signature `fmi_abi::fmi2` gives it, which the importer uses too.
+#[macro_export]
+macro_rules! export_fmi2 {
+    ($models:expr) => {
+        $crate::export_fmi2! {@forward $models;
+            fmi2SetDebugLogging / fmi2SetDebugLoggingTYPE (c: fmi2Component, on: fmi2Boolean, n: usize, categories: *const fmi2String) -> fmi2Status;
+            fmi2FreeInstance / fmi2FreeInstanceTYPE (c: fmi2Component);
+            fmi2SetupExperiment / fmi2SetupExperimentTYPE (c: fmi2Component, has_tolerance: fmi2Boolean, tolerance: fmi2Real, start: fmi2Real, has_stop: fmi2Boolean, stop: fmi2Real) -> fmi2Status;
+            fmi2EnterInitializationMode / fmi2EnterInitializationModeTYPE (c: fmi2Component) -> fmi2Status;
+            fmi2ExitInitializationMode / fmi2ExitInitializationModeTYPE (c: fmi2Component) -> fmi2Status;
+            fmi2Terminate / fmi2TerminateTYPE (c: fmi2Component) -> fmi2Status;
+            fmi2Reset / fmi2ResetTYPE (c: fmi2Component) -> fmi2Status;
+            fmi2GetReal / fmi2GetRealTYPE (c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *mut fmi2Real) -> fmi2Status;
+            fmi2GetInteger / fmi2GetIntegerTYPE (c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *mut fmi2Integer) -> fmi2Status;
+            fmi2GetBoolean / fmi2GetBooleanTYPE (c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *mut fmi2Boolean) -> fmi2Status;
+            fmi2GetString / fmi2GetStringTYPE (c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *mut fmi2String) -> fmi2Status;
+            fmi2SetReal / fmi2SetRealTYPE (c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *const fmi2Real) -> fmi2Status;
+            fmi2SetInteger / fmi2SetIntegerTYPE (c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *const fmi2Integer) -> fmi2Status;
+            fmi2SetBoolean / fmi2SetBooleanTYPE (c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *const fmi2Boolean) -> fmi2Status;
+            fmi2SetString / fmi2SetStringTYPE (c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *const fmi2String) -> fmi2Status;
+            fmi2GetFMUstate / fmi2GetFMUstateTYPE (c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status;
+            fmi2SetFMUstate / fmi2SetFMUstateTYPE (c: fmi2Component, state: fmi2FMUstate) -> fmi2Status;
+            fmi2FreeFMUstate / fmi2FreeFMUstateTYPE (c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status;
+            fmi2SerializedFMUstateSize / fmi2SerializedFMUstateSizeTYPE (c: fmi2Component, state: fmi2FMUstate, size: *mut usize) -> fmi2Status;
+            fmi2SerializeFMUstate / fmi2SerializeFMUstateTYPE (c: fmi2Component, state: fmi2FMUstate, buffer: *mut fmi2Byte, size: usize) -> fmi2Status;
+            fmi2DeSerializeFMUstate / fmi2DeSerializeFMUstateTYPE (c: fmi2Component, buffer: *const fmi2Byte, size: usize, state: *mut fmi2FMUstate) -> fmi2Status;
+            fmi2GetDirectionalDerivative / fmi2GetDirectionalDerivativeTYPE (c: fmi2Component, unknowns: *const fmi2ValueReference, n_unknowns: usize, knowns: *const fmi2ValueReference, n_knowns: usize, dv_known: *const fmi2Real, dv_unknown: *mut fmi2Real) -> fmi2Status;
+            fmi2SetRealInputDerivatives / fmi2SetRealInputDerivativesTYPE (c: fmi2Component, vr: *const fmi2ValueReference, n: usize, order: *const fmi2Integer, value: *const fmi2Real) -> fmi2Status;
+            fmi2GetRealOutputDerivatives / fmi2GetRealOutputDerivativesTYPE (c: fmi2Component, vr: *const fmi2ValueReference, n: usize, order: *const fmi2Integer, value: *mut fmi2Real) -> fmi2Status;
+            fmi2DoStep / fmi2DoStepTYPE (c: fmi2Component, time: fmi2Real, h: fmi2Real, no_prior_state: fmi2Boolean) -> fmi2Status;
+            fmi2CancelStep / fmi2CancelStepTYPE (c: fmi2Component) -> fmi2Status;
+            fmi2GetStatus / fmi2GetStatusTYPE (c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2Status) -> fmi2Status;
+            fmi2GetRealStatus / fmi2GetRealStatusTYPE (c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2Real) -> fmi2Status;
+            fmi2GetIntegerStatus / fmi2GetIntegerStatusTYPE (c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2Integer) -> fmi2Status;
+            fmi2GetBooleanStatus / fmi2GetBooleanStatusTYPE (c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2Boolean) -> fmi2Status;
+            fmi2GetStringStatus / fmi2GetStringStatusTYPE (c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2String) -> fmi2Status;
+        }
+
+        #[unsafe(no_mangle)]
+        pub extern "C" fn fmi2GetTypesPlatform() -> *const ::std::ffi::c_char {
+            $crate::fmi2::ffi::fmi2GetTypesPlatform()
+        }
+        const _: $crate::abi::fmi2GetTypesPlatformTYPE = fmi2GetTypesPlatform;
+
+        #[unsafe(no_mangle)]
+        pub extern "C" fn fmi2GetVersion() -> *const ::std::ffi::c_char {
+            $crate::fmi2::ffi::fmi2GetVersion()
+        }
+        const _: $crate::abi::fmi2GetVersionTYPE = fmi2GetVersion;
+
+        /// # Safety
+        /// As `fmi2Instantiate` in the FMI 2.0 standard.
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2Instantiate(
+            name: $crate::abi::fmi2String,
+            fmu_type: $crate::abi::fmi2Type,
+            guid: $crate::abi::fmi2String,
+            resources: $crate::abi::fmi2String,
+            functions: *const $crate::abi::fmi2CallbackFunctions,
+            visible: $crate::abi::fmi2Boolean,
+            logging_on: $crate::abi::fmi2Boolean,
+        ) -> $crate::abi::fmi2Component {
+            let models: &[$crate::ModelEntry] = &$models;
+            // SAFETY: the arguments are passed on unchanged; the host's duties
+            // for them are those of fmi2Instantiate.
+            unsafe {
+                $crate::fmi2::ffi::fmi2Instantiate(
+                    models, name, fmu_type, guid, resources, functions, visible, logging_on,
+                )
+            }
+        }
+        const _: $crate::abi::fmi2InstantiateTYPE = fmi2Instantiate;
+    };
+    (@forward $models:expr; $($name:ident / $signature:ident ($($arg:ident: $ty:ty),*) $(-> $ret:ty)?;)*) => {
+        use $crate::abi::*;
+        $(
+            /// # Safety
+            #[doc = concat!("As `", stringify!($name), "` in the FMI 2.0 standard.")]
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn $name($($arg: $ty),*) $(-> $ret)? {
+                // SAFETY: the arguments are passed on unchanged; the host's
+                // duties for them are those of the function in the standard.
+                unsafe { $crate::fmi2::ffi::$name($($arg),*) }
+            }
+            const _: $signature = $name;
+        )*
+    };
 }

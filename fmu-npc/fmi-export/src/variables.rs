@@ -1,6 +1,8 @@
 //! A model's variable table: the single source of truth for its value
 //! references, get/set dispatch, model description, GUID and documentation.
 
+use std::fmt;
+use std::marker::PhantomData;
 use std::ops::Range;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -93,50 +95,12 @@ impl Variable {
     pub fn slot(&self) -> usize {
         self.slot
     }
-}
 
-/// Handles to variables, for the model's own code.
-macro_rules! scalar_handle {
-    ($scalar:ident) => {
-        #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-        pub struct $scalar {
-            slot: usize,
-            vr: u32,
-        }
-        impl Dependency for $scalar {
-            fn value_references(&self) -> Range<u32> {
-                self.vr..self.vr + 1
-            }
-        }
-    };
-}
-
-/// A run of consecutive real variables `name[0]..name[len-1]`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct RealArray {
-    slot: usize,
-    vr: u32,
-    len: usize,
-}
-
-impl Dependency for RealArray {
-    fn value_references(&self) -> Range<u32> {
-        self.vr..self.vr + self.len as u32
+    /// The start value as the model description writes it.
+    pub fn start_text(&self) -> Option<String> {
+        self.start.as_ref().map(Start::xml_value)
     }
 }
-
-/// Something an output can depend on: the value references of an input.
-pub trait Dependency {
-    fn value_references(&self) -> Range<u32>;
-}
-
-scalar_handle!(RealVar);
-scalar_handle!(IntVar);
-scalar_handle!(BoolVar);
-scalar_handle!(StringVar);
-
-/// The parameter every model has first: the sample period.
-pub const TS: RealVar = RealVar { slot: 0, vr: 0 };
 
 /// The current values of a model's variables, one array per kind.
 #[derive(Clone, Debug, PartialEq)]
@@ -147,32 +111,123 @@ pub struct Values {
     pub(crate) string: Vec<String>,
 }
 
+/// The Rust type of each variable kind: `f64`, `i32`, `bool`, `String`.
+pub trait Scalar: Clone + fmt::Debug + Send + Sync + 'static {
+    const KIND: Kind;
+    /// The start value as the model description writes it.
+    fn start(self) -> Start;
+    /// The value a variable without a start value begins with.
+    fn unset() -> Self;
+    fn column(values: &Values) -> &Vec<Self>;
+    fn column_mut(values: &mut Values) -> &mut Vec<Self>;
+}
+
+macro_rules! scalar {
+    ($ty:ty, $kind:ident, $field:ident, $unset:expr) => {
+        impl Scalar for $ty {
+            const KIND: Kind = Kind::$kind;
+            fn start(self) -> Start {
+                Start::$kind(self)
+            }
+            fn unset() -> Self {
+                $unset
+            }
+            fn column(values: &Values) -> &Vec<Self> {
+                &values.$field
+            }
+            fn column_mut(values: &mut Values) -> &mut Vec<Self> {
+                &mut values.$field
+            }
+        }
+    };
+}
+
+scalar!(f64, Real, real, 0.0);
+scalar!(i32, Integer, integer, 0);
+scalar!(bool, Boolean, boolean, false);
+scalar!(String, String, string, String::new());
+
+/// A handle to one variable of type `T`, for the model's own code.
+pub struct Var<T> {
+    slot: usize,
+    vr: u32,
+    kind: PhantomData<fn() -> T>,
+}
+
+/// A handle to the consecutive variables `name[0]..name[len-1]` of type `T`.
+pub struct Array<T> {
+    slot: usize,
+    vr: u32,
+    len: usize,
+    kind: PhantomData<fn() -> T>,
+}
+
+// Derived impls would demand `T: Clone`; the handles are plain indices.
+impl<T> Clone for Var<T> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+impl<T> Copy for Var<T> {}
+impl<T> Clone for Array<T> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+impl<T> Copy for Array<T> {}
+
+impl<T> fmt::Debug for Var<T> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "Var(vr {})", self.vr)
+    }
+}
+impl<T> fmt::Debug for Array<T> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "Array(vr {}..{})", self.vr, self.vr as usize + self.len)
+    }
+}
+
+impl<T> Array<T> {
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+}
+
+/// Something an output can depend on: the value references of an input.
+pub trait Dependency {
+    fn value_references(&self) -> Range<u32>;
+}
+
+impl<T> Dependency for Var<T> {
+    fn value_references(&self) -> Range<u32> {
+        self.vr..self.vr + 1
+    }
+}
+
+impl<T> Dependency for Array<T> {
+    fn value_references(&self) -> Range<u32> {
+        self.vr..self.vr + self.len as u32
+    }
+}
+
 impl Values {
-    pub fn real(&self, v: RealVar) -> f64 {
-        self.real[v.slot]
+    pub fn get<T: Scalar + Copy>(&self, v: Var<T>) -> T {
+        T::column(self)[v.slot]
     }
-    pub fn set_real(&mut self, v: RealVar, x: f64) {
-        self.real[v.slot] = x;
+    pub fn set<T: Scalar>(&mut self, v: Var<T>, x: T) {
+        T::column_mut(self)[v.slot] = x;
     }
-    pub fn reals(&self, v: RealArray) -> &[f64] {
-        &self.real[v.slot..v.slot + v.len]
+    pub fn slice<T: Scalar>(&self, a: Array<T>) -> &[T] {
+        &T::column(self)[a.slot..a.slot + a.len]
     }
-    pub fn reals_mut(&mut self, v: RealArray) -> &mut [f64] {
-        &mut self.real[v.slot..v.slot + v.len]
+    pub fn slice_mut<T: Scalar>(&mut self, a: Array<T>) -> &mut [T] {
+        &mut T::column_mut(self)[a.slot..a.slot + a.len]
     }
-    pub fn integer(&self, v: IntVar) -> i32 {
-        self.integer[v.slot]
-    }
-    pub fn set_integer(&mut self, v: IntVar, x: i32) {
-        self.integer[v.slot] = x;
-    }
-    pub fn boolean(&self, v: BoolVar) -> bool {
-        self.boolean[v.slot]
-    }
-    pub fn set_boolean(&mut self, v: BoolVar, x: bool) {
-        self.boolean[v.slot] = x;
-    }
-    pub fn string(&self, v: StringVar) -> &str {
+    pub fn text(&self, v: Var<String>) -> &str {
         &self.string[v.slot]
     }
 }
@@ -190,6 +245,7 @@ pub struct Table {
     variables: Vec<Variable>,
     access: Vec<Access>,
     start: Values,
+    sample_period: Var<f64>,
 }
 
 impl Table {
@@ -215,16 +271,21 @@ impl Table {
         self.start.clone()
     }
 
+    /// The parameter that holds the sample period.
+    pub fn sample_period(&self) -> Var<f64> {
+        self.sample_period
+    }
+
     /// A GUID derived from everything in the table that a tool relies on, and
     /// the crate version, so any change of interface gives a new GUID.
-    pub fn guid(&self, model_identifier: &str) -> String {
+    pub fn guid(&self, model_identifier: &str, version: &str) -> String {
         let mut text: Vec<u8> = Vec::with_capacity(64 * self.variables.len());
         let mut field = |bytes: &[u8]| {
             text.extend_from_slice(bytes);
             text.push(0x1f);
         };
         field(model_identifier.as_bytes());
-        field(env!("CARGO_PKG_VERSION").as_bytes());
+        field(version.as_bytes());
         for v in &self.variables {
             field(v.name.as_bytes());
             field(&v.value_reference.to_le_bytes());
@@ -264,11 +325,12 @@ fn fnv1a(bytes: &[u8], basis: u64) -> u64 {
     })
 }
 
-/// Builds a table; value references are given in order of declaration,
-/// starting with `Ts` at 0.
+/// Builds a table; value references are given in order of declaration.
+/// A model declares its sample period first ([`Self::sample_period`]).
 pub struct TableBuilder {
     variables: Vec<Variable>,
     start: Values,
+    sample_period: Option<Var<f64>>,
 }
 
 impl Default for TableBuilder {
@@ -279,7 +341,7 @@ impl Default for TableBuilder {
 
 impl TableBuilder {
     pub fn new() -> Self {
-        let mut b = TableBuilder {
+        TableBuilder {
             variables: Vec::new(),
             start: Values {
                 real: Vec::new(),
@@ -287,81 +349,40 @@ impl TableBuilder {
                 boolean: Vec::new(),
                 string: Vec::new(),
             },
-        };
-        let ts = b.real_parameter(
-            "Ts",
-            1.0,
-            "Sample period: one fmi2DoStep advances one sample",
-        );
-        debug_assert_eq!(ts, TS);
-        b.variables[0].unit = Some("s");
-        b.variables[0].min = Some(0.0);
-        b
-    }
-
-    fn push(
-        &mut self,
-        name: String,
-        kind: Kind,
-        causality: Causality,
-        start: Option<Start>,
-        description: String,
-        depends_on: &[&dyn Dependency],
-    ) -> (usize, u32) {
-        self.push_element(
-            name,
-            kind,
-            causality,
-            start,
-            description.clone(),
-            description,
-            None,
-            depends_on,
-        )
-    }
-
-    #[allow(clippy::too_many_arguments)]
-    fn push_element(
-        &mut self,
-        name: String,
-        kind: Kind,
-        causality: Causality,
-        start: Option<Start>,
-        description: String,
-        summary: String,
-        array_index: Option<usize>,
-        depends_on: &[&dyn Dependency],
-    ) -> (usize, u32) {
-        let slot = match kind {
-            Kind::Real => self.start.real.len(),
-            Kind::Integer => self.start.integer.len(),
-            Kind::Boolean => self.start.boolean.len(),
-            Kind::String => self.start.string.len(),
-        };
-        match &start {
-            Some(Start::Real(v)) => self.start.real.push(*v),
-            Some(Start::Integer(v)) => self.start.integer.push(*v),
-            Some(Start::Boolean(v)) => self.start.boolean.push(*v),
-            Some(Start::String(v)) => self.start.string.push(v.clone()),
-            None => match kind {
-                Kind::Real => self.start.real.push(0.0),
-                Kind::Integer => self.start.integer.push(0),
-                Kind::Boolean => self.start.boolean.push(false),
-                Kind::String => self.start.string.push(String::new()),
-            },
+            sample_period: None,
         }
+    }
+
+    /// Declares one variable (an element `name[i]` of an array when `array`
+    /// gives `i` and the array's summary); `{i}` in `description` becomes `i`.
+    fn push<T: Scalar>(
+        &mut self,
+        name: String,
+        causality: Causality,
+        start: Option<T>,
+        description: &str,
+        array: Option<(usize, String)>,
+        depends_on: &[&dyn Dependency],
+    ) -> (usize, u32) {
+        let column = T::column_mut(&mut self.start);
+        let slot = column.len();
+        column.push(start.clone().unwrap_or_else(T::unset));
         let vr = self.variables.len() as u32;
         let mut deps: Vec<u32> = depends_on
             .iter()
             .flat_map(|d| d.value_references())
             .collect();
         deps.sort_unstable();
+        let (array_index, summary, description) = match array {
+            Some((i, summary)) => (Some(i), summary, description.replace("{i}", &i.to_string())),
+            None => (None, description.to_string(), description.to_string()),
+        };
         self.variables.push(Variable {
             name,
             value_reference: vr,
-            kind,
+            kind: T::KIND,
             causality,
-            start,
+            start: start.map(T::start),
             description,
             unit: None,
             min: None,
@@ -374,183 +395,137 @@ impl TableBuilder {
         (slot, vr)
     }
 
-    /// Adds `name[0]..name[len-1]`; `{i}` in the description becomes the index.
-    fn push_array(
+    fn scalar<T: Scalar>(
         &mut self,
         name: &str,
-        kind: Kind,
         causality: Causality,
-        starts: Vec<Option<Start>>,
+        start: Option<T>,
         description: &str,
         depends_on: &[&dyn Dependency],
-    ) -> (usize, u32, usize) {
+    ) -> Var<T> {
+        let (slot, vr) = self.push(
+            name.to_string(),
+            causality,
+            start,
+            description,
+            None,
+            depends_on,
+        );
+        Var {
+            slot,
+            vr,
+            kind: PhantomData,
+        }
+    }
+
+    /// Adds `name[0]..name[len-1]`, one start value each (`None` for outputs).
+    fn array<T: Scalar>(
+        &mut self,
+        name: &str,
+        causality: Causality,
+        starts: Vec<Option<T>>,
+        description: &str,
+        depends_on: &[&dyn Dependency],
+    ) -> Array<T> {
+        assert!(!starts.is_empty(), "array {name} has no elements");
+        let summary = description.replace("{i}", "i");
         let len = starts.len();
         let mut first = None;
         for (i, start) in starts.into_iter().enumerate() {
-            let (slot, vr) = self.push_element(
+            let element = self.push(
                 format!("{name}[{i}]"),
-                kind,
                 causality,
                 start,
-                description.replace("{i}", &i.to_string()),
-                description.replace("{i}", "i"),
-                Some(i),
+                description,
+                Some((i, summary.clone())),
                 depends_on,
             );
-            first.get_or_insert((slot, vr));
+            first.get_or_insert(element);
         }
         let (slot, vr) = first.expect("arrays have at least one element");
-        (slot, vr, len)
+        Array {
+            slot,
+            vr,
+            len,
+            kind: PhantomData,
+        }
     }
 
-    pub fn real_parameter(&mut self, name: &str, start: f64, description: &str) -> RealVar {
-        let (slot, vr) = self.push(
-            name.into(),
-            Kind::Real,
-            Causality::Parameter,
-            Some(Start::Real(start)),
-            description.into(),
-            &[],
+    /// The sample period `Ts` (seconds, > 0), which every sampled model
+    /// declares first.
+    pub fn sample_period(&mut self, start: f64) -> Var<f64> {
+        assert!(
+            self.variables.is_empty(),
+            "the sample period is declared first"
         );
-        RealVar { slot, vr }
-    }
-
-    pub fn real_parameters(&mut self, name: &str, starts: &[f64], description: &str) -> RealArray {
-        let starts = starts.iter().map(|&s| Some(Start::Real(s))).collect();
-        let (slot, vr, len) = self.push_array(
-            name,
-            Kind::Real,
-            Causality::Parameter,
-            starts,
-            description,
-            &[],
+        let ts = self.parameter(
+            "Ts",
+            start,
+            "Sample period: one fmi2DoStep advances one sample",
         );
-        RealArray { slot, vr, len }
+        self.variables[0].unit = Some("s");
+        self.variables[0].min = Some(0.0);
+        self.sample_period = Some(ts);
+        ts
     }
 
-    pub fn integer_parameter(&mut self, name: &str, start: i32, description: &str) -> IntVar {
-        let (slot, vr) = self.push(
-            name.into(),
-            Kind::Integer,
-            Causality::Parameter,
-            Some(Start::Integer(start)),
-            description.into(),
-            &[],
-        );
-        IntVar { slot, vr }
+    pub fn parameter<T: Scalar>(&mut self, name: &str, start: T, description: &str) -> Var<T> {
+        self.scalar(name, Causality::Parameter, Some(start), description, &[])
     }
 
-    pub fn string_parameter(&mut self, name: &str, start: &str, description: &str) -> StringVar {
-        let (slot, vr) = self.push(
-            name.into(),
-            Kind::String,
-            Causality::Parameter,
-            Some(Start::String(start.into())),
-            description.into(),
-            &[],
-        );
-        StringVar { slot, vr }
+    /// `name[0..]`, one element per start value.
+    pub fn parameters<T: Scalar>(
+        &mut self,
+        name: &str,
+        starts: &[T],
+        description: &str,
+    ) -> Array<T> {
+        let starts = starts.iter().cloned().map(Some).collect();
+        self.array(name, Causality::Parameter, starts, description, &[])
     }
 
-    pub fn real_input(&mut self, name: &str, start: f64, description: &str) -> RealVar {
-        let (slot, vr) = self.push(
-            name.into(),
-            Kind::Real,
-            Causality::Input,
-            Some(Start::Real(start)),
-            description.into(),
-            &[],
-        );
-        RealVar { slot, vr }
+    pub fn input<T: Scalar>(&mut self, name: &str, start: T, description: &str) -> Var<T> {
+        self.scalar(name, Causality::Input, Some(start), description, &[])
     }
 
-    pub fn real_inputs(&mut self, name: &str, len: usize, description: &str) -> RealArray {
-        let starts = vec![Some(Start::Real(0.0)); len];
-        let (slot, vr, len) =
-            self.push_array(name, Kind::Real, Causality::Input, starts, description, &[]);
-        RealArray { slot, vr, len }
+    /// `name[0..len-1]`, each starting at `start`.
+    pub fn inputs<T: Scalar>(
+        &mut self,
+        name: &str,
+        len: usize,
+        start: T,
+        description: &str,
+    ) -> Array<T> {
+        let starts = vec![Some(start); len];
+        self.array(name, Causality::Input, starts, description, &[])
     }
 
-    pub fn integer_input(&mut self, name: &str, start: i32, description: &str) -> IntVar {
-        let (slot, vr) = self.push(
-            name.into(),
-            Kind::Integer,
-            Causality::Input,
-            Some(Start::Integer(start)),
-            description.into(),
-            &[],
-        );
-        IntVar { slot, vr }
-    }
-
-    pub fn real_output(
+    /// An output computed from the committed state and the inputs in
+    /// `depends_on` at the same sample.
+    pub fn output<T: Scalar>(
         &mut self,
         name: &str,
         description: &str,
         depends_on: &[&dyn Dependency],
-    ) -> RealVar {
-        let (slot, vr) = self.push(
-            name.into(),
-            Kind::Real,
-            Causality::Output,
-            None,
-            description.into(),
-            depends_on,
-        );
-        RealVar { slot, vr }
+    ) -> Var<T> {
+        self.scalar(name, Causality::Output, None, description, depends_on)
     }
 
-    pub fn real_outputs(
+    /// `name[0..len-1]`, outputs as in [`Self::output`].
+    pub fn outputs<T: Scalar>(
         &mut self,
         name: &str,
         len: usize,
         description: &str,
         depends_on: &[&dyn Dependency],
-    ) -> RealArray {
-        let starts = vec![None; len];
-        let (slot, vr, len) = self.push_array(
+    ) -> Array<T> {
+        self.array(
             name,
-            Kind::Real,
             Causality::Output,
-            starts,
+            vec![None; len],
             description,
             depends_on,
-        );
-        RealArray { slot, vr, len }
-    }
-
-    pub fn integer_output(
-        &mut self,
-        name: &str,
-        description: &str,
-        depends_on: &[&dyn Dependency],
-    ) -> IntVar {
-        let (slot, vr) = self.push(
-            name.into(),
-            Kind::Integer,
-            Causality::Output,
-            None,
-            description.into(),
-            depends_on,
-        );
-        IntVar { slot, vr }
-    }
-
-    pub fn boolean_output(
-        &mut self,
-        name: &str,
-        description: &str,
-        depends_on: &[&dyn Dependency],
-    ) -> BoolVar {
-        let (slot, vr) = self.push(
-            name.into(),
-            Kind::Boolean,
-            Causality::Output,
-            None,
-            description.into(),
-            depends_on,
-        );
-        BoolVar { slot, vr }
+        )
     }
 
     /// Declares the range of the variables behind `handle` in the model
@@ -563,7 +538,12 @@ impl TableBuilder {
         }
     }
 
+    /// The table. A model without [`Self::sample_period`] is a programming
+    /// error of the model, found by the first test that builds its table.
     pub fn build(self) -> Table {
+        let sample_period = self
+            .sample_period
+            .expect("a model declares its sample period with TableBuilder::sample_period");
         let access = self
             .variables
             .iter()
@@ -577,7 +557,14 @@ impl TableBuilder {
             variables: self.variables,
             access,
             start: self.start,
+            sample_period,
         }
+    }
+}
+
+impl<T> PartialEq for Var<T> {
+    fn eq(&self, other: &Self) -> bool {
+        self.vr == other.vr
     }
 }
 
@@ -588,33 +575,38 @@ mod tests {
     #[test]
     fn value_references_follow_declaration_and_slots_follow_kind() {
         let mut b = TableBuilder::new();
-        let a = b.real_parameters("A", &[1.0, 0.0, 0.5], "A coefficient {i}");
-        let n = b.integer_parameter("N", 3, "horizon");
-        let x = b.real_input("x", 0.0, "input");
-        let y = b.real_output("y", "output", &[&x, &n]);
+        let ts = b.sample_period(1.0);
+        let a = b.parameters("A", &[1.0, 0.0, 0.5], "A coefficient {i}");
+        let n = b.parameter("N", 3, "horizon");
+        let x = b.input("x", 0.0, "input");
+        let y = b.output::<f64>("y", "output", &[&x, &n]);
         let t = b.build();
         assert_eq!(t.get(0).unwrap().name, "Ts");
         assert_eq!(t.get(2).unwrap().name, "A[1]");
         assert_eq!(t.get(2).unwrap().description, "A coefficient 1");
+        assert_eq!(t.get(2).unwrap().summary, "A coefficient i");
         assert_eq!(t.by_name("y").unwrap().depends_on, vec![4, 5]);
         let v = t.start_values();
-        assert_eq!(v.reals(a), &[1.0, 0.0, 0.5]);
-        assert_eq!(v.integer(n), 3);
-        assert_eq!(v.real(y), 0.0);
-        assert_eq!(v.real(TS), 1.0);
+        assert_eq!(v.slice(a), &[1.0, 0.0, 0.5]);
+        assert_eq!(v.get(n), 3);
+        assert_eq!(v.get(y), 0.0);
+        assert_eq!(v.get(ts), 1.0);
+        assert_eq!(t.sample_period(), ts);
     }
 
     #[test]
     fn guid_changes_with_the_interface() {
         let table = |start: f64| {
             let mut b = TableBuilder::new();
-            b.real_parameter("k", start, "gain");
+            b.sample_period(1.0);
+            b.parameter("k", start, "gain");
             b.build()
         };
-        let g = table(1.0).guid("M");
-        assert_eq!(g, table(1.0).guid("M"));
-        assert_ne!(g, table(2.0).guid("M"));
-        assert_ne!(g, table(1.0).guid("Other"));
+        let g = table(1.0).guid("M", "1");
+        assert_eq!(g, table(1.0).guid("M", "1"));
+        assert_ne!(g, table(2.0).guid("M", "1"));
+        assert_ne!(g, table(1.0).guid("Other", "1"));
+        assert_ne!(g, table(1.0).guid("M", "2"));
         assert_eq!(g.len(), 38);
     }
 }

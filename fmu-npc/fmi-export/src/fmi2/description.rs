@@ -1,9 +1,9 @@
-//! The documents generated from a model's variable table: modelDescription.xml,
-//! the FMU's HTML documentation and the README's Markdown tables.
+//! `modelDescription.xml` of FMI 2.0 for Co-Simulation, generated from a
+//! model's variable table.
 
-use super::instance::LOG_CATEGORIES;
-use super::model::Model;
-use super::variables::{Causality, Kind, Start, TS, Variable};
+use crate::log;
+use crate::model::Model;
+use crate::variables::{Causality, Variable};
 use quick_xml::Writer;
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
 
@@ -37,21 +37,17 @@ impl Xml {
     }
 }
 
-fn start_text(v: &Variable) -> Option<String> {
-    v.start.as_ref().map(Start::xml_value)
-}
-
 /// modelDescription.xml for model `M`.
 pub fn model_description<M: Model>() -> String {
     let layout = M::layout();
-    let version = env!("CARGO_PKG_VERSION");
-    let tool = format!("fmu-npc {version}");
-    let ts_start = layout
+    let version = M::PACKAGE.version;
+    let tool = format!("{} {version}", M::PACKAGE.name);
+    let step_size = layout
         .table
-        .get(0)
-        .and_then(start_text)
-        .expect("Ts comes first");
-    debug_assert_eq!(layout.table.start_values().real(TS).to_string(), ts_start);
+        .start_values()
+        .get(layout.table.sample_period())
+        .to_string();
+    let stop_time = M::DEFAULT_STOP_TIME.to_string();
 
     let mut x = Xml(Writer::new_with_indent(Vec::new(), b' ', 2));
     x.event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)));
@@ -90,7 +86,7 @@ pub fn model_description<M: Model>() -> String {
     x.close("Unit");
     x.close("UnitDefinitions");
     x.open("LogCategories", &[]);
-    for (name, description) in LOG_CATEGORIES {
+    for (name, description) in log::categories::<M>() {
         x.empty("Category", &[("name", name), ("description", description)]);
     }
     x.close("LogCategories");
@@ -98,8 +94,8 @@ pub fn model_description<M: Model>() -> String {
         "DefaultExperiment",
         &[
             ("startTime", "0"),
-            ("stopTime", "100"),
-            ("stepSize", &ts_start),
+            ("stopTime", &stop_time),
+            ("stepSize", &step_size),
         ],
     );
 
@@ -117,7 +113,7 @@ pub fn model_description<M: Model>() -> String {
             attributes.push(("initial", "calculated"));
         }
         x.open("ScalarVariable", &attributes);
-        let start = start_text(v);
+        let start = v.start_text();
         let (min, max) = (v.min.map(|m| m.to_string()), v.max.map(|m| m.to_string()));
         let mut type_attributes: Vec<(&str, &str)> = Vec::new();
         if let Some(s) = &start {
@@ -165,111 +161,4 @@ pub fn model_description<M: Model>() -> String {
     let mut text = String::from_utf8(x.0.into_inner()).expect("the writer emits UTF-8");
     text.push('\n');
     text
-}
-
-/// A variable's row: arrays `X[0]..X[n]` collapse into one row `X[0..n]`.
-struct Row {
-    name: String,
-    kind: Kind,
-    causality: Causality,
-    start: String,
-    description: String,
-    depends_on: String,
-}
-
-fn rows<M: Model>() -> Vec<Row> {
-    let table = &M::layout().table;
-    let base = |v: &Variable| v.name.split('[').next().unwrap_or(&v.name).to_string();
-    let mut groups: Vec<Vec<&Variable>> = Vec::new();
-    for v in table.variables() {
-        match groups.last_mut() {
-            Some(g) if v.array_index.is_some_and(|i| i > 0) && base(g[0]) == base(v) => g.push(v),
-            _ => groups.push(vec![v]),
-        }
-    }
-    groups
-        .into_iter()
-        .map(|g| {
-            let first = g[0];
-            let name = if g.len() > 1 || first.array_index.is_some() {
-                format!("{}[0..{}]", base(first), g.len() - 1)
-            } else {
-                first.name.clone()
-            };
-            let mut starts: Vec<String> = g.iter().filter_map(|v| start_text(v)).collect();
-            if starts.windows(2).all(|w| w[0] == w[1]) {
-                starts.truncate(1);
-            }
-            let mut deps: Vec<String> = Vec::new();
-            for d in &first.depends_on {
-                let b = base(table.get(*d).expect("dependencies are variables"));
-                if deps.last() != Some(&b) {
-                    deps.push(b);
-                }
-            }
-            Row {
-                name,
-                kind: first.kind,
-                causality: first.causality,
-                start: starts.join(", "),
-                description: first.summary.clone(),
-                depends_on: deps.join(", "),
-            }
-        })
-        .collect()
-}
-
-/// The README's Markdown table of model `M`'s variables.
-pub fn markdown_table<M: Model>() -> String {
-    let mut s = format!(
-        "| {} variable | type | causality | start | depends on | description |\n\
-         |---|---|---|---|---|---|\n",
-        M::IDENTIFIER
-    );
-    let cell = |t: &str| t.replace('|', "\\|");
-    for r in rows::<M>() {
-        s.push_str(&format!(
-            "| `{}` | {} | {} | {} | {} | {} |\n",
-            r.name,
-            r.kind.xml_name(),
-            r.causality.xml_name(),
-            r.start,
-            r.depends_on,
-            cell(&r.description)
-        ));
-    }
-    s
-}
-
-/// The FMU's `documentation/index.html`.
-pub fn html_documentation<M: Model>() -> String {
-    let escape = |s: &str| {
-        s.replace('&', "&amp;")
-            .replace('<', "&lt;")
-            .replace('>', "&gt;")
-    };
-    let mut s = format!(
-        "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{id}</title></head><body>\n\
-         <h1>{id}</h1>\n<p>{desc}</p>\n<p>GUID {guid}. Generated by fmu-npc {ver}; the \
-         sample-by-sample definition is docs/semantics.md of the project.</p>\n<table border=\"1\">\n\
-         <tr><th>variable</th><th>type</th><th>causality</th><th>start</th><th>depends on</th>\
-         <th>description</th></tr>\n",
-        id = M::IDENTIFIER,
-        desc = escape(M::DESCRIPTION),
-        guid = M::guid(),
-        ver = env!("CARGO_PKG_VERSION"),
-    );
-    for r in rows::<M>() {
-        s.push_str(&format!(
-            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
-            escape(&r.name),
-            r.kind.xml_name(),
-            r.causality.xml_name(),
-            escape(&r.start),
-            escape(&r.depends_on),
-            escape(&r.description)
-        ));
-    }
-    s.push_str("</table>\n</body></html>\n");
-    s
 }

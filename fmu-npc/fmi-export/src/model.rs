@@ -1,26 +1,85 @@
-//! What a model author writes: a variable table and three functions.
+//! What a model author writes: a variable table and three functions. Nothing
+//! here knows which FMI version calls the model.
 
-use super::variables::{Table, TableBuilder, Values};
-use crate::codec::Persist;
-use crate::generator::ParameterError;
+use crate::variables::{Table, TableBuilder, Values};
+use state_codec::Persist;
+use std::fmt;
 use std::sync::{Arc, Mutex, OnceLock, PoisonError};
 
 /// Characters of a GUID as `{xxxxxxxx-xxxx-xxxx-xxxx-xxxxxxxxxxxx}`.
 pub const GUID_LEN: usize = 38;
 
+/// The crate that ships the models: named in every model description, and
+/// its version is part of every GUID.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Package {
+    pub name: &'static str,
+    pub version: &'static str,
+    /// A sentence for the FMU's HTML documentation, e.g. where the models'
+    /// exact behaviour is defined.
+    pub documentation: &'static str,
+}
+
+/// One FMU's own code. The generic layer handles the FMI state machine,
+/// value references, time and logging; the model only sees its values.
+pub trait Model: Sized + Clone + Send + Persist + 'static {
+    /// The modelIdentifier (and modelName).
+    const IDENTIFIER: &'static str;
+    /// One sentence for the model description.
+    const DESCRIPTION: &'static str;
+    const PACKAGE: Package;
+    /// What the model reports under the `logEvents` category.
+    const EVENTS: &'static str;
+    /// The stop time of the model description's default experiment.
+    const DEFAULT_STOP_TIME: f64;
+    /// The handles to the model's variables.
+    type Vars: Send + Sync + 'static;
+    /// Why parameters were refused; its text names the parameter and the rule.
+    type ConfigError: fmt::Display;
+
+    /// Declares the variables, sample period first.
+    fn declare(table: &mut TableBuilder) -> Self::Vars;
+
+    /// Where the model's one shared layout lives:
+    /// `{ static CELL: LayoutCell<Vars> = LayoutCell::new(); &CELL }`.
+    fn layout_cell() -> &'static LayoutCell<Self::Vars>;
+
+    /// Validates the parameters in `values` and builds the model at sample 0.
+    fn configure(vars: &Self::Vars, values: &Values) -> Result<Self, Self::ConfigError>;
+
+    /// Writes the outputs of the current sample into `values`, from the
+    /// committed state and the inputs in `values`; the state is unchanged.
+    fn evaluate(&mut self, vars: &Self::Vars, values: &mut Values);
+
+    /// Commits the current sample with the inputs in `values`.
+    fn step(&mut self, vars: &Self::Vars, values: &Values, events: &mut Events);
+
+    /// The model's layout, shared while any use of it is held.
+    fn layout() -> LayoutRef<Self::Vars> {
+        Self::layout_cell().get(Layout::of::<Self>)
+    }
+
+    /// The model's GUID: a hash of its table, computed once per library load.
+    fn guid() -> &'static str {
+        Self::layout_cell().guid(Layout::of::<Self>)
+    }
+}
+
 /// A model's table and the handles its code uses.
 pub struct Layout<V> {
     pub identifier: &'static str,
+    pub package: Package,
     pub table: Table,
     pub vars: V,
 }
 
 impl<V> Layout<V> {
-    pub fn new(identifier: &'static str, build: impl FnOnce(&mut TableBuilder) -> V) -> Self {
+    fn of<M: Model<Vars = V>>() -> Self {
         let mut builder = TableBuilder::new();
-        let vars = build(&mut builder);
+        let vars = M::declare(&mut builder);
         Layout {
-            identifier,
+            identifier: M::IDENTIFIER,
+            package: M::PACKAGE,
             table: builder.build(),
             vars,
         }
@@ -62,7 +121,7 @@ impl<V> LayoutCell<V> {
     }
 
     /// The shared layout, built by `build` when no one holds it.
-    pub fn get(&'static self, build: impl FnOnce() -> Layout<V>) -> LayoutRef<V> {
+    fn get(&'static self, build: impl FnOnce() -> Layout<V>) -> LayoutRef<V> {
         let mut shared = self.lock();
         let layout = match &shared.layout {
             Some(layout) => Arc::clone(layout),
@@ -77,11 +136,12 @@ impl<V> LayoutCell<V> {
     }
 
     /// The model's GUID, without keeping its tables.
-    pub fn guid(&'static self, build: impl FnOnce() -> Layout<V>) -> &'static str {
+    fn guid(&'static self, build: impl FnOnce() -> Layout<V>) -> &'static str {
         let bytes = self.guid.get_or_init(|| {
             let layout = self.get(build);
+            let guid = layout.table.guid(layout.identifier, layout.package.version);
             let mut bytes = [0u8; GUID_LEN];
-            bytes.copy_from_slice(layout.table.guid(layout.identifier).as_bytes());
+            bytes.copy_from_slice(guid.as_bytes());
             bytes
         });
         std::str::from_utf8(bytes).expect("a GUID is ASCII")
@@ -118,9 +178,8 @@ impl<V> Drop for LayoutRef<V> {
     }
 }
 
-/// Where a model reports notable events of a step (packets ignored, the
-/// compensator's fallback engaging); collected only when the host asked for
-/// the `logEvents` category.
+/// Where a model reports notable events of a step ([`Model::EVENTS`]);
+/// collected only when the host asked for the `logEvents` category.
 pub struct Events<'a> {
     sink: Option<&'a mut Vec<String>>,
 }
@@ -135,31 +194,4 @@ impl<'a> Events<'a> {
             sink.push(message());
         }
     }
-}
-
-/// One FMU's own code. The generic layer handles the FMI state machine,
-/// value references, time and logging; the model only sees its values.
-pub trait Model: Sized + Clone + Send + Persist + 'static {
-    /// The modelIdentifier (and modelName).
-    const IDENTIFIER: &'static str;
-    /// One sentence for the model description.
-    const DESCRIPTION: &'static str;
-    /// The handles to the model's variables.
-    type Vars: Send + Sync + 'static;
-
-    /// The model's layout, shared while any use of it is held.
-    fn layout() -> LayoutRef<Self::Vars>;
-
-    /// The model's GUID: a hash of its table, computed once per library load.
-    fn guid() -> &'static str;
-
-    /// Validates the parameters in `values` and builds the model at sample 0.
-    fn configure(vars: &Self::Vars, values: &Values) -> Result<Self, ParameterError>;
-
-    /// Writes the outputs of the current sample into `values`, from the
-    /// committed state and the inputs in `values`; the state is unchanged.
-    fn evaluate(&mut self, vars: &Self::Vars, values: &mut Values);
-
-    /// Commits the current sample with the inputs in `values`.
-    fn step(&mut self, vars: &Self::Vars, values: &Values, events: &mut Events);
 }

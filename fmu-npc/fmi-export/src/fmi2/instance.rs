@@ -1,0 +1,548 @@
+//! An FMI 2.0 co-simulation instance: the state machine checked in one place
+//! ([`Instance::enter`]), logging as the FMI 2.0 categories say, and FMU
+//! states, over the version-neutral [`Core`].
+
+use super::state_machine::{Function, State, StatusKind};
+use crate::core::{Core, Outputs};
+use crate::log::{self, CALLS, CATEGORIES, EVENTS, Logger};
+use crate::model::Model;
+use crate::snapshot::{self, Snapshot};
+use crate::variables::Kind;
+use fmi_abi::{Fmi2Error, Fmi2Res, Fmi2Result, LogStatus};
+use std::any::Any;
+use std::fmt;
+
+/// The object-safe face of an instance, as the C functions drive it.
+pub trait Fmu: Send {
+    fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Fmi2Result;
+    fn setup_experiment(&mut self, start_time: f64, stop_time: Option<f64>) -> Fmi2Result;
+    fn enter_initialization_mode(&mut self) -> Fmi2Result;
+    fn exit_initialization_mode(&mut self) -> Fmi2Result;
+    fn terminate(&mut self) -> Fmi2Result;
+    fn reset(&mut self) -> Fmi2Result;
+    fn free_instance(&mut self);
+    fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Fmi2Result;
+    fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Fmi2Result;
+    /// Booleans as fmi2Boolean: 1 true, 0 false.
+    fn get_boolean(&mut self, vrs: &[u32], out: &mut [i32]) -> Fmi2Result;
+    fn get_string(&mut self, vrs: &[u32], out: &mut Vec<String>) -> Fmi2Result;
+    fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Fmi2Result;
+    fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Fmi2Result;
+    /// Booleans as fmi2Boolean: any value but 0 is true.
+    fn set_boolean(&mut self, vrs: &[u32], values: &[i32]) -> Fmi2Result;
+    fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Fmi2Result;
+    fn get_state(&mut self) -> Result<Box<dyn Any + Send>, Fmi2Error>;
+    /// fmi2GetFMUstate into a state handle this instance's model made before.
+    fn update_state(&mut self, state: &mut (dyn Any + Send)) -> Fmi2Result;
+    fn set_state(&mut self, state: &(dyn Any + Send)) -> Fmi2Result;
+    fn free_state(&mut self) -> Fmi2Result;
+    fn serialize_state(
+        &mut self,
+        f: Function,
+        state: &(dyn Any + Send),
+    ) -> Result<Vec<u8>, Fmi2Error>;
+    fn deserialize_state(&mut self, bytes: &[u8]) -> Result<Box<dyn Any + Send>, Fmi2Error>;
+    fn do_step(&mut self, current_time: f64, step_size: f64) -> Fmi2Result;
+    fn real_status(&mut self, kind: StatusKind) -> Result<f64, Fmi2Error>;
+    fn boolean_status(&mut self, kind: StatusKind) -> Result<bool, Fmi2Error>;
+    /// fmi2GetStatus, fmi2GetIntegerStatus, fmi2GetStringStatus.
+    fn unavailable_status(&mut self, f: Function, kind: Option<StatusKind>) -> Fmi2Result;
+    /// A function this FMU does not provide (its capability flag is false).
+    fn unsupported(&mut self, f: Function, reason: &str) -> Fmi2Result;
+    /// Reports a bad argument found before the call could run.
+    fn fail(&mut self, f: Function, message: &str) -> Fmi2Error;
+    /// Reports a caught panic; the instance is unusable afterwards.
+    fn panicked(&mut self, f: Function, message: &str) -> Fmi2Error;
+}
+
+/// What an FMI 2.0 FMU state handle holds.
+type Saved<M> = Snapshot<M, State>;
+
+pub struct Instance<M: Model> {
+    name: String,
+    logger: Box<dyn Logger>,
+    logging: [bool; CATEGORIES],
+    state: State,
+    core: Core<M>,
+}
+
+impl<M: Model> Instance<M> {
+    pub fn new(name: &str, logger: Box<dyn Logger>, logging_on: bool) -> Self {
+        Instance {
+            name: name.to_string(),
+            logger,
+            logging: [logging_on; CATEGORIES],
+            state: State::Instantiated,
+            core: Core::new(),
+        }
+    }
+
+    pub fn state(&self) -> State {
+        self.state
+    }
+
+    pub fn instance_name(&self) -> &str {
+        &self.name
+    }
+
+    fn log(&self, status: LogStatus, category: &str, message: &str) {
+        self.logger.log(status, category, message);
+    }
+
+    /// fmi2Discard for a status the slave cannot give; the state is unchanged.
+    fn discard_status(&self, f: Function, kind: Option<StatusKind>) -> Fmi2Error {
+        let kind = kind.map_or("an unknown fmi2StatusKind".to_string(), |k| {
+            format!("{k:?}")
+        });
+        self.log(
+            LogStatus::Discard,
+            "logStatusWarning",
+            &format!(
+                "{}: {kind} is not available: fmi2DoStep is synchronous and never returns \
+                 fmi2Pending",
+                f.name()
+            ),
+        );
+        Fmi2Error::Discard
+    }
+
+    #[cold]
+    fn error(&mut self, f: Function, message: &str) -> Fmi2Error {
+        self.log(
+            LogStatus::Error,
+            "logStatusError",
+            &format!("{}: {message}", f.name()),
+        );
+        if self.state != State::Fatal {
+            self.state = State::Error;
+        }
+        Fmi2Error::Error
+    }
+
+    /// The one place that decides whether `f` may be called now. Inlined:
+    /// `f` is a constant at each call, so the check folds to a comparison.
+    #[inline]
+    fn enter(&mut self, f: Function) -> Result<(), Fmi2Error> {
+        if self.logging[CALLS] {
+            self.log(LogStatus::Ok, "logCalls", f.name());
+        }
+        if f.allowed_states().contains(&self.state) {
+            Ok(())
+        } else {
+            Err(self.refuse_call(f))
+        }
+    }
+
+    /// The error for a call that is not allowed in the current state.
+    #[cold]
+    fn refuse_call(&mut self, f: Function) -> Fmi2Error {
+        let state = self.state;
+        if state == State::Fatal {
+            return self.error(
+                f,
+                "the instance is unusable after fmi2Fatal; only fmi2FreeInstance is allowed",
+            );
+        }
+        let allowed: Vec<String> = f.allowed_states().iter().map(|s| s.to_string()).collect();
+        let allowed = if allowed.is_empty() {
+            "no state of this FMU (it never has an asynchronous step in progress)".to_string()
+        } else {
+            format!("state {}", allowed.join(", "))
+        };
+        self.error(
+            f,
+            &format!("not allowed in state {state}; it may be called in {allowed}"),
+        )
+    }
+
+    /// Runs a core operation for `f`, reporting its refusal as an error.
+    fn checked<T>(&mut self, f: Function, result: Result<T, String>) -> Result<T, Fmi2Error> {
+        result.map_err(|message| self.error(f, &message))
+    }
+
+    /// What a get may do to the outputs in the current state.
+    fn outputs(&self) -> Outputs {
+        match self.state {
+            State::InitializationMode => Outputs::Configure,
+            State::StepComplete => Outputs::Evaluate,
+            _ => Outputs::Keep,
+        }
+    }
+
+    /// Parameters may be set until initialization ends.
+    fn parameters_open(&self) -> bool {
+        matches!(self.state, State::Instantiated | State::InitializationMode)
+    }
+
+    fn get<T>(
+        &mut self,
+        f: Function,
+        kind: Kind,
+        vrs: &[u32],
+        out: &mut [T],
+        read: impl Fn(&crate::variables::Values, usize) -> T,
+    ) -> Fmi2Result {
+        self.enter(f)?;
+        let outputs = self.outputs();
+        let result = self.core.get(kind, vrs, out, outputs, read);
+        self.checked(f, result)?;
+        Ok(Fmi2Res::Ok)
+    }
+
+    fn set<T: Copy + fmt::Display>(
+        &mut self,
+        f: Function,
+        kind: Kind,
+        vrs: &[u32],
+        values: &[T],
+        finite: impl Fn(T) -> bool,
+        write: impl Fn(&mut crate::variables::Values, usize, T),
+    ) -> Fmi2Result {
+        self.enter(f)?;
+        let open = self.parameters_open();
+        let result = self.core.set(kind, vrs, values, open, finite, write);
+        self.checked(f, result)?;
+        Ok(Fmi2Res::Ok)
+    }
+
+    fn saved(&self) -> Saved<M> {
+        Snapshot {
+            phase: self.state,
+            data: self.core.data.clone(),
+        }
+    }
+
+    fn snapshot_of<'s>(
+        &mut self,
+        f: Function,
+        state: &'s (dyn Any + Send),
+    ) -> Result<&'s Saved<M>, Fmi2Error> {
+        match state.downcast_ref::<Saved<M>>() {
+            Some(s) => Ok(s),
+            None => Err(self.error(
+                f,
+                &format!("the FMU state was not made by a {} instance", M::IDENTIFIER),
+            )),
+        }
+    }
+}
+
+impl<M: Model> Fmu for Instance<M> {
+    fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Fmi2Result {
+        self.enter(Function::SetDebugLogging)?;
+        let known = log::categories::<M>();
+        let mut chosen = [categories.is_empty(); CATEGORIES];
+        for name in categories {
+            match known.iter().position(|(c, _)| c == name) {
+                Some(i) => chosen[i] = true,
+                None => {
+                    let names: Vec<&str> = known.iter().map(|(c, _)| *c).collect();
+                    return Err(self.error(
+                        Function::SetDebugLogging,
+                        &format!("unknown log category '{name}'; known: {}", names.join(", ")),
+                    ));
+                }
+            }
+        }
+        for (flag, chosen) in self.logging.iter_mut().zip(chosen) {
+            if chosen {
+                *flag = on;
+            }
+        }
+        Ok(Fmi2Res::Ok)
+    }
+
+    fn setup_experiment(&mut self, start_time: f64, stop_time: Option<f64>) -> Fmi2Result {
+        let f = Function::SetupExperiment;
+        self.enter(f)?;
+        let result = self.core.setup(start_time, stop_time);
+        self.checked(f, result)?;
+        Ok(Fmi2Res::Ok)
+    }
+
+    fn enter_initialization_mode(&mut self) -> Fmi2Result {
+        self.enter(Function::EnterInitializationMode)?;
+        self.state = State::InitializationMode;
+        Ok(Fmi2Res::Ok)
+    }
+
+    fn exit_initialization_mode(&mut self) -> Fmi2Result {
+        let f = Function::ExitInitializationMode;
+        self.enter(f)?;
+        let result = self.core.start();
+        self.checked(f, result)?;
+        self.state = State::StepComplete;
+        Ok(Fmi2Res::Ok)
+    }
+
+    fn terminate(&mut self) -> Fmi2Result {
+        self.enter(Function::Terminate)?;
+        self.state = State::Terminated;
+        Ok(Fmi2Res::Ok)
+    }
+
+    fn reset(&mut self) -> Fmi2Result {
+        self.enter(Function::Reset)?;
+        self.core.reset();
+        self.state = State::Instantiated;
+        Ok(Fmi2Res::Ok)
+    }
+
+    fn free_instance(&mut self) {
+        // The state check only logs: freeing always goes ahead.
+        let _ = self.enter(Function::FreeInstance);
+    }
+
+    fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Fmi2Result {
+        self.get(Function::GetReal, Kind::Real, vrs, out, |v, s| v.real[s])
+    }
+
+    fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Fmi2Result {
+        self.get(Function::GetInteger, Kind::Integer, vrs, out, |v, s| {
+            v.integer[s]
+        })
+    }
+
+    fn get_boolean(&mut self, vrs: &[u32], out: &mut [i32]) -> Fmi2Result {
+        self.get(Function::GetBoolean, Kind::Boolean, vrs, out, |v, s| {
+            i32::from(v.boolean[s])
+        })
+    }
+
+    fn get_string(&mut self, vrs: &[u32], out: &mut Vec<String>) -> Fmi2Result {
+        let f = Function::GetString;
+        self.enter(f)?;
+        let result = self.core.get_strings(vrs, out);
+        self.checked(f, result)?;
+        Ok(Fmi2Res::Ok)
+    }
+
+    fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Fmi2Result {
+        self.set(
+            Function::SetReal,
+            Kind::Real,
+            vrs,
+            values,
+            f64::is_finite,
+            |v, s, x| v.real[s] = x,
+        )
+    }
+
+    fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Fmi2Result {
+        self.set(
+            Function::SetInteger,
+            Kind::Integer,
+            vrs,
+            values,
+            |_| true,
+            |v, s, x| v.integer[s] = x,
+        )
+    }
+
+    fn set_boolean(&mut self, vrs: &[u32], values: &[i32]) -> Fmi2Result {
+        self.set(
+            Function::SetBoolean,
+            Kind::Boolean,
+            vrs,
+            values,
+            |_| true,
+            |v, s, x| v.boolean[s] = x != 0,
+        )
+    }
+
+    fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Fmi2Result {
+        self.set(
+            Function::SetString,
+            Kind::String,
+            vrs,
+            values,
+            |_| true,
+            |v, s, x| v.string[s] = x.to_string(),
+        )
+    }
+
+    fn get_state(&mut self) -> Result<Box<dyn Any + Send>, Fmi2Error> {
+        self.enter(Function::GetFMUstate)?;
+        Ok(Box::new(self.saved()))
+    }
+
+    fn update_state(&mut self, state: &mut (dyn Any + Send)) -> Fmi2Result {
+        let f = Function::GetFMUstate;
+        self.enter(f)?;
+        match state.downcast_mut::<Saved<M>>() {
+            Some(s) => {
+                *s = self.saved();
+                Ok(Fmi2Res::Ok)
+            }
+            None => Err(self.error(
+                f,
+                &format!("the FMU state was not made by a {} instance", M::IDENTIFIER),
+            )),
+        }
+    }
+
+    fn set_state(&mut self, state: &(dyn Any + Send)) -> Fmi2Result {
+        let f = Function::SetFMUstate;
+        self.enter(f)?;
+        let s = self.snapshot_of(f, state)?.clone();
+        self.state = s.phase;
+        self.core.data = s.data;
+        Ok(Fmi2Res::Ok)
+    }
+
+    fn free_state(&mut self) -> Fmi2Result {
+        self.enter(Function::FreeFMUstate)?;
+        Ok(Fmi2Res::Ok)
+    }
+
+    fn serialize_state(
+        &mut self,
+        f: Function,
+        state: &(dyn Any + Send),
+    ) -> Result<Vec<u8>, Fmi2Error> {
+        self.enter(f)?;
+        let s = self.snapshot_of(f, state)?;
+        Ok(snapshot::encode(s))
+    }
+
+    fn deserialize_state(&mut self, bytes: &[u8]) -> Result<Box<dyn Any + Send>, Fmi2Error> {
+        let f = Function::DeSerializeFMUstate;
+        self.enter(f)?;
+        let layout = &self.core.layout;
+        let decoded = snapshot::decode::<M, State>(bytes, &layout.table, &layout.vars);
+        let s = self.checked(f, decoded)?;
+        Ok(Box::new(s))
+    }
+
+    fn do_step(&mut self, current_time: f64, step_size: f64) -> Fmi2Result {
+        let f = Function::DoStep;
+        self.enter(f)?;
+        let sample = self.core.data.sample;
+        let mut notes = Vec::new();
+        let collect = self.logging[EVENTS].then_some(&mut notes);
+        let result = self.core.do_step(current_time, step_size, collect);
+        self.checked(f, result)?;
+        for note in notes {
+            self.log(
+                LogStatus::Ok,
+                "logEvents",
+                &format!("sample {sample}: {note}"),
+            );
+        }
+        Ok(Fmi2Res::Ok)
+    }
+
+    fn real_status(&mut self, kind: StatusKind) -> Result<f64, Fmi2Error> {
+        let f = Function::GetRealStatus;
+        self.enter(f)?;
+        if kind != StatusKind::LastSuccessfulTime {
+            return Err(self.discard_status(f, Some(kind)));
+        }
+        Ok(self.core.time())
+    }
+
+    fn boolean_status(&mut self, kind: StatusKind) -> Result<bool, Fmi2Error> {
+        let f = Function::GetBooleanStatus;
+        self.enter(f)?;
+        if kind != StatusKind::Terminated {
+            return Err(self.discard_status(f, Some(kind)));
+        }
+        // The slave never asks to end the simulation.
+        Ok(false)
+    }
+
+    fn unavailable_status(&mut self, f: Function, kind: Option<StatusKind>) -> Fmi2Result {
+        self.enter(f)?;
+        Err(self.discard_status(f, kind))
+    }
+
+    fn unsupported(&mut self, f: Function, reason: &str) -> Fmi2Result {
+        self.enter(f)?;
+        Err(self.error(
+            f,
+            &format!("not supported by this FMU ({reason} in its model description)"),
+        ))
+    }
+
+    fn fail(&mut self, f: Function, message: &str) -> Fmi2Error {
+        self.error(f, message)
+    }
+
+    fn panicked(&mut self, f: Function, message: &str) -> Fmi2Error {
+        self.log(
+            LogStatus::Fatal,
+            "logStatusError",
+            &format!(
+                "{}: internal error, the instance is unusable: {message}",
+                f.name()
+            ),
+        );
+        self.state = State::Fatal;
+        Fmi2Error::Fatal
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::test_model::Counter;
+
+    struct Silent;
+    impl Logger for Silent {
+        fn log(&self, _: LogStatus, _: &str, _: &str) {}
+    }
+
+    fn stepping() -> Instance<Counter> {
+        let mut i = Instance::<Counter>::new("counter", Box::new(Silent), false);
+        i.setup_experiment(0.0, None).unwrap();
+        i.enter_initialization_mode().unwrap();
+        i.exit_initialization_mode().unwrap();
+        i
+    }
+
+    /// Found by the fuzzer: a deserialized state could hold the Fatal phase
+    /// and leave the instance unusable (even for fmi2Reset).
+    #[test]
+    fn a_state_can_never_restore_the_fatal_phase() {
+        let mut i = stepping();
+        let mut saved = i.saved();
+        saved.phase = State::Fatal;
+        let forged = snapshot::encode(&saved);
+        let err = i.deserialize_state(&forged).unwrap_err();
+        assert_eq!(err, Fmi2Error::Error);
+        assert_eq!(i.state(), State::Error);
+        i.reset().unwrap();
+        assert_eq!(i.state(), State::Instantiated);
+    }
+
+    #[test]
+    fn a_flipped_bit_anywhere_is_rejected() {
+        let mut i = stepping();
+        i.set_real(&[1], &[2.5]).unwrap();
+        i.do_step(0.0, 1.0).unwrap();
+        let bytes = snapshot::encode(&i.saved());
+        let layout = &i.core.layout;
+        for at in (0..bytes.len()).step_by(7) {
+            let mut corrupt = bytes.clone();
+            corrupt[at] ^= 0x10;
+            let decoded = snapshot::decode::<Counter, State>(&corrupt, &layout.table, &layout.vars);
+            assert!(decoded.is_err(), "flip at {at}");
+        }
+        let decoded = snapshot::decode::<Counter, State>(&bytes, &layout.table, &layout.vars);
+        assert_eq!(decoded.unwrap().data.model.unwrap(), Counter { total: 2.5 });
+    }
+
+    #[test]
+    fn a_step_commits_the_inputs_and_the_clock_follows() {
+        let mut i = stepping();
+        let mut y = [0.0];
+        for n in 0..3 {
+            i.set_real(&[1], &[1.5]).unwrap();
+            i.do_step(f64::from(n), 1.0).unwrap();
+        }
+        i.get_real(&[2], &mut y).unwrap();
+        assert_eq!(y, [4.5]);
+        assert_eq!(i.real_status(StatusKind::LastSuccessfulTime), Ok(3.0));
+        assert_eq!(i.do_step(5.0, 1.0), Err(Fmi2Error::Error));
+    }
+}

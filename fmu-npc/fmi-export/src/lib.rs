@@ -1,0 +1,31 @@
+//! A generic FMI export layer, after the Modelica Association's Reference
+//! FMUs: a model author writes a [`Model`] (a variable table, a configure,
+//! an evaluate and a step) and lists it in a registry ([`registry`]); this
+//! crate turns it into an FMU that any FMI tool can call.
+//!
+//! - [`model`], [`variables`]: what a model author sees; no FMI version.
+//! - [`core`]: the version-neutral instance (values, parameters, clock).
+//! - [`snapshot`]: FMU states and their serialized form.
+//! - [`fmi2`]: FMI 2.0 for Co-Simulation: state machine, instance, model
+//!   description, and the C functions ([`fmi2::ffi`], the only `unsafe`
+//!   code, exported by [`export_fmi2!`] from the crate that lists the models).
+//! - [`registry`], [`docs`]: the models of a binary and their documents.
+
+pub mod core;
+pub mod docs;
+pub mod fmi2;
+pub mod log;
+pub mod model;
+pub mod registry;
+pub mod snapshot;
+#[cfg(test)]
+mod test_exports;
+#[cfg(test)]
+mod test_model;
+pub mod variables;
+
+pub use fmi_abi::fmi2 as abi;
+pub use log::Logger;
+pub use model::{Events, LayoutCell, Model, Package};
+pub use registry::{Documents, ModelEntry, entry};
+pub use variables::{Array, Dependency, TableBuilder, Values, Var};

@@ -1,0 +1,155 @@
+//! FMU states: what a state handle holds, and its serialized form.
+//!
+//! A serialized state is `magic, GUID, phase, start time, sample, values,
+//! flags, model state`, then an FNV-1a checksum of all of it, so corrupted
+//! bytes are rejected rather than restored. The phase is the calling FMI
+//! version's state-machine state ([`Phase`]).
+
+use crate::core::Data;
+use crate::model::Model;
+use crate::variables::Table;
+use state_codec::{DecodeError, Decoder, Encoder};
+use std::fmt;
+
+/// Magic bytes at the start of a serialized FMU state.
+const STATE_MAGIC: &[u8; 8] = b"NPCFMUS1";
+
+/// The state of an FMI version's state machine, as an FMU state saves it.
+pub trait Phase: Copy + fmt::Display {
+    fn code(self) -> i64;
+    /// The phase saved as `code`, if a state may hold it.
+    fn from_saved_code(code: i64) -> Option<Self>;
+    /// Whether the model must have been configured in this phase.
+    fn needs_model(self) -> bool;
+}
+
+/// What an FMU state handle holds: the version's phase and the instance's data.
+pub struct Snapshot<M, P> {
+    pub phase: P,
+    pub data: Data<M>,
+}
+
+impl<M: Clone, P: Copy> Clone for Snapshot<M, P> {
+    fn clone(&self) -> Self {
+        Snapshot {
+            phase: self.phase,
+            data: self.data.clone(),
+        }
+    }
+}
+
+/// FNV-1a over a serialized state.
+fn checksum(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
+    })
+}
+
+/// The bytes of `s`.
+pub fn encode<M: Model, P: Phase>(s: &Snapshot<M, P>) -> Vec<u8> {
+    let d = &s.data;
+    let mut e = Encoder::new();
+    e.bytes(STATE_MAGIC);
+    e.bytes(M::guid().as_bytes());
+    e.i64(s.phase.code());
+    e.f64(d.start_time);
+    e.i64(d.sample);
+    e.f64s(&d.values.real);
+    let integers: Vec<i64> = d.values.integer.iter().map(|&v| i64::from(v)).collect();
+    e.i64s(&integers);
+    e.bools(&d.values.boolean);
+    e.u64(d.values.string.len() as u64);
+    for v in &d.values.string {
+        e.bytes(v.as_bytes());
+    }
+    e.bool(d.parameters_changed);
+    e.bool(d.outputs_fresh);
+    e.bool(d.model.is_some());
+    if let Some(m) = &d.model {
+        m.save(&mut e);
+    }
+    let mut bytes = e.into_bytes();
+    let sum = checksum(&bytes);
+    bytes.extend_from_slice(&sum.to_le_bytes());
+    bytes
+}
+
+/// The snapshot of model `M` (whose table is `table`) in `bytes`, or why not.
+pub fn decode<M: Model, P: Phase>(
+    bytes: &[u8],
+    table: &Table,
+    vars: &M::Vars,
+) -> Result<Snapshot<M, P>, String> {
+    let bad = |e: DecodeError| e.to_string();
+    let Some(split) = bytes.len().checked_sub(8) else {
+        return Err(format!("truncated state: {} bytes", bytes.len()));
+    };
+    let (bytes, sum) = bytes.split_at(split);
+    if checksum(bytes).to_le_bytes() != sum {
+        return Err("corrupt or truncated state: its checksum does not match".into());
+    }
+    let mut d = Decoder::new(bytes);
+    if d.bytes().map_err(bad)? != STATE_MAGIC {
+        return Err("not a serialized state of these FMUs (wrong magic bytes)".into());
+    }
+    let guid = d.bytes().map_err(bad)?;
+    if guid != M::guid().as_bytes() {
+        return Err(format!(
+            "the state was serialized by another model or version (GUID {}, this is {} {})",
+            String::from_utf8_lossy(guid),
+            M::IDENTIFIER,
+            M::guid()
+        ));
+    }
+    let code = d.i64().map_err(bad)?;
+    let phase = P::from_saved_code(code).ok_or(format!("corrupt state: state code {code}"))?;
+    let start_time = d.f64().map_err(bad)?;
+    let sample = d.i64().map_err(bad)?;
+    let mut values = table.start_values();
+    d.f64s_into("real values", &mut values.real).map_err(bad)?;
+    let mut ints = vec![0i64; values.integer.len()];
+    d.i64s_into("integer values", &mut ints).map_err(bad)?;
+    for (dst, src) in values.integer.iter_mut().zip(ints) {
+        *dst = i32::try_from(src).map_err(|_| format!("corrupt state: integer {src}"))?;
+    }
+    d.bools_into("boolean values", &mut values.boolean)
+        .map_err(bad)?;
+    let strings = d.u64().map_err(bad)?;
+    if strings != values.string.len() as u64 {
+        return Err(format!(
+            "corrupt state: {strings} strings, expected {}",
+            values.string.len()
+        ));
+    }
+    for v in values.string.iter_mut() {
+        *v = String::from_utf8(d.bytes().map_err(bad)?.to_vec())
+            .map_err(|_| "corrupt state: a string is not UTF-8".to_string())?;
+    }
+    let parameters_changed = d.bool().map_err(bad)?;
+    let outputs_fresh = d.bool().map_err(bad)?;
+    let model = if d.bool().map_err(bad)? {
+        let mut m = M::configure(vars, &values)
+            .map_err(|e| format!("the state's parameters are invalid: {e}"))?;
+        m.restore(&mut d).map_err(bad)?;
+        Some(m)
+    } else {
+        None
+    };
+    d.finish().map_err(bad)?;
+    if model.is_none() && phase.needs_model() {
+        return Err(format!(
+            "inconsistent state: {phase} without a configured model"
+        ));
+    }
+    Ok(Snapshot {
+        phase,
+        data: Data {
+            start_time,
+            sample,
+            values,
+            model,
+            parameters_changed,
+            outputs_fresh,
+        },
+    })
+}
