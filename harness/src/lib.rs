@@ -19,3 +19,4 @@ pub mod ssp;
 #[cfg(feature = "npc")]
 pub mod stability;
 pub mod table;
+pub mod xml;

@@ -983,7 +983,8 @@ fn malformed_xml_names_the_line_of_the_fault() {
         Some(line_of(&text, "</ssd:Elements>")),
         "{error}"
     );
-    assert_eq!(error.element, None);
+    // The element left open where the reader stopped.
+    assert_eq!(error.element.as_deref(), Some("ssd:Component"));
     assert!(error.message.contains("not well-formed"), "{error}");
 }
 

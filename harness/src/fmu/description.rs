@@ -4,9 +4,7 @@
 //! The parser checks what it reads (FMI 2.0 standard, section 2.2): every
 //! error names the file, the line, the element and the attribute.
 
-use quick_xml::XmlVersion;
-use quick_xml::events::{BytesStart, Event};
-use quick_xml::reader::Reader;
+use crate::xml::{self, Element};
 use std::collections::HashMap;
 use std::fmt;
 use std::path::Path;
@@ -205,17 +203,25 @@ impl ModelDescription {
     }
 
     pub(super) fn parse_bytes(bytes: &[u8], file: &str) -> Result<Self, DescriptionError> {
-        let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
+        let error = |line, element: Option<String>, message| DescriptionError {
+            file: file.to_string(),
+            line,
+            element: element.unwrap_or_else(|| "fmiModelDescription".into()),
+            attribute: None,
+            message,
+        };
         let text = std::str::from_utf8(bytes).map_err(|e| {
-            let lines = Lines::new(file, &bytes[..e.valid_up_to()]);
-            lines.error(
-                e.valid_up_to(),
-                "fmiModelDescription",
-                None,
-                "the document is not valid UTF-8".into(),
-            )
+            let line = 1 + bytes[..e.valid_up_to()]
+                .iter()
+                .filter(|&&b| b == b'\n')
+                .count();
+            error(line, None, "the document is not valid UTF-8".into())
         })?;
-        Parser::new(file, text).run()
+        let root = xml::parse(text).map_err(|e| error(e.line, e.element, e.message))?;
+        read_root(&Tag {
+            element: &root,
+            file,
+        })
     }
 }
 
@@ -242,120 +248,49 @@ impl fmt::Display for DescriptionError {
 
 impl std::error::Error for DescriptionError {}
 
-/// Byte offsets to line numbers.
-struct Lines<'a> {
-    file: &'a str,
-    starts: Vec<usize>,
-}
-
-impl<'a> Lines<'a> {
-    fn new(file: &'a str, text: &[u8]) -> Self {
-        let starts = std::iter::once(0)
-            .chain(newlines(text).map(|i| i + 1))
-            .collect();
-        Lines { file, starts }
-    }
-
-    fn line(&self, offset: usize) -> usize {
-        self.starts.partition_point(|&s| s <= offset)
-    }
-
-    fn error(
-        &self,
-        offset: usize,
-        element: &str,
-        attribute: Option<&str>,
-        message: String,
-    ) -> DescriptionError {
-        DescriptionError {
-            file: self.file.to_string(),
-            line: self.line(offset),
-            element: element.to_string(),
-            attribute: attribute.map(str::to_string),
-            message,
-        }
-    }
-}
-
-fn newlines(text: &[u8]) -> impl Iterator<Item = usize> + '_ {
-    text.iter()
-        .enumerate()
-        .filter(|&(_, &b)| b == b'\n')
-        .map(|(i, _)| i)
-}
-
-/// One start or empty tag: its name, attributes and where it is.
-struct Tag<'t> {
-    name: String,
-    attributes: Vec<(String, String)>,
-    /// The tag's source text and its byte offset, to find attributes' lines.
-    source: &'t str,
-    offset: usize,
-    lines: &'t Lines<'t>,
+/// One element of the document, with the file errors name.
+struct Tag<'e> {
+    element: &'e Element,
+    file: &'e str,
 }
 
 type Parsed<T> = Result<T, DescriptionError>;
 
-impl<'t> Tag<'t> {
-    fn new(
-        event: &BytesStart,
-        source: &'t str,
-        offset: usize,
-        lines: &'t Lines<'t>,
-    ) -> Parsed<Self> {
-        let name = event.name().as_ref().to_string();
-        let mut attributes = Vec::new();
-        for attribute in event.attributes() {
-            let attribute = attribute.map_err(|e| {
-                lines.error(offset, &name, None, format!("malformed attribute: {e}"))
-            })?;
-            let key = attribute.key.as_ref().to_string();
-            let value = attribute
-                .normalized_value(XmlVersion::Implicit1_0)
-                .map_err(|e| {
-                    lines.error(offset, &name, Some(&key), format!("malformed value: {e}"))
-                })?
-                .into_owned();
-            attributes.push((key, value));
-        }
-        Ok(Tag {
-            name,
-            attributes,
-            source,
-            offset,
-            lines,
-        })
+impl<'e> Tag<'e> {
+    fn name(&self) -> &str {
+        &self.element.qname
     }
 
+    /// An error at the element, or at its attribute `attribute`.
     fn error(&self, attribute: Option<&str>, message: String) -> DescriptionError {
-        let offset = attribute
-            .and_then(|a| self.attribute_offset(a))
-            .unwrap_or(self.offset);
-        self.lines.error(offset, &self.name, attribute, message)
+        DescriptionError {
+            file: self.file.to_string(),
+            line: attribute.map_or(self.element.line, |a| self.element.line_of(a)),
+            element: self.element.qname.clone(),
+            attribute: attribute.map(str::to_string),
+            message,
+        }
     }
 
-    /// Where `name=` stands in the tag, so a tag spread over lines gives the
-    /// attribute's own line.
-    fn attribute_offset(&self, name: &str) -> Option<usize> {
-        self.source.match_indices(name).find_map(|(i, _)| {
-            let before = self.source[..i].chars().next_back()?;
-            let after = self.source[i + name.len()..].trim_start();
-            (before.is_whitespace() && after.starts_with('=')).then_some(self.offset + i)
-        })
-    }
-
-    fn optional(&self, name: &str) -> Option<&str> {
-        self.attributes
+    /// The child elements called `local`.
+    fn children(&self, local: &'e str) -> impl Iterator<Item = Tag<'e>> + 'e {
+        let file = self.file;
+        self.element
+            .children
             .iter()
-            .find(|(k, _)| k == name)
-            .map(|(_, v)| v.as_str())
+            .filter(move |c| c.local == local)
+            .map(move |element| Tag { element, file })
+    }
+
+    fn optional(&self, name: &str) -> Option<&'e str> {
+        self.element.attribute(name)
     }
 
     fn missing(&self, name: &str) -> DescriptionError {
         self.error(Some(name), "required, but missing".into())
     }
 
-    fn required(&self, name: &str) -> Parsed<&str> {
+    fn required(&self, name: &str) -> Parsed<&'e str> {
         self.optional(name).ok_or_else(|| self.missing(name))
     }
 
@@ -418,20 +353,6 @@ fn parse_integer<T: std::str::FromStr>(what: &'static str) -> impl Fn(&str) -> R
     move |v| v.trim().parse::<T>().map_err(|_| what.to_string())
 }
 
-/// A `<ScalarVariable>` whose type element has not been seen yet.
-struct PendingVariable {
-    variable: ScalarVariable,
-    ty: Option<VariableType>,
-    offset: usize,
-}
-
-/// An `<Unknown>` with where it stands, checked once all variables are known.
-struct PendingUnknown {
-    unknown: Unknown,
-    offset: usize,
-    in_outputs: bool,
-}
-
 /// The attributes of `<fmiModelDescription>`.
 struct Header {
     fmi_version: String,
@@ -442,256 +363,159 @@ struct Header {
     naming: NamingConvention,
 }
 
-struct Parser<'a> {
-    text: &'a str,
-    lines: Lines<'a>,
-    /// The open elements, outermost first.
-    stack: Vec<String>,
-    header: Option<Header>,
-    root_offset: usize,
-    co_simulation: Option<CoSimulation>,
-    has_model_exchange: bool,
-    log_categories: Vec<String>,
-    default_experiment: Option<DefaultExperiment>,
-    variables: Vec<ScalarVariable>,
-    /// Where the variable of each name starts, to name both places of a
-    /// duplicate name.
-    variable_offsets: HashMap<String, usize>,
-    pending: Option<PendingVariable>,
-    unknowns: Vec<PendingUnknown>,
-    /// The elements that may appear once and have.
-    seen: Vec<&'static str>,
-}
-
-impl<'a> Parser<'a> {
-    fn new(file: &'a str, text: &'a str) -> Self {
-        Parser {
-            text,
-            lines: Lines::new(file, text.as_bytes()),
-            stack: Vec::new(),
-            header: None,
-            root_offset: 0,
-            co_simulation: None,
-            has_model_exchange: false,
-            log_categories: Vec::new(),
-            default_experiment: None,
-            variables: Vec::new(),
-            variable_offsets: HashMap::new(),
-            pending: None,
-            unknowns: Vec::new(),
-            seen: Vec::new(),
-        }
+/// Reads the model description rooted at `root`.
+fn read_root(root: &Tag) -> Parsed<ModelDescription> {
+    if root.element.local != "fmiModelDescription" {
+        return Err(root.error(
+            None,
+            format!(
+                "the root element must be <fmiModelDescription>, not <{}>",
+                root.name()
+            ),
+        ));
     }
-
-    fn run(mut self) -> Parsed<ModelDescription> {
-        let mut reader = Reader::from_str(self.text);
-        loop {
-            // Text is not trimmed, so a tag starts where the last event ended.
-            let offset = reader.buffer_position() as usize;
-            let event = reader.read_event().map_err(|e| {
-                let element = self
-                    .stack
-                    .last()
-                    .map_or("fmiModelDescription", String::as_str);
-                self.lines.error(
-                    reader.error_position() as usize,
-                    element,
-                    None,
-                    format!("malformed XML: {e}"),
-                )
-            })?;
-            let end = reader.buffer_position() as usize;
-            match event {
-                Event::Start(e) => {
-                    self.open(&e, offset, end, true)?;
-                    self.stack.push(e.name().as_ref().to_string());
-                }
-                Event::Empty(e) => self.open(&e, offset, end, false)?,
-                Event::End(_) => self.close()?,
-                Event::Eof => break,
-                _ => {}
-            }
-        }
-        self.finish()
-    }
-
-    /// Handles a start or empty tag at `offset..end`; `has_content` for a
-    /// start tag, whose children and end tag follow.
-    fn open(&mut self, e: &BytesStart, offset: usize, end: usize, has_content: bool) -> Parsed<()> {
-        let tag = Tag::new(e, &self.text[offset..end], offset, &self.lines)?;
-        let parent = self.stack.last().map(String::as_str);
-        let grandparent = self.stack.iter().rev().nth(1).map(String::as_str);
-        match (parent, tag.name.as_str()) {
-            (None, "fmiModelDescription") => {
-                once(&mut self.seen, &tag, "fmiModelDescription")?;
-                self.header = Some(header(&tag)?);
-                self.root_offset = offset;
-            }
-            (None, other) => {
-                return Err(tag.error(
-                    None,
-                    format!("the root element must be <fmiModelDescription>, not <{other}>"),
-                ));
-            }
-            (Some("fmiModelDescription"), "CoSimulation") => {
-                once(&mut self.seen, &tag, "CoSimulation")?;
-                self.co_simulation = Some(co_simulation(&tag)?);
-            }
-            (Some("fmiModelDescription"), "ModelExchange") => self.has_model_exchange = true,
-            (Some("fmiModelDescription"), "DefaultExperiment") => {
-                once(&mut self.seen, &tag, "DefaultExperiment")?;
-                self.default_experiment = Some(DefaultExperiment {
-                    start_time: tag.real("startTime")?,
-                    stop_time: tag.real("stopTime")?,
-                    step_size: tag.real("stepSize")?,
-                    tolerance: tag.real("tolerance")?,
-                });
-            }
-            (Some("fmiModelDescription"), "ModelVariables") => {
-                once(&mut self.seen, &tag, "ModelVariables")?
-            }
-            (Some("fmiModelDescription"), "ModelStructure") => {
-                once(&mut self.seen, &tag, "ModelStructure")?
-            }
-            (Some("LogCategories"), "Category") => {
-                self.log_categories.push(tag.required("name")?.to_string());
-            }
-            (Some("ModelVariables"), "ScalarVariable") => {
-                let variable = scalar_variable(&tag)?;
-                if let Some(&first) = self.variable_offsets.get(&variable.name) {
-                    return Err(tag.error(
-                        Some("name"),
-                        format!(
-                            "'{}' is already the name of the variable on line {}",
-                            variable.name,
-                            self.lines.line(first)
-                        ),
-                    ));
-                }
-                self.pending = Some(PendingVariable {
-                    variable,
-                    ty: None,
-                    offset,
-                });
-                if !has_content {
-                    self.finish_variable()?;
-                }
-            }
-            (Some("ScalarVariable"), "Real" | "Integer" | "Boolean" | "String" | "Enumeration") => {
-                // A <ScalarVariable> outside <ModelVariables> is not ours to read.
-                let Some(pending) = self.pending.as_mut() else {
-                    return Ok(());
-                };
-                let ty = variable_type(&tag)?;
-                if let Some(first) = &pending.ty {
-                    return Err(tag.error(
-                        None,
-                        format!(
-                            "variable '{}' already has the type element <{}>; a variable has exactly one",
-                            pending.variable.name,
-                            first.name()
-                        ),
-                    ));
-                }
-                pending.ty = Some(ty);
-            }
-            (Some(list @ ("Outputs" | "InitialUnknowns")), "Unknown")
-                if grandparent == Some("ModelStructure") =>
-            {
-                let in_outputs = list == "Outputs";
-                self.unknowns.push(PendingUnknown {
-                    unknown: unknown(&tag)?,
-                    offset,
-                    in_outputs,
-                });
-            }
-            _ => {}
-        }
-        Ok(())
-    }
-
-    /// Handles an end tag.
-    fn close(&mut self) -> Parsed<()> {
-        match self.stack.pop() {
-            Some(name) if name == "ScalarVariable" => self.finish_variable(),
-            _ => Ok(()),
-        }
-    }
-
-    /// The `<ScalarVariable>` just ended: it must have had its type element.
-    fn finish_variable(&mut self) -> Parsed<()> {
-        let Some(pending) = self.pending.take() else {
-            return Ok(());
-        };
-        let ty = pending.ty.ok_or_else(|| {
-            self.lines.error(
-                pending.offset,
-                "ScalarVariable",
-                None,
-                format!(
-                    "variable '{}' has no type element (Real, Integer, Boolean, String or Enumeration)",
-                    pending.variable.name
-                ),
-            )
-        })?;
-        self.variable_offsets
-            .insert(pending.variable.name.clone(), pending.offset);
-        self.variables.push(ScalarVariable {
-            ty,
-            ..pending.variable
-        });
-        Ok(())
-    }
-
-    fn finish(self) -> Parsed<ModelDescription> {
-        let no_root = || {
-            self.lines.error(
-                0,
-                "fmiModelDescription",
-                None,
-                "the document has no root element".into(),
-            )
-        };
-        let header = self.header.ok_or_else(no_root)?;
-        let Some(co_simulation) = self.co_simulation else {
-            let only = if self.has_model_exchange {
+    let header = header(root)?;
+    let co_simulation = match single(root, "CoSimulation")? {
+        Some(tag) => co_simulation(&tag)?,
+        None => {
+            let only = if root.children("ModelExchange").next().is_some() {
                 " (it is for Model Exchange only)"
             } else {
                 ""
             };
-            return Err(self.lines.error(
-                self.root_offset,
-                "fmiModelDescription",
+            return Err(root.error(
                 None,
                 format!(
                     "the FMU has no <CoSimulation> element{only}; this importer runs FMI 2.0 \
                      Co-Simulation FMUs"
                 ),
             ));
+        }
+    };
+    let default_experiment = match single(root, "DefaultExperiment")? {
+        Some(tag) => DefaultExperiment {
+            start_time: tag.real("startTime")?,
+            stop_time: tag.real("stopTime")?,
+            step_size: tag.real("stepSize")?,
+            tolerance: tag.real("tolerance")?,
+        },
+        None => DefaultExperiment::default(),
+    };
+    let mut log_categories = Vec::new();
+    for list in root.children("LogCategories") {
+        for category in list.children("Category") {
+            log_categories.push(category.required("name")?.to_string());
+        }
+    }
+    let variables = match single(root, "ModelVariables")? {
+        Some(list) => model_variables(&list)?,
+        None => Vec::new(),
+    };
+    let (outputs, initial_unknowns) = match single(root, "ModelStructure")? {
+        Some(structure) => (
+            unknowns(&structure, "Outputs", &variables)?,
+            unknowns(&structure, "InitialUnknowns", &variables)?,
+        ),
+        None => (Vec::new(), Vec::new()),
+    };
+    Ok(ModelDescription {
+        fmi_version: header.fmi_version,
+        model_name: header.model_name,
+        guid: header.guid,
+        description: header.description,
+        generation_tool: header.generation_tool,
+        variable_naming_convention: header.naming,
+        co_simulation,
+        log_categories,
+        default_experiment,
+        variables,
+        outputs,
+        initial_unknowns,
+    })
+}
+
+/// The child `<name>` of `parent`, which may appear once.
+fn single<'e>(parent: &Tag<'e>, name: &'static str) -> Parsed<Option<Tag<'e>>> {
+    let mut found = parent.children(name);
+    let first = found.next();
+    if let Some(second) = found.next() {
+        return Err(second.error(None, format!("<{name}> may appear only once")));
+    }
+    Ok(first)
+}
+
+/// The `<ScalarVariable>`s of `<ModelVariables>`, each with its type.
+fn model_variables(list: &Tag) -> Parsed<Vec<ScalarVariable>> {
+    let mut variables = Vec::new();
+    let mut lines: HashMap<String, usize> = HashMap::new();
+    for tag in list.children("ScalarVariable") {
+        let variable = scalar_variable(&tag)?;
+        if let Some(&first) = lines.get(&variable.name) {
+            return Err(tag.error(
+                Some("name"),
+                format!(
+                    "'{}' is already the name of the variable on line {first}",
+                    variable.name
+                ),
+            ));
+        }
+        let mut types = tag.element.children.iter().filter(|c| {
+            matches!(
+                c.local.as_str(),
+                "Real" | "Integer" | "Boolean" | "String" | "Enumeration"
+            )
+        });
+        let typed = |element| Tag {
+            element,
+            file: tag.file,
         };
-        let count = self.variables.len();
-        let (mut outputs, mut initial_unknowns) = (Vec::new(), Vec::new());
-        for PendingUnknown {
-            unknown,
-            offset,
-            in_outputs,
-        } in self.unknowns
-        {
-            let list = if in_outputs {
-                "Outputs"
-            } else {
-                "InitialUnknowns"
-            };
-            let at = |attribute: &str, message: String| {
-                self.lines
-                    .error(offset, "Unknown", Some(attribute), message)
-            };
-            let in_range = |i: usize| (1..=count).contains(&i);
-            if !in_range(unknown.index) {
-                return Err(at(
-                    "index",
+        let ty = match types.next() {
+            Some(element) => variable_type(&typed(element))?,
+            None => {
+                return Err(tag.error(
+                    None,
                     format!(
-                        "{} in <{list}> is not the index of a variable (1..{count})",
+                        "variable '{}' has no type element (Real, Integer, Boolean, String or \
+                         Enumeration)",
+                        variable.name
+                    ),
+                ));
+            }
+        };
+        if let Some(second) = types.next() {
+            return Err(typed(second).error(
+                None,
+                format!(
+                    "variable '{}' already has the type element <{}>; a variable has exactly one",
+                    variable.name,
+                    ty.name()
+                ),
+            ));
+        }
+        lines.insert(variable.name.clone(), tag.element.line);
+        variables.push(ScalarVariable { ty, ..variable });
+    }
+    Ok(variables)
+}
+
+/// The `<Unknown>`s of the list `<name>` (`Outputs` or `InitialUnknowns`)
+/// of `<ModelStructure>`, checked against the variables.
+fn unknowns(
+    structure: &Tag,
+    name: &'static str,
+    variables: &[ScalarVariable],
+) -> Parsed<Vec<Unknown>> {
+    let count = variables.len();
+    let in_range = |i: usize| (1..=count).contains(&i);
+    let mut found = Vec::new();
+    for list in structure.children(name) {
+        for tag in list.children("Unknown") {
+            let unknown = unknown(&tag)?;
+            if !in_range(unknown.index) {
+                return Err(tag.error(
+                    Some("index"),
+                    format!(
+                        "{} in <{name}> is not the index of a variable (1..{count})",
                         unknown.index
                     ),
                 ));
@@ -699,15 +523,15 @@ impl<'a> Parser<'a> {
             if let Dependencies::Only(indices) = &unknown.dependencies
                 && let Some(bad) = indices.iter().find(|&&i| !in_range(i))
             {
-                return Err(at(
-                    "dependencies",
+                return Err(tag.error(
+                    Some("dependencies"),
                     format!("{bad} is not the index of a variable (1..{count})"),
                 ));
             }
-            let variable = &self.variables[unknown.index - 1];
-            if in_outputs && variable.causality != Causality::Output {
-                return Err(at(
-                    "index",
+            let variable = &variables[unknown.index - 1];
+            if name == "Outputs" && variable.causality != Causality::Output {
+                return Err(tag.error(
+                    Some("index"),
                     format!(
                         "{} is variable '{}' of causality {}, but <Outputs> lists outputs only",
                         unknown.index,
@@ -716,36 +540,10 @@ impl<'a> Parser<'a> {
                     ),
                 ));
             }
-            if in_outputs {
-                outputs.push(unknown);
-            } else {
-                initial_unknowns.push(unknown);
-            }
+            found.push(unknown);
         }
-        Ok(ModelDescription {
-            fmi_version: header.fmi_version,
-            model_name: header.model_name,
-            guid: header.guid,
-            description: header.description,
-            generation_tool: header.generation_tool,
-            variable_naming_convention: header.naming,
-            co_simulation,
-            log_categories: self.log_categories,
-            default_experiment: self.default_experiment.unwrap_or_default(),
-            variables: self.variables,
-            outputs,
-            initial_unknowns,
-        })
     }
-}
-
-/// Refuses a second `<name>` element; `seen` lists those met.
-fn once(seen: &mut Vec<&'static str>, tag: &Tag, name: &'static str) -> Parsed<()> {
-    if seen.contains(&name) {
-        return Err(tag.error(None, format!("<{name}> may appear only once")));
-    }
-    seen.push(name);
-    Ok(())
+    Ok(found)
 }
 
 fn header(tag: &Tag) -> Parsed<Header> {
@@ -835,7 +633,7 @@ fn scalar_variable(tag: &Tag) -> Parsed<ScalarVariable> {
 
 fn variable_type(tag: &Tag) -> Parsed<VariableType> {
     let integer = parse_integer::<i32>("a 32-bit integer");
-    Ok(match tag.name.as_str() {
+    Ok(match tag.element.local.as_str() {
         "Real" => VariableType::Real {
             start: tag.real("start")?,
         },
@@ -1110,7 +908,7 @@ mod tests {
             "</Output>",
             "Outputs",
             None,
-            "malformed XML",
+            "not well-formed XML",
         );
         refused(
             r#"<DefaultExperiment startTime="0" stopTime="10" stepSize="0.5"/>"#,
@@ -1139,7 +937,7 @@ mod tests {
     #[test]
     fn a_document_that_is_no_model_description_is_refused() {
         let e = ModelDescription::parse(
-            "<?xml version=\"1.0\"?>\n<ssd:SystemStructureDescription/>",
+            "<?xml version=\"1.0\"?>\n<ssd:SystemStructureDescription xmlns:ssd=\"urn:ssd\"/>",
             "x.xml",
         )
         .unwrap_err();

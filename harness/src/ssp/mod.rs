@@ -13,7 +13,13 @@ mod lexical;
 mod read;
 mod shorthand;
 mod write;
-mod xml;
+
+/// The namespace of SSP 1.0 system structure descriptions (`ssd:`).
+pub const SSD: &str = "http://ssp-standard.org/SSP1/SystemStructureDescription";
+/// The namespace of SSP 1.0 common content (`ssc:`).
+pub const SSC: &str = "http://ssp-standard.org/SSP1/SystemStructureCommon";
+/// The namespace of SSP 1.0 parameter values (`ssv:`).
+pub const SSV: &str = "http://ssp-standard.org/SSP1/SystemStructureParameterValues";
 
 pub use write::write_plain;
 

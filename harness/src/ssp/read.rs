@@ -5,10 +5,11 @@
 
 use super::lexical::{is_ssp1_version, parse_bool, parse_double, parse_int};
 use super::shorthand::{expand, has_range};
-use super::xml::{self, Element, SSC, SSD, SSV};
 use super::{
     Component, Connection, Connector, ConnectorKind, Parameter, ScalarType, SspError, System, Value,
 };
+use super::{SSC, SSD, SSV};
+use crate::xml::{self, Element};
 use std::collections::HashMap;
 use std::collections::hash_map::Entry;
 use std::path::{Path, PathBuf};
@@ -111,7 +112,7 @@ impl Document<'_> {
     /// Checks that `e` holds no text and no attributes beyond `allowed`
     /// and [`BASE_ATTRIBUTES`].
     fn check(&self, e: &Element, allowed: &[&str]) -> Result<()> {
-        for (name, _) in &e.attributes {
+        for name in e.attributes.iter().map(|a| &a.name) {
             if !allowed.contains(&name.as_str()) && !BASE_ATTRIBUTES.contains(&name.as_str()) {
                 return Err(self.error(
                     e,

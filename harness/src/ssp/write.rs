@@ -3,7 +3,7 @@
 
 use super::lexical::format_double;
 use super::read::FMU_TYPE;
-use super::xml::{SSC, SSD, SSV};
+use super::{SSC, SSD, SSV};
 use super::{System, Value};
 
 /// Indented XML text, escaped for attribute values.
@@ -175,7 +175,7 @@ pub fn write_plain(system: &System) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::ssp::xml::parse;
+    use crate::xml::parse;
 
     #[test]
     fn escaped_values_read_back_unchanged() {

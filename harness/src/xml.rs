@@ -1,18 +1,19 @@
-//! A small element tree read with quick-xml's namespace-aware reader. The
-//! SSD reader validates against it; every element remembers the line it
-//! starts on, so every error can name its line.
+//! The one XML reader of the harness: a small element tree read with
+//! quick-xml's namespace-aware reader, for both the model descriptions and
+//! the SSP files. Every element and attribute remembers its line, so every
+//! error can name it.
+//!
+//! Lines are counted as the reader goes (no table of line starts is kept),
+//! and the tree is at most [`MAX_DEPTH`] elements deep, so a small file
+//! cannot make the reader use much more memory than the tree itself.
 
 use quick_xml::NsReader;
 use quick_xml::XmlVersion;
-use quick_xml::events::Event;
+use quick_xml::events::{BytesStart, Event};
 use quick_xml::name::ResolveResult;
 
-/// The namespace of SSP 1.0 system structure descriptions (`ssd:`).
-pub const SSD: &str = "http://ssp-standard.org/SSP1/SystemStructureDescription";
-/// The namespace of SSP 1.0 common content (`ssc:`).
-pub const SSC: &str = "http://ssp-standard.org/SSP1/SystemStructureCommon";
-/// The namespace of SSP 1.0 parameter values (`ssv:`).
-pub const SSV: &str = "http://ssp-standard.org/SSP1/SystemStructureParameterValues";
+/// The deepest nesting read: far beyond any model description or SSD.
+pub const MAX_DEPTH: usize = 256;
 
 /// One element of the document.
 #[derive(Debug)]
@@ -25,10 +26,10 @@ pub struct Element {
     pub qname: String,
     /// The attributes without a prefix, in document order, with their values
     /// normalised as XML prescribes (entities replaced, tabs and line breaks
-    /// turned into spaces). SSP's own attributes are all unprefixed; prefixed
-    /// ones (`xsi:schemaLocation`, tool extensions) belong to other
-    /// vocabularies and are not kept, nor are namespace declarations.
-    pub attributes: Vec<(String, String)>,
+    /// turned into spaces). Prefixed ones (`xsi:schemaLocation`, tool
+    /// extensions) belong to other vocabularies and are not kept, nor are
+    /// namespace declarations.
+    pub attributes: Vec<Attribute>,
     pub children: Vec<Element>,
     /// Line (from 1) of the element's `<`.
     pub line: usize,
@@ -36,13 +37,29 @@ pub struct Element {
     pub text_line: Option<usize>,
 }
 
+#[derive(Debug, PartialEq)]
+pub struct Attribute {
+    pub name: String,
+    pub value: String,
+    /// The line its name stands on (a tag may span lines).
+    pub line: usize,
+}
+
 impl Element {
     /// The value of the unprefixed attribute `name`.
     pub fn attribute(&self, name: &str) -> Option<&str> {
         self.attributes
             .iter()
-            .find(|(key, _)| key == name)
-            .map(|(_, value)| value.as_str())
+            .find(|a| a.name == name)
+            .map(|a| a.value.as_str())
+    }
+
+    /// The line of attribute `name`, or of the element when it has none.
+    pub fn line_of(&self, name: &str) -> usize {
+        self.attributes
+            .iter()
+            .find(|a| a.name == name)
+            .map_or(self.line, |a| a.line)
     }
 }
 
@@ -50,25 +67,55 @@ impl Element {
 #[derive(Debug, PartialEq)]
 pub struct XmlError {
     pub line: usize,
-    /// The element at fault, where the fault is in one element's tag.
+    /// The element at fault, or the innermost open one.
     pub element: Option<String>,
     pub message: String,
 }
 
-/// Maps byte offsets to line numbers.
-struct Lines(Vec<usize>);
+/// Line numbers of byte offsets, counted forward as the reader advances.
+struct LineCounter<'t> {
+    text: &'t [u8],
+    offset: usize,
+    line: usize,
+}
 
-impl Lines {
-    fn new(text: &str) -> Self {
-        Lines(text.match_indices('\n').map(|(i, _)| i).collect())
+impl<'t> LineCounter<'t> {
+    fn new(text: &'t str) -> Self {
+        LineCounter {
+            text: text.as_bytes(),
+            offset: 0,
+            line: 1,
+        }
     }
 
     /// The line (from 1) holding byte `offset`: one more than the number of
-    /// line feeds before it.
-    fn line(&self, offset: u64) -> usize {
-        let offset = usize::try_from(offset).unwrap_or(usize::MAX);
-        self.0.partition_point(|&newline| newline < offset) + 1
+    /// line feeds before it. Offsets come in increasing order but for an
+    /// error's, which may lie behind and is counted from the start.
+    fn line(&mut self, offset: u64) -> usize {
+        let offset = usize::try_from(offset)
+            .unwrap_or(usize::MAX)
+            .min(self.text.len());
+        if offset < self.offset {
+            return 1 + newlines(&self.text[..offset]);
+        }
+        self.line += newlines(&self.text[self.offset..offset]);
+        self.offset = offset;
+        self.line
     }
+}
+
+fn newlines(bytes: &[u8]) -> usize {
+    bytes.iter().filter(|&&b| b == b'\n').count()
+}
+
+/// Where attribute `name=` stands in a tag's source, so a tag spread over
+/// lines gives the attribute's own line.
+fn attribute_offset(source: &str, name: &str) -> Option<usize> {
+    source.match_indices(name).find_map(|(i, _)| {
+        let before = source[..i].chars().next_back()?;
+        let after = source[i + name.len()..].trim_start();
+        (before.is_whitespace() && after.starts_with('=')).then_some(i)
+    })
 }
 
 /// Parses `text` into its root element.
@@ -76,25 +123,18 @@ pub fn parse(text: &str) -> Result<Element, XmlError> {
     // A byte order mark is not part of the document; it is one line-less
     // character, so stripping it leaves every line number as it was.
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let lines = Lines::new(text);
-    let fail = |line, message: String| {
-        Err(XmlError {
-            line,
-            element: None,
-            message,
-        })
-    };
-    let fail_in = |line, element: &str, message: String| {
-        Err(XmlError {
-            line,
-            element: Some(element.to_owned()),
-            message,
-        })
-    };
+    let mut lines = LineCounter::new(text);
     let mut reader = NsReader::from_str(text);
     let mut version = XmlVersion::Implicit1_0;
     let mut open: Vec<Element> = Vec::new();
     let mut root: Option<Element> = None;
+    let fail = |line, open: &[Element], message: String| {
+        Err(XmlError {
+            line,
+            element: open.last().map(|e| e.qname.clone()),
+            message,
+        })
+    };
     loop {
         // With text events kept, every byte belongs to some event, so the
         // position before reading one is where it starts.
@@ -103,13 +143,12 @@ pub fn parse(text: &str) -> Result<Element, XmlError> {
         let (namespace, event) = match reader.read_resolved_event() {
             Ok((resolved, event)) => (owned_namespace(resolved), event),
             Err(e) => {
-                return fail(
-                    lines.line(reader.error_position()),
-                    format!("not well-formed XML: {e}"),
-                );
+                let at = lines.line(reader.error_position());
+                return fail(at, &open, format!("not well-formed XML: {e}"));
             }
         };
-        let (element, is_empty) = match event {
+        let end = reader.buffer_position();
+        let (start, is_empty) = match event {
             Event::Start(start) => (start, false),
             Event::Empty(start) => (start, true),
             Event::End(_) => {
@@ -120,15 +159,15 @@ pub fn parse(text: &str) -> Result<Element, XmlError> {
                 }
                 continue;
             }
-            Event::Text(text) => {
+            Event::Text(content) => {
                 // The line of the first character that is not whitespace.
-                if let Some(first) = text.bytes().position(|b| !is_xml_whitespace(b)) {
-                    let line = lines.line(offset + first as u64);
+                if let Some(first) = content.bytes().position(|b| !is_xml_whitespace(b)) {
+                    let at = lines.line(offset + first as u64);
                     match open.last_mut() {
                         Some(parent) => {
-                            parent.text_line.get_or_insert(line);
+                            parent.text_line.get_or_insert(at);
                         }
-                        None => return fail(line, "text outside the root element".into()),
+                        None => return fail(at, &open, "text outside the root element".into()),
                     }
                 }
                 continue;
@@ -138,25 +177,26 @@ pub fn parse(text: &str) -> Result<Element, XmlError> {
                     Some(parent) => {
                         parent.text_line.get_or_insert(line);
                     }
-                    None => return fail(line, "text outside the root element".into()),
+                    None => return fail(line, &open, "text outside the root element".into()),
                 }
                 continue;
             }
             Event::Decl(declaration) => {
                 version = match declaration.xml_version() {
                     Ok(v) => v,
-                    Err(e) => return fail(line, format!("bad XML declaration: {e}")),
+                    Err(e) => return fail(line, &open, format!("bad XML declaration: {e}")),
                 };
                 if let Some(encoding) = declaration.encoding() {
                     let encoding = match encoding {
                         Ok(encoding) => encoding,
-                        Err(e) => return fail(line, format!("bad XML declaration: {e}")),
+                        Err(e) => return fail(line, &open, format!("bad XML declaration: {e}")),
                     };
                     if !encoding.eq_ignore_ascii_case("utf-8") {
                         return fail(
                             line,
+                            &open,
                             format!(
-                                "encoding `{encoding}` is not supported: SSD files must be UTF-8"
+                                "encoding `{encoding}` is not supported: the file must be UTF-8"
                             ),
                         );
                     }
@@ -166,65 +206,37 @@ pub fn parse(text: &str) -> Result<Element, XmlError> {
             Event::DocType(_) => {
                 return fail(
                     line,
+                    &open,
                     "document type declarations (DTDs) are not supported".into(),
                 );
             }
             Event::Comment(_) | Event::PI(_) => continue,
             Event::Eof => {
                 if let Some(unclosed) = open.last() {
-                    return fail_in(
-                        unclosed.line,
-                        &unclosed.qname,
-                        "the element is never closed".into(),
-                    );
+                    return Err(XmlError {
+                        line: unclosed.line,
+                        element: Some(unclosed.qname.clone()),
+                        message: "the element is never closed".into(),
+                    });
                 }
                 break;
             }
         };
-        let qname = element.name().as_ref().to_owned();
-        let ns = match namespace {
-            Namespace::Bound(ns) => ns,
-            Namespace::Unbound => String::new(),
-            Namespace::Unknown(prefix) => {
-                return fail_in(
-                    line,
-                    &qname,
-                    format!("namespace prefix `{prefix}` is not declared"),
-                );
-            }
-        };
-        let mut attributes = Vec::new();
-        for attribute in element.attributes() {
-            let attribute = match attribute {
-                Ok(a) => a,
-                Err(e) => return fail_in(line, &qname, format!("bad attribute: {e}")),
-            };
-            if attribute.key.as_namespace_binding().is_some() || attribute.key.prefix().is_some() {
-                continue;
-            }
-            let value = match attribute.normalized_value(version) {
-                Ok(v) => v.into_owned(),
-                Err(e) => {
-                    return fail_in(
-                        line,
-                        &qname,
-                        format!("attribute `{}`: {e}", attribute.key.as_ref()),
-                    );
-                }
-            };
-            attributes.push((attribute.key.as_ref().to_owned(), value));
-        }
-        let element = Element {
-            ns,
-            local: element.local_name().as_ref().to_owned(),
-            qname,
-            attributes,
-            children: Vec::new(),
-            line,
-            text_line: None,
-        };
+        let source = &text[offset as usize..end as usize];
+        let element = element(&start, namespace, version, source, line)?;
         if open.is_empty() && root.is_some() {
-            return fail_in(line, &element.qname, "a second root element".into());
+            return Err(XmlError {
+                line,
+                element: Some(element.qname),
+                message: "a second root element".into(),
+            });
+        }
+        if open.len() >= MAX_DEPTH {
+            return Err(XmlError {
+                line,
+                element: Some(element.qname),
+                message: format!("elements are nested more than {MAX_DEPTH} deep"),
+            });
         }
         if is_empty {
             match open.last_mut() {
@@ -235,13 +247,67 @@ pub fn parse(text: &str) -> Result<Element, XmlError> {
             open.push(element);
         }
     }
-    match root {
-        Some(root) => Ok(root),
-        None => fail(
-            lines.line(reader.buffer_position()),
-            "no root element".into(),
-        ),
+    root.ok_or_else(|| XmlError {
+        line: lines.line(reader.buffer_position()),
+        element: None,
+        message: "no root element".into(),
+    })
+}
+
+/// The element of a start tag whose text is `source`, on line `line`.
+fn element(
+    start: &BytesStart,
+    namespace: Namespace,
+    version: XmlVersion,
+    source: &str,
+    line: usize,
+) -> Result<Element, XmlError> {
+    let qname = start.name().as_ref().to_owned();
+    let fail = |line, message: String| {
+        Err(XmlError {
+            line,
+            element: Some(qname.clone()),
+            message,
+        })
+    };
+    let ns = match namespace {
+        Namespace::Bound(ns) => ns,
+        Namespace::Unbound => String::new(),
+        Namespace::Unknown(prefix) => {
+            return fail(line, format!("namespace prefix `{prefix}` is not declared"));
+        }
+    };
+    let mut attributes = Vec::new();
+    for attribute in start.attributes() {
+        let attribute = match attribute {
+            Ok(a) => a,
+            Err(e) => return fail(line, format!("bad attribute: {e}")),
+        };
+        if attribute.key.as_namespace_binding().is_some() || attribute.key.prefix().is_some() {
+            continue;
+        }
+        let name = attribute.key.as_ref().to_owned();
+        let at =
+            line + attribute_offset(source, &name).map_or(0, |i| newlines(&source.as_bytes()[..i]));
+        let value = match attribute.normalized_value(version) {
+            Ok(v) => v.into_owned(),
+            Err(e) => return fail(at, format!("attribute `{name}`: {e}")),
+        };
+        attributes.push(Attribute {
+            name,
+            value,
+            line: at,
+        });
     }
+    Ok(Element {
+        ns,
+        local: start.local_name().as_ref().to_owned(),
+        qname,
+        attributes,
+        children: Vec::new(),
+        line,
+        text_line: None,
+    })
 }
 
 fn is_xml_whitespace(b: u8) -> bool {
@@ -267,6 +333,14 @@ fn owned_namespace(resolved: ResolveResult) -> Namespace {
 mod tests {
     use super::*;
 
+    fn attribute(name: &str, value: &str, line: usize) -> Attribute {
+        Attribute {
+            name: name.into(),
+            value: value.into(),
+            line,
+        }
+    }
+
     #[test]
     fn elements_know_their_namespace_name_and_line() {
         let text = "<?xml version=\"1.0\"?>\n<a:root xmlns:a=\"urn:a\" xmlns=\"urn:d\">\n\n  <child x=\"1\"\n    y=\"tab\there\" a:z=\"2\"/>\n  <a:other/></a:root>";
@@ -282,11 +356,12 @@ mod tests {
         );
         assert_eq!(child.line, 4);
         // The prefixed attribute is another vocabulary's; the tab is
-        // normalised to a space as XML prescribes.
+        // normalised to a space as XML prescribes; `y` is on the next line.
         assert_eq!(
             child.attributes,
-            [("x".into(), "1".into()), ("y".into(), "tab here".into())]
+            [attribute("x", "1", 4), attribute("y", "tab here", 5)]
         );
+        assert_eq!((child.line_of("y"), child.line_of("absent")), (5, 4));
         assert_eq!((other.qname.as_str(), other.line), ("a:other", 6));
         assert_eq!(root.text_line, None);
     }
@@ -304,8 +379,9 @@ mod tests {
 
     #[test]
     fn malformed_documents_are_rejected_with_their_line() {
-        let cases: [(&str, usize, Option<&str>, &str); 8] = [
-            ("<r>\n<a>\n</b></r>", 3, None, "not well-formed"),
+        let deep = format!("<r>\n{}", "<a>".repeat(MAX_DEPTH));
+        let cases: [(&str, usize, Option<&str>, &str); 9] = [
+            ("<r>\n<a>\n</b></r>", 3, Some("a"), "not well-formed"),
             (
                 "<r>\n<p:a/></r>",
                 2,
@@ -328,6 +404,7 @@ mod tests {
             ),
             ("<r/>\nx", 2, None, "outside the root"),
             ("<r>\n<a>\n", 2, Some("a"), "never closed"),
+            (&deep, 2, Some("a"), "nested more than 256 deep"),
         ];
         for (text, line, element, message) in cases {
             let error = parse(text).unwrap_err();
@@ -338,12 +415,14 @@ mod tests {
     }
 
     #[test]
-    fn line_of_offset_counts_preceding_line_feeds() {
+    fn lines_are_counted_forward_and_behind() {
         let text = "ab\ncd\n\nef";
-        let lines = Lines::new(text);
+        let mut lines = LineCounter::new(text);
         for (offset, _) in text.char_indices() {
             let expected = 1 + text[..offset].matches('\n').count();
             assert_eq!(lines.line(offset as u64), expected, "offset {offset}");
         }
+        assert_eq!(lines.line(1), 1);
+        assert_eq!(lines.line(u64::MAX), 4);
     }
 }
