@@ -3,15 +3,16 @@
 //! NPC designs, packs the NPC FMUs and regenerates their model descriptions.
 
 use clap::{Args, Parser, Subcommand};
-use harness::fmu::preload_global;
-use harness::master::{self, RunOptions, RunReport};
-use harness::plot::{Curve, plot_curves};
+use harness::fmu::{ImportError, preload_global};
+use harness::master::{self, RunError, RunOptions, RunReport};
+use harness::plot::{Curve, PlotError, plot_curves};
 use harness::schedule::Mode;
 use harness::ssp;
-use harness::table::Table;
+use harness::table::{Mismatch, Table, TableError};
 #[cfg(feature = "npc")]
 use harness::{npc, pack, stability};
 use indicatif::{ProgressBar, ProgressStyle};
+use std::fmt;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -145,12 +146,93 @@ struct StabilityArgs {
     threads: Option<usize>,
 }
 
+/// Why a command failed; `main` prints it after `harness: `.
+#[derive(Debug)]
+enum CliError {
+    /// Arguments that do not go together, or one that breaks its rule.
+    Usage(String),
+    Ssp(ssp::SspError),
+    Import(ImportError),
+    Table(TableError),
+    /// A run that stopped; `note` says where its samples went.
+    Run {
+        error: RunError,
+        note: String,
+    },
+    Plot(PlotError),
+    /// `--expect`: the first difference from the golden file.
+    Mismatch {
+        expected: PathBuf,
+        rtol: f64,
+        atol: f64,
+        mismatch: Mismatch,
+    },
+    Write {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[cfg(feature = "npc")]
+    Pack(pack::PackError),
+    #[cfg(feature = "npc")]
+    Stability(stability::StabilityError),
+}
+
+impl fmt::Display for CliError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            CliError::Usage(message) => f.write_str(message),
+            CliError::Ssp(e) => write!(f, "{e}"),
+            CliError::Import(e) => write!(f, "{e}"),
+            CliError::Table(e) => write!(f, "{e}"),
+            CliError::Run { error, note } => write!(f, "{error}{note}"),
+            CliError::Plot(e) => write!(f, "{e}"),
+            CliError::Mismatch {
+                expected,
+                rtol,
+                atol,
+                mismatch,
+            } => write!(
+                f,
+                "the result differs from {} (rtol {rtol}, atol {atol}): {mismatch}",
+                expected.display()
+            ),
+            CliError::Write { path, source } => write!(f, "writing {}: {source}", path.display()),
+            #[cfg(feature = "npc")]
+            CliError::Pack(e) => write!(f, "{e}"),
+            #[cfg(feature = "npc")]
+            CliError::Stability(e) => write!(f, "{e}"),
+        }
+    }
+}
+
+/// `?` on each module's error.
+macro_rules! cli_error_from {
+    ($($variant:ident($ty:ty)),* $(,)?) => {
+        $(impl From<$ty> for CliError {
+            fn from(e: $ty) -> Self {
+                CliError::$variant(e)
+            }
+        })*
+    };
+}
+
+cli_error_from!(
+    Ssp(ssp::SspError),
+    Import(ImportError),
+    Table(TableError),
+    Plot(PlotError),
+);
 #[cfg(feature = "npc")]
-fn stability(args: StabilityArgs) -> Result<(), String> {
+cli_error_from!(Pack(pack::PackError), Stability(stability::StabilityError));
+
+#[cfg(feature = "npc")]
+fn stability(args: StabilityArgs) -> Result<(), CliError> {
     let mut values = match &args.system {
         Some(system) => stability::generator_bindings(system, args.generator.as_deref())?,
         None if args.generator.is_some() => {
-            return Err("--generator names a component of a system: give the SYSTEM".into());
+            return Err(CliError::Usage(
+                "--generator names a component of a system: give the SYSTEM".into(),
+            ));
         }
         None => Default::default(),
     };
@@ -158,11 +240,11 @@ fn stability(args: StabilityArgs) -> Result<(), String> {
     for item in &args.set {
         let (name, value) = item
             .split_once('=')
-            .ok_or_else(|| format!("--set '{item}': expected NAME=VALUE"))?;
+            .ok_or_else(|| CliError::Usage(format!("--set '{item}': expected NAME=VALUE")))?;
         set.insert(name.trim().to_string(), value.to_string());
     }
     stability::design::check_parameter_names(set.keys().map(String::as_str))
-        .map_err(|e| format!("--set: {e}"))?;
+        .map_err(|e| CliError::Usage(format!("--set: {e}")))?;
     values.extend(set);
     let design = stability::design::generator_design(&|name| values.get(name).cloned())?;
     let options = stability::Options {
@@ -183,7 +265,7 @@ fn stability(args: StabilityArgs) -> Result<(), String> {
             .threads
             .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
     };
-    stability::run(&options, &mut std::io::stdout().lock())
+    Ok(stability::run(&options, &mut std::io::stdout().lock())?)
 }
 
 /// Where the samples of a run that failed are written: next to --out, under
@@ -224,28 +306,40 @@ fn counts_summary(_: &RunReport) -> String {
     String::new()
 }
 
-fn plot(path: &Path, system: &ssp::System, table: &Table, names: &[String]) -> Result<(), String> {
+fn plot(
+    path: &Path,
+    system: &ssp::System,
+    table: &Table,
+    names: &[String],
+) -> Result<(), CliError> {
     let mut curves = Vec::new();
     let columns: Vec<Vec<f64>> = names
         .iter()
         .map(|n| match table.columns.iter().position(|c| c == n) {
             Some(j) => Ok(table.column(j)),
-            None => Err(format!("--plot-signals: '{n}' was not recorded")),
+            None => Err(CliError::Usage(format!(
+                "--plot-signals: '{n}' was not recorded"
+            ))),
         })
         .collect::<Result<_, _>>()?;
     for (name, values) in names.iter().zip(&columns) {
         curves.push(Curve { name, values });
     }
-    plot_curves(path, &system.document_name, table.times(), &curves)
+    Ok(plot_curves(
+        path,
+        &system.document_name,
+        table.times(),
+        &curves,
+    )?)
 }
 
-fn run(args: RunArgs) -> Result<(), String> {
+fn run(args: RunArgs) -> Result<(), CliError> {
     for lib in &args.preload {
-        preload_global(lib).map_err(|e| e.to_string())?;
+        preload_global(lib)?;
     }
-    let system = master::load(&args.system).map_err(|e| e.to_string())?;
+    let system = ssp::load(&args.system)?;
     let input = match &args.input {
-        Some(path) => Some((path.clone(), Table::read(path).map_err(|e| e.to_string())?)),
+        Some(path) => Some((path.clone(), Table::read(path)?)),
         None => None,
     };
     let bar = std::io::stderr().is_terminal().then(|| {
@@ -288,26 +382,24 @@ fn run(args: RunArgs) -> Result<(), String> {
     let report = match result {
         Ok(report) => report,
         Err(error) => {
-            let mut message = error.message.clone();
+            let mut note = String::new();
             if let (Some(out), Some(recorded)) = (&args.out, &error.recorded) {
                 let path = incomplete_path(out);
-                match recorded.write(&path) {
-                    Ok(()) => message.push_str(&format!(
+                note = match recorded.write(&path) {
+                    Ok(()) => format!(
                         "\nthe {} samples recorded before the fault are in {} (not in {})",
                         recorded.times().len(),
                         path.display(),
                         out.display()
-                    )),
-                    Err(e) => {
-                        message.push_str(&format!("\nand writing the recorded samples failed: {e}"))
-                    }
-                }
+                    ),
+                    Err(e) => format!("\nand writing the recorded samples failed: {e}"),
+                };
             }
-            return Err(message);
+            return Err(CliError::Run { error, note });
         }
     };
     if let Some(out) = &args.out {
-        report.table.write(out).map_err(|e| e.to_string())?;
+        report.table.write(out)?;
     }
     if let Some(path) = &args.plot {
         let names = args
@@ -318,14 +410,14 @@ fn run(args: RunArgs) -> Result<(), String> {
     }
     println!("{}", summary(&system, &report));
     if let Some(expected) = &args.expect {
-        let golden = Table::read(expected).map_err(|e| e.to_string())?;
+        let golden = Table::read(expected)?;
         if let Some(mismatch) = report.table.first_mismatch(&golden, args.rtol, args.atol) {
-            return Err(format!(
-                "the result differs from {} (rtol {}, atol {}): {mismatch}",
-                expected.display(),
-                args.rtol,
-                args.atol
-            ));
+            return Err(CliError::Mismatch {
+                expected: expected.clone(),
+                rtol: args.rtol,
+                atol: args.atol,
+                mismatch,
+            });
         }
         println!(
             "matches {} (rtol {}, atol {})",
@@ -337,15 +429,15 @@ fn run(args: RunArgs) -> Result<(), String> {
     Ok(())
 }
 
-fn execute(cli: Cli) -> Result<(), String> {
+fn execute(cli: Cli) -> Result<(), CliError> {
     match cli.command {
         Command::Run(args) => run(args),
         #[cfg(feature = "npc")]
         Command::Stability(args) => stability(args),
         Command::Expand { system, out } => {
-            let system = ssp::load(&system).map_err(|e| e.to_string())?;
+            let system = ssp::load(&system)?;
             let text = ssp::write_plain(&system);
-            std::fs::write(&out, text).map_err(|e| format!("writing {}: {e}", out.display()))
+            std::fs::write(&out, text).map_err(|source| CliError::Write { path: out, source })
         }
         #[cfg(feature = "npc")]
         Command::Pack { out, binary } => {
@@ -371,8 +463,8 @@ fn execute(cli: Cli) -> Result<(), String> {
 fn main() -> ExitCode {
     match execute(Cli::parse()) {
         Ok(()) => ExitCode::SUCCESS,
-        Err(message) => {
-            eprintln!("harness: {message}");
+        Err(error) => {
+            eprintln!("harness: {error}");
             ExitCode::FAILURE
         }
     }

@@ -12,7 +12,7 @@ use crate::fmu::{
     CallError, Causality, Dependencies, Fmi2Error, Fmu, Instance, ModelDescription, VariableType,
 };
 use crate::schedule::{self, ComponentPorts, Direction, Kind, Mode, Port, PortRef, Role, Source};
-use crate::ssp::{self, System, Value};
+use crate::ssp::{System, Value};
 use crate::table::Table;
 use std::collections::HashMap;
 use std::fmt;
@@ -802,12 +802,4 @@ fn final_counts(r: &Resolved, engine: &mut Engine, names: &[String]) -> Vec<Coun
         }
     }
     found
-}
-
-/// Loads the SSP system at `path`.
-pub fn load(path: &std::path::Path) -> Result<System, RunError> {
-    ssp::load(path).map_err(|e| RunError {
-        message: e.to_string(),
-        recorded: None,
-    })
 }

@@ -1,7 +1,32 @@
 //! PNG plots of recorded signals.
 
 use plotters::prelude::*;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+
+/// A plot that could not be drawn or written.
+#[derive(Debug)]
+pub struct PlotError {
+    pub path: PathBuf,
+    pub problem: String,
+}
+
+impl std::fmt::Display for PlotError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "plotting {}: {}", self.path.display(), self.problem)
+    }
+}
+
+impl std::error::Error for PlotError {}
+
+impl PlotError {
+    /// The error for `path` whose cause is `problem`.
+    pub fn at(path: &Path, problem: impl std::fmt::Display) -> Self {
+        PlotError {
+            path: path.to_path_buf(),
+            problem: problem.to_string(),
+        }
+    }
+}
 
 /// One curve: a name and its values at the common times.
 pub struct Curve<'a> {
@@ -15,10 +40,10 @@ pub fn plot_curves(
     title: &str,
     times: &[f64],
     curves: &[Curve],
-) -> Result<(), String> {
-    let fail = |e: &dyn std::fmt::Display| format!("plotting {}: {e}", path.display());
+) -> Result<(), PlotError> {
+    let fail = |e: &dyn std::fmt::Display| PlotError::at(path, e);
     if times.is_empty() || curves.is_empty() {
-        return Err(format!("plotting {}: nothing to plot", path.display()));
+        return Err(PlotError::at(path, "nothing to plot"));
     }
     let finite = || {
         curves

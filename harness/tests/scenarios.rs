@@ -13,7 +13,7 @@ fn system(name: &str) -> PathBuf {
 }
 
 fn run(name: &str, input: Option<&str>) -> Table {
-    let system = master::load(&system(name)).unwrap();
+    let system = harness::ssp::load(system(name)).unwrap();
     let input = input.map(|f| {
         let path = common::systems().join(f);
         let table = Table::read(&path).unwrap();

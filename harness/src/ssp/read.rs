@@ -465,7 +465,7 @@ impl Document<'_> {
             }
             data_type = Some((found, child));
         }
-        let names = expand(name).map_err(|message| self.error(e, message))?;
+        let names = expand(name).map_err(|r| self.error(e, r.to_string()))?;
         Ok(names
             .into_iter()
             .map(|name| Connector {
@@ -613,7 +613,7 @@ impl Document<'_> {
                     ),
                 ));
             }
-            Err(message) => return Err(self.error(e, message)),
+            Err(r) => return Err(self.error(e, r.to_string())),
         }
         let mut value: Option<(Value, &Element)> = None;
         for child in &e.children {
@@ -776,7 +776,7 @@ impl Document<'_> {
                     format!("`{element_attribute}`: no component is named `{element}`"),
                 ));
             };
-            let names = expand(connector).map_err(|message| self.error(e, message))?;
+            let names = expand(connector).map_err(|r| self.error(e, r.to_string()))?;
             endpoints.push((component, connector_attribute, connector, names));
         }
         let [

@@ -7,6 +7,22 @@
 /// `[0..3000000000]` is an error rather than an exhausted memory.
 pub const MAX_RANGE_LEN: u64 = 100_000;
 
+/// A name whose index range breaks a rule.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct RangeError {
+    pub name: String,
+    /// What is wrong with it, e.g. "a name may carry only one index range".
+    pub rule: String,
+}
+
+impl std::fmt::Display for RangeError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "`{}`: {}", self.name, self.rule)
+    }
+}
+
+impl std::error::Error for RangeError {}
+
 /// A range found in a name: the bytes `[a..b]` span `start..end`.
 #[derive(Debug, PartialEq)]
 struct Range {
@@ -19,7 +35,11 @@ struct Range {
 /// The range of `name`, if it has one. A bracket pair whose content holds
 /// `..` is meant as a range and must be a valid one; FMI names never hold
 /// `..` inside brackets otherwise.
-fn find_range(name: &str) -> Result<Option<Range>, String> {
+fn find_range(name: &str) -> Result<Option<Range>, RangeError> {
+    let fail = |rule: String| RangeError {
+        name: name.to_owned(),
+        rule,
+    };
     let mut found: Option<Range> = None;
     let mut from = 0;
     while let Some(open) = name[from..].find('[').map(|i| from + i) {
@@ -31,29 +51,29 @@ fn find_range(name: &str) -> Result<Option<Range>, String> {
         let Some((a, b)) = inside.split_once("..") else {
             continue;
         };
-        let bound = |s: &str| -> Result<u64, String> {
+        let bound = |s: &str| -> Result<u64, RangeError> {
             if s.is_empty() || !s.bytes().all(|c| c.is_ascii_digit()) {
-                return Err(format!(
-                    "`{name}`: `[{inside}]` is not an index range `[a..b]` of two decimal indices"
-                ));
+                return Err(fail(format!(
+                    "`[{inside}]` is not an index range `[a..b]` of two decimal indices"
+                )));
             }
             s.parse()
-                .map_err(|_| format!("`{name}`: index `{s}` is too large"))
+                .map_err(|_| fail(format!("index `{s}` is too large")))
         };
         let (first, last) = (bound(a)?, bound(b)?);
         if first > last {
-            return Err(format!(
-                "`{name}`: the range `[{inside}]` is empty (its first index exceeds its last)"
-            ));
+            return Err(fail(format!(
+                "the range `[{inside}]` is empty (its first index exceeds its last)"
+            )));
         }
         if last - first >= MAX_RANGE_LEN {
-            return Err(format!(
-                "`{name}`: the range `[{inside}]` stands for more than {MAX_RANGE_LEN} names"
-            ));
+            return Err(fail(format!(
+                "the range `[{inside}]` stands for more than {MAX_RANGE_LEN} names"
+            )));
         }
         if found.is_some() {
-            return Err(format!(
-                "`{name}`: a name may carry only one index range `[a..b]`"
+            return Err(fail(
+                "a name may carry only one index range `[a..b]`".into(),
             ));
         }
         found = Some(Range {
@@ -67,7 +87,7 @@ fn find_range(name: &str) -> Result<Option<Range>, String> {
 }
 
 /// The names `name` stands for, in increasing index order.
-pub fn expand(name: &str) -> Result<Vec<String>, String> {
+pub fn expand(name: &str) -> Result<Vec<String>, RangeError> {
     Ok(match find_range(name)? {
         None => vec![name.to_owned()],
         Some(range) => {
@@ -80,7 +100,7 @@ pub fn expand(name: &str) -> Result<Vec<String>, String> {
 }
 
 /// Whether `name` carries an index range (an error if it carries a malformed one).
-pub fn has_range(name: &str) -> Result<bool, String> {
+pub fn has_range(name: &str) -> Result<bool, RangeError> {
     Ok(find_range(name)?.is_some())
 }
 
@@ -132,8 +152,12 @@ mod tests {
         ];
         for (name, message) in cases {
             let error = expand(name).unwrap_err();
-            assert!(error.contains(message), "{name}: {error}");
-            assert!(error.contains(name), "{name}: {error}");
+            assert!(error.rule.contains(message), "{name}: {error}");
+            assert_eq!(error.name, name);
+            assert!(
+                error.to_string().starts_with(&format!("`{name}`: ")),
+                "{error}"
+            );
         }
         assert_eq!(expand("u[0..99999]").unwrap().len(), 100_000);
     }

@@ -1,6 +1,7 @@
 //! The generator design from NpcGenerator parameter values, and the delay
 //! ranges of the command line.
 
+use super::StabilityError;
 use fmi_export::Model;
 use fmi_export::variables::{Causality, Kind, Start, Variable};
 use fmu_npc::generator::Design;
@@ -21,15 +22,17 @@ fn generator_parameters() -> Vec<Variable> {
 }
 
 /// Checks that every name is a parameter of NpcGenerator.
-pub fn check_parameter_names<'a>(names: impl IntoIterator<Item = &'a str>) -> Result<(), String> {
+pub fn check_parameter_names<'a>(
+    names: impl IntoIterator<Item = &'a str>,
+) -> Result<(), StabilityError> {
     let parameters = generator_parameters();
     for name in names {
         if !parameters.iter().any(|v| v.name == name) {
             let known: Vec<&str> = parameters.iter().map(|v| v.name.as_str()).collect();
-            return Err(format!(
+            return Err(StabilityError::Design(format!(
                 "'{name}' is not an NpcGenerator parameter (parameters: {})",
                 known.join(", ")
-            ));
+            )));
         }
     }
     Ok(())
@@ -75,10 +78,10 @@ fn start_value(variable: &Variable) -> f64 {
 /// the parameter `name` (e.g. `A[1]`, `N`) as text when it is set, and the
 /// model's start value is used otherwise. The text is checked against the
 /// parameter's type and the design against [`Design::new`]'s rules.
-pub fn generator_design(value: &dyn Fn(&str) -> Option<String>) -> Result<Design, String> {
-    let read = |v: &Variable| -> Result<f64, String> {
+pub fn generator_design(value: &dyn Fn(&str) -> Option<String>) -> Result<Design, StabilityError> {
+    let read = |v: &Variable| -> Result<f64, StabilityError> {
         match value(&v.name) {
-            Some(text) => parse_value(v, &text),
+            Some(text) => parse_value(v, &text).map_err(StabilityError::Design),
             None => Ok(start_value(v)),
         }
     };
@@ -98,12 +101,17 @@ pub fn generator_design(value: &dyn Fn(&str) -> Option<String>) -> Result<Design
     }
     let [a, b, c, d] = arrays;
     let [delay, horizon, f] = scalars;
-    Design::new(&a, &b, delay, &c, &d, horizon, f).map_err(|e| e.to_string())
+    Design::new(&a, &b, delay, &c, &d, horizon, f)
+        .map_err(|e| StabilityError::Design(e.to_string()))
 }
 
 /// A delay range: `a` (one value), `a..b` (inclusive) or `a..b:s` (step s).
-pub fn parse_range(what: &str, text: &str) -> Result<Vec<usize>, String> {
-    let fail = |rule: &str| format!("{what} '{text}': {rule}");
+pub fn parse_range(what: &str, text: &str) -> Result<Vec<usize>, StabilityError> {
+    let fail = |rule: &str| StabilityError::Range {
+        argument: what.to_string(),
+        text: text.to_string(),
+        rule: rule.to_string(),
+    };
     let number = |s: &str| {
         s.trim()
             .parse::<usize>()
@@ -166,17 +174,21 @@ mod tests {
 
     #[test]
     fn bad_values_name_the_parameter_and_the_rule() {
-        let e = generator_design(&lookup(&[("N", "2.5")])).unwrap_err();
+        let text = |e: StabilityError| match e {
+            StabilityError::Design(text) => text,
+            other => panic!("not a design error: {other}"),
+        };
+        let e = text(generator_design(&lookup(&[("N", "2.5")])).unwrap_err());
         assert!(
             e.contains("parameter N = '2.5'") && e.contains("Integer"),
             "{e}"
         );
-        let e = generator_design(&lookup(&[("A[0]", "nan")])).unwrap_err();
+        let e = text(generator_design(&lookup(&[("A[0]", "nan")])).unwrap_err());
         assert!(e.contains("A[0]") && e.contains("finite"), "{e}");
         // B = 0 with D = 0 start values is valid, but N = 40 is not.
-        let e = generator_design(&lookup(&[("N", "40")])).unwrap_err();
+        let e = text(generator_design(&lookup(&[("N", "40")])).unwrap_err());
         assert!(e.contains("parameter N") && e.contains("0..=32"), "{e}");
-        let e = check_parameter_names(["A[1]", "Nope"]).unwrap_err();
+        let e = text(check_parameter_names(["A[1]", "Nope"]).unwrap_err());
         assert!(e.contains("'Nope'") && e.contains("feedbackDelay"), "{e}");
         assert!(check_parameter_names(["meas.stamp"]).is_err());
     }
@@ -189,7 +201,14 @@ mod tests {
         assert_eq!(parse_range("--bwd", "1..8:3").unwrap(), vec![1, 4, 7]);
         for bad in ["3..1", "a..2", "0..4:0", "-1..2", ""] {
             let e = parse_range("--bwd", bad).unwrap_err();
-            assert!(e.starts_with(&format!("--bwd '{bad}'")), "{e}");
+            assert!(
+                matches!(&e, StabilityError::Range { argument, text, .. } if argument == "--bwd" && text == bad),
+                "{e}"
+            );
+            assert!(
+                e.to_string().starts_with(&format!("--bwd '{bad}': ")),
+                "{e}"
+            );
         }
     }
 }

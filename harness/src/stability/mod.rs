@@ -23,6 +23,8 @@ pub mod design;
 pub mod plot;
 pub mod sdp;
 
+use crate::fmu::ImportError;
+use crate::plot::PlotError;
 use crate::ssp;
 use fmi_export::Model;
 use fmu_npc::generator::Design;
@@ -35,7 +37,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use nalgebra::Complex;
 use sdp::{Bound, Lyapunov};
 use std::collections::HashMap;
-use std::fmt::Write as _;
+use std::fmt::{self, Write as _};
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 
@@ -55,22 +57,101 @@ pub struct Options {
     pub threads: usize,
 }
 
+/// Why the stability command could not give its verdicts.
+#[derive(Debug)]
+pub enum StabilityError {
+    /// The system holding the generator could not be read.
+    System(ssp::SspError),
+    /// One of the system's FMUs could not be opened.
+    Import(ImportError),
+    /// The system has no single generator component to take the design from.
+    Generator {
+        system: PathBuf,
+        problem: String,
+    },
+    /// A design parameter, given or bound, breaks a rule.
+    Design(String),
+    /// A delay range: the argument, its text and the rule it breaks.
+    Range {
+        argument: String,
+        text: String,
+        rule: String,
+    },
+    /// `--random K` beyond what the design compensates.
+    Random {
+        k: usize,
+        horizon: usize,
+    },
+    /// A result could not be written.
+    Write {
+        path: PathBuf,
+        problem: String,
+    },
+    Plot(PlotError),
+}
+
+impl fmt::Display for StabilityError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            StabilityError::System(e) => write!(f, "{e}"),
+            StabilityError::Import(e) => write!(f, "{e}"),
+            StabilityError::Generator { system, problem } => {
+                write!(f, "{}: {problem}", system.display())
+            }
+            StabilityError::Design(e) => f.write_str(e),
+            StabilityError::Range {
+                argument,
+                text,
+                rule,
+            } => write!(f, "{argument} '{text}': {rule}"),
+            StabilityError::Random { k, horizon } => write!(
+                f,
+                "--random {k} exceeds the horizon N = {horizon}: older packets are not \
+                 compensated (set N >= K)"
+            ),
+            StabilityError::Write { path, problem } => {
+                write!(f, "writing {}: {problem}", path.display())
+            }
+            StabilityError::Plot(e) => write!(f, "{e}"),
+        }
+    }
+}
+
+impl std::error::Error for StabilityError {}
+
+impl From<PlotError> for StabilityError {
+    fn from(e: PlotError) -> Self {
+        StabilityError::Plot(e)
+    }
+}
+
+fn write_error(path: &Path, e: impl fmt::Display) -> StabilityError {
+    StabilityError::Write {
+        path: path.to_path_buf(),
+        problem: e.to_string(),
+    }
+}
+
 /// The parameter values bound to the generator component of `system`.
 pub fn generator_bindings(
     system: &Path,
     generator: Option<&str>,
-) -> Result<HashMap<String, String>, String> {
-    let system = ssp::load(system).map_err(|e| e.to_string())?;
+) -> Result<HashMap<String, String>, StabilityError> {
+    let system = ssp::load(system).map_err(StabilityError::System)?;
+    let no_generator = |problem: String| StabilityError::Generator {
+        system: system.source.clone(),
+        problem,
+    };
     let component = match generator {
         Some(name) => system
             .components
             .iter()
             .find(|c| c.name == name)
-            .ok_or_else(|| format!("{}: no component '{name}'", system.source.display()))?,
+            .ok_or_else(|| no_generator(format!("no component '{name}'")))?,
         None => {
             let mut generators = Vec::new();
             for c in &system.components {
-                let fmu = crate::fmu::Fmu::open(&c.source).map_err(|e| e.to_string())?;
+                let fmu = crate::fmu::Fmu::open(&c.source).map_err(StabilityError::Import)?;
                 if fmu.description().co_simulation.model_identifier == NpcGenerator::IDENTIFIER {
                     generators.push(c);
                 }
@@ -79,12 +160,11 @@ pub fn generator_bindings(
                 [only] => only,
                 _ => {
                     let names: Vec<&str> = generators.iter().map(|c| c.name.as_str()).collect();
-                    return Err(format!(
-                        "{}: {} NpcGenerator components ({}); name one with --generator",
-                        system.source.display(),
+                    return Err(no_generator(format!(
+                        "{} NpcGenerator components ({}); name one with --generator",
                         names.len(),
                         names.join(", ")
-                    ));
+                    )));
                 }
             }
         }
@@ -109,9 +189,9 @@ pub fn generator_bindings(
 pub const SDP_LIMIT: usize = 1_200;
 
 /// Runs the command; the report goes to `report`.
-pub fn run(options: &Options, report: &mut dyn Write) -> Result<(), String> {
+pub fn run(options: &Options, report: &mut dyn Write) -> Result<(), StabilityError> {
     let design = &options.design;
-    let write_fail = |e: std::io::Error| format!("writing the report: {e}");
+    let write_fail = |e: std::io::Error| write_error(Path::new("the report"), e);
     let want_grid = options.forward.is_some()
         || options.backward.is_some()
         || options.out.is_some()
@@ -138,7 +218,7 @@ fn fixed_delays(
     options: &Options,
     forward: &[usize],
     backward: &[usize],
-) -> Result<String, String> {
+) -> Result<String, StabilityError> {
     let design = &options.design;
     let total = forward.len() * backward.len();
     let bar = std::io::stderr().is_terminal().then(|| {
@@ -297,7 +377,7 @@ fn write_roots(text: &mut String, roots: &mut [Complex<f64>], upper: f64, decade
     }
 }
 
-fn write_csv(path: &PathBuf, points: &[GridPoint]) -> Result<(), String> {
+fn write_csv(path: &Path, points: &[GridPoint]) -> Result<(), StabilityError> {
     let mut csv = String::from("fwd,bwd,max_pole_modulus,stable\n");
     for p in points {
         let _ = writeln!(
@@ -309,15 +389,15 @@ fn write_csv(path: &PathBuf, points: &[GridPoint]) -> Result<(), String> {
             p.stable()
         );
     }
-    std::fs::write(path, csv).map_err(|e| format!("writing {}: {e}", path.display()))
+    std::fs::write(path, csv).map_err(|e| write_error(path, e))
 }
 
 fn write_polynomials(
-    path: &PathBuf,
+    path: &Path,
     design: &Design,
     forward: &[usize],
     backward: &[usize],
-) -> Result<(), String> {
+) -> Result<(), StabilityError> {
     let max_forward = forward.iter().copied().max().unwrap_or(0);
     let rows: Vec<DelayPolynomials> = backward
         .iter()
@@ -336,7 +416,26 @@ fn write_polynomials(
             }
         }
     }
-    std::fs::write(path, bytes).map_err(|e| format!("writing {}: {e}", path.display()))
+    std::fs::write(path, bytes).map_err(|e| write_error(path, e))
+}
+
+/// Why an SDP was not attempted: its KKT system would exceed [`SDP_LIMIT`].
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Skipped {
+    pub modes: usize,
+    pub dim: usize,
+    pub kkt_dimension: usize,
+}
+
+impl fmt::Display for Skipped {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "not attempted: {} modes of dimension {} give a KKT system of dimension {} (limit \
+             {SDP_LIMIT}; the factorisation grows as its cube)",
+            self.modes, self.dim, self.kkt_dimension
+        )
+    }
 }
 
 /// The verdicts for one switched model.
@@ -360,8 +459,8 @@ pub struct ModelVerdict {
     /// The best cycle of the quotient system.
     pub cycle: Cycle,
     /// Lyapunov bounds on the quotient's JSR.
-    pub common: Result<Bound, String>,
-    pub graph: Result<Bound, String>,
+    pub common: Result<Bound, Skipped>,
+    pub graph: Result<Bound, Skipped>,
     /// The quadratic-norm bound of the quotient without SDP: the discount γ
     /// of its mean-square Lyapunov matrix and the bound.
     pub norm: Option<(f64, NormBound)>,
@@ -451,7 +550,7 @@ pub fn analyse(name: &str, system: &SwitchedSystem) -> ModelVerdict {
             }
         })
         .fold(0.0, f64::max);
-    let bound = |kind: Lyapunov| -> Result<Bound, String> {
+    let bound = |kind: Lyapunov| -> Result<Bound, Skipped> {
         if quotient.dim() == 0 {
             return Ok(Bound {
                 rate: Some(0.0),
@@ -461,11 +560,11 @@ pub fn analyse(name: &str, system: &SwitchedSystem) -> ModelVerdict {
         }
         let size = sdp::kkt_dimension(quotient, kind);
         if size > SDP_LIMIT {
-            return Err(format!(
-                "not attempted: {} modes of dimension {} give a KKT system of dimension {size} (limit {SDP_LIMIT}; the factorisation grows as its cube)",
-                quotient.modes().len(),
-                quotient.dim()
-            ));
+            return Err(Skipped {
+                modes: quotient.modes().len(),
+                dim: quotient.dim(),
+                kkt_dimension: size,
+            });
         }
         Ok(sdp::smallest_rate(
             quotient,
@@ -509,12 +608,12 @@ pub fn analyse(name: &str, system: &SwitchedSystem) -> ModelVerdict {
 pub fn random_verdicts(
     design: &Design,
     k_max: usize,
-) -> Result<Vec<(ModelVerdict, SwitchedSystem)>, String> {
+) -> Result<Vec<(ModelVerdict, SwitchedSystem)>, StabilityError> {
     if k_max > design.horizon() {
-        return Err(format!(
-            "--random {k_max} exceeds the horizon N = {}: older packets are not compensated (set N >= K)",
-            design.horizon()
-        ));
+        return Err(StabilityError::Random {
+            k: k_max,
+            horizon: design.horizon(),
+        });
     }
     let polys = DelayPolynomials::new(design, k_max);
     let paper = paper_model(&polys, k_max, design.b().degree() + 1);
@@ -537,7 +636,7 @@ pub fn random_verdicts(
     ])
 }
 
-fn random_delays(design: &Design, k_max: usize) -> Result<String, String> {
+fn random_delays(design: &Design, k_max: usize) -> Result<String, StabilityError> {
     let mut text = String::new();
     let _ = writeln!(
         text,
@@ -600,7 +699,7 @@ fn random_delays(design: &Design, k_max: usize) -> Result<String, String> {
                         note.as_ref().map_or(String::new(), |n| format!("; {n}"))
                     )
                 }
-                Err(why) => why.clone(),
+                Err(skipped) => skipped.to_string(),
             };
             let _ = writeln!(text, "  {name} Lyapunov function of the quotient: {line}");
         }
@@ -762,6 +861,14 @@ mod tests {
             assert!(v.verdict().starts_with("STABLE"), "{}", v.verdict());
         }
         let e = random_verdicts(&pendulum(2, 1), 3).unwrap_err();
-        assert!(e.contains("--random 3") && e.contains("N = 2"), "{e}");
+        assert!(
+            matches!(e, StabilityError::Random { k: 3, horizon: 2 }),
+            "{e}"
+        );
+        assert!(
+            e.to_string()
+                .contains("--random 3 exceeds the horizon N = 2"),
+            "{e}"
+        );
     }
 }

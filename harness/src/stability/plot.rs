@@ -2,6 +2,7 @@
 //! (the paper's Fig. 5), with the unit contour drawn where the grid crosses
 //! modulus 1.
 
+use crate::plot::PlotError;
 use fmu_npc::stability::GridPoint;
 use plotters::prelude::*;
 use std::path::Path;
@@ -66,8 +67,8 @@ pub fn heat_map(
     backward: &[usize],
     points: &[GridPoint],
     title: &str,
-) -> Result<(), String> {
-    let fail = |e: &dyn std::fmt::Display| format!("plotting {}: {e}", path.display());
+) -> Result<(), PlotError> {
+    let fail = |e: &dyn std::fmt::Display| PlotError::at(path, e);
     let value = |i: usize, j: usize| points[i * backward.len() + j].max_modulus;
     let lo = points
         .iter()
