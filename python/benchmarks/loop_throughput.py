@@ -45,7 +45,7 @@ def harness_seconds(samples: int) -> tuple[float, str]:
 
 def fmpy_seconds(fmu_dir: Path, samples: int) -> float:
     start = time.perf_counter()
-    run_loop(fmu_dir, example1("random"), samples, step_reference(50))
+    run_loop(example1("random"), samples, step_reference(50), fmu_dir=fmu_dir)
     return time.perf_counter() - start
 
 

@@ -1,5 +1,9 @@
 """Networked predictive control (Liu, Mu, Rees, Chai, IFAC 2005): a numpy
-reference implementation and an fmpy co-simulation master for the NPC FMUs."""
+reference implementation and an fmpy co-simulation master for the NPC FMUs.
+
+    from npc_fmu import example1, run_loop, step_reference
+    result = run_loop(example1("random"), steps=200, reference=step_reference(50))
+"""
 
 from .config import (
     ChannelConfig,
@@ -9,19 +13,24 @@ from .config import (
     PlantConfig,
     example1,
     example2,
+    mismatched,
     step_reference,
 )
+from .loop import ConstantReferenceWarning, run_loop
 from .reference import RESULT_DTYPE, simulate_loop
 
 __all__ = [
     "ChannelConfig",
     "CompensatorConfig",
+    "ConstantReferenceWarning",
     "GeneratorConfig",
     "LoopConfig",
     "PlantConfig",
     "RESULT_DTYPE",
     "example1",
     "example2",
+    "mismatched",
+    "run_loop",
     "simulate_loop",
     "step_reference",
 ]

@@ -1,20 +1,54 @@
 """Loop configuration shared by the numpy reference and the fmpy master.
 
 Every dataclass mirrors the parameters of one FMU (docs/semantics.md); its
-`fmi_parameters()` gives them under the FMUs' exact variable names.
+`fmi_parameters()` gives them under the FMUs' exact variable names, and
+`with_(name=value, ...)` gives a copy with some fields changed.
 The paper's two examples (Section 4) are provided as ready-made configs.
+Times are in samples unless a name says otherwise (`Ts` is in seconds).
 """
 
 from __future__ import annotations
 
+import numbers
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, is_dataclass, replace
 
 import numpy as np
 
 POLY_LEN = 9  # A[0..8], B[0..8], C[0..8], D[0..8], y0[0..8]
-PACKET_LEN = 33  # ctrl.u[0..32], in.x[0..32], out.x[0..32]
-MEAS_LEN = 8  # meas.y[0..7]
+
+
+class Changeable:
+    """`with_(**changes)`: a copy with the named fields changed. A field of a part
+    is named part_field: `loop.with_(forward_seed=3, generator_N=10)`."""
+
+    def with_(self, **changes):
+        own = {f.name for f in fields(self)}
+        direct: dict[str, object] = {}
+        nested: dict[str, dict[str, object]] = {}
+        for key, value in changes.items():
+            if key in own:
+                direct[key] = value
+                continue
+            part = next((p for p in own if key.startswith(p + "_") and key[len(p) + 1 :]
+                         in self._part_fields(p)), None)
+            if part is None:
+                raise TypeError(self._unknown_field(key))
+            nested.setdefault(part, {})[key[len(part) + 1 :]] = value
+        for part, part_changes in nested.items():
+            direct[part] = direct.get(part, getattr(self, part)).with_(**part_changes)
+        return replace(self, **direct)
+
+    def _part_fields(self, name: str) -> list[str]:
+        value = getattr(self, name)
+        return [f.name for f in fields(value)] if is_dataclass(value) else []
+
+    def _unknown_field(self, key: str) -> str:
+        valid = [f.name for f in fields(self)]
+        valid += [f"{p}_{n}" for p in list(valid) for n in self._part_fields(p)]
+        similar = [name for name in valid if name.endswith("_" + key)]
+        hint = f" (did you mean {', '.join(similar)}?)" if similar else ""
+        return f"{type(self).__name__} has no field {key!r}{hint}; its fields: {', '.join(valid)}"
 
 
 def _array_parameters(name: str, values: Sequence[float]) -> dict[str, float]:
@@ -25,8 +59,12 @@ def _array_parameters(name: str, values: Sequence[float]) -> dict[str, float]:
 
 
 @dataclass(frozen=True)
-class PlantConfig:
-    """ArxPlant: A(z^-1) y(t) = z^-d B(z^-1) u(t) + e(t), y(-j) = y0[j]."""
+class PlantConfig(Changeable):
+    """ArxPlant: A(z^-1) y(t) = z^-d B(z^-1) u(t) + e(t).
+
+    A, B: coefficients of z^0, z^-1, ... (at most 9); delay: d >= 1 [samples];
+    y0: y(0), y(-1), ... before the loop starts; noise_std: standard deviation of
+    the white noise e(t) (0: none); seed: its random stream."""
 
     A: tuple[float, ...]
     B: tuple[float, ...]
@@ -47,9 +85,14 @@ class PlantConfig:
 
 
 @dataclass(frozen=True)
-class GeneratorConfig:
-    """NpcGenerator: model (A, B, d), nominal controller C u(t) = D e(t+d) (eq. (2)),
-    horizon N, backward delay f and reference preview p."""
+class GeneratorConfig(Changeable):
+    """NpcGenerator: the control prediction generator (Section 2.2).
+
+    A, B, delay: its model of the plant (coefficients of z^0, z^-1, ...; d in
+    samples); C, D: the nominal controller C u(t) = D e(t+d) (eq. (2)); N: the
+    horizon, predictions u(t..t+N|t) per packet [samples]; feedback_delay: f, the
+    backward delay the design compensates [samples]; preview: p, the generator
+    receives r(t + p) [samples] (d + N for exact compensation)."""
 
     A: tuple[float, ...]
     B: tuple[float, ...]
@@ -74,9 +117,12 @@ class GeneratorConfig:
 
 
 @dataclass(frozen=True)
-class CompensatorConfig:
-    """NpcCompensator: fallback 0 = hold the last applied u, 1 = last prediction u[N],
-    2 = u_default."""
+class CompensatorConfig(Changeable):
+    """NpcCompensator: applies u(t|s) of the newest control packet s (eq. (23)).
+
+    N: the horizon of the packets [samples]; when no packet covers t (starved):
+    fallback 0 holds the last applied u, 1 applies the newest packet's u[N],
+    2 applies u_default (also the u before any packet)."""
 
     N: int
     u_default: float = 0.0
@@ -87,9 +133,11 @@ class CompensatorConfig:
 
 
 @dataclass(frozen=True)
-class ChannelConfig:
-    """NetworkDelay: uniform integer delays delay_min..delay_max (or a trace file)
-    and independent drops."""
+class ChannelConfig(Changeable):
+    """NetworkDelay: one channel. Each packet is delayed by an integer drawn
+    uniformly from delay_min..delay_max [samples] (or the next entry of the
+    `trace` file) and lost with probability drop_probability; seed: the random
+    stream."""
 
     delay_min: int = 0
     delay_max: int = 0
@@ -108,8 +156,10 @@ class ChannelConfig:
 
 
 @dataclass(frozen=True)
-class LoopConfig:
-    """The closed loop of eq. (27): plant, compensator, both channels, generator."""
+class LoopConfig(Changeable):
+    """The closed loop of eq. (27): plant, compensator, forward channel (controls,
+    generator -> compensator), backward channel (measurements, compensator ->
+    generator), generator; Ts: the sample period [s]."""
 
     plant: PlantConfig
     generator: GeneratorConfig
@@ -133,9 +183,41 @@ def reference_function(reference: Reference) -> Callable[[int], float]:
     return lambda tau: float(values[min(max(tau, 0), values.size - 1)])
 
 
-def step_reference(at: int = 50, value: float = 1.0) -> Callable[[int], float]:
-    """A step of height `value` at sample `at` (Example 1 uses a unit step)."""
-    return lambda tau: value if tau >= at else 0.0
+@dataclass(frozen=True)
+class StepReference:
+    """r(τ) = value from sample `at` on, 0 before."""
+
+    at: int
+    value: float = 1.0
+
+    def __call__(self, tau: int) -> float:
+        return self.value if tau >= self.at else 0.0
+
+
+def step_reference(at: int, value: float = 1.0) -> StepReference:
+    """A step of height `value` at sample `at`: r(τ) = value for τ >= at, else 0.
+    Example 1 uses step_reference(50) in 200 samples."""
+    if not isinstance(at, numbers.Integral):
+        raise TypeError(f"step_reference: at is the sample of the step, an integer, not {at!r}")
+    return StepReference(int(at), float(value))
+
+
+def constant_reference_warning(config: LoopConfig, steps: int, reference: Reference) -> str | None:
+    """Why the run would show nothing worth seeing, or None: the reference is the
+    same at every sample 0..steps-1 and nothing else moves the loop (the plant
+    starts at rest, y0 = 0, and has no noise)."""
+    r_of = reference_function(reference)
+    values = {r_of(t) for t in range(steps)}
+    plant = config.plant
+    if len(values) > 1 or any(plant.y0) or plant.noise_std:
+        return None
+    (value,) = values
+    consequence = "y and u stay 0" if value == 0.0 else "it shows only the start from rest"
+    return (
+        f"the reference never changes inside the run: r(t) = {value:g} at every sample "
+        f"0..{steps - 1} ({reference!r}), and the plant starts at rest without noise, so "
+        f"{consequence}; for a step inside the run give step_reference(at) with 0 < at < {steps}"
+    )
 
 
 def nominal_loop(
@@ -180,12 +262,13 @@ PENDULUM_D = (-5.6419, -4.1665, -2.8598)
 
 
 def mismatched(config: LoopConfig, factor: float = 1.1) -> LoopConfig:
-    """The loop with a model error: the plant's coefficients (all but a0) times
-    `factor`, the generator's model left as it is."""
+    """The loop with a model error: the plant's coefficients a1.., b0.. times
+    `factor` (a0 kept), the generator's model left as it is. factor = 1.1 is
+    10 % model error; 1.0 gives the loop unchanged."""
     plant = config.plant
     A = (plant.A[0], *(factor * a for a in plant.A[1:]))
     B = tuple(factor * b for b in plant.B)
-    return replace(config, plant=replace(plant, A=A, B=B))
+    return config.with_(plant_A=A, plant_B=B)
 
 
 def constant_delay(k: int, seed: int) -> ChannelConfig:
@@ -196,36 +279,57 @@ def random_delay(k_max: int, seed: int) -> ChannelConfig:
     return ChannelConfig(delay_min=0, delay_max=k_max, seed=seed)
 
 
-def example1(case: str = "random") -> LoopConfig:
-    """Example 1, `case` one of "delay-free" (Fig. 2), "constant" (25/25 samples,
-    Fig. 3) or "random" (uniform 0..25 in both channels, Fig. 4).
-    Delayed cases use N = f = 25 and preview d + N; use with step_reference(50)."""
+def _example(
+    title: str,
+    plant: PlantConfig,
+    controller: tuple[Sequence[float], Sequence[float]],
+    design: tuple[int, int],
+    channels: dict[str, tuple[ChannelConfig, ChannelConfig]],
+    case: str,
+) -> LoopConfig:
+    """The loop of `case`: "delay-free" is NPC with N = f = 0 and no delays, any
+    other names its (forward, backward) channels and uses design (N, f)."""
     if case == "delay-free":
-        return nominal_loop(DC_MOTOR, DC_MOTOR_C, DC_MOTOR_D)
+        return nominal_loop(plant, *controller)
+    if case not in channels:
+        valid = ", ".join(repr(name) for name in ["delay-free", *channels])
+        raise ValueError(f"{title} has no case {case!r}; its cases: {valid}")
+    return nominal_loop(plant, *controller, *design, *channels[case])
+
+
+def example1(case: str = "random", **changes) -> LoopConfig:
+    """Example 1 (Section 4.1): the DC motor (36) under the PID controller (37).
+
+    case: "delay-free" (Fig. 2: N = f = 0, no delays), "constant" (Fig. 3: 25
+    samples in both channels) or "random" (Fig. 4: uniform 0..25 per packet in
+    both channels); the delayed cases use N = f = 25 and preview d + N = 26.
+    `changes` are passed to `LoopConfig.with_`, e.g. forward_seed=3.
+    The paper's run: 200 samples, step_reference(50)."""
     channels = {
         "constant": (constant_delay(25, 1), constant_delay(25, 2)),
         "random": (random_delay(25, 1), random_delay(25, 2)),
     }
-    forward, backward = channels[case]
-    return nominal_loop(DC_MOTOR, DC_MOTOR_C, DC_MOTOR_D, 25, 25, forward, backward)
+    controller = (DC_MOTOR_C, DC_MOTOR_D)
+    return _example("Example 1", DC_MOTOR, controller, (25, 25), channels, case).with_(**changes)
 
 
-def example2(case: str = "a", feedback_delay: int = 1) -> LoopConfig:
-    """Example 2, `case` one of "delay-free" (Fig. 6), "a" (forward 2, backward 1
-    constant), "b" (2 and 2 constant) or "c" (forward uniform 0..2, backward 0..1);
-    reference 0.
+def example2(case: str = "a", feedback_delay: int = 1, **changes) -> LoopConfig:
+    """Example 2 (Section 4.2): the inverted pendulum (37) under controller (38),
+    released from y(0) = 0.1, y(-1) = 0; reference 0.
 
-    N = 2, the forward bound. One generator design serves the three cases, with
-    f = 1: case a's backward delay and case c's bound. In case b the backward delay
-    (2) then exceeds f and the loop is unstable, as the paper reports (errata 11);
-    example2("b", feedback_delay=2) compensates that delay and is stable.
-    """
-    if case == "delay-free":
-        return nominal_loop(PENDULUM, PENDULUM_C, PENDULUM_D)
+    case: "delay-free" (Fig. 6), "a" (Fig. 7: forward 2, backward 1, constant),
+    "b" (Fig. 8: forward 2, backward 2, constant) or "c" (Fig. 9: forward
+    uniform 0..2, backward 0..1). N = 2, the forward bound, and one generator
+    design serves the three cases: feedback_delay f = 1, case a's backward delay
+    and case c's bound. In case b the backward delay (2) then exceeds f and the
+    loop is unstable, as the paper reports (errata 11); example2("b",
+    feedback_delay=2) compensates that delay and is stable. `changes` are passed
+    to `LoopConfig.with_`."""
     channels = {
         "a": (constant_delay(2, 1), constant_delay(1, 2)),
         "b": (constant_delay(2, 1), constant_delay(2, 2)),
         "c": (random_delay(2, 1), random_delay(1, 2)),
     }
-    forward, backward = channels[case]
-    return nominal_loop(PENDULUM, PENDULUM_C, PENDULUM_D, 2, feedback_delay, forward, backward)
+    design = (2, feedback_delay)
+    controller = (PENDULUM_C, PENDULUM_D)
+    return _example("Example 2", PENDULUM, controller, design, channels, case).with_(**changes)

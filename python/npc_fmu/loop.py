@@ -6,15 +6,16 @@
 At each sample the outputs are read in that dependency order (semantics.md,
 "Wiring"), recorded, and then every FMU takes one step of Ts.
 
-    from npc_fmu.loop import run_loop, plot
-    from npc_fmu.config import example1, step_reference
-    result = run_loop("out/fmus", example1("random"), 200, step_reference(50))
-    plot(result)
+    from npc_fmu import example1, run_loop, step_reference
+    result = run_loop(example1("random"), 200, step_reference(50))
 """
 
 from __future__ import annotations
 
+import functools
+import os
 import shutil
+import warnings
 from collections.abc import Iterator, Sequence
 from contextlib import ExitStack, contextmanager
 from pathlib import Path
@@ -25,38 +26,56 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave, fmi2Fatal
 
 from .config import (
-    MEAS_LEN,
-    PACKET_LEN,
-    ChannelConfig,
-    CompensatorConfig,
-    GeneratorConfig,
     LoopConfig,
-    PlantConfig,
     Reference,
-    example1,
-    example2,
+    constant_reference_warning,
     reference_function,
-    step_reference,
 )
+from .descriptions import REPO, PacketWidths, array_length
 from .reference import RESULT_DTYPE, record_channel
 
 __all__ = [
-    "ChannelConfig",
+    "ConstantReferenceWarning",
     "FmuInstance",
-    "CompensatorConfig",
-    "GeneratorConfig",
-    "LoopConfig",
-    "PlantConfig",
-    "example1",
-    "example2",
+    "find_fmus",
+    "fmu_folder",
     "open_fmu",
-    "plot",
     "run_loop",
-    "step_reference",
 ]
 
-FMU_NAMES = ("NpcGenerator", "NpcCompensator", "NetworkDelay", "ArxPlant")
+FMU_NAMES = ("NpcGenerator", "NpcCompensator", "NetworkDelay", "ArxPlant")  # the loop's
+DEFAULT_FMU_DIR = REPO / "out" / "fmus"
 CHANNEL_COUNTERS = ("sent", "delivered", "dropped", "superseded")
+
+
+class ConstantReferenceWarning(UserWarning):
+    """run_loop: the reference never changes inside the run and nothing else moves the loop."""
+
+
+def fmu_folder(fmu_dir: str | Path | None = None) -> tuple[Path, str]:
+    """The folder holding the FMUs, as the command-line tools choose it, and
+    where the choice came from: `fmu_dir` if given, else $NPC_FMU_DIR, else
+    <repo>/out/fmus (where `harness pack --out out/fmus` writes them)."""
+    if fmu_dir is not None:
+        return Path(fmu_dir), "fmu_dir"
+    if os.environ.get("NPC_FMU_DIR"):
+        return Path(os.environ["NPC_FMU_DIR"]), "$NPC_FMU_DIR"
+    return DEFAULT_FMU_DIR, "the default, as $NPC_FMU_DIR is not set"
+
+
+def find_fmus(fmu_dir: str | Path | None = None, names: Sequence[str] = FMU_NAMES) -> dict[str, Path]:
+    """NAME -> path of NAME.fmu in `fmu_folder(fmu_dir)`; FileNotFoundError saying
+    where it looked when any is missing."""
+    folder, source = fmu_folder(fmu_dir)
+    paths = {name: folder / f"{name}.fmu" for name in names}
+    missing = [path.name for path in paths.values() if not path.is_file()]
+    if missing:
+        raise FileNotFoundError(
+            f"{', '.join(missing)} not found in {folder} ({source}): build the FMUs with "
+            f"`cargo run --release -p harness -- pack --out out/fmus` in {REPO}, or give "
+            "their folder as fmu_dir or in $NPC_FMU_DIR"
+        )
+    return paths
 
 
 def _indexed(name: str, count: int) -> list[str]:
@@ -77,6 +96,11 @@ class FmuInstance:
             instanceName=name,
         )
         self.fmu.instantiate()
+
+    @property
+    def names(self) -> list[str]:
+        """Its variables' names."""
+        return list(self._variables)
 
     def vr(self, names: Sequence[str]) -> list[int]:
         try:
@@ -159,13 +183,13 @@ def open_fmu(
                 instance.fmu.freeInstance()
 
 
-def _channel_io(channel: FmuInstance) -> dict[str, list[int]]:
+def _channel_io(channel: FmuInstance, width: int) -> dict[str, list[int]]:
     return {
         "in_stamp": channel.vr(["in.stamp"]),
-        "in_x": channel.vr(_indexed("in.x", PACKET_LEN)),
+        "in_x": channel.vr(_indexed("in.x", width)),
         # out.stamp first, then the counters: one getInteger per sample
         "out_ints": channel.vr(["out.stamp", *CHANNEL_COUNTERS]),
-        "out_x": channel.vr(_indexed("out.x", PACKET_LEN)),
+        "out_x": channel.vr(_indexed("out.x", width)),
         "out_arrived": channel.vr(["out.arrived"]),
     }
 
@@ -180,29 +204,90 @@ def _send(channel: FmuInstance, io: dict[str, list[int]], stamp: int, x: Sequenc
     return ints[0], x_out, ints[1:], arrived
 
 
+def packet_widths(generator: FmuInstance, compensator: FmuInstance, channel: FmuInstance) -> PacketWidths:
+    """The packets' widths as the compensator declares them, after checking that
+    the generator and the channel declare the same (a measurement packet travels
+    in a channel as wide as a control packet)."""
+    widths = PacketWidths.of(compensator.names)
+    expected = [
+        (generator, "ctrl.u", widths.controls),
+        (generator, "meas.y", widths.measurements),
+        (channel, "in.x", widths.controls),
+        (channel, "out.x", widths.controls),
+    ]
+    for instance, array, count in expected:
+        found = array_length(instance.names, array)
+        if found != count:
+            raise ValueError(
+                f"the FMUs do not fit together: {instance.name} has {found} {array}[i], "
+                f"{compensator.name} {count}"
+            )
+    return widths
+
+
+def _accepts_old_argument_order(run):
+    """Until montecarlo.py moves to the keyword, run_loop(fmu_dir, config, steps,
+    reference) still works, with a DeprecationWarning."""
+
+    @functools.wraps(run)
+    def wrapper(*args, **kwargs):
+        if args and isinstance(args[0], str | os.PathLike):
+            warnings.warn(
+                "run_loop(fmu_dir, config, ...) is deprecated: use "
+                "run_loop(config, steps, reference, fmu_dir=...)",
+                DeprecationWarning,
+                stacklevel=2,
+            )
+            kwargs["fmu_dir"], *args = args
+        return run(*args, **kwargs)
+
+    return wrapper
+
+
+@_accepts_old_argument_order
 def run_loop(
-    fmu_dir: str | Path,
     config: LoopConfig,
     steps: int,
     reference: Reference = 0.0,
+    *,
+    fmu_dir: str | Path | None = None,
     plant_fmu: str | Path | None = None,
 ) -> np.ndarray:
-    """Co-simulate the closed loop for `steps` samples with the FMUs in `fmu_dir`.
+    """Co-simulate the closed loop of `config` for `steps` samples through the FMUs.
 
-    `reference` is r(τ) (a callable, an array held at its last value, or a
-    constant); the generator receives r(t + preview). `plant_fmu`, when given,
-    is the path of an FMU used as the plant instead of `fmu_dir`/ArxPlant.fmu:
-    any FMU with ArxPlant's variables (Ts, A[0..8], B[0..8], delay, y0[0..8],
-    noiseStd, seed; input u; output y not depending on u) takes its place.
-    Returns RESULT_DTYPE rows, the same fields as reference.simulate_loop.
+    config: the loop (example1(...), example2(...) or a LoopConfig).
+    steps: the number of samples; row t is sample t, at time t Ts [s].
+    reference: r(τ), τ in samples: a callable such as step_reference(50), an
+      array (r(τ) = reference[τ], held at its last value beyond), or a constant
+      (default 0: regulation, as in Example 2). The generator receives
+      r(t + preview). A ConstantReferenceWarning says when r never changes in
+      the run and the plant starts at rest without noise (nothing would move).
+    fmu_dir: the folder of the four FMUs (default: $NPC_FMU_DIR, else
+      <repo>/out/fmus); FileNotFoundError says where it looked.
+    plant_fmu: an FMU to use as the plant instead of ArxPlant.fmu: any FMU
+      with ArxPlant's variables (Ts, A[i], B[i], delay, y0[i], noiseStd, seed;
+      input u; output y not depending on u).
+
+    Returns one RESULT_DTYPE row per sample (the fields of
+    reference.simulate_loop): time [s], r = r(t), r_gen = r(t + preview), y,
+    u (applied), u_gen = u(t|t), age = t - s of the newest control packet s
+    (-1 before any arrived), starved (no prediction covers t: the
+    compensator's fallback acts), and per channel (fwd_, bwd_) the newest
+    delivered stamp, whether a packet arrived, and the packets sent, delivered,
+    dropped and superseded so far.
     """
-    fmu_dir = Path(fmu_dir)
-    paths = {name: fmu_dir / f"{name}.fmu" for name in FMU_NAMES}
+    if not isinstance(config, LoopConfig):
+        raise TypeError(f"run_loop: config must be a LoopConfig, not {type(config).__name__}")
+    if not isinstance(steps, int | np.integer) or steps < 1:
+        raise ValueError(f"run_loop: steps is the number of samples, a positive integer, not {steps!r}")
+    paths = find_fmus(fmu_dir)
     if plant_fmu is not None:
+        if not Path(plant_fmu).is_file():
+            raise FileNotFoundError(f"plant_fmu {plant_fmu} not found")
         paths["ArxPlant"] = Path(plant_fmu)
-    missing = [str(p) for p in paths.values() if not p.is_file()]
-    if missing:
-        raise FileNotFoundError(f"missing FMUs: {', '.join(missing)}")
+    message = constant_reference_warning(config, steps, reference)
+    if message:
+        warnings.warn(message, ConstantReferenceWarning, stacklevel=3)
     r_of = reference_function(reference)
     Ts = config.Ts
     result = np.zeros(steps, RESULT_DTYPE)
@@ -222,19 +307,21 @@ def run_loop(
         gen = instance("NpcGenerator", "gen", config.generator)
         fwd = instance("NetworkDelay", "fwd", config.forward)
         parts = (plant, comp, bwd, gen, fwd)
+        widths = packet_widths(gen, comp, fwd)
 
         plant_y, plant_u = plant.vr(["y"]), plant.vr(["u"])
         comp_y = comp.vr(["y"])
         comp_meas_stamp = comp.vr(["meas.stamp"])
-        comp_meas_y = comp.vr(_indexed("meas.y", MEAS_LEN))
+        comp_meas_y = comp.vr(_indexed("meas.y", widths.measurements))
         comp_ctrl_stamp = comp.vr(["ctrl.stamp"])
-        comp_ctrl_u = comp.vr(_indexed("ctrl.u", PACKET_LEN))
+        comp_ctrl_u = comp.vr(_indexed("ctrl.u", widths.controls))
         comp_u, comp_age, comp_starved = comp.vr(["u"]), comp.vr(["age"]), comp.vr(["starved"])
         gen_meas_stamp = gen.vr(["meas.stamp"])
-        gen_meas_y_r = gen.vr([*_indexed("meas.y", MEAS_LEN), "r"])
-        gen_ctrl_stamp, gen_ctrl_u = gen.vr(["ctrl.stamp"]), gen.vr(_indexed("ctrl.u", PACKET_LEN))
-        bwd_io, fwd_io = _channel_io(bwd), _channel_io(fwd)
-        padding = [0.0] * (PACKET_LEN - MEAS_LEN)
+        gen_meas_y_r = gen.vr([*_indexed("meas.y", widths.measurements), "r"])
+        gen_ctrl_stamp = gen.vr(["ctrl.stamp"])
+        gen_ctrl_u = gen.vr(_indexed("ctrl.u", widths.controls))
+        bwd_io, fwd_io = _channel_io(bwd, widths.controls), _channel_io(fwd, widths.controls)
+        padding = [0.0] * (widths.controls - widths.measurements)
         preview = config.generator.preview
 
         for t in range(steps):
@@ -246,7 +333,7 @@ def run_loop(
             b_stamp, b_x, b_counters, b_arrived = _send(bwd, bwd_io, meas_stamp, meas_y + padding)
             r_gen = r_of(t + preview)
             gen.fmu.setInteger(gen_meas_stamp, [b_stamp])
-            gen.fmu.setReal(gen_meas_y_r, b_x[:MEAS_LEN] + [r_gen])
+            gen.fmu.setReal(gen_meas_y_r, b_x[: widths.measurements] + [r_gen])
             ctrl_stamp = gen.fmu.getInteger(gen_ctrl_stamp)[0]
             ctrl_u = gen.fmu.getReal(gen_ctrl_u)
             f_stamp, f_x, f_counters, f_arrived = _send(fwd, fwd_io, ctrl_stamp, ctrl_u)
@@ -267,27 +354,3 @@ def run_loop(
             for part in parts:
                 part.fmu.doStep(currentCommunicationPoint=time, communicationStepSize=Ts)
     return result
-
-
-def plot(result: np.ndarray, ax=None):
-    """Plot y and r against time on `ax`, the applied u on a twin axis, with
-    starved samples marked; returns `ax`."""
-    import matplotlib.pyplot as plt
-
-    if ax is None:
-        _, ax = plt.subplots()
-    time = result["time"]
-    ax.plot(time, result["r"], "k--", label="r")
-    ax.plot(time, result["y"], label="y")
-    ax.set_xlabel("time")
-    ax.set_ylabel("y, r")
-    u_ax = ax.twinx()
-    u_ax.step(time, result["u"], where="post", color="C1", alpha=0.6, label="u")
-    starved = result["starved"]
-    if starved.any():
-        u_ax.plot(time[starved], result["u"][starved], "rx", label="u (starved)")
-    u_ax.set_ylabel("u")
-    lines = ax.get_legend_handles_labels()
-    u_lines = u_ax.get_legend_handles_labels()
-    ax.legend(lines[0] + u_lines[0], lines[1] + u_lines[1])
-    return ax

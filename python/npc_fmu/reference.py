@@ -18,8 +18,6 @@ from typing import NamedTuple
 import numpy as np
 
 from .config import (
-    MEAS_LEN,
-    PACKET_LEN,
     ChannelConfig,
     CompensatorConfig,
     GeneratorConfig,
@@ -28,6 +26,7 @@ from .config import (
     Reference,
     reference_function,
 )
+from .descriptions import PacketWidths, committed_packet_widths
 
 # ---------------------------------------------------------------- random numbers
 
@@ -234,17 +233,21 @@ class Plant:
 
 
 class Generator:
-    """NpcGenerator: the control prediction generator of Section 2.2."""
+    """NpcGenerator: the control prediction generator of Section 2.2, sending
+    packets of `widths.controls` entries and reading `widths.measurements` outputs."""
 
-    def __init__(self, cfg: GeneratorConfig):
-        if not 0 <= cfg.N < PACKET_LEN or cfg.feedback_delay < 0 or cfg.preview < 0:
-            raise ValueError("need 0 <= N <= 32, feedbackDelay >= 0, preview >= 0")
+    def __init__(self, cfg: GeneratorConfig, widths: PacketWidths):
+        if not 0 <= cfg.N < widths.controls or cfg.feedback_delay < 0 or cfg.preview < 0:
+            raise ValueError(
+                f"need 0 <= N <= {widths.controls - 1}, feedbackDelay >= 0, preview >= 0"
+            )
         if cfg.delay < 1:
             raise ValueError("the generator needs delay >= 1")
         self.design = PredictiveDesign(
             cfg.A, cfg.B, cfg.delay, cfg.C, cfg.D, cfg.N, cfg.feedback_delay
         )
         self.d, self.N, self.f, self.p = cfg.delay, cfg.N, cfg.feedback_delay, cfg.preview
+        self.widths = widths
         self._last_stamp = -1  # newest accepted measurement stamp
         self._measured: dict[int, float] = {}
         self._Y: list[float] = []  # effective outputs Y_t(0..t-f)
@@ -253,14 +256,14 @@ class Generator:
         self._R: list[float] = []  # R(τ) = the r received at τ = r(τ+p)
 
     def _accept(self, t: int, stamp: int, y: Sequence[float]) -> None:
-        y = np.asarray(y[:MEAS_LEN], dtype=float)
+        y = np.asarray(y[: self.widths.measurements], dtype=float)
         if not (self._last_stamp < stamp <= t and np.all(np.isfinite(y))):
             return
         self._last_stamp = stamp
         for j, value in enumerate(y):
             if stamp - j >= 0:
                 self._measured[stamp - j] = float(value)
-        self._first_stale = min(self._first_stale, max(stamp - MEAS_LEN + 1, 0))
+        self._first_stale = min(self._first_stale, max(stamp - y.size + 1, 0))
 
     def _y_at(self, tau: int) -> float:
         return self._Y[tau] if tau >= 0 else 0.0
@@ -300,20 +303,23 @@ class Generator:
         u_hist = np.array([self._u_at(t - 1 - k) for k in range(design.GammaH.shape[1])])
         U = design.solve(r_hist, y_hist, u_hist)
         self._U.append(float(U[0]))
-        packet = np.zeros(PACKET_LEN)
+        packet = np.zeros(self.widths.controls)
         packet[: N + 1] = U
         return t, packet
 
 
 class Compensator:
-    """NpcCompensator: eq. (23), the newest prediction for the current sample."""
+    """NpcCompensator: eq. (23), the newest prediction for the current sample;
+    control packets of `widths.controls` entries, measurement packets of
+    `widths.measurements`."""
 
-    def __init__(self, cfg: CompensatorConfig):
-        if not 0 <= cfg.N < PACKET_LEN or cfg.fallback not in (0, 1, 2):
-            raise ValueError("need 0 <= N <= 32 and fallback in 0, 1, 2")
+    def __init__(self, cfg: CompensatorConfig, widths: PacketWidths):
+        if not 0 <= cfg.N < widths.controls or cfg.fallback not in (0, 1, 2):
+            raise ValueError(f"need 0 <= N <= {widths.controls - 1} and fallback in 0, 1, 2")
         self.N, self.u_default, self.fallback = cfg.N, cfg.u_default, cfg.fallback
+        self.widths = widths
         self._stamp = -1
-        self._packet = np.zeros(PACKET_LEN)
+        self._packet = np.zeros(widths.controls)
         self._u_prev = cfg.u_default
         self._y: list[float] = []
 
@@ -321,7 +327,7 @@ class Compensator:
         """(meas.stamp, meas.y[0..7]) = (t, y(t-j)), 0 before sample 0."""
         assert t == len(self._y)
         self._y.append(float(y))
-        past = [self._y[t - j] if t - j >= 0 else 0.0 for j in range(MEAS_LEN)]
+        past = [self._y[t - j] if t - j >= 0 else 0.0 for j in range(self.widths.measurements)]
         return t, np.array(past)
 
     def control(self, t: int, stamp: int, u: Sequence[float]) -> tuple[float, int, bool]:
@@ -375,7 +381,9 @@ class ChannelOutput(NamedTuple):
 
 class Channel:
     """NetworkDelay: one channel with per-packet delays and drops drawn from the
-    packet's stamp; of the packets arriving together the newest stamp wins."""
+    packet's stamp; of the packets arriving together the newest stamp wins.
+    Packets are passed on whatever their width; before the first arrives the
+    output packet is zeros of the input's width."""
 
     def __init__(self, cfg: ChannelConfig):
         self.cfg = cfg
@@ -384,7 +392,7 @@ class Channel:
             raise ValueError("need 0 <= delayMin <= delayMax")
         self._previous_stamp = -1  # nothing was sent before sample 0
         self._in_flight: list[tuple[int, int, np.ndarray]] = []  # (arrival, stamp, x)
-        self._stamp, self._x = -1, np.zeros(PACKET_LEN)
+        self._stamp, self._x = -1, None
         self.sent = self.delivered = self.dropped = self.superseded = 0
 
     def fate(self, stamp: int) -> int | None:
@@ -413,8 +421,9 @@ class Channel:
             _, self._stamp, self._x = max(reversed(arriving), key=lambda p: p[1])
             self.delivered += 1
             self.superseded += len(arriving) - 1
+        x_out = np.zeros(len(x)) if self._x is None else self._x.copy()
         return ChannelOutput(
-            self._stamp, self._x.copy(), bool(arriving),
+            self._stamp, x_out, bool(arriving),
             self.sent, self.delivered, self.dropped, self.superseded,
         )
 
@@ -426,16 +435,21 @@ _CHANNEL_FIELDS = [
     ("delivered", np.int64), ("dropped", np.int64), ("superseded", np.int64),
 ]
 
+# One row per sample t. Each channel's fields, under fwd_ (controls) and bwd_
+# (measurements): stamp of the packet delivered last (-1: none yet; a late
+# packet can bring an older stamp, which the receiver ignores), arrived (one
+# arrived at t), and the counts so far of packets sent, delivered, dropped and
+# superseded (arrived at the same sample as a newer one).
 RESULT_DTYPE = np.dtype(
     [
-        ("time", np.float64),
+        ("time", np.float64),  # t Ts [s]
         ("r", np.float64),  # r(t), the reference at this sample
         ("r_gen", np.float64),  # the generator's input r(t + preview)
-        ("y", np.float64),
+        ("y", np.float64),  # the plant's output y(t)
         ("u", np.float64),  # the control applied to the plant
         ("u_gen", np.float64),  # u(t|t), the first control of this sample's packet
-        ("age", np.int64),
-        ("starved", np.bool_),
+        ("age", np.int64),  # t - s of the newest control packet s, -1 before any
+        ("starved", np.bool_),  # no prediction for t (age < 0 or > N): the fallback acts
     ]
     + [(f"fwd_{name}", kind) for name, kind in _CHANNEL_FIELDS]
     + [(f"bwd_{name}", kind) for name, kind in _CHANNEL_FIELDS]
@@ -448,26 +462,36 @@ def record_channel(row: np.void, prefix: str, values: Sequence) -> None:
         row[f"{prefix}_{name}"] = value
 
 
-def simulate_loop(config: LoopConfig, steps: int, reference: Reference = 0.0) -> np.ndarray:
+def simulate_loop(
+    config: LoopConfig,
+    steps: int,
+    reference: Reference = 0.0,
+    widths: PacketWidths | None = None,
+) -> np.ndarray:
     """The closed loop of eq. (27) in numpy, sample by sample in dependency order:
     plant -> compensator (measurements) -> backward channel -> generator ->
-    forward channel -> compensator (control) -> plant. Returns RESULT_DTYPE rows."""
+    forward channel -> compensator (control) -> plant. Returns RESULT_DTYPE rows.
+
+    `widths` are the packets' (default: those of the committed model
+    descriptions); the measurement packet is padded with zeros to the control
+    packet's width, as both channels are the same NetworkDelay."""
+    widths = widths or committed_packet_widths()
     r_of = reference_function(reference)
     plant = Plant(config.plant)
-    compensator = Compensator(config.compensator)
+    compensator = Compensator(config.compensator, widths)
     backward = Channel(config.backward)
-    generator = Generator(config.generator)
+    generator = Generator(config.generator, widths)
     forward = Channel(config.forward)
     result = np.zeros(steps, RESULT_DTYPE)
     for t in range(steps):
         row = result[t]
         y = plant.output(t)
         meas_stamp, meas_y = compensator.measure(t, y)
-        meas_x = np.zeros(PACKET_LEN)
-        meas_x[:MEAS_LEN] = meas_y
+        meas_x = np.zeros(widths.controls)
+        meas_x[: meas_y.size] = meas_y
         bwd = backward.step(t, meas_stamp, meas_x)
         r_gen = r_of(t + generator.p)
-        ctrl_stamp, ctrl_u = generator.step(t, bwd.stamp, bwd.x[:MEAS_LEN], r_gen)
+        ctrl_stamp, ctrl_u = generator.step(t, bwd.stamp, bwd.x[: meas_y.size], r_gen)
         fwd = forward.step(t, ctrl_stamp, ctrl_u)
         u, age, starved = compensator.control(t, fwd.stamp, fwd.x)
         plant.apply(t, u)

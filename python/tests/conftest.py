@@ -1,26 +1,28 @@
-"""Shared fixtures: where the FMUs built from this repository are."""
+"""Shared fixtures: the models the repository builds and where their FMUs are."""
 
-import os
 import sys
 from pathlib import Path
 
 import pytest
 
-REPO = Path(__file__).resolve().parents[2]
+from npc_fmu.descriptions import committed_packet_widths, model_names
+from npc_fmu.loop import find_fmus
+
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-FMU_NAMES = ("NpcGenerator", "NpcCompensator", "NetworkDelay", "ArxPlant")
+# Every model the registry writes a description for (modelDescription/*.xml),
+# so a new model is in the generic tests without edits here.
+MODEL_NAMES = model_names()
+WIDTHS = committed_packet_widths()
 
 
 @pytest.fixture(scope="session")
 def fmu_dir() -> Path:
-    """$NPC_FMU_DIR, by default <repo>/out/fmus (`harness pack` writes it); fails if absent."""
-    path = Path(os.environ.get("NPC_FMU_DIR", REPO / "out" / "fmus"))
-    missing = [name for name in FMU_NAMES if not (path / f"{name}.fmu").is_file()]
-    if missing:
-        pytest.fail(
-            f"FMUs {', '.join(missing)} not found in {path}: build them with "
-            f"`cd {REPO} && cargo run --release -p harness -- pack --out out/fmus` "
-            "or point NPC_FMU_DIR at their directory"
-        )
-    return path
+    """$NPC_FMU_DIR, by default <repo>/out/fmus (`harness pack` writes it), holding
+    an FMU of every model; fails if one is absent."""
+    try:
+        paths = find_fmus(names=MODEL_NAMES)
+    except FileNotFoundError as missing:
+        pytest.fail(str(missing))
+    return next(iter(paths.values())).parent
+

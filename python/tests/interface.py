@@ -1,4 +1,11 @@
-"""The FMUs' variables as the brief specifies them: name -> (type, causality)."""
+"""The NPC models' interface as the brief specifies them, independently of the
+Rust variable tables: INTERFACE, per model its variables, name -> (type,
+causality); OUTPUT_DEPENDENCIES, per model the inputs each output may depend on
+at the same sample (semantics.md, "Wiring"): output-name prefix -> allowed
+input names, a prefix ending in "." standing for every input under it.
+
+test_fmus.py fails for a model in modelDescription/ without a spec here, and
+for a spec of a model that is not there."""
 
 from itertools import chain
 
@@ -51,4 +58,11 @@ INTERFACE = {
         [("out.arrived", "Boolean", "output")],
         _COUNTERS,
     ),
+}
+
+OUTPUT_DEPENDENCIES = {
+    "ArxPlant": {"y": ()},
+    "NpcGenerator": {"ctrl.": ("meas.", "r")},
+    "NpcCompensator": {"meas.": ("y",), "u": ("ctrl.",), "age": ("ctrl.",), "starved": ("ctrl.",)},
+    "NetworkDelay": {"": ("in.",)},
 }

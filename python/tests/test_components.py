@@ -5,6 +5,7 @@ import math
 import numpy as np
 import pytest
 
+from conftest import WIDTHS
 from npc_fmu.config import ChannelConfig, CompensatorConfig, PlantConfig
 from npc_fmu.reference import (
     Channel,
@@ -62,7 +63,7 @@ def test_plant_noise_is_the_seeded_gaussian_from_sample_1():
         assert y[t] == pytest.approx(0.5 * g / 2.0, abs=1e-15)
 
 
-def send_all(channel: Channel, stamps, width=33):
+def send_all(channel: Channel, stamps, width=WIDTHS.controls):
     """Feed one stamp per sample, x[0] = stamp; return the per-sample outputs."""
     outputs = []
     for t, stamp in enumerate(stamps):
@@ -151,17 +152,17 @@ def test_trace_file_rejects_garbage(tmp_path):
 @pytest.mark.parametrize("fallback", [0, 1, 2])
 def test_compensator_applies_element_t_minus_stamp_of_newest_packet(fallback):
     N, u_default = 4, 0.3
-    comp = Compensator(CompensatorConfig(N=N, u_default=u_default, fallback=fallback))
+    comp = Compensator(CompensatorConfig(N=N, u_default=u_default, fallback=fallback), WIDTHS)
     rng = np.random.default_rng(fallback)
     first_seen: dict[int, np.ndarray] = {}  # valid packets by stamp, first reception
     previous_u = u_default
     starved_count = 0
     for t in range(400):
         stamp = t - int(rng.integers(0, 9)) if rng.random() < 0.7 else int(rng.choice([-1, t + 2]))
-        u = rng.normal(size=33)
+        u = rng.normal(size=WIDTHS.controls)
         if rng.random() < 0.05:
             u[int(rng.integers(0, N + 1))] = np.nan  # makes the packet invalid
-        u[N + 1 + int(rng.integers(0, 33 - N - 1))] = np.nan  # beyond N: irrelevant
+        u[N + 1 + int(rng.integers(0, WIDTHS.controls - N - 1))] = np.nan  # beyond N: irrelevant
         if 0 <= stamp <= t and np.all(np.isfinite(u[: N + 1])):
             first_seen.setdefault(stamp, u.copy())
         value, age, starved = comp.control(t, stamp, u)
@@ -183,10 +184,10 @@ def test_compensator_applies_element_t_minus_stamp_of_newest_packet(fallback):
 
 
 def test_compensator_measurement_packet():
-    comp = Compensator(CompensatorConfig(N=2))
+    comp = Compensator(CompensatorConfig(N=2), WIDTHS)
     for t in range(12):
         stamp, y = comp.measure(t, 10.0 + t)
         assert stamp == t
-        expected = [10.0 + t - j if t - j >= 0 else 0.0 for j in range(8)]
+        expected = [10.0 + t - j if t - j >= 0 else 0.0 for j in range(WIDTHS.measurements)]
         assert list(y) == expected
 

@@ -13,15 +13,15 @@ from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
 from fmpy.fmi2 import fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE
 from fmpy.validation import validate_fmu
 
-from conftest import FMU_NAMES
+from conftest import MODEL_NAMES
 
 
-@pytest.mark.parametrize("name", FMU_NAMES)
+@pytest.mark.parametrize("name", MODEL_NAMES)
 def test_fmpy_validate_finds_no_problem(fmu_dir, name):
     assert validate_fmu(str(fmu_dir / f"{name}.fmu")) == []
 
 
-@pytest.mark.parametrize("name", FMU_NAMES)
+@pytest.mark.parametrize("name", MODEL_NAMES)
 def test_fmutool_check_passes(fmu_dir, name):
     fmutool = Path(sys.executable).with_name("fmutool")
     done = subprocess.run(

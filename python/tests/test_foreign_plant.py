@@ -122,9 +122,9 @@ def test_loop_with_foreign_plant_equals_loop_with_arx_plant(
     """Exactly equal (tol 0): both plants evaluate the same sums in the same order
     in IEEE doubles, and the noise draws are defined bit for bit."""
     config, steps, reference = LOOPS[case]
-    own = run_loop(fmu_dir, config, steps, reference)
+    own = run_loop(config, steps, reference, fmu_dir=fmu_dir)
     monkeypatch.delitem(sys.modules, MODEL, raising=False)
-    foreign = run_loop(fmu_dir, config, steps, reference, plant_fmu=foreign_plant)
+    foreign = run_loop(config, steps, reference, fmu_dir=fmu_dir, plant_fmu=foreign_plant)
     assert MODEL in sys.modules, "the loop did not instantiate the foreign plant"
     assert first_difference(foreign, own, tol=0.0) is None, first_difference(foreign, own, tol=0.0)
     # the delays were random and the plant moved: the comparison covered something
@@ -135,4 +135,4 @@ def test_loop_with_foreign_plant_equals_loop_with_arx_plant(
 def test_missing_plant_fmu_is_named(fmu_dir, tmp_path):
     absent = tmp_path / "NoPlant.fmu"
     with pytest.raises(FileNotFoundError, match="NoPlant.fmu"):
-        run_loop(fmu_dir, CASES["example1-random"][0], 5, plant_fmu=absent)
+        run_loop(CASES["example1-random"][0], 5, fmu_dir=fmu_dir, plant_fmu=absent)

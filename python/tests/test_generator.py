@@ -20,6 +20,7 @@ from npc_fmu.config import (
 from npc_fmu.reference import Generator, PredictiveDesign, diophantine, trim
 
 from cases import RANDOM_MODEL
+from conftest import WIDTHS
 
 
 @pytest.mark.parametrize("seed", range(20))
@@ -128,7 +129,7 @@ def test_generator_matches_rollout_and_closed_form(name):
     closed form (21) evaluated on the rollout's own histories."""
     cfg, steps = GENERATORS[name]
     d, N, f = cfg.delay, cfg.N, cfg.feedback_delay
-    generator = Generator(cfg)
+    generator = Generator(cfg, WIDTHS)
     P, Q, S = PredictiveDesign(cfg.A, cfg.B, d, cfg.C, cfg.D, N, f).closed_form()
     rng = np.random.default_rng(len(name))
     measured: dict[int, float] = {}
@@ -143,13 +144,13 @@ def test_generator_matches_rollout_and_closed_form(name):
             stamp = t + 1
         elif kind < 0.25:
             stamp = last_accepted
-        y = rng.normal(size=8)
+        y = rng.normal(size=WIDTHS.measurements)
         if rng.random() < 0.05:
-            y[int(rng.integers(0, 8))] = np.nan
+            y[int(rng.integers(0, WIDTHS.measurements))] = np.nan
         r = float(rng.normal())
         if 0 <= stamp <= t and stamp > last_accepted and np.all(np.isfinite(y)):
             last_accepted = stamp
-            measured.update({stamp - j: y[j] for j in range(8) if stamp - j >= 0})
+            measured.update({stamp - j: y[j] for j in range(WIDTHS.measurements) if stamp - j >= 0})
         R.append(r)
 
         out_stamp, packet = generator.step(t, stamp, y, r)

@@ -31,11 +31,11 @@ def doubles_dir(tmp_path_factory) -> Path:
 @pytest.mark.parametrize("case", ["example1-random", "example2-b", "rough-fallback1"])
 def test_master_reproduces_the_reference_loop(doubles_dir, case):
     config, steps, reference = CASES[case]
-    result = run_loop(doubles_dir, config, steps, reference)
+    result = run_loop(config, steps, reference, fmu_dir=doubles_dir)
     difference = first_difference(result, simulate_loop(config, steps, reference), tol=0.0)
     assert difference is None, difference
 
 
 def test_master_reports_missing_fmus(tmp_path):
-    with pytest.raises(FileNotFoundError, match="NpcGenerator"):
-        run_loop(tmp_path, CASES["example2-a"][0], 5)
+    with pytest.raises(FileNotFoundError, match=f"NpcGenerator.fmu.* not found in {tmp_path} \\(fmu_dir\\)"):
+        run_loop(CASES["example2-a"][0], 5, fmu_dir=tmp_path)

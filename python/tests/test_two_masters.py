@@ -13,7 +13,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import REPO
 from npc_fmu.config import (
     POLY_LEN,
     ChannelConfig,
@@ -23,6 +22,7 @@ from npc_fmu.config import (
     PlantConfig,
     step_reference,
 )
+from npc_fmu.descriptions import REPO
 from npc_fmu.loop import run_loop
 
 SSD = "{http://ssp-standard.org/SSP1/SystemStructureDescription}"
@@ -109,7 +109,7 @@ def test_harness_and_fmpy_loop_agree(fmu_dir, tmp_path, scenario):
     out = tmp_path / "harness.csv"
     subprocess.run([str(HARNESS), "run", str(SYSTEMS / f"{scenario}.ssd"), *input_args, "--out", str(out)], check=True, capture_output=True)
     harness = np.genfromtxt(out, delimiter=",", names=True, deletechars="")
-    fmpy = run_loop(fmu_dir, config, int(stop) + 1, reference)
+    fmpy = run_loop(config, int(stop) + 1, reference, fmu_dir=fmu_dir)
     assert len(harness) == len(fmpy) == int(stop) + 1
     np.testing.assert_array_equal(harness["time"], fmpy["time"])
     for column, field in COLUMNS:

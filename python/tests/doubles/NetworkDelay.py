@@ -10,7 +10,7 @@ class NetworkDelay(Double):
                                      v["seed"], v["trace"]))
 
     def evaluate(self, channel, t, v):
-        out = channel.step(t, v["in.stamp"], self.array("in.x", 33))
+        out = channel.step(t, v["in.stamp"], self.array("in.x"))
         return {"out.stamp": out.stamp, **{f"out.x[{i}]": x for i, x in enumerate(out.x)},
                 "out.arrived": out.arrived, "sent": out.sent, "delivered": out.delivered,
                 "dropped": out.dropped, "superseded": out.superseded}

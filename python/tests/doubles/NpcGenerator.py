@@ -8,8 +8,8 @@ class NpcGenerator(Double):
     def build(self, v):
         return Generator(GeneratorConfig(
             self.array("A"), self.array("B"), v["delay"], self.array("C"), self.array("D"),
-            v["N"], v["feedbackDelay"], v["preview"]))
+            v["N"], v["feedbackDelay"], v["preview"]), self.widths())
 
     def evaluate(self, generator, t, v):
-        stamp, u = generator.step(t, v["meas.stamp"], self.array("meas.y", 8), v["r"])
+        stamp, u = generator.step(t, v["meas.stamp"], self.array("meas.y"), v["r"])
         return {"ctrl.stamp": stamp, **{f"ctrl.u[{i}]": x for i, x in enumerate(u)}}

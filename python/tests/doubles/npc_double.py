@@ -10,6 +10,7 @@ import copy
 from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real, String
 
 from interface import INTERFACE
+from npc_fmu.descriptions import PacketWidths, array_length
 
 _TYPES = {"Real": (Real, 0.0), "Integer": (Integer, 0), "Boolean": (Boolean, False), "String": (String, "")}
 
@@ -49,8 +50,13 @@ class Double(Fmi2Slave):
             name, causality=getattr(Fmi2Causality, causality), variability=variability,
             getter=lambda: self.values[name], setter=setter))
 
-    def array(self, name, count=9):
-        return tuple(self.values[f"{name}[{i}]"] for i in range(count))
+    def array(self, name):
+        """The values of name[0], name[1], ... as the interface declares them."""
+        return tuple(self.values[f"{name}[{i}]"] for i in range(array_length(self.values, name)))
+
+    @staticmethod
+    def widths():
+        return PacketWidths.of(INTERFACE["NpcCompensator"])
 
     def exit_initialization_mode(self):
         self.component = self.build(self.values)
