@@ -1,8 +1,9 @@
 """Networked predictive control (Liu, Mu, Rees, Chai, IFAC 2005): a numpy
 reference implementation and an fmpy co-simulation master for the NPC FMUs.
 
-    from npc_fmu import example1, run_loop, step_reference
+    from npc_fmu import example1, plot, run_loop, step_reference
     result = run_loop(example1("random"), steps=200, reference=step_reference(50))
+    plot(result).savefig("example1.png")
 """
 
 from .config import (
@@ -17,6 +18,7 @@ from .config import (
     step_reference,
 )
 from .loop import ConstantReferenceWarning, run_loop
+from .plotting import plot
 from .reference import RESULT_DTYPE, simulate_loop
 
 __all__ = [
@@ -30,6 +32,7 @@ __all__ = [
     "example1",
     "example2",
     "mismatched",
+    "plot",
     "run_loop",
     "simulate_loop",
     "step_reference",

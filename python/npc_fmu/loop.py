@@ -6,8 +6,9 @@
 At each sample the outputs are read in that dependency order (semantics.md,
 "Wiring"), recorded, and then every FMU takes one step of Ts.
 
-    from npc_fmu import example1, run_loop, step_reference
+    from npc_fmu import example1, plot, run_loop, step_reference
     result = run_loop(example1("random"), 200, step_reference(50))
+    plot(result)
 """
 
 from __future__ import annotations
