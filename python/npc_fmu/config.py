@@ -203,21 +203,27 @@ def step_reference(at: int, value: float = 1.0) -> StepReference:
 
 
 def constant_reference_warning(config: LoopConfig, steps: int, reference: Reference) -> str | None:
-    """Why the run would show nothing worth seeing, or None: the reference is the
-    same at every sample 0..steps-1 and nothing else moves the loop (the plant
-    starts at rest, y0 = 0, and has no noise)."""
+    """Why the run would show little, or None: the reference is the same at every
+    sample 0..steps-1 and nothing else moves the loop (the plant starts at rest,
+    y0 = 0, and has no noise). Says whether the generator, which receives
+    r(t + preview), sees a change within the run."""
     r_of = reference_function(reference)
-    values = {r_of(t) for t in range(steps)}
     plant = config.plant
-    if len(values) > 1 or any(plant.y0) or plant.noise_std:
+    recorded = {r_of(t) for t in range(steps)}
+    if len(recorded) > 1 or any(plant.y0) or plant.noise_std:
         return None
-    (value,) = values
-    consequence = "y and u stay 0" if value == 0.0 else "it shows only the start from rest"
-    return (
+    (value,) = recorded
+    preview = config.generator.preview
+    seen = next((t for t in range(steps) if r_of(t + preview) != value), None)
+    text = (
         f"the reference never changes inside the run: r(t) = {value:g} at every sample "
-        f"0..{steps - 1} ({reference!r}), and the plant starts at rest without noise, so "
-        f"{consequence}; for a step inside the run give step_reference(at) with 0 < at < {steps}"
+        f"0..{steps - 1} ({reference!r}), and the plant starts at rest without noise"
     )
+    if seen is not None:
+        text += f"; only the generator, receiving r(t + {preview}), sees a change, from sample {seen}"
+    elif value == 0.0:
+        text += ", so y and u stay 0"
+    return text + f"; for a step inside the run give step_reference(at) with 0 < at < {steps}"
 
 
 def nominal_loop(

@@ -262,7 +262,8 @@ def run_loop(
       array (r(τ) = reference[τ], held at its last value beyond), or a constant
       (default 0: regulation, as in Example 2). The generator receives
       r(t + preview). A ConstantReferenceWarning says when r never changes in
-      the run and the plant starts at rest without noise (nothing would move).
+      the run and the plant starts at rest without noise (so that nothing but
+      the generator's preview of a later change can move the loop).
     fmu_dir: the folder of the four FMUs (default: $NPC_FMU_DIR, else
       <repo>/out/fmus); FileNotFoundError says where it looked.
     plant_fmu: an FMU to use as the plant instead of ArxPlant.fmu: any FMU

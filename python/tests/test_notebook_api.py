@@ -1,0 +1,210 @@
+"""The package as a notebook uses it: finding the FMUs, the arguments and
+their errors, warnings, configs changed one field at a time, plot()."""
+
+import dataclasses
+import re
+import warnings
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+from fmpy import read_model_description
+
+from npc_fmu import (
+    ConstantReferenceWarning,
+    PlantConfig,
+    example1,
+    example2,
+    mismatched,
+    plot,
+    run_loop,
+    simulate_loop,
+    step_reference,
+)
+from npc_fmu import loop
+from npc_fmu.compare import first_difference
+from npc_fmu.descriptions import REPO, PacketWidths, array_length, committed_packet_widths
+
+SHORT = 60
+
+
+def test_run_loop_takes_the_fmus_from_npc_fmu_dir(fmu_dir, monkeypatch):
+    monkeypatch.setenv("NPC_FMU_DIR", str(fmu_dir))
+    config = example1("random")
+    result = run_loop(config, steps=SHORT, reference=step_reference(10))
+    assert first_difference(result, simulate_loop(config, SHORT, step_reference(10))) is None
+
+
+def test_run_loop_says_where_it_looked(tmp_path, monkeypatch):
+    config = example1("random")
+    every_fmu = r"NpcGenerator\.fmu, NpcCompensator\.fmu, NetworkDelay\.fmu, ArxPlant\.fmu"
+    with pytest.raises(FileNotFoundError, match=rf"{every_fmu} not found in {tmp_path} \(fmu_dir\)"):
+        run_loop(config, SHORT, fmu_dir=tmp_path)
+    monkeypatch.setenv("NPC_FMU_DIR", str(tmp_path / "from-env"))
+    with pytest.raises(FileNotFoundError, match=r"not found in \S+/from-env \(\$NPC_FMU_DIR\)"):
+        run_loop(config, SHORT)
+    monkeypatch.delenv("NPC_FMU_DIR")
+    assert loop.fmu_folder()[0] == REPO / "out" / "fmus"
+    monkeypatch.setattr(loop, "DEFAULT_FMU_DIR", tmp_path / "default")
+    with pytest.raises(FileNotFoundError, match=r"/default \(the default, as \$NPC_FMU_DIR is not set\)"):
+        run_loop(config, SHORT)
+
+
+def test_the_old_argument_order_still_runs_with_a_deprecation_warning(fmu_dir):
+    config, reference = example2("c"), 0.0
+    with pytest.warns(DeprecationWarning, match=r"use run_loop\(config, steps, reference, fmu_dir=\.\.\.\)"):
+        old = run_loop(fmu_dir, config, SHORT, reference)
+    assert first_difference(old, run_loop(config, SHORT, reference, fmu_dir=fmu_dir), tol=0.0) is None
+
+
+def test_bad_arguments_are_named(fmu_dir):
+    with pytest.raises(TypeError, match="config must be a LoopConfig, not NoneType"):
+        run_loop(None, SHORT, fmu_dir=fmu_dir)
+    for steps in (0, -3, 2.5):
+        with pytest.raises(ValueError, match=rf"steps is the number of samples, a positive integer, not {steps}"):
+            run_loop(example1("random"), steps, fmu_dir=fmu_dir)
+    with pytest.raises(TypeError, match="at is the sample of the step, an integer, not 50.5"):
+        step_reference(50.5)
+
+
+def constant_reference_warnings(fmu_dir, config, steps, reference):
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        result = run_loop(config, steps, reference, fmu_dir=fmu_dir)
+    messages = [str(w.message) for w in caught if w.category is ConstantReferenceWarning]
+    return result, messages
+
+
+def test_warning_when_the_reference_never_changes_in_the_run(fmu_dir):
+    config = example1("random")
+    result, messages = constant_reference_warnings(fmu_dir, config, 200, 0.0)
+    assert len(messages) == 1 and "r(t) = 0 at every sample 0..199 (0.0)" in messages[0], messages
+    assert "so y and u stay 0" in messages[0]
+    assert not np.any(result["y"]) and not np.any(result["u"])  # as the warning says
+
+    result, messages = constant_reference_warnings(fmu_dir, config, 200, step_reference(200))
+    assert len(messages) == 1 and "StepReference(at=200, value=1.0)" in messages[0], messages
+    (seen,) = re.search(r"only the generator, receiving r\(t \+ 26\), sees a change, from sample (\d+)",
+                        messages[0]).groups()
+    assert int(seen) == np.flatnonzero(result["r_gen"])[0] and not np.any(result["r"])
+    assert not np.any(result["y"])  # the issue's all-zero run
+
+    result, messages = constant_reference_warnings(fmu_dir, config, 200, 1.0)
+    assert len(messages) == 1 and "r(t) = 1 at every sample" in messages[0], messages
+    assert "stay 0" not in messages[0] and np.any(result["y"])
+
+
+def test_no_warning_when_something_moves_the_loop(fmu_dir):
+    # a step inside the run; a plant released away from rest (Example 2); noise
+    noisy = example1("random", plant_noise_std=0.01)
+    for config, reference in ((example1("random"), step_reference(199)),
+                              (example2("a"), 0.0), (noisy, 0.0)):
+        result, messages = constant_reference_warnings(fmu_dir, config, 200, reference)
+        assert messages == [] and np.any(result["y"]), config
+
+
+def test_step_reference():
+    step = step_reference(at=50, value=2.5)
+    assert [step(t) for t in (-1, 0, 49, 50, 51, 10_000)] == [0.0, 0.0, 0.0, 2.5, 2.5, 2.5]
+    assert repr(step) == "StepReference(at=50, value=2.5)"
+
+
+def test_unknown_cases_list_the_valid_ones():
+    with pytest.raises(ValueError, match="Example 1 has no case 'nonsense'; its cases: 'delay-free', 'constant', 'random'"):
+        example1("nonsense")
+    with pytest.raises(ValueError, match="Example 2 has no case 'd'; its cases: 'delay-free', 'a', 'b', 'c'"):
+        example2("d")
+
+
+def test_with_changes_the_named_fields_only():
+    config = example1("random")
+    changed = config.with_(forward_seed=3, plant_noise_std=0.01, compensator_fallback=2, Ts=0.5)
+    expected = dataclasses.replace(
+        config,
+        forward=dataclasses.replace(config.forward, seed=3),
+        plant=dataclasses.replace(config.plant, noise_std=0.01),
+        compensator=dataclasses.replace(config.compensator, fallback=2),
+        Ts=0.5,
+    )
+    assert changed == expected
+    assert example1("random", forward_seed=3) == config.with_(forward_seed=3)
+    assert example2("b", feedback_delay=2, backward_seed=5) == example2("b", feedback_delay=2).with_(backward_seed=5)
+    whole = config.with_(backward=config.forward, backward_seed=9)
+    assert whole.backward == dataclasses.replace(config.forward, seed=9)
+    assert config.plant.with_(delay=2) == dataclasses.replace(config.plant, delay=2)
+
+
+def test_with_names_unknown_fields():
+    with pytest.raises(TypeError, match=r"LoopConfig has no field 'seed' \(did you mean plant_seed, forward_seed, backward_seed\?\); its fields: plant, generator, .*backward_trace$"):
+        example1("random").with_(seed=3)
+    with pytest.raises(TypeError, match="PlantConfig has no field 'gain'; its fields: A, B, delay, y0, noise_std, seed$"):
+        example1("random").plant.with_(gain=2.0)
+    with pytest.raises(TypeError, match="has no field 'forward_sed'"):
+        example1("random", forward_sed=3)
+
+
+def test_mismatched_scales_the_plant_only():
+    config = example1("random")
+    wrong = mismatched(config, 1.25)
+    assert wrong.plant.A == (1.0, -1.088 * 1.25, 0.2369 * 1.25)
+    assert wrong.plant.B == (0.009201 * 1.25, 0.005709 * 1.25)
+    assert wrong.generator == config.generator and wrong.with_(plant=config.plant) == config
+
+
+def test_plot_returns_a_figure_with_three_panels():
+    import matplotlib.pyplot as plt
+
+    config = example1("random", Ts=0.5)
+    result = simulate_loop(config, 120, step_reference(30))
+    figure = plot(result, title="random delays")
+    try:
+        y_ax, u_ax, age_ax = figure.axes
+        assert figure._suptitle.get_text() == "random delays"
+        lines = {ax: {line.get_label(): line for line in ax.get_lines()} for ax in figure.axes}
+        np.testing.assert_array_equal(lines[y_ax]["y, plant output"].get_ydata(), result["y"])
+        np.testing.assert_array_equal(lines[y_ax]["r, reference"].get_ydata(), result["r"])
+        np.testing.assert_array_equal(lines[u_ax]["u, applied control"].get_ydata(), result["u"])
+        starved = lines[age_ax][f"starved ({result['starved'].sum()})"]
+        np.testing.assert_array_equal(starved.get_xdata(), np.flatnonzero(result["starved"]))
+        ages = lines[age_ax]["control packet age"].get_ydata()
+        served = result["age"] >= 0
+        np.testing.assert_array_equal(ages[served], result["age"][served])
+        assert np.isnan(ages[~served]).all()
+        assert age_ax.get_xlabel() == "sample t (Ts = 0.5 s)"
+        assert (y_ax.get_ylabel(), u_ax.get_ylabel(), age_ax.get_ylabel()) == ("y", "u", "age [samples]")
+    finally:
+        plt.close(figure)
+
+
+def test_packet_widths_of_the_fmus_are_the_committed_ones(fmu_dir):
+    names = [v.name for v in read_model_description(str(fmu_dir / "NpcCompensator.fmu")).modelVariables]
+    widths = PacketWidths.of(names)
+    assert widths == committed_packet_widths()
+    assert widths.controls == array_length(names, "ctrl.u") and widths.measurements == array_length(names, "meas.y")
+
+
+def test_array_length_needs_indices_without_gaps():
+    assert array_length(["u[0]", "u[1]", "y", "uu[0]", "u[2]"], "u") == 3
+    with pytest.raises(ValueError, match=r"u\[i\] is not numbered 0\.\.1: indices \[0, 2\]"):
+        array_length(["u[0]", "u[2]"], "u")
+
+
+def test_fmus_whose_packets_differ_are_refused():
+    def instance(name, **arrays):
+        names = [f"{array}[{i}]" for array, count in arrays.items() for i in range(count)]
+        return SimpleNamespace(name=name, names=names)
+
+    compensator = instance("comp", **{"ctrl.u": 5, "meas.y": 3})
+    channel = instance("fwd", **{"in.x": 5, "out.x": 5})
+    fitting = instance("gen", **{"ctrl.u": 5, "meas.y": 3})
+    assert loop.packet_widths(fitting, compensator, channel) == PacketWidths(5, 3)
+    narrow = instance("gen", **{"ctrl.u": 4, "meas.y": 3})
+    with pytest.raises(ValueError, match=r"the FMUs do not fit together: gen has 4 ctrl.u\[i\], comp 5"):
+        loop.packet_widths(narrow, compensator, channel)
+
+
+def test_plant_config_pads_and_bounds_its_coefficients():
+    parameters = PlantConfig(A=(1.0, -0.5), B=(2.0,)).fmi_parameters()
+    assert parameters["A[1]"] == -0.5 and parameters["A[8]"] == 0.0 and parameters["B[0]"] == 2.0
+    with pytest.raises(ValueError, match="A has 10 coefficients, at most 9 fit"):
+        PlantConfig(A=(1.0,) * 10, B=(1.0,)).fmi_parameters()
