@@ -9,6 +9,24 @@ pub struct Curve<'a> {
     pub values: &'a [f64],
 }
 
+/// The x axis of a plot over `times`: for a fixed-step run (times evenly
+/// spaced by h > 0) the sample numbers t / h, labelled with the step, else the
+/// times in seconds.
+fn x_axis(times: &[f64]) -> (Vec<f64>, String) {
+    if let [t0, t1, ..] = times {
+        let h = t1 - t0;
+        let even = times
+            .iter()
+            .enumerate()
+            .all(|(k, &t)| (t - (t0 + k as f64 * h)).abs() <= 1e-9 * t.abs().max(1.0));
+        if h > 0.0 && even {
+            let samples = times.iter().map(|t| t / h).collect();
+            return (samples, format!("sample (Ts = {h} s)"));
+        }
+    }
+    (times.to_vec(), "time [s]".to_string())
+}
+
 /// Plots `curves` over `times` into a PNG at `path`.
 pub fn plot_curves(
     path: &Path,
@@ -33,7 +51,8 @@ pub fn plot_curves(
         (lo, hi) = (-1.0, 1.0);
     }
     let margin = ((hi - lo) * 0.05).max(1e-9);
-    let (t0, t1) = (times[0], *times.last().expect("not empty"));
+    let (xs, x_label) = x_axis(times);
+    let (t0, t1) = (xs[0], *xs.last().expect("not empty"));
     let root = BitMapBackend::new(path, (1000, 600)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| fail(&e))?;
     let mut chart = ChartBuilder::on(&root)
@@ -45,12 +64,13 @@ pub fn plot_curves(
         .map_err(|e| fail(&e))?;
     chart
         .configure_mesh()
-        .x_desc("time [s]")
+        .x_desc(x_label)
+        .x_label_formatter(&|x| format!("{}", (x * 1e6).round() / 1e6))
         .draw()
         .map_err(|e| fail(&e))?;
     for (i, curve) in curves.iter().enumerate() {
         let color = Palette99::pick(i).to_rgba();
-        let points = times.iter().copied().zip(curve.values.iter().copied());
+        let points = xs.iter().copied().zip(curve.values.iter().copied());
         chart
             .draw_series(LineSeries::new(points, color.stroke_width(2)))
             .map_err(|e| fail(&e))?
@@ -71,6 +91,18 @@ pub fn plot_curves(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn fixed_steps_are_plotted_over_the_sample_number() {
+        let (xs, label) = x_axis(&[0.0, 0.5, 1.0, 1.5]);
+        assert_eq!(
+            (xs, label.as_str()),
+            (vec![0.0, 1.0, 2.0, 3.0], "sample (Ts = 0.5 s)")
+        );
+        let (xs, label) = x_axis(&[0.0, 1.0, 3.0]);
+        assert_eq!((xs, label.as_str()), (vec![0.0, 1.0, 3.0], "time [s]"));
+        assert_eq!(x_axis(&[2.0]).1, "time [s]");
+    }
 
     #[test]
     fn writes_a_png() {
