@@ -74,6 +74,7 @@ class PlantConfig(Changeable):
     seed: int = 0
 
     def fmi_parameters(self) -> dict[str, object]:
+        """The FMU's parameters by variable name (arrays padded with zeros)."""
         return {
             **_array_parameters("A", self.A),
             **_array_parameters("B", self.B),
@@ -104,6 +105,7 @@ class GeneratorConfig(Changeable):
     preview: int
 
     def fmi_parameters(self) -> dict[str, object]:
+        """The FMU's parameters by variable name (arrays padded with zeros)."""
         return {
             **_array_parameters("A", self.A),
             **_array_parameters("B", self.B),
@@ -129,6 +131,7 @@ class CompensatorConfig(Changeable):
     fallback: int = 0
 
     def fmi_parameters(self) -> dict[str, object]:
+        """The FMU's parameters by variable name."""
         return {"N": self.N, "uDefault": self.u_default, "fallback": self.fallback}
 
 
@@ -146,6 +149,7 @@ class ChannelConfig(Changeable):
     trace: str = ""
 
     def fmi_parameters(self) -> dict[str, object]:
+        """The FMU's parameters by variable name."""
         return {
             "delayMin": self.delay_min,
             "delayMax": self.delay_max,
@@ -236,7 +240,9 @@ def nominal_loop(
     backward: ChannelConfig | None = None,
 ) -> LoopConfig:
     """NPC loop whose generator uses the plant itself as its model, preview = d + N
-    (the setting in which the delays are fully compensated)."""
+    (the setting in which the delays are fully compensated): C, D the nominal
+    controller (2), N the horizon and feedback_delay f [samples], forward and
+    backward the channels (default: no delay, seeds 1 and 2)."""
     return LoopConfig(
         plant=plant,
         generator=GeneratorConfig(
@@ -278,10 +284,12 @@ def mismatched(config: LoopConfig, factor: float = 1.1) -> LoopConfig:
 
 
 def constant_delay(k: int, seed: int) -> ChannelConfig:
+    """A channel delaying every packet by k samples (seed: its drop stream)."""
     return ChannelConfig(delay_min=k, delay_max=k, seed=seed)
 
 
 def random_delay(k_max: int, seed: int) -> ChannelConfig:
+    """A channel delaying each packet by 0..k_max samples, uniform, from `seed`."""
     return ChannelConfig(delay_min=0, delay_max=k_max, seed=seed)
 
 

@@ -63,9 +63,9 @@ class Scenario:
 def scenarios() -> dict[int, Scenario]:
     """Figs. 2-4 and 6-9 of Section 4 with the configs of config.py; Fig. 8 also
     runs case b with the generator designed for its backward delay, f = 2."""
-    step = step_reference(50)
-    motor = "Example 1: DC motor (36) under the PID controller (37)"
-    pendulum = "Example 2: inverted pendulum (37) under controller (38)"
+    motor = ("Example 1: DC motor (36) under the PID controller (37)", EXAMPLE1_STEPS,
+             step_reference(50))
+    pendulum = ("Example 2: inverted pendulum (37) under controller (38)", EXAMPLE2_STEPS, 0.0)
     figures = [
         (2, "The step response without network delay", motor, [("", example1("delay-free"))]),
         (3, "The step response with 25-step constant network delay in both channels", motor,
@@ -81,13 +81,9 @@ def scenarios() -> dict[int, Scenario]:
         (9, "Output response for Case c)", pendulum, [("", example2("c"))]),
     ]
     return {
-        number: Scenario(
-            number, title, example, tuple(runs),
-            EXAMPLE1_STEPS if number < 5 else EXAMPLE2_STEPS,
-            step if number < 5 else 0.0,
-            settling=number == 6,
-        )
-        for number, title, example, runs in figures
+        number: Scenario(number, title, example, tuple(runs), steps, reference,
+                         settling=number == 6)  # the paper calls Fig. 6 acceptable
+        for number, title, (example, steps, reference), runs in figures
     }
 
 
@@ -218,9 +214,8 @@ def _number(x: float) -> str:
     return f"{mantissa.removesuffix('.0')}e{int(exponent)}"
 
 
-def _samples(values: np.ndarray) -> str:
-    text = _range(values)
-    return f"{text} sample{'' if text == '1' else 's'}"
+def _samples(count: str) -> str:
+    return f"{count} sample{'' if count == '1' else 's'}"
 
 
 def _delays(channel: ChannelConfig) -> str:
@@ -255,15 +250,16 @@ def _describe(run: Run, settling: bool) -> str:
     sentences = [f"NPC design N = {N}, f = {f}, preview {generator.preview}."]
 
     served = ~result["starved"]
-    control = f"{_samples(result['age'][served])} old" if served.any() else "never"
+    control = f"{_samples(_range(result['age'][served]))} old" if served.any() else "never"
     measured = measurement_age(result)
     measured = measured[~np.isnan(measured)]
-    network = f"Control packets applied {control}; measurements {_samples(measured)} old at the generator"
+    network = (f"Control packets applied {control}; measurements {_samples(_range(measured))} "
+               "old at the generator")
     if measured.max() > f:
         network += f", older than the f = {f} the design compensates"
     starved = np.flatnonzero(result["starved"])
     if starved.size:
-        network += f"; {_samples(np.array([starved.size]))} starved ({sample_ranges(starved)})"
+        network += f"; {_samples(str(starved.size))} starved ({sample_ranges(starved)})"
     else:
         network += "; no starved sample"
     sentences.append(network + ".")
@@ -354,7 +350,8 @@ def draw(data: FigureData):
     from matplotlib.figure import Figure  # no pyplot: no global figure state
 
     width, run_height = 11.0, 6.4
-    caption = "\n".join(textwrap.fill(p, width=int(15.5 * width), break_on_hyphens=False) for p in data.caption.split("\n"))
+    caption = "\n".join(textwrap.fill(paragraph, width=int(15.5 * width), break_on_hyphens=False)
+                        for paragraph in data.caption.split("\n"))
     caption_height = 0.16 * (caption.count("\n") + 1) + 0.3
     height = 0.5 + run_height * len(data.runs) + caption_height
     figure = Figure(figsize=(width, height))
@@ -368,8 +365,8 @@ def draw(data: FigureData):
             bottom=bottom + 0.55 / height, hspace=0.12, wspace=0.15,
             height_ratios=(2.0, 1.4, 1.0), width_ratios=(1.0, 3.0) if zoom else None,
         )
-        columns = [(True, ZOOM_SAMPLES), (False, len(run.result))] if zoom else [(False, len(run.result))]
-        for column, (zoomed, samples) in enumerate(columns):
+        columns = [(True, ZOOM_SAMPLES)] if zoom else []
+        for column, (zoomed, samples) in enumerate([*columns, (False, len(run.result))]):
             first = figure.add_subplot(grid[0, column])
             axes = [first] + [figure.add_subplot(grid[k, column], sharex=first) for k in (1, 2)]
             for ax in axes[:2]:
@@ -397,6 +394,7 @@ def make_figures(out: str | Path, fmu_dir: str | Path | None = None) -> list[Fig
 
 
 def main(argv: Sequence[str] | None = None) -> None:
+    """The command line: python -m npc_fmu.figures --out DIR [--fmu-dir FMUS]."""
     parser = argparse.ArgumentParser(
         prog="python -m npc_fmu.figures", description=__doc__.split("\n\n")[0]
     )

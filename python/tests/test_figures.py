@@ -152,6 +152,27 @@ def test_nominal_law_in_the_captions(figures):
             assert int(since) == off[-1] + 1, number
 
 
+def test_after_the_start_up_the_gap_obeys_the_nominal_loop(figures):
+    """'From sample s on the gap fades as the nominal loop's own transients do':
+    with (2) holding, y - y_nominal solves (C A + D B) g(t + d) = 0 (errata 9)."""
+    checked = []
+    for number, run, paragraph in runs_with_paragraphs(figures):
+        found = re.search(r"from sample (\d+) on the gap fades", paragraph)
+        if not found:
+            continue
+        checked.append(number)
+        plant, generator = run.config.plant, run.config.generator
+        poly = np.polynomial.polynomial
+        closed = poly.polyadd(poly.polymul(generator.C, plant.A), poly.polymul(generator.D, plant.B))
+        gap = run.result["y"] - run.y_nominal
+        d, since = plant.delay, int(found[1])
+        residual = [sum(c * gap[t + d - k] for k, c in enumerate(closed))
+                    for t in range(since + closed.size, len(gap) - d)]
+        assert np.abs(residual).max() <= 1e-8 * np.abs(gap).max(), number
+        assert np.abs(gap[since:]).max() > 1e-3, number  # there is a gap to fade
+    assert checked == [7, 8, 9]  # cases a, b with f = 2, c
+
+
 def test_deviation_from_the_delay_free_loop(figures):
     """Against the numpy reference of NPC without delays, which is the nominal
     controller (Figs. 2 and 6 check that the FMUs reduce to it as well)."""

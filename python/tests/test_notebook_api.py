@@ -110,7 +110,8 @@ def test_step_reference():
 
 
 def test_unknown_cases_list_the_valid_ones():
-    with pytest.raises(ValueError, match="Example 1 has no case 'nonsense'; its cases: 'delay-free', 'constant', 'random'"):
+    cases = "its cases: 'delay-free', 'constant', 'random'"
+    with pytest.raises(ValueError, match=f"Example 1 has no case 'nonsense'; {cases}"):
         example1("nonsense")
     with pytest.raises(ValueError, match="Example 2 has no case 'd'; its cases: 'delay-free', 'a', 'b', 'c'"):
         example2("d")
@@ -128,16 +129,19 @@ def test_with_changes_the_named_fields_only():
     )
     assert changed == expected
     assert example1("random", forward_seed=3) == config.with_(forward_seed=3)
-    assert example2("b", feedback_delay=2, backward_seed=5) == example2("b", feedback_delay=2).with_(backward_seed=5)
+    designed = example2("b", feedback_delay=2)
+    assert example2("b", feedback_delay=2, backward_seed=5) == designed.with_(backward_seed=5)
     whole = config.with_(backward=config.forward, backward_seed=9)
     assert whole.backward == dataclasses.replace(config.forward, seed=9)
     assert config.plant.with_(delay=2) == dataclasses.replace(config.plant, delay=2)
 
 
 def test_with_names_unknown_fields():
-    with pytest.raises(TypeError, match=r"LoopConfig has no field 'seed' \(did you mean plant_seed, forward_seed, backward_seed\?\); its fields: plant, generator, .*backward_trace$"):
+    hint = r"\(did you mean plant_seed, forward_seed, backward_seed\?\)"
+    with pytest.raises(TypeError, match=rf"LoopConfig has no field 'seed' {hint}; its fields: plant, .*backward_trace$"):
         example1("random").with_(seed=3)
-    with pytest.raises(TypeError, match="PlantConfig has no field 'gain'; its fields: A, B, delay, y0, noise_std, seed$"):
+    fields = "A, B, delay, y0, noise_std, seed"
+    with pytest.raises(TypeError, match=f"PlantConfig has no field 'gain'; its fields: {fields}$"):
         example1("random").plant.with_(gain=2.0)
     with pytest.raises(TypeError, match="has no field 'forward_sed'"):
         example1("random", forward_sed=3)
