@@ -57,8 +57,8 @@ def draw_run(
         u_ax.step(t, nominal[1], where="post", **style)
     y_ax.plot(t, result["y"], "C0", label="y, plant output")
     u_ax.step(t, result["u"], "C1", where="post", label="u, applied control")
-    y_ax.set_ylabel("y")
-    u_ax.set_ylabel("u")
+    y_ax.set_ylabel("plant output y")
+    u_ax.set_ylabel("applied control u")
 
     age = np.where(result["age"] >= 0, result["age"], np.nan)
     measured = measurement_age(result)

@@ -175,7 +175,8 @@ def test_plot_returns_a_figure_with_three_panels():
         np.testing.assert_array_equal(ages[served], result["age"][served])
         assert np.isnan(ages[~served]).all()
         assert age_ax.get_xlabel() == "sample t (Ts = 0.5 s)"
-        assert (y_ax.get_ylabel(), u_ax.get_ylabel(), age_ax.get_ylabel()) == ("y", "u", "age [samples]")
+        labels = (y_ax.get_ylabel(), u_ax.get_ylabel(), age_ax.get_ylabel())
+        assert labels == ("plant output y", "applied control u", "age [samples]")
     finally:
         plt.close(figure)
 
