@@ -2,11 +2,13 @@
 //! co-simulation FMUs.
 //!
 //! The algorithm modules ([`poly`], [`generator`], [`compensator`], [`stability`],
-//! [`plant`], [`network`]) know nothing of FMI; [`fmi`] is the generic export
-//! layer and [`models`] holds the four FMUs' variable tables and steps.
+//! [`plant`], [`continuous`], [`network`]) know nothing of FMI; [`fmi`] is the
+//! generic export layer and [`models`] holds the four FMUs' variable tables
+//! and steps.
 
 pub mod codec;
 pub mod compensator;
+pub mod continuous;
 pub mod fmi;
 pub mod generator;
 pub mod models;
