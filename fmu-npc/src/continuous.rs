@@ -7,7 +7,7 @@
 //! ```
 //!
 //! advanced exactly over steps of any length with the input held (zero-order
-//! hold).
+//! hold), and the sampling of such a plant and its inverse.
 //!
 //! # Realization
 //!
@@ -40,16 +40,22 @@
 //!
 //! so one matrix exponential gives both, and no inverse of A is needed (an
 //! integrator, A singular, is fine).
+//!
+//! # Sampling
+//!
+//! Sampling G(s) with a zero-order hold at period Ts gives
+//! `A(z^-1) y(t) = B(z^-1) u(t)` ([`zoh_discretize`]); [`inverse_zoh`] finds
+//! G(s) back from A and B.
 
 use crate::codec::{DecodeError, Decoder, Encoder, Persist};
 use crate::generator::ParameterError;
 use crate::generator::design::{COEFFICIENTS, finite_poly};
 use crate::poly::Poly;
 use nalgebra::linalg::balancing::balance_parlett_reinsch;
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{Complex, DMatrix, DVector, Schur};
 use std::fmt;
 
-/// The highest order of `den`.
+/// The highest order of `den` (and of the sampled `A`).
 pub const MAX_ORDER: usize = COEFFICIENTS - 1;
 
 /// Every state component and the output must stay within `±SIGNAL_BOUND`.
@@ -348,8 +354,9 @@ const SQUARABLE: f64 = 1e150;
 /// The e for which `2^-e m` has its largest entry in [1, 2) when that entry
 /// exceeds [`SQUARABLE`], else 0.
 ///
-/// nalgebra's balancing loops forever once a squared entry overflows.
-/// Scaling by `2^-e` does not change the balancing, and is exact but for
+/// nalgebra's balancing loops forever, and its Householder norms overflow,
+/// once a squared entry overflows. Scaling by `2^-e` changes neither the
+/// balancing nor, but for the factor, the eigenvalues, and is exact but for
 /// entries below 2^-1022 of the largest (far below their rounding in any
 /// normwise sense); ordinary matrices are not scaled at all.
 fn downscaling(m: &DMatrix<f64>) -> i32 {
@@ -369,6 +376,29 @@ fn balance(m: &mut DMatrix<f64>) -> DVector<f64> {
     let scale = balance_parlett_reinsch(m);
     *m *= 2f64.powi(e);
     scale
+}
+
+/// Bounds the QR iterations of the eigenvalue solver, which otherwise may
+/// run forever on a matrix it cannot reduce.
+const EIGENVALUE_ITERATIONS: usize = 10_000;
+
+/// The eigenvalues of `m`, or `None` when the solver does not converge.
+fn eigenvalues(m: &DMatrix<f64>) -> Option<Vec<Complex<f64>>> {
+    if m.is_empty() {
+        // nalgebra's eigenvalue extraction does not take the empty matrix.
+        return Some(Vec::new());
+    }
+    let e = downscaling(m);
+    let schur = Schur::try_new(m * 2f64.powi(-e), f64::EPSILON, EIGENVALUE_ITERATIONS)?;
+    let values: Vec<Complex<f64>> = schur
+        .complex_eigenvalues()
+        .iter()
+        .map(|z| z * 2f64.powi(e))
+        .collect();
+    values
+        .iter()
+        .all(|z| z.re.is_finite() && z.im.is_finite())
+        .then_some(values)
 }
 
 /// The norm up to which nalgebra's exponential is handed its argument.
@@ -430,10 +460,233 @@ fn coefficients(name: &str, coeffs: &[f64]) -> Result<Poly, ParameterError> {
     finite_poly(name, coeffs)
 }
 
+/// The sampled plant `A(z^-1) y(t) = B(z^-1) u(t)`, `a[0] = 1`, `a` and `b`
+/// of the same length (the order + 1). `b[0]` is the direct feedthrough D;
+/// when it is 0 this is the paper's plant (1) with delay d = 1 and its B
+/// equal to `b[1..]`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DiscreteModel {
+    pub a: Vec<f64>,
+    pub b: Vec<f64>,
+}
+
+/// A transfer function `num(s) / den(s)`, ascending powers of s, den monic
+/// (`den[n] = 1`), `num` and `den` of the same length n + 1.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ContinuousModel {
+    pub num: Vec<f64>,
+    pub den: Vec<f64>,
+}
+
+/// The zero-order-hold sampling of `num(s) / den(s)` at period Ts.
+///
+/// With λ_i the roots of den, the sampled poles are `e^(λ_i Ts)`, so
+/// `A(z^-1) = Π (1 - e^(λ_i Ts) z^-1)`. The impulse response of the sampled
+/// plant is `h_0 = D`, `h_k = C Φ(Ts)^(k-1) Γ(Ts)`, and `B = A H`
+/// truncated to degree n (H the series of the `h_k`), since `B/A = H`.
+pub fn zoh_discretize(
+    num: &[f64],
+    den: &[f64],
+    sample_period: f64,
+) -> Result<DiscreteModel, ParameterError> {
+    check_sample_period(sample_period)?;
+    let plant = ContinuousPlant::new(num, den)?;
+    let n = plant.order();
+    let poles: Vec<Complex<f64>> = eigenvalues(&plant.system)
+        .ok_or_else(|| ParameterError::new("den", "has roots the eigenvalue solver cannot find"))?
+        .iter()
+        .map(|l| (l * sample_period).exp())
+        .collect();
+    let mut a = monic_from_roots(&poles);
+    a.reverse();
+    let mut impulse = vec![plant.feedthrough];
+    if n > 0 {
+        let transition = Transition::new(&plant.system, &plant.input_map, sample_period)
+            .ok_or_else(|| {
+                ParameterError::new(
+                    "Ts",
+                    format!("is {sample_period}: e^(A Ts) overflows for this plant"),
+                )
+            })?;
+        let mut column = transition.gamma;
+        for _ in 0..n {
+            impulse.push(plant.output_map.dot(&column));
+            column = &transition.phi * column;
+        }
+    }
+    let b: Vec<f64> = (0..=n)
+        .map(|k| (0..=k).map(|j| a[j] * impulse[k - j]).sum())
+        .collect();
+    if a.iter().chain(&b).any(|v| !v.is_finite()) {
+        return Err(ParameterError::new(
+            "Ts",
+            format!("is {sample_period}: the sampled coefficients overflow for this plant"),
+        ));
+    }
+    Ok(DiscreteModel { a, b })
+}
+
+/// The plant G(s) whose zero-order-hold sampling at period Ts is
+/// `A(z^-1) y(t) = B(z^-1) u(t)` (as [`DiscreteModel`]: `b[0]` the direct
+/// feedthrough; for the paper's plant (1) with d = 1 pass `b = [0, B...]`).
+///
+/// Steps:
+/// 1. The roots `p_i` of `z^n A(z^-1)` give the poles `λ_i = ln(p_i) / Ts`
+///    (principal logarithm), so `den(s) = Π (s - λ_i)`.
+/// 2. `D = b_0 / a_0`, and the rest `B - D A` is the sampling of the strictly
+///    proper part, which is linear in its numerator for a fixed den: the
+///    samplings of `s^k / den(s)`, k < n, form an n×n system for it.
+///
+/// Rules, besides finite coefficients and `a[0] != 0`: B no longer than A
+/// (a sampled G(s) has no pole at z = 0), and no root of A on the negative
+/// real axis (`e^(λ Ts) > 0` for real λ). Repeated and complex roots are
+/// fine; the result is as accurate as the roots of A are, which costs
+/// digits when they are repeated or crowd near z = 1 (a short Ts).
+///
+/// For Example 1 (eq. 36, Ts = 0.1) this gives
+/// `G(s) ≈ (2.880 - 2.6e-6 s) / (s² + 14.40 s + 28.76)`, poles -2.396 and
+/// -12.006.
+pub fn inverse_zoh(
+    a: &[f64],
+    b: &[f64],
+    sample_period: f64,
+) -> Result<ContinuousModel, ParameterError> {
+    let a = coefficients("a", a)?;
+    let b = coefficients("b", b)?;
+    check_sample_period(sample_period)?;
+    let a0 = a.coeff(0);
+    if a0 == 0.0 {
+        return Err(ParameterError::new(
+            "a[0]",
+            "must be nonzero (it scales y(t) in A(z^-1) y(t) = B(z^-1) u(t))",
+        ));
+    }
+    let n = a.degree();
+    if b.degree() > n {
+        let k = b.degree();
+        return Err(ParameterError::new(
+            format!("b[{k}]"),
+            format!(
+                "is {}: B has degree {k} above deg A = {n}, a pole at z = 0, \
+                 which no sampled continuous plant has",
+                b.coeff(k)
+            ),
+        ));
+    }
+    let feedthrough = b.coeff(0) / a0;
+    let monic_a: Vec<f64> = (0..=n).map(|k| a.coeff(k) / a0).collect();
+    let strict: Vec<f64> = (0..=n)
+        .map(|k| b.coeff(k) / a0 - feedthrough * monic_a[k])
+        .collect();
+    if monic_a.iter().chain(&strict).any(|v| !v.is_finite()) {
+        return Err(ParameterError::new(
+            "a[0]",
+            format!("is {a0}: dividing the coefficients by it overflows"),
+        ));
+    }
+    if n == 0 {
+        // A static gain; nalgebra's LU does not take the empty system.
+        return Ok(ContinuousModel {
+            num: vec![feedthrough],
+            den: vec![1.0],
+        });
+    }
+    // The roots of z^n + a_1 z^(n-1) + ... + a_n.
+    let mut sampled = companion(&monic_a[1..].iter().rev().copied().collect::<Vec<f64>>());
+    balance(&mut sampled);
+    let sampled_poles = eigenvalues(&sampled)
+        .ok_or_else(|| ParameterError::new("a", "has roots the eigenvalue solver cannot find"))?;
+    let mut poles = Vec::with_capacity(n);
+    for p in sampled_poles {
+        if p.im == 0.0 && p.re <= 0.0 {
+            return Err(ParameterError::new(
+                "a",
+                format!(
+                    "has the real root z = {}: e^(λ Ts) > 0 for every real λ, \
+                     so no continuous pole samples to it",
+                    p.re
+                ),
+            ));
+        }
+        poles.push(p.ln() / sample_period);
+    }
+    let den = monic_from_roots(&poles);
+    let overflow = || {
+        ParameterError::new(
+            "a",
+            "gives continuous coefficients that overflow (a root too close to z = 0)",
+        )
+    };
+    if den.iter().any(|v| !v.is_finite()) {
+        return Err(overflow());
+    }
+    let mut sampling = DMatrix::zeros(n, n);
+    for k in 0..n {
+        let mut basis = vec![0.0; k + 1];
+        basis[k] = 1.0;
+        let sampled = zoh_discretize(&basis, &den, sample_period)?;
+        for i in 0..n {
+            sampling[(i, k)] = sampled.b[i + 1];
+        }
+    }
+    let rhs = DVector::from_fn(n, |i, _| strict[i + 1]);
+    let strict_num = sampling.lu().solve(&rhs).ok_or_else(|| {
+        ParameterError::new("a", "gives a singular sampling map for the numerator")
+    })?;
+    let num: Vec<f64> = (0..=n)
+        .map(|k| strict_num.get(k).copied().unwrap_or(0.0) + feedthrough * den[k])
+        .collect();
+    if num.iter().any(|v| !v.is_finite()) {
+        return Err(overflow());
+    }
+    Ok(ContinuousModel { num, den })
+}
+
+fn check_sample_period(sample_period: f64) -> Result<(), ParameterError> {
+    if sample_period.is_finite() && sample_period > 0.0 {
+        Ok(())
+    } else {
+        Err(ParameterError::new(
+            "Ts",
+            format!("is {sample_period}: the sample period must be finite and > 0"),
+        ))
+    }
+}
+
+/// The coefficients (ascending powers) of the monic `Π (x - r_i)`; the
+/// imaginary parts, zero up to rounding for roots closed under
+/// conjugation, are dropped.
+fn monic_from_roots(roots: &[Complex<f64>]) -> Vec<f64> {
+    let mut c = vec![Complex::new(1.0, 0.0)];
+    for r in roots {
+        // c <- (x - r) c: shift up, then c_k -= r c_(k+1) in increasing k.
+        c.insert(0, Complex::new(0.0, 0.0));
+        for k in 0..c.len() - 1 {
+            let next = c[k + 1];
+            c[k] -= r * next;
+        }
+    }
+    c.iter().map(|z| z.re).collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::rng::standard_normal;
+
+    /// Example 1, eq. (36): A(z^-1) and the paper's B(z^-1) (delay d = 1).
+    const MOTOR_A: [f64; 3] = [1.0, -1.088, 0.2369];
+    const MOTOR_B: [f64; 2] = [0.009201, 0.005709];
+    const MOTOR_TS: f64 = 0.1;
+
+    fn motor() -> ContinuousModel {
+        let b = [0.0, MOTOR_B[0], MOTOR_B[1]];
+        inverse_zoh(&MOTOR_A, &b, MOTOR_TS).unwrap()
+    }
+
+    fn plant(model: &ContinuousModel) -> ContinuousPlant {
+        ContinuousPlant::new(&model.num, &model.den).unwrap()
+    }
 
     /// y(0), y(h), ..., y(k h) under a step of size u.
     fn step_response(p: &mut ContinuousPlant, u: f64, h: f64, steps: usize) -> Vec<f64> {
@@ -469,24 +722,68 @@ mod tests {
     }
 
     #[test]
+    fn example_1_samples_back_to_the_papers_arx_model() {
+        let m = motor();
+        assert_eq!(m.den.len(), 3);
+        assert_eq!(m.num[2], 0.0, "strictly proper");
+        let sampled = zoh_discretize(&m.num, &m.den, MOTOR_TS).unwrap();
+        assert_close(&sampled.a, &MOTOR_A, 1e-12, "a");
+        assert_close(&sampled.b, &[0.0, MOTOR_B[0], MOTOR_B[1]], 1e-12, "b");
+    }
+
+    #[test]
+    fn example_1_inverse_agrees_with_partial_fractions() {
+        // H(z) = (b0 z + b1) / ((z - p0)(z - p1)) = Σ r_i / (z - p_i), and
+        // c / (s - λ) samples to c (p - 1) / λ / (z - p) with p = e^(λ Ts).
+        let (a1, a2) = (MOTOR_A[1], MOTOR_A[2]);
+        let root = (a1 * a1 - 4.0 * a2).sqrt();
+        let p = [(-a1 + root) / 2.0, (-a1 - root) / 2.0];
+        let residue = |i: usize| (MOTOR_B[0] * p[i] + MOTOR_B[1]) / (p[i] - p[1 - i]);
+        let lambda = p.map(|pi| pi.ln() / MOTOR_TS);
+        let c: Vec<f64> = (0..2)
+            .map(|i| residue(i) * lambda[i] / (p[i] - 1.0))
+            .collect();
+        let m = motor();
+        let num = [-(c[0] * lambda[1] + c[1] * lambda[0]), c[0] + c[1], 0.0];
+        let den = [lambda[0] * lambda[1], -(lambda[0] + lambda[1]), 1.0];
+        assert_close(&m.num, &num, 1e-13, "num");
+        assert_close(&m.den, &den, 1e-13, "den");
+    }
+
+    #[test]
+    fn example_1_stepped_at_ts_follows_the_arx_difference_equation() {
+        let mut p = plant(&motor());
+        let u: Vec<f64> = (0..300).map(|t| standard_normal(11, t)).collect();
+        let (mut y_arx, mut y_plant) = (vec![0.0; u.len()], Vec::new());
+        for t in 0..u.len() {
+            // y(t) = 1.088 y(t-1) - 0.2369 y(t-2) + b0 u(t-1) + b1 u(t-2)
+            let past = |v: &[f64], j: usize| if t >= j { v[t - j] } else { 0.0 };
+            y_arx[t] = -MOTOR_A[1] * past(&y_arx, 1) - MOTOR_A[2] * past(&y_arx, 2)
+                + MOTOR_B[0] * past(&u, 1)
+                + MOTOR_B[1] * past(&u, 2);
+            y_plant.push(p.output(u[t]).unwrap());
+            p.advance(u[t], MOTOR_TS).unwrap();
+        }
+        assert_close(&y_plant, &y_arx, 1e-10, "y");
+    }
+
+    #[test]
     fn steps_of_any_size_compose() {
-        let second = (vec![2.0], vec![1.0, 0.8, 1.0]);
-        let fifth = (
-            vec![2.0, 3.0, -0.5, 0.1],
-            multiply(&multiply(&[1.0, 1.0], &[9.0, 0.6, 1.0]), &[20.0, 4.0, 1.0]),
-        );
-        let ts = 0.1;
-        for (num, den) in [second, fifth] {
-            let mut warm = ContinuousPlant::new(&num, &den).unwrap();
+        let high = ContinuousModel {
+            num: vec![2.0, 3.0, -0.5, 0.1],
+            den: multiply(&multiply(&[1.0, 1.0], &[9.0, 0.6, 1.0]), &[20.0, 4.0, 1.0]),
+        };
+        for model in [motor(), high] {
+            let mut warm = plant(&model);
             for t in 0..15 {
                 warm.advance(standard_normal(5, t), 0.07).unwrap();
             }
             let u = 0.8;
             let mut one = warm.clone();
-            one.advance(u, ts).unwrap();
+            one.advance(u, MOTOR_TS).unwrap();
             let mut tenths = warm.clone();
             for _ in 0..10 {
-                tenths.advance(u, ts / 10.0).unwrap();
+                tenths.advance(u, MOTOR_TS / 10.0).unwrap();
             }
             let mut uneven = warm.clone();
             let parts = [0.013, 0.002, 0.031, 0.0005, 0.0195, 0.024, 0.01];
@@ -577,6 +874,48 @@ mod tests {
     }
 
     #[test]
+    fn zoh_discretize_matches_closed_forms() {
+        let ts: f64 = 0.2;
+        let e = (-3.0 * ts).exp();
+        // 1/(s + 3) -> ((1 - e^(-3 Ts)) / 3) z^-1 / (1 - e^(-3 Ts) z^-1).
+        let d = zoh_discretize(&[1.0], &[3.0, 1.0], ts).unwrap();
+        assert_close(&d.a, &[1.0, -e], 1e-15, "a");
+        assert_close(&d.b, &[0.0, (1.0 - e) / 3.0], 1e-15, "b");
+        // (s + 3)/(s + 1) = 1 + 2/(s + 1) -> B = (1 - q z^-1) + 2 (1 - q) z^-1.
+        let q = (-ts).exp();
+        let d = zoh_discretize(&[3.0, 1.0], &[1.0, 1.0], ts).unwrap();
+        assert_close(&d.a, &[1.0, -q], 1e-15, "a");
+        assert_close(&d.b, &[1.0, 2.0 - 3.0 * q], 1e-15, "b");
+        // 1/s² -> (Ts²/2) (z^-1 + z^-2) / (1 - z^-1)².
+        let d = zoh_discretize(&[1.0], &[0.0, 0.0, 1.0], ts).unwrap();
+        assert_close(&d.a, &[1.0, -2.0, 1.0], 1e-15, "a");
+        assert_close(&d.b, &[0.0, ts * ts / 2.0, ts * ts / 2.0], 1e-15, "b");
+    }
+
+    #[test]
+    fn inverse_zoh_recovers_complex_repeated_and_biproper_plants() {
+        let cases = [
+            (vec![1.5], vec![1.0], 0.1),
+            (vec![2.0, 0.5, 1.0], vec![4.0, 0.4, 1.0], 0.2),
+            (
+                vec![3.0, 1.0],
+                multiply(&multiply(&[0.0, 1.0], &[1.0, 2.0, 1.0]), &[5.0, 2.0, 1.0]),
+                0.1,
+            ),
+        ];
+        // The inverse problem loses digits as the sampled poles crowd near
+        // z = 1 (here s = 0, -1, -1 at Ts = 0.1), hence 1e-9.
+        for (num, den, ts) in cases {
+            let d = zoh_discretize(&num, &den, ts).unwrap();
+            let m = inverse_zoh(&d.a, &d.b, ts).unwrap();
+            let mut padded = num.clone();
+            padded.resize(den.len(), 0.0);
+            assert_close(&m.den, &den, 1e-9, "den");
+            assert_close(&m.num, &padded, 1e-9, "num");
+        }
+    }
+
+    #[test]
     fn biproper_plant_feeds_through() {
         // (s + 3)/(s + 1): y = u at once, step response 3 - 2 e^(-t).
         let mut p = ContinuousPlant::new(&[3.0, 1.0], &[1.0, 1.0]).unwrap();
@@ -587,8 +926,7 @@ mod tests {
             .map(|k| 3.0 - 2.0 * (-0.5 * k as f64).exp())
             .collect();
         assert_close(&got, &want, 1e-14, "y");
-        let strictly_proper = ContinuousPlant::new(&[1.0, 1.0], &[1.0, 1.0, 1.0]).unwrap();
-        assert!(!strictly_proper.has_direct_feedthrough());
+        assert!(!plant(&motor()).has_direct_feedthrough());
     }
 
     #[test]
@@ -643,6 +981,33 @@ mod tests {
         assert_eq!(e.parameter, "den");
         assert!(e.rule.contains("at most 9"), "{e}");
         assert_eq!(err(&[1e300], &[1.0, 1e-300]).parameter, "den[1]");
+        let ts = zoh_discretize(&[1.0], &[1.0, 1.0], 0.0).unwrap_err();
+        assert_eq!(ts.parameter, "Ts");
+    }
+
+    #[test]
+    fn inverse_zoh_rejects_what_no_sampled_plant_gives() {
+        let e = inverse_zoh(&[1.0, 0.5], &[0.0, 1.0], 0.1).unwrap_err();
+        assert_eq!(e.parameter, "a");
+        assert!(e.rule.contains("real root z = -0.5"), "{e}");
+        let e = inverse_zoh(&[1.0, -0.5], &[0.0, 1.0, 1.0], 0.1).unwrap_err();
+        assert_eq!(e.parameter, "b[2]");
+        assert_eq!(
+            inverse_zoh(&[0.0, 1.0], &[1.0], 0.1).unwrap_err().parameter,
+            "a[0]"
+        );
+        assert_eq!(
+            inverse_zoh(&[1.0, -0.5], &[0.0, 1.0], f64::NAN)
+                .unwrap_err()
+                .parameter,
+            "Ts"
+        );
+        assert_eq!(
+            inverse_zoh(&[1.0, f64::NAN], &[0.0, 1.0], 0.1)
+                .unwrap_err()
+                .parameter,
+            "a[1]"
+        );
     }
 
     #[test]
@@ -698,9 +1063,11 @@ mod tests {
 
     #[test]
     fn persist_round_trip_restores_identical_behaviour() {
-        let num = [2.0, 3.0, -0.5, 0.1];
-        let den = multiply(&[1.0, 1.0], &multiply(&[9.0, 0.6, 1.0], &[20.0, 4.0, 1.0]));
-        let mut p = ContinuousPlant::new(&num, &den).unwrap();
+        let model = ContinuousModel {
+            num: vec![2.0, 3.0, -0.5, 0.1],
+            den: multiply(&[1.0, 1.0], &multiply(&[9.0, 0.6, 1.0], &[20.0, 4.0, 1.0])),
+        };
+        let mut p = plant(&model);
         for t in 0..20 {
             p.advance(standard_normal(3, t), 0.1).unwrap();
         }
@@ -718,11 +1085,11 @@ mod tests {
                 .collect()
         };
         let want = run(&mut p);
-        let mut q = ContinuousPlant::new(&num, &den).unwrap();
+        let mut q = plant(&model);
         q.restore(&mut Decoder::new(&saved)).unwrap();
         assert_eq!(q.elapsed(), saved_elapsed);
         assert_eq!(run(&mut q), want);
-        let mut other = ContinuousPlant::new(&[1.0], &[1.0, 1.0]).unwrap();
+        let mut other = plant(&motor());
         assert!(other.restore(&mut Decoder::new(&saved)).is_err());
     }
 }
