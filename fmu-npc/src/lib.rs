@@ -2,12 +2,13 @@
 //! co-simulation FMUs.
 //!
 //! The algorithm modules ([`poly`], [`generator`], [`compensator`], [`stability`],
-//! [`plant`], [`network`], and [`packet`], the packet format they share) know
-//! nothing of FMI; [`models`] holds the four FMUs' variable tables and steps
-//! and their registry, which the generic `fmi-export` layer exports as C
-//! symbols in [`ffi`].
+//! [`plant`], [`continuous`], [`network`], and [`packet`], the packet format
+//! they share) know nothing of FMI; [`models`] holds the FMUs' variable
+//! tables and steps and their registry, which the generic `fmi-export` layer
+//! exports as C symbols in [`ffi`].
 
 pub mod compensator;
+pub mod continuous;
 pub mod ffi;
 pub mod generator;
 pub mod models;
