@@ -35,6 +35,18 @@ step "Rust: formatting and lints"
 cargo fmt --all --check
 cargo clippy --workspace --all-targets --quiet -- -D warnings
 
+step "Rust: the generic harness, without the NPC crate"
+# Without the default feature `npc` the harness is a general FMI 2.0 master:
+# it must build and pass its own tests without fmu-npc, Clarabel or BLAS.
+cargo build --quiet -p harness --no-default-features
+cargo test --quiet -p harness --no-default-features --lib
+if cargo tree -p harness --no-default-features -e normal,build --prefix none |
+    grep -E '^(fmu-npc|fmi-export|clarabel|blas|lapack|netlib)'; then
+    echo "the generic harness depends on the crates above" >&2
+    exit 1
+fi
+echo "cargo tree for harness --no-default-features lists none of fmu-npc, fmi-export, clarabel, blas, lapack"
+
 step "Rust: tests"
 cargo test --workspace --quiet
 
