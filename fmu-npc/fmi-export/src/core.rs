@@ -3,7 +3,7 @@
 //! them, the sample clock, and each step. A version's layer decides which
 //! call is allowed when and reports the errors this returns.
 
-use crate::model::{Events, LayoutRef, Model};
+use crate::model::{Environment, Events, LayoutRef, Model};
 use crate::variables::{Causality, Kind, Values};
 use std::fmt;
 
@@ -48,20 +48,16 @@ pub struct Core<M: Model> {
     pub data: Data<M>,
     /// The model's tables, shared with its other live instances.
     pub layout: LayoutRef<M::Vars>,
-}
-
-impl<M: Model> Default for Core<M> {
-    fn default() -> Self {
-        Self::new()
-    }
+    pub environment: Environment,
 }
 
 impl<M: Model> Core<M> {
-    pub fn new() -> Self {
+    pub fn new(environment: Environment) -> Self {
         let layout = M::layout();
         Core {
             data: Self::fresh(&layout.table.start_values()),
             layout,
+            environment,
         }
     }
 
@@ -132,7 +128,8 @@ impl<M: Model> Core<M> {
                 ));
             }
         }
-        let model = M::configure(&self.layout.vars, values).map_err(|e| e.to_string())?;
+        let model = M::configure(&self.layout.vars, values, &self.environment)
+            .map_err(|e| e.to_string())?;
         self.data.model = Some(model);
         self.data.parameters_changed = false;
         self.data.outputs_fresh = false;

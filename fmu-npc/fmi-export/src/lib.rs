@@ -26,6 +26,6 @@ pub mod variables;
 
 pub use fmi_abi::fmi2 as abi;
 pub use log::Logger;
-pub use model::{Events, LayoutCell, Model, Package};
+pub use model::{Environment, Events, LayoutCell, Model, Package};
 pub use registry::{Documents, ModelEntry, entry};
 pub use variables::{Array, Dependency, TableBuilder, Values, Var};

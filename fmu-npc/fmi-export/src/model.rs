@@ -4,6 +4,7 @@
 use crate::variables::{Table, TableBuilder, Values};
 use state_codec::Persist;
 use std::fmt;
+use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex, OnceLock, PoisonError};
 
 /// Characters of a GUID as `{xxxxxxxx-xxxx-xxxx-xxxx-xxxxxxxxxxxx}`.
@@ -45,7 +46,11 @@ pub trait Model: Sized + Clone + Send + Persist + 'static {
     fn layout_cell() -> &'static LayoutCell<Self::Vars>;
 
     /// Validates the parameters in `values` and builds the model at sample 0.
-    fn configure(vars: &Self::Vars, values: &Values) -> Result<Self, Self::ConfigError>;
+    fn configure(
+        vars: &Self::Vars,
+        values: &Values,
+        environment: &Environment,
+    ) -> Result<Self, Self::ConfigError>;
 
     /// Writes the outputs of the current sample into `values`, from the
     /// committed state and the inputs in `values`; the state is unchanged.
@@ -62,6 +67,26 @@ pub trait Model: Sized + Clone + Send + Persist + 'static {
     /// The model's GUID: a hash of its table, computed once per library load.
     fn guid() -> &'static str {
         Self::layout_cell().guid(Layout::of::<Self>)
+    }
+}
+
+/// Where an instance runs, as the host told it when instantiating.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Environment {
+    /// The FMU's unpacked `resources` folder, if the host gave one: relative
+    /// file names in parameters are resolved against it.
+    pub resources: Option<PathBuf>,
+}
+
+impl Environment {
+    /// `name` as a path: absolute as given, relative to the resources folder
+    /// (or, without one, to the working directory).
+    pub fn resolve(&self, name: &str) -> PathBuf {
+        let path = Path::new(name);
+        match &self.resources {
+            Some(folder) if path.is_relative() => folder.join(path),
+            _ => path.to_path_buf(),
+        }
     }
 }
 

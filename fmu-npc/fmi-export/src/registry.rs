@@ -9,11 +9,11 @@
 use crate::docs::{html_documentation, markdown_table};
 use crate::fmi2;
 use crate::log::Logger;
-use crate::model::Model;
+use crate::model::{Environment, Model};
 use crate::variables::Table;
 
-/// Makes an FMI 2.0 instance: instance name, logger, loggingOn.
-pub type InstantiateFmi2 = fn(&str, Box<dyn Logger>, bool) -> Box<dyn fmi2::Fmu>;
+/// Makes an FMI 2.0 instance: instance name, logger, loggingOn, environment.
+pub type InstantiateFmi2 = fn(&str, Box<dyn Logger>, bool, Environment) -> Box<dyn fmi2::Fmu>;
 
 /// What the generic layer needs of one model, without its type.
 #[derive(Clone, Copy)]
@@ -44,8 +44,13 @@ fn table<M: Model>() -> Table {
     M::layout().table.clone()
 }
 
-fn instantiate_fmi2<M: Model>(name: &str, logger: Box<dyn Logger>, on: bool) -> Box<dyn fmi2::Fmu> {
-    Box::new(fmi2::Instance::<M>::new(name, logger, on))
+fn instantiate_fmi2<M: Model>(
+    name: &str,
+    logger: Box<dyn Logger>,
+    on: bool,
+    environment: Environment,
+) -> Box<dyn fmi2::Fmu> {
+    Box::new(fmi2::Instance::<M>::new(name, logger, on, environment))
 }
 
 /// What is generated from one model's table.

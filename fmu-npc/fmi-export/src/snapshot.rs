@@ -6,7 +6,7 @@
 //! version's state-machine state ([`Phase`]).
 
 use crate::core::Data;
-use crate::model::Model;
+use crate::model::{Environment, Model};
 use crate::variables::Table;
 use state_codec::{DecodeError, Decoder, Encoder};
 use std::fmt;
@@ -79,6 +79,7 @@ pub fn decode<M: Model, P: Phase>(
     bytes: &[u8],
     table: &Table,
     vars: &M::Vars,
+    environment: &Environment,
 ) -> Result<Snapshot<M, P>, String> {
     let bad = |e: DecodeError| e.to_string();
     let Some(split) = bytes.len().checked_sub(8) else {
@@ -128,7 +129,7 @@ pub fn decode<M: Model, P: Phase>(
     let parameters_changed = d.bool().map_err(bad)?;
     let outputs_fresh = d.bool().map_err(bad)?;
     let model = if d.bool().map_err(bad)? {
-        let mut m = M::configure(vars, &values)
+        let mut m = M::configure(vars, &values, environment)
             .map_err(|e| format!("the state's parameters are invalid: {e}"))?;
         m.restore(&mut d).map_err(bad)?;
         Some(m)

@@ -1,7 +1,7 @@
 //! A model for the layer's own tests: y(t) is the sum of the inputs u
 //! committed before sample t.
 
-use crate::model::{Events, LayoutCell, Model, Package};
+use crate::model::{Environment, Events, LayoutCell, Model, Package};
 use crate::registry::{ModelEntry, entry};
 use crate::variables::{TableBuilder, Values, Var};
 use state_codec::{DecodeError, Decoder, Encoder, Persist};
@@ -44,7 +44,7 @@ impl Model for Counter {
         &CELL
     }
 
-    fn configure(_: &Vars, _: &Values) -> Result<Self, String> {
+    fn configure(_: &Vars, _: &Values, _: &Environment) -> Result<Self, String> {
         Ok(Counter { total: 0.0 })
     }
 

@@ -3,7 +3,9 @@
 use crate::generator::ParameterError;
 use crate::generator::design::COEFFICIENTS;
 use crate::plant::ArxPlant as Plant;
-use fmi_export::{Array, Events, LayoutCell, Model, Package, TableBuilder, Values, Var};
+use fmi_export::{
+    Array, Environment, Events, LayoutCell, Model, Package, TableBuilder, Values, Var,
+};
 use state_codec::{DecodeError, Decoder, Encoder, Persist};
 
 pub struct Vars {
@@ -75,7 +77,7 @@ impl Model for ArxPlant {
         &CELL
     }
 
-    fn configure(v: &Vars, values: &Values) -> Result<Self, ParameterError> {
+    fn configure(v: &Vars, values: &Values, _: &Environment) -> Result<Self, ParameterError> {
         let plant = Plant::new(
             values.slice(v.a),
             values.slice(v.b),

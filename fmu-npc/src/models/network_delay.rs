@@ -4,10 +4,9 @@ use crate::generator::ParameterError;
 use crate::network::{Channel, DelayLaw, MAX_DELAY, Packet};
 use crate::packet::{self, WIDTH};
 use fmi_export::{
-    Array, Dependency, Events, LayoutCell, Model, Package, TableBuilder, Values, Var,
+    Array, Dependency, Environment, Events, LayoutCell, Model, Package, TableBuilder, Values, Var,
 };
 use state_codec::{DecodeError, Decoder, Encoder, Persist};
-use std::path::Path;
 
 pub struct Vars {
     delay_min: Var<i32>,
@@ -122,7 +121,11 @@ impl Model for NetworkDelay {
         &CELL
     }
 
-    fn configure(v: &Vars, values: &Values) -> Result<Self, ParameterError> {
+    fn configure(
+        v: &Vars,
+        values: &Values,
+        environment: &Environment,
+    ) -> Result<Self, ParameterError> {
         let uniform = DelayLaw::uniform(
             i64::from(values.get(v.delay_min)),
             i64::from(values.get(v.delay_max)),
@@ -131,7 +134,7 @@ impl Model for NetworkDelay {
         let law = if trace.is_empty() {
             uniform
         } else {
-            DelayLaw::read_trace(Path::new(trace))?
+            DelayLaw::read_trace(&environment.resolve(trace))?
         };
         let channel = Channel::new(
             law,
@@ -192,5 +195,31 @@ impl Persist for NetworkDelay {
         self.dropped_before = count(d.i64()?)?;
         self.superseded_before = count(d.i64()?)?;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A relative trace name is a file of the FMU's resources folder, not of
+    /// the host's working directory.
+    #[test]
+    fn a_relative_trace_is_read_from_the_resources_folder() {
+        let folder = std::env::temp_dir().join(format!("npc-trace-{}", std::process::id()));
+        std::fs::create_dir_all(&folder).unwrap();
+        std::fs::write(folder.join("delays.txt"), "3\ndrop\n").unwrap();
+        let layout = NetworkDelay::layout();
+        let mut values = layout.table.start_values();
+        values.set(layout.vars.trace, "delays.txt".to_string());
+        let inside = Environment {
+            resources: Some(folder.clone()),
+        };
+        let configured = NetworkDelay::configure(&layout.vars, &values, &inside);
+        let elsewhere = NetworkDelay::configure(&layout.vars, &values, &Environment::default());
+        std::fs::remove_dir_all(&folder).unwrap();
+        assert!(configured.is_ok(), "{:?}", configured.err());
+        let error = elsewhere.expect_err("no delays.txt in the working directory");
+        assert!(error.to_string().contains("delays.txt"), "{error}");
     }
 }

@@ -3,7 +3,9 @@
 use crate::compensator::{Compensator, ControlPacket, Fallback};
 use crate::generator::ParameterError;
 use crate::packet::{self, CONTROLS, MAX_HORIZON, MEASUREMENTS};
-use fmi_export::{Array, Events, LayoutCell, Model, Package, TableBuilder, Values, Var};
+use fmi_export::{
+    Array, Environment, Events, LayoutCell, Model, Package, TableBuilder, Values, Var,
+};
 use state_codec::{DecodeError, Decoder, Encoder, Persist};
 
 pub struct Vars {
@@ -117,7 +119,7 @@ impl Model for NpcCompensator {
         &CELL
     }
 
-    fn configure(v: &Vars, values: &Values) -> Result<Self, ParameterError> {
+    fn configure(v: &Vars, values: &Values, _: &Environment) -> Result<Self, ParameterError> {
         let horizon = values.get(v.horizon);
         if !(0..=MAX_HORIZON as i32).contains(&horizon) {
             return Err(ParameterError::new(

@@ -4,7 +4,9 @@ use crate::generator::design::COEFFICIENTS;
 use crate::generator::runtime::MAX_PREVIEW;
 use crate::generator::{ControlPredictionGenerator, Design, Measurement, ParameterError};
 use crate::packet::{self, CONTROLS, MAX_HORIZON, MEASUREMENTS};
-use fmi_export::{Array, Events, LayoutCell, Model, Package, TableBuilder, Values, Var};
+use fmi_export::{
+    Array, Environment, Events, LayoutCell, Model, Package, TableBuilder, Values, Var,
+};
 use state_codec::{DecodeError, Decoder, Encoder, Persist};
 
 pub struct Vars {
@@ -133,7 +135,7 @@ impl Model for NpcGenerator {
         &CELL
     }
 
-    fn configure(v: &Vars, values: &Values) -> Result<Self, ParameterError> {
+    fn configure(v: &Vars, values: &Values, _: &Environment) -> Result<Self, ParameterError> {
         let design = Design::new(
             values.slice(v.a),
             values.slice(v.b),

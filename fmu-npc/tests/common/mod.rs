@@ -5,7 +5,7 @@
 use fmi_abi::LogStatus;
 use fmi_export::fmi2::Fmu;
 use fmi_export::variables::Table;
-use fmi_export::{Logger, Model, ModelEntry, registry};
+use fmi_export::{Environment, Logger, Model, ModelEntry, registry};
 use fmu_npc::models::{ArxPlant, MODELS, NetworkDelay, NpcCompensator, NpcGenerator};
 use std::sync::{Arc, Mutex};
 
@@ -52,7 +52,12 @@ impl Unit {
     pub fn of(entry: &ModelEntry, name: &str) -> Self {
         let messages = Messages::default();
         Unit {
-            fmu: (entry.instantiate_fmi2)(name, Box::new(messages.clone()), false),
+            fmu: (entry.instantiate_fmi2)(
+                name,
+                Box::new(messages.clone()),
+                false,
+                Environment::default(),
+            ),
             table: (entry.table)(),
             messages,
         }

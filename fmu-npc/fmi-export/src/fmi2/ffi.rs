@@ -10,8 +10,10 @@
 #![allow(non_snake_case, unsafe_code, clippy::missing_safety_doc)]
 
 use super::instance::Fmu;
+use super::resource_folder;
 use super::state_machine::{Function, StatusKind};
 use crate::log::Logger;
+use crate::model::Environment;
 use crate::registry::{self, ModelEntry};
 use fmi_abi::fmi2::*;
 use fmi_abi::status::status_code;
@@ -323,19 +325,25 @@ fn instantiate(
         Ok(None) => return refuse(&logger, "fmuGUID is NULL"),
         Err(()) => return refuse(&logger, "fmuGUID is not valid UTF-8"),
     };
-    match optional_text(resources) {
-        Ok(Some(r)) if !r.is_empty() && !r.starts_with("file:") => {
-            return refuse(
-                &logger,
-                &format!("fmuResourceLocation '{r}' is not a file URI (file:///...)"),
-            );
-        }
+    let resources = match optional_text(resources) {
+        Ok(Some(uri)) => match resource_folder(uri) {
+            Ok(folder) => folder,
+            Err(why) => {
+                return refuse(&logger, &format!("fmuResourceLocation '{uri}' {why}"));
+            }
+        },
+        Ok(None) => None,
         Err(()) => return refuse(&logger, "fmuResourceLocation is not valid UTF-8"),
-        _ => {}
-    }
+    };
     match registry::by_guid(models, guid) {
         Some(model) => {
-            let fmu = (model.instantiate_fmi2)(instance_name, Box::new(logger), logging_on != 0);
+            let environment = Environment { resources };
+            let fmu = (model.instantiate_fmi2)(
+                instance_name,
+                Box::new(logger),
+                logging_on != 0,
+                environment,
+            );
             Box::into_raw(Box::new(Component {
                 fmu,
                 strings: Vec::new(),

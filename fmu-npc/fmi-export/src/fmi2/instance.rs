@@ -5,7 +5,7 @@
 use super::state_machine::{Function, State, StatusKind};
 use crate::core::{Core, Outputs};
 use crate::log::{self, CALLS, CATEGORIES, EVENTS, Logger};
-use crate::model::Model;
+use crate::model::{Environment, Model};
 use crate::snapshot::{self, Snapshot};
 use crate::variables::Kind;
 use fmi_abi::{Fmi2Error, Fmi2Res, Fmi2Result, LogStatus};
@@ -67,13 +67,18 @@ pub struct Instance<M: Model> {
 }
 
 impl<M: Model> Instance<M> {
-    pub fn new(name: &str, logger: Box<dyn Logger>, logging_on: bool) -> Self {
+    pub fn new(
+        name: &str,
+        logger: Box<dyn Logger>,
+        logging_on: bool,
+        environment: Environment,
+    ) -> Self {
         Instance {
             name: name.to_string(),
             logger,
             logging: [logging_on; CATEGORIES],
             state: State::Instantiated,
-            core: Core::new(),
+            core: Core::new(environment),
         }
     }
 
@@ -408,8 +413,8 @@ impl<M: Model> Fmu for Instance<M> {
     fn deserialize_state(&mut self, bytes: &[u8]) -> Result<Box<dyn Any + Send>, Fmi2Error> {
         let f = Function::DeSerializeFMUstate;
         self.enter(f)?;
-        let layout = &self.core.layout;
-        let decoded = snapshot::decode::<M, State>(bytes, &layout.table, &layout.vars);
+        let (layout, environment) = (&self.core.layout, &self.core.environment);
+        let decoded = snapshot::decode::<M, State>(bytes, &layout.table, &layout.vars, environment);
         let s = self.checked(f, decoded)?;
         Ok(Box::new(s))
     }
@@ -493,7 +498,8 @@ mod tests {
     }
 
     fn stepping() -> Instance<Counter> {
-        let mut i = Instance::<Counter>::new("counter", Box::new(Silent), false);
+        let mut i =
+            Instance::<Counter>::new("counter", Box::new(Silent), false, Environment::default());
         i.setup_experiment(0.0, None).unwrap();
         i.enter_initialization_mode().unwrap();
         i.exit_initialization_mode().unwrap();
@@ -521,14 +527,16 @@ mod tests {
         i.set_real(&[1], &[2.5]).unwrap();
         i.do_step(0.0, 1.0).unwrap();
         let bytes = snapshot::encode(&i.saved());
-        let layout = &i.core.layout;
+        let (layout, env) = (&i.core.layout, &i.core.environment);
+        let decode = |bytes: &[u8]| {
+            snapshot::decode::<Counter, State>(bytes, &layout.table, &layout.vars, env)
+        };
         for at in (0..bytes.len()).step_by(7) {
             let mut corrupt = bytes.clone();
             corrupt[at] ^= 0x10;
-            let decoded = snapshot::decode::<Counter, State>(&corrupt, &layout.table, &layout.vars);
-            assert!(decoded.is_err(), "flip at {at}");
+            assert!(decode(&corrupt).is_err(), "flip at {at}");
         }
-        let decoded = snapshot::decode::<Counter, State>(&bytes, &layout.table, &layout.vars);
+        let decoded = decode(&bytes);
         assert_eq!(decoded.unwrap().data.model.unwrap(), Counter { total: 2.5 });
     }
 
