@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="NpcCompensator" guid="{be9af775-a735-0fc0-9723-5b613e5743af}" description="Network delay compensator of networked predictive control (Liu et al., IFAC 2005): applies u(t|s) of the newest control packet s (eq. 23) and sends the measurement packet" version="0.1.0" generationTool="fmu-npc 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="NpcCompensator" guid="{5344b66c-6fea-aa8e-e4dc-d58cbfef2965}" description="Network delay compensator of networked predictive control (Liu et al., IFAC 2005): applies u(t|s) of the newest control packet s (eq. 23) and sends the measurement packet" version="0.1.0" generationTool="fmu-npc 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="NpcCompensator" needsExecutionTool="false" canHandleVariableCommunicationStepSize="false" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="s">
@@ -166,6 +166,9 @@
     </ScalarVariable>
     <ScalarVariable name="meas.y[7]" valueReference="50" description="Measurement y(t-7) (0 before the start)" causality="output" variability="discrete" initial="calculated">
       <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="compensate" valueReference="51" description="true: apply the prediction u(t|s) for now (eq. 23); false: the newest packet&apos;s u(s|s) whatever its age (plain networked control)" causality="parameter" variability="fixed">
+      <Boolean start="true"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

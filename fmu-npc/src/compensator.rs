@@ -4,6 +4,10 @@
 //! for the current sample: `u(t) = u(t | t - min_i k_i)`. Keeping only the
 //! packet with the newest stamp is enough, since a newer packet always holds
 //! a prediction for t while its age is at most N.
+//!
+//! Without compensation (plain networked control, the baseline NPC is
+//! measured against) the newest packet's first element is applied whatever
+//! its age: `u(t) = u(s | s)` with s the newest stamp received.
 
 use crate::packet::{CONTROLS, MEASUREMENTS, Verdict, classify};
 use crate::ring::Ring;
@@ -53,6 +57,8 @@ pub struct Applied {
 #[derive(Clone, Debug)]
 pub struct Compensator {
     horizon: usize,
+    /// Whether eq. (23) picks the prediction for now (else element 0).
+    compensate: bool,
     fallback: Fallback,
     default_control: f64,
     sample: i64,
@@ -63,12 +69,15 @@ pub struct Compensator {
 }
 
 impl Compensator {
+    /// `compensate`: eq. (23), else the newest packet's first element.
+    ///
     /// # Panics
     /// If `horizon >= CONTROLS` (the FMU validates it first).
-    pub fn new(horizon: usize, fallback: Fallback, default_control: f64) -> Self {
+    pub fn new(horizon: usize, fallback: Fallback, default_control: f64, compensate: bool) -> Self {
         assert!(horizon < CONTROLS, "horizon {horizon} too long");
         Compensator {
             horizon,
+            compensate,
             fallback,
             default_control,
             sample: 0,
@@ -90,7 +99,9 @@ impl Compensator {
         classify(packet.stamp, used, self.buffered_stamp, self.sample)
     }
 
-    /// Eq. (23) for the current sample, with `packet` the one received now.
+    /// Eq. (23) for the current sample, with `packet` the one received now
+    /// (without compensation: element 0 of the newest packet, `starved` only
+    /// before the first).
     pub fn apply(&self, packet: Option<ControlPacket>) -> Applied {
         let (stamp, controls) = match packet.filter(|p| self.verdict(p) == Verdict::New) {
             Some(p) => (p.stamp, p.controls),
@@ -104,6 +115,13 @@ impl Compensator {
             };
         }
         let age = self.sample - stamp;
+        if !self.compensate {
+            return Applied {
+                control: controls[0],
+                age,
+                starved: false,
+            };
+        }
         if age as usize <= self.horizon {
             Applied {
                 control: controls.get(age as usize).copied().unwrap_or(0.0),
@@ -201,7 +219,7 @@ mod tests {
 
     #[test]
     fn applies_the_newest_packets_element_for_now() {
-        let mut c = Compensator::new(3, Fallback::HoldLast, 0.0);
+        let mut c = Compensator::new(3, Fallback::HoldLast, 0.0, true);
         // t:     0  1   2  3  4  5
         let got = run(&mut c, &[0, -1, 1, 0, 4, 4]);
         let controls: Vec<f64> = got.iter().map(|a| a.control).collect();
@@ -214,13 +232,41 @@ mod tests {
     }
 
     #[test]
+    fn without_compensation_applies_the_newest_packets_first_element() {
+        for fallback in [
+            Fallback::HoldLast,
+            Fallback::LastPrediction,
+            Fallback::Default,
+        ] {
+            let mut c = Compensator::new(2, fallback, 7.0, false);
+            // t: 0   1  2  3   4  5  6  7
+            let arrivals = [-1, 0, -1, -1, -1, 5, 3, -1];
+            let got = run(&mut c, &arrivals);
+            // The newest stamp received up to each t, and u(s|s) = 100 s.
+            let mut newest = -1;
+            for (t, (a, &s)) in got.iter().zip(&arrivals).enumerate() {
+                newest = newest.max(s);
+                let expect = if newest < 0 {
+                    7.0
+                } else {
+                    100.0 * newest as f64
+                };
+                assert_eq!(a.control, expect, "{fallback:?}, t = {t}");
+                assert_eq!(a.starved, newest < 0, "{fallback:?}, t = {t}");
+                let age = if newest < 0 { -1 } else { t as i64 - newest };
+                assert_eq!(a.age, age, "{fallback:?}, t = {t}");
+            }
+        }
+    }
+
+    #[test]
     fn falls_back_when_no_prediction_covers_now() {
         for (fallback, expect) in [
             (Fallback::HoldLast, [7.0, 1.0, 2.0, 2.0, 2.0]),
             (Fallback::LastPrediction, [7.0, 1.0, 2.0, 2.0, 2.0]),
             (Fallback::Default, [7.0, 1.0, 2.0, 7.0, 7.0]),
         ] {
-            let mut c = Compensator::new(2, fallback, 7.0);
+            let mut c = Compensator::new(2, fallback, 7.0, true);
             // Nothing at t=0, packet 0 at t=1 (age 1), then nothing: ages 2, 3, 4.
             let got = run(&mut c, &[-1, 0, -1, -1, -1]);
             let controls: Vec<f64> = got.iter().map(|a| a.control).collect();
@@ -232,7 +278,7 @@ mod tests {
 
     #[test]
     fn ignores_impossible_and_non_finite_packets() {
-        let c = Compensator::new(4, Fallback::Default, -1.0);
+        let c = Compensator::new(4, Fallback::Default, -1.0, true);
         let bad = [f64::NAN; CONTROLS];
         assert_eq!(
             c.verdict(&ControlPacket {
@@ -256,7 +302,7 @@ mod tests {
 
     #[test]
     fn reports_the_output_history() {
-        let mut c = Compensator::new(2, Fallback::HoldLast, 0.0);
+        let mut c = Compensator::new(2, Fallback::HoldLast, 0.0, true);
         let mut out = [9.0; MEASUREMENTS];
         c.measurement(1.5, &mut out);
         assert_eq!(out, [1.5, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);

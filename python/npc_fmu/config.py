@@ -124,15 +124,19 @@ class CompensatorConfig(Changeable):
 
     N: the horizon of the packets [samples]; when no packet covers t (starved):
     fallback 0 holds the last applied u, 1 applies the newest packet's u[N],
-    2 applies u_default (also the u before any packet)."""
+    2 applies u_default (also the u before any packet). compensate=False: plain
+    networked control, the newest packet's u(s|s) whatever its age (starved
+    only before the first packet)."""
 
     N: int
     u_default: float = 0.0
     fallback: int = 0
+    compensate: bool = True
 
     def fmi_parameters(self) -> dict[str, object]:
         """The FMU's parameters by variable name."""
-        return {"N": self.N, "uDefault": self.u_default, "fallback": self.fallback}
+        return {"N": self.N, "uDefault": self.u_default, "fallback": self.fallback,
+                "compensate": self.compensate}
 
 
 @dataclass(frozen=True)

@@ -317,6 +317,7 @@ class Compensator:
         if not 0 <= cfg.N < widths.controls or cfg.fallback not in (0, 1, 2):
             raise ValueError(f"need 0 <= N <= {widths.controls - 1} and fallback in 0, 1, 2")
         self.N, self.u_default, self.fallback = cfg.N, cfg.u_default, cfg.fallback
+        self.compensate = cfg.compensate
         self.widths = widths
         self._stamp = -1
         self._packet = np.zeros(widths.controls)
@@ -337,6 +338,14 @@ class Compensator:
             self._stamp = stamp
             self._packet = u.copy()
         age = t - self._stamp if self._stamp >= 0 else -1
+        if not self.compensate:
+            # plain networked control: u(s|s) of the newest packet s, however old
+            starved = age < 0
+            value = self.u_default if starved else float(self._packet[0])
+            if starved and self.fallback == 0:
+                value = self._u_prev
+            self._u_prev = value
+            return value, age, starved
         starved = not 0 <= age <= self.N
         if not starved:
             value = float(self._packet[age])

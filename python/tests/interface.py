@@ -40,8 +40,9 @@ INTERFACE = {
     ),
     "NpcCompensator": _table(
         _TS,
-        [("N", "Integer", "parameter"), ("uDefault", "Real", "parameter"),
-         ("fallback", "Integer", "parameter"), ("ctrl.stamp", "Integer", "input")],
+        [("N", "Integer", "parameter"), ("compensate", "Boolean", "parameter"),
+         ("uDefault", "Real", "parameter"), ("fallback", "Integer", "parameter"),
+         ("ctrl.stamp", "Integer", "input")],
         _indexed("ctrl.u", 33, "Real", "input"),
         [("y", "Real", "input"), ("u", "Real", "output"), ("age", "Integer", "output"),
          ("starved", "Boolean", "output"), ("meas.stamp", "Integer", "output")],

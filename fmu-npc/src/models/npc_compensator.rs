@@ -10,6 +10,7 @@ use state_codec::{DecodeError, Decoder, Encoder, Persist};
 
 pub struct Vars {
     horizon: Var<i32>,
+    compensate: Var<bool>,
     default_control: Var<f64>,
     fallback: Var<i32>,
     ctrl_stamp: Var<i32>,
@@ -99,8 +100,16 @@ impl Model for NpcCompensator {
             "Measurement y(t-{i}) (0 before the start)",
             &[&y],
         );
+        // Declared last, so that the other variables keep their value references.
+        let compensate = t.parameter(
+            "compensate",
+            true,
+            "true: apply the prediction u(t|s) for now (eq. 23); false: the newest packet's \
+             u(s|s) whatever its age (plain networked control)",
+        );
         Vars {
             horizon,
+            compensate,
             default_control,
             fallback,
             ctrl_stamp,
@@ -139,6 +148,7 @@ impl Model for NpcCompensator {
                 horizon as usize,
                 fallback,
                 values.get(v.default_control),
+                values.get(v.compensate),
             ),
             was_starved: false,
         })

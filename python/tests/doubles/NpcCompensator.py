@@ -6,7 +6,7 @@ from npc_fmu.reference import Compensator
 
 class NpcCompensator(Double):
     def build(self, v):
-        return Compensator(CompensatorConfig(v["N"], v["uDefault"], v["fallback"]), self.widths())
+        return Compensator(CompensatorConfig(v["N"], v["uDefault"], v["fallback"], v["compensate"]), self.widths())
 
     def evaluate(self, compensator, t, v):
         stamp, y = compensator.measure(t, v["y"])

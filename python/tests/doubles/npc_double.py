@@ -31,6 +31,8 @@ class Double(Fmi2Slave):
     def _register(self, name, kind, causality):
         cls, start = _TYPES[kind]
         self.values[name] = 1.0 if name in ("Ts", "A[0]") else 1 if name == "delay" else start
+        if name == "compensate":
+            self.values[name] = True
         if causality == "output":
             variability = Fmi2Variability.continuous if kind == "Real" else Fmi2Variability.discrete
             self.register_variable(cls(
