@@ -4,19 +4,22 @@
 //! stability of its designs.
 //!
 //! The generic part ([`fmu`], [`ssp`], [`schedule`], [`master`], [`table`],
-//! [`plot`]) knows no model: what is NPC-specific sits in [`npc`],
+//! [`plot`], [`output`], [`record`]) knows no model: what is NPC-specific sits in [`npc`],
 //! [`pack`] and [`stability`], behind the feature.
 
 pub mod fmu;
 pub mod master;
 #[cfg(feature = "npc")]
 pub mod npc;
+pub mod output;
 #[cfg(feature = "npc")]
 pub mod pack;
 pub mod plot;
+pub mod record;
 pub mod schedule;
 pub mod ssp;
 #[cfg(feature = "npc")]
 pub mod stability;
+pub mod sweep;
 pub mod table;
 pub mod xml;

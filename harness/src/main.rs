@@ -4,11 +4,14 @@
 
 use clap::{Args, Parser, Subcommand};
 use harness::fmu::{ImportError, preload_global};
-use harness::master::{self, RunError, RunOptions, RunReport};
+use harness::master::{Instances, Plan, Recorder, RunError, RunOptions, RunReport};
+use harness::output::{self, OutputError, OutputFile};
 use harness::plot::{Curve, PlotError, plot_curves};
+use harness::record::Decimated;
 use harness::schedule::Mode;
 use harness::ssp;
-use harness::table::{Mismatch, Table, TableError};
+use harness::sweep::{self, Sweep};
+use harness::table::{CsvWriter, Expectation, Mismatch, Table, TableError};
 #[cfg(feature = "npc")]
 use harness::{npc, pack, stability};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -32,6 +35,10 @@ struct Cli {
 enum Command {
     /// Run an SSP system (.ssd or .ssp) with a fixed step.
     Run(RunArgs),
+    /// Run many trials of an SSP system in-process on all cores: a grid of
+    /// parameter values (--vary) times a range of seeds (--seeds), one
+    /// results row per trial, a summary per grid cell.
+    Sweep(SweepArgs),
     /// Write an SSP system with the connector shorthand expanded to plain SSP 1.0.
     Expand {
         system: PathBuf,
@@ -110,6 +117,55 @@ struct RunArgs {
     /// Shared libraries to load globally first (e.g. libpython for pythonfmu FMUs).
     #[arg(long)]
     preload: Vec<PathBuf>,
+    /// A parameter value over the system's bindings, e.g. `--set fwd.seed=7`
+    /// (repeatable; a sweep's row gives the values that reproduce its trial).
+    #[arg(long = "set", value_name = "COMP.PARAM=VALUE")]
+    set: Vec<String>,
+}
+
+#[derive(Args)]
+struct SweepArgs {
+    /// The system: SystemStructure.ssd, another .ssd file, or a .ssp archive.
+    system: PathBuf,
+    /// Trials per grid cell: seeds `A..B` (inclusive) or `A`; each
+    /// component's `seed` parameter gets a value derived from the trial's
+    /// seed and the component's name.
+    #[arg(long, default_value = "0")]
+    seeds: String,
+    /// `COMP.PARAM=v1,v2,...` (repeatable; the grid is their product);
+    /// `P1,P2=a,b:c` varies parameters together, each value one for all or
+    /// one per parameter separated by `:`.
+    #[arg(long, value_name = "COMP.PARAM=VALUES")]
+    vary: Vec<String>,
+    /// The error e = A - B whose sse, iae and max_abs each row reports:
+    /// variables `COMP.VAR`; B may be a number (omitted: 0) or a variable k
+    /// samples earlier, `COMP.VAR@k`.
+    #[arg(long, value_name = "A[:B]")]
+    error: String,
+    /// Threads (default: the available cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Results, one row per trial: FILE.csv or FILE.parquet, streamed.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// The cost against each varied parameter, median and 5-95 % band (PNG).
+    #[arg(long)]
+    plot: Option<PathBuf>,
+    /// Stop time (default: the system's DefaultExperiment stopTime).
+    #[arg(long)]
+    stop_time: Option<f64>,
+    /// Step size (default: the components' common Ts, else their default step).
+    #[arg(long)]
+    step: Option<f64>,
+    /// Values for unconnected inputs (CSV), as for `run`.
+    #[arg(long)]
+    input: Option<PathBuf>,
+    /// Jacobi stepping: every output read before any input is set.
+    #[arg(long)]
+    jacobi: bool,
+    /// Shared libraries to load globally first (e.g. libpython for pythonfmu FMUs).
+    #[arg(long)]
+    preload: Vec<PathBuf>,
 }
 
 #[cfg(feature = "npc")]
@@ -160,6 +216,7 @@ enum CliError {
         note: String,
     },
     Plot(PlotError),
+    Output(OutputError),
     /// `--expect`: the first difference from the golden file.
     Mismatch {
         expected: PathBuf,
@@ -175,6 +232,7 @@ enum CliError {
     Pack(pack::PackError),
     #[cfg(feature = "npc")]
     Stability(stability::StabilityError),
+    Sweep(sweep::SweepError),
 }
 
 impl fmt::Display for CliError {
@@ -186,6 +244,7 @@ impl fmt::Display for CliError {
             CliError::Table(e) => write!(f, "{e}"),
             CliError::Run { error, note } => write!(f, "{error}{note}"),
             CliError::Plot(e) => write!(f, "{e}"),
+            CliError::Output(e) => write!(f, "{e}"),
             CliError::Mismatch {
                 expected,
                 rtol,
@@ -201,6 +260,7 @@ impl fmt::Display for CliError {
             CliError::Pack(e) => write!(f, "{e}"),
             #[cfg(feature = "npc")]
             CliError::Stability(e) => write!(f, "{e}"),
+            CliError::Sweep(e) => write!(f, "{e}"),
         }
     }
 }
@@ -221,6 +281,8 @@ cli_error_from!(
     Import(ImportError),
     Table(TableError),
     Plot(PlotError),
+    Output(OutputError),
+    Sweep(sweep::SweepError),
 );
 #[cfg(feature = "npc")]
 cli_error_from!(Pack(pack::PackError), Stability(stability::StabilityError));
@@ -278,7 +340,7 @@ fn incomplete_path(out: &Path) -> PathBuf {
 }
 
 fn summary(system: &ssp::System, report: &RunReport) -> String {
-    let samples = report.table.times().len();
+    let samples = report.samples;
     let looped = report.loop_time.as_secs_f64().max(1e-12);
     let share = 100.0 * report.fmu_time.as_secs_f64() / looped;
     format!(
@@ -286,8 +348,8 @@ fn summary(system: &ssp::System, report: &RunReport) -> String {
          {:.0} samples/s, {share:.0} % inside FMI calls).{}",
         system.document_name,
         report.step,
-        report.table.times().first().copied().unwrap_or(0.0),
-        report.table.times().last().copied().unwrap_or(0.0),
+        report.first_time,
+        report.last_time,
         report.wall_time.as_secs_f64(),
         looped,
         samples as f64 / looped,
@@ -306,31 +368,83 @@ fn counts_summary(_: &RunReport) -> String {
     String::new()
 }
 
-fn plot(
-    path: &Path,
-    system: &ssp::System,
-    table: &Table,
-    names: &[String],
-) -> Result<(), CliError> {
-    let mut curves = Vec::new();
-    let columns: Vec<Vec<f64>> = names
+/// The --set items as (component.parameter, value).
+fn parse_sets(items: &[String]) -> Result<Vec<(String, String)>, CliError> {
+    items
         .iter()
-        .map(|n| match table.columns.iter().position(|c| c == n) {
-            Some(j) => Ok(table.column(j)),
+        .map(|item| match item.split_once('=') {
+            Some((name, value)) => Ok((name.trim().to_string(), value.to_string())),
             None => Err(CliError::Usage(format!(
-                "--plot-signals: '{n}' was not recorded"
+                "--set '{item}': expected COMPONENT.PARAMETER=VALUE"
             ))),
         })
-        .collect::<Result<_, _>>()?;
-    for (name, values) in names.iter().zip(&columns) {
-        curves.push(Curve { name, values });
+        .collect()
+}
+
+/// A progress bar on standard error when it is a terminal.
+fn progress_bar(message: &str, template: &str) -> Option<ProgressBar> {
+    std::io::stderr().is_terminal().then(|| {
+        let bar = ProgressBar::new(0);
+        bar.set_style(
+            ProgressStyle::with_template(template)
+                .expect("a valid template")
+                .progress_chars("=> "),
+        );
+        bar.set_message(message.to_string());
+        bar
+    })
+}
+
+/// What `run` does with each sample: streamed to the CSV, kept (decimated)
+/// for the plot, compared with the expected file; nothing else is kept.
+struct RunRecorder {
+    csv: Option<CsvWriter<OutputFile>>,
+    plot: Option<Decimated>,
+    expect: Option<Expectation>,
+}
+
+impl Recorder for RunRecorder {
+    fn record(&mut self, time: f64, values: &[f64]) -> Result<(), String> {
+        if let Some(csv) = &mut self.csv {
+            csv.row(time, values)
+                .map_err(|e| format!("writing the results: {e}"))?;
+        }
+        if let Some(plot) = &mut self.plot {
+            plot.record(time, values)?;
+        }
+        if let Some(expect) = &mut self.expect {
+            expect.row(time, values);
+        }
+        Ok(())
     }
-    Ok(plot_curves(
-        path,
-        &system.document_name,
-        table.times(),
-        &curves,
-    )?)
+}
+
+/// An output file of a run: not one of its inputs, and its folder writable.
+fn create_output(
+    flag: &str,
+    path: &Path,
+    inputs: &[(&str, &Path)],
+) -> Result<OutputFile, CliError> {
+    output::check_not_input(flag, path, inputs)?;
+    Ok(OutputFile::create(path)?)
+}
+
+/// The files a run of `system` reads, which no output may name.
+fn run_inputs<'a>(system: &'a ssp::System, args: &'a RunArgs) -> Vec<(&'static str, &'a Path)> {
+    let mut inputs: Vec<(&str, &Path)> = vec![("the system", system.source.as_path())];
+    inputs.extend(
+        system
+            .components
+            .iter()
+            .map(|c| ("an FMU of the system", c.source.as_path())),
+    );
+    if let Some(input) = &args.input {
+        inputs.push(("the input CSV (--input)", input));
+    }
+    if let Some(expected) = &args.expect {
+        inputs.push(("the expected results (--expect)", expected));
+    }
+    inputs
 }
 
 fn run(args: RunArgs) -> Result<(), CliError> {
@@ -338,21 +452,28 @@ fn run(args: RunArgs) -> Result<(), CliError> {
         preload_global(lib)?;
     }
     let system = ssp::load(&args.system)?;
+    let sets = parse_sets(&args.set)?;
+    // Every output is checked, and its file created, before anything runs.
+    let inputs = run_inputs(&system, &args);
+    let out = args
+        .out
+        .as_deref()
+        .map(|path| create_output("--out", path, &inputs))
+        .transpose()?;
+    let mut plot_inputs = inputs.clone();
+    if let Some(out) = &args.out {
+        plot_inputs.push(("the --out file", out));
+    }
+    let png = args
+        .plot
+        .as_deref()
+        .map(|path| create_output("--plot", path, &plot_inputs))
+        .transpose()?;
     let input = match &args.input {
         Some(path) => Some((path.clone(), Table::read(path)?)),
         None => None,
     };
-    let bar = std::io::stderr().is_terminal().then(|| {
-        let bar = ProgressBar::new(0);
-        bar.set_style(
-            ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} samples, {eta} left")
-                .expect("a valid template")
-                .progress_chars("=> "),
-        );
-        bar.set_message(system.document_name.clone());
-        bar
-    });
-    let progress_bar = bar.clone();
+    let golden = args.expect.as_deref().map(Table::read).transpose()?;
     let options = RunOptions {
         stop_time: args.stop_time,
         step: args.step,
@@ -365,30 +486,90 @@ fn run(args: RunArgs) -> Result<(), CliError> {
         },
         fmu_logging: args.fmu_logging,
         allow_non_finite: args.allow_non_finite,
-        progress: progress_bar.map(|b| -> Box<dyn Fn(usize, usize)> {
-            Box::new(move |done, total| {
-                b.set_length(total as u64);
-                b.set_position(done as u64);
-            })
-        }),
         ..RunOptions::default()
     };
     #[cfg(feature = "npc")]
     let options = npc::with_conventions(options);
-    let result = master::run(&system, &options);
+    let wall = std::time::Instant::now();
+    let plan = Plan::new(&system, options).map_err(|error| CliError::Run {
+        error,
+        note: String::new(),
+    })?;
+    let overrides = sets
+        .iter()
+        .map(|(name, value)| plan.parse_override(name, value))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| CliError::Usage(format!("--set {e}")))?;
+    let plot_names = args
+        .plot_signals
+        .clone()
+        .unwrap_or_else(|| plan.default_plot());
+    let plot_columns = match &png {
+        None => None,
+        Some(_) => Some(
+            plot_names
+                .iter()
+                .map(|n| {
+                    plan.columns().iter().position(|c| c == n).ok_or_else(|| {
+                        CliError::Usage(format!("--plot-signals: '{n}' was not recorded"))
+                    })
+                })
+                .collect::<Result<Vec<_>, _>>()?,
+        ),
+    };
+    let csv = match out {
+        Some(file) => {
+            let path = file.path().to_path_buf();
+            Some(
+                CsvWriter::new(file, plan.columns())
+                    .map_err(|source| CliError::Write { path, source })?,
+            )
+        }
+        None => None,
+    };
+    let mut recorder = RunRecorder {
+        csv,
+        plot: plot_columns.map(|columns| Decimated::new(columns, plan.samples())),
+        expect: golden.map(|g| Expectation::new(g, plan.columns(), args.rtol, args.atol)),
+    };
+    let bar = progress_bar(
+        &system.document_name,
+        "{msg} [{bar:40}] {pos}/{len} samples, {eta} left",
+    );
+    let progress = bar.clone().map(|b| {
+        move |done: usize, total: usize| {
+            b.set_length(total as u64);
+            b.set_position(done as u64);
+        }
+    });
+    let result = plan.run(
+        &mut Instances::new(),
+        &overrides,
+        &mut recorder,
+        progress.as_ref().map(|p| p as &dyn Fn(usize, usize)),
+    );
     if let Some(b) = bar {
         b.finish_and_clear();
     }
-    let report = match result {
+    let finished_csv = |csv: CsvWriter<OutputFile>| {
+        csv.finish().map_err(|source| CliError::Write {
+            path: args.out.clone().unwrap_or_default(),
+            source,
+        })
+    };
+    let mut report = match result {
         Ok(report) => report,
         Err(error) => {
             let mut note = String::new();
-            if let (Some(out), Some(recorded)) = (&args.out, &error.recorded) {
+            if let (Some(csv), Some(samples)) = (recorder.csv, error.recorded) {
+                let out = args.out.as_deref().expect("a CSV is written for --out");
                 let path = incomplete_path(out);
-                note = match recorded.write(&path) {
+                let kept = finished_csv(csv)
+                    .map_err(|e| e.to_string())
+                    .and_then(|file| file.commit_as(&path).map_err(|e| e.to_string()));
+                note = match kept {
                     Ok(()) => format!(
-                        "\nthe {} samples recorded before the fault are in {} (not in {})",
-                        recorded.times().len(),
+                        "\nthe {samples} samples recorded before the fault are in {} (not in {})",
                         path.display(),
                         out.display()
                     ),
@@ -398,20 +579,30 @@ fn run(args: RunArgs) -> Result<(), CliError> {
             return Err(CliError::Run { error, note });
         }
     };
-    if let Some(out) = &args.out {
-        report.table.write(out)?;
+    report.wall_time = wall.elapsed();
+    if let Some(csv) = recorder.csv {
+        finished_csv(csv)?.commit()?;
     }
-    if let Some(path) = &args.plot {
-        let names = args
-            .plot_signals
-            .clone()
-            .unwrap_or_else(|| report.default_plot.clone());
-        plot(path, &system, &report.table, &names)?;
+    if let (Some(png), Some(plot)) = (png, &mut recorder.plot) {
+        let values = plot.values().to_vec();
+        let curves: Vec<Curve> = plot_names
+            .iter()
+            .zip(&values)
+            .map(|(name, values)| Curve { name, values })
+            .collect();
+        plot_curves(
+            png.temporary_path(),
+            &system.document_name,
+            plot.times(),
+            Some(report.step),
+            &curves,
+        )
+        .map_err(|e| PlotError::at(png.path(), e.problem))?;
+        png.commit()?;
     }
     println!("{}", summary(&system, &report));
-    if let Some(expected) = &args.expect {
-        let golden = Table::read(expected)?;
-        if let Some(mismatch) = report.table.first_mismatch(&golden, args.rtol, args.atol) {
+    if let (Some(expected), Some(expect)) = (&args.expect, recorder.expect) {
+        if let Some(mismatch) = expect.finish() {
             return Err(CliError::Mismatch {
                 expected: expected.clone(),
                 rtol: args.rtol,
@@ -429,15 +620,166 @@ fn run(args: RunArgs) -> Result<(), CliError> {
     Ok(())
 }
 
+/// The sweep's conventions: this project's with the `npc` feature.
+#[cfg(feature = "npc")]
+fn sweep_conventions(options: RunOptions) -> (RunOptions, sweep::Conventions) {
+    (npc::with_conventions(options), npc::sweep_conventions())
+}
+
+#[cfg(not(feature = "npc"))]
+fn sweep_conventions(options: RunOptions) -> (RunOptions, sweep::Conventions) {
+    (options, sweep::Conventions::default())
+}
+
+fn run_sweep(args: SweepArgs) -> Result<(), CliError> {
+    for lib in &args.preload {
+        preload_global(lib)?;
+    }
+    let system = ssp::load(&args.system)?;
+    let threads = match args.threads {
+        Some(0) => return Err(CliError::Usage("--threads 0: at least one thread".into())),
+        Some(n) => n,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    let mut inputs: Vec<(&str, &Path)> = vec![("the system", system.source.as_path())];
+    inputs.extend(
+        system
+            .components
+            .iter()
+            .map(|c| ("an FMU of the system", c.source.as_path())),
+    );
+    if let Some(input) = &args.input {
+        inputs.push(("the input CSV (--input)", input));
+    }
+    if let Some(out) = &args.out {
+        sweep::results::check_results_path(out)
+            .map_err(|e| CliError::Usage(format!("--out {}: {e}", out.display())))?;
+    }
+    let out = args
+        .out
+        .as_deref()
+        .map(|path| create_output("--out", path, &inputs))
+        .transpose()?;
+    if let Some(out) = &args.out {
+        inputs.push(("the --out file", out));
+    }
+    let png = args
+        .plot
+        .as_deref()
+        .map(|path| create_output("--plot", path, &inputs))
+        .transpose()?;
+    let input = match &args.input {
+        Some(path) => Some((path.clone(), Table::read(path)?)),
+        None => None,
+    };
+    let options = RunOptions {
+        stop_time: args.stop_time,
+        step: args.step,
+        input,
+        mode: if args.jacobi {
+            Mode::Jacobi
+        } else {
+            Mode::DependencyOrder
+        },
+        ..RunOptions::default()
+    };
+    let (options, conventions) = sweep_conventions(options);
+    let spec = sweep::SweepArgs {
+        seeds: args.seeds.clone(),
+        vary: args.vary.clone(),
+        error: args.error.clone(),
+    };
+    let started = std::time::Instant::now();
+    let study = Sweep::new(&system, options, &spec, &conventions)?;
+    let trials = study.trials();
+    let mut writer = match out {
+        Some(file) => Some(sweep::results::writer(file, study.columns()).map_err(CliError::Usage)?),
+        None => None,
+    };
+    let bar = progress_bar(
+        &system.document_name,
+        "{msg} [{bar:40}] {pos}/{len} trials, {per_sec}, {eta} left",
+    );
+    if let Some(b) = &bar {
+        b.set_length(trials);
+    }
+    let mut gathered = sweep::summary::Gathered::new(&study);
+    let mut failures = 0u64;
+    let mut first_failure = None;
+    let outcome = study.run(
+        0..trials,
+        threads,
+        |result| {
+            gathered.add(&result);
+            if let Err(message) = &result.status {
+                failures += 1;
+                first_failure.get_or_insert_with(|| (result.trial, message.clone()));
+            }
+            match &mut writer {
+                Some(w) => w.write(&result),
+                None => Ok(()),
+            }
+        },
+        &|done| {
+            if let Some(b) = &bar {
+                b.inc(done);
+            }
+        },
+    );
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    let path = args.out.clone().unwrap_or_default();
+    outcome.map_err(|e| CliError::Usage(format!("writing {}: {e}", path.display())))?;
+    if let Some(w) = writer {
+        w.finish()
+            .map_err(|e| CliError::Usage(format!("writing {}: {e}", path.display())))?
+            .commit()?;
+    }
+    let statistics = gathered.statistics();
+    if let Some(png) = png {
+        sweep::summary::plot(
+            png.temporary_path(),
+            &system.document_name,
+            &study,
+            &statistics,
+        )
+        .map_err(|e| PlotError::at(png.path(), e.problem))?;
+        png.commit()?;
+    }
+    print!("{}", sweep::summary::table(&study, &statistics));
+    let wall = started.elapsed().as_secs_f64();
+    println!(
+        "{}: {trials} trials of {} samples in {wall:.2} s on {threads} thread(s) \
+         ({:.0} trials/s); {failures} failed.",
+        system.document_name,
+        study.plan().samples(),
+        trials as f64 / wall.max(1e-9),
+    );
+    if let Some((trial, message)) = first_failure {
+        println!("first failure, trial {trial}: {message}");
+    }
+    Ok(())
+}
+
 fn execute(cli: Cli) -> Result<(), CliError> {
     match cli.command {
         Command::Run(args) => run(args),
+        Command::Sweep(args) => run_sweep(args),
         #[cfg(feature = "npc")]
         Command::Stability(args) => stability(args),
         Command::Expand { system, out } => {
             let system = ssp::load(&system)?;
+            let mut inputs = vec![("the system", system.source.as_path())];
+            inputs.extend(
+                system
+                    .components
+                    .iter()
+                    .map(|c| ("an FMU", c.source.as_path())),
+            );
+            output::check_not_input("--out", &out, &inputs)?;
             let text = ssp::write_plain(&system);
-            std::fs::write(&out, text).map_err(|source| CliError::Write { path: out, source })
+            Ok(output::write_file(&out, text.as_bytes())?)
         }
         #[cfg(feature = "npc")]
         Command::Pack { out, binary } => {

@@ -9,7 +9,8 @@
 //! model: what it reports beyond the recorded values, it is asked for.
 
 use crate::fmu::{
-    CallError, Causality, Dependencies, Fmi2Error, Fmu, Instance, ModelDescription, VariableType,
+    CallError, Causality, Dependencies, Fmi2Error, Fmu, Instance, ModelDescription, ScalarVariable,
+    VariableType,
 };
 use crate::schedule::{self, ComponentPorts, Direction, Kind, Mode, Port, PortRef, Role, Source};
 use crate::ssp::{System, Value};
@@ -17,6 +18,7 @@ use crate::table::Table;
 use std::collections::HashMap;
 use std::fmt;
 use std::path::PathBuf;
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// What `run` is asked to do.
@@ -35,8 +37,6 @@ pub struct RunOptions {
     pub fmu_logging: bool,
     /// Records non-finite values instead of stopping at the first one.
     pub allow_non_finite: bool,
-    /// Called after each communication point with (done, total).
-    pub progress: Option<Box<dyn Fn(usize, usize)>>,
     /// A parameter whose common value over the components that have it is
     /// the step size when `step` is `None`.
     pub step_parameter: Option<String>,
@@ -55,7 +55,6 @@ impl Default for RunOptions {
             mode: Mode::DependencyOrder,
             fmu_logging: false,
             allow_non_finite: false,
-            progress: None,
             step_parameter: None,
             counters: Vec::new(),
         }
@@ -70,9 +69,14 @@ pub struct Counts {
     pub values: Vec<i64>,
 }
 
-/// What a finished run produced.
+/// What a finished run did.
+#[derive(Clone, Debug)]
 pub struct RunReport {
-    pub table: Table,
+    /// The samples recorded.
+    pub samples: usize,
+    /// The times of the first and the last sample.
+    pub first_time: f64,
+    pub last_time: f64,
     pub step: f64,
     /// Opening the FMUs, instantiating and initializing them, and the run.
     pub wall_time: Duration,
@@ -82,17 +86,15 @@ pub struct RunReport {
     /// share of it in the samples that [`TIMING_STRIDE`] picks.
     pub fmu_time: Duration,
     pub counts: Vec<Counts>,
-    /// Columns worth plotting by default: outputs that depend on no input
-    /// (a plant's outputs) and inputs fed from the input file.
-    pub default_plot: Vec<String>,
 }
 
-/// Why a run stopped, and the samples it recorded before.
-#[derive(Debug)]
+/// Why a run stopped.
+#[derive(Clone, Debug)]
 pub struct RunError {
     pub message: String,
-    /// Every sample recorded before the fault.
-    pub recorded: Option<Table>,
+    /// How many samples went to the recorder before the fault; `None` when
+    /// the run stopped before its first sample.
+    pub recorded: Option<usize>,
 }
 
 impl fmt::Display for RunError {
@@ -182,21 +184,21 @@ fn ports(name: &str, description: &ModelDescription) -> ComponentPorts {
 }
 
 /// A system ready to run: its FMUs opened and its variables resolved.
-struct Resolved<'s> {
-    system: &'s System,
-    fmus: Vec<std::rc::Rc<Fmu>>,
+struct Resolved {
+    system: System,
+    fmus: Vec<Arc<Fmu>>,
     components: Vec<ComponentPorts>,
     index: HashMap<(usize, String), usize>,
 }
 
-impl<'s> Resolved<'s> {
-    fn open(system: &'s System) -> Result<Self, RunError> {
-        let mut by_source: HashMap<PathBuf, std::rc::Rc<Fmu>> = HashMap::new();
+impl Resolved {
+    fn open(system: &System) -> Result<Self, RunError> {
+        let mut by_source: HashMap<PathBuf, Arc<Fmu>> = HashMap::new();
         let mut fmus = Vec::new();
         let mut components = Vec::new();
         for c in &system.components {
             let fmu = match by_source.get(&c.source) {
-                Some(f) => std::rc::Rc::clone(f),
+                Some(f) => Arc::clone(f),
                 None => {
                     let opened = Fmu::open(&c.source).map_err(|e| RunError {
                         message: format!(
@@ -207,8 +209,8 @@ impl<'s> Resolved<'s> {
                         ),
                         recorded: None,
                     })?;
-                    let f = std::rc::Rc::new(opened);
-                    by_source.insert(c.source.clone(), std::rc::Rc::clone(&f));
+                    let f = Arc::new(opened);
+                    by_source.insert(c.source.clone(), Arc::clone(&f));
                     f
                 }
             };
@@ -222,7 +224,7 @@ impl<'s> Resolved<'s> {
             }
         }
         Ok(Resolved {
-            system,
+            system: system.clone(),
             fmus,
             components,
             index,
@@ -350,13 +352,33 @@ struct Buffers {
     boolean: Vec<bool>,
 }
 
+impl Buffers {
+    fn for_ops(schedule: &schedule::Schedule) -> Vec<Buffers> {
+        schedule
+            .ops
+            .iter()
+            .map(|op| {
+                let n = op.slots.len();
+                let range = op.slot_range();
+                let gathered_real = op.kind == Kind::Real && range.is_none();
+                Buffers {
+                    range,
+                    real: vec![0.0; if gathered_real { n } else { 0 }],
+                    integer: vec![0; if op.kind == Kind::Integer { n } else { 0 }],
+                    boolean: vec![false; if op.kind == Kind::Boolean { n } else { 0 }],
+                }
+            })
+            .collect()
+    }
+}
+
 /// One sample in this many has its FMI calls timed: reading the clock
 /// around every call would cost a few per cent of a sample.
 pub const TIMING_STRIDE: usize = 16;
 
 /// Runs the schedule's calls and the steps, and keeps the time spent in FMUs.
-struct Engine {
-    instances: Vec<Instance>,
+struct Engine<'i> {
+    instances: &'i mut [Instance],
     buffers: Vec<Buffers>,
     /// Whether the calls of the current sample are timed.
     timed: bool,
@@ -364,16 +386,7 @@ struct Engine {
     fmu_time: Duration,
 }
 
-impl Engine {
-    fn new(instances: Vec<Instance>, buffers: Vec<Buffers>) -> Self {
-        Engine {
-            instances,
-            buffers,
-            timed: false,
-            fmu_time: Duration::ZERO,
-        }
-    }
-
+impl Engine<'_> {
     fn clock(&self) -> Option<Instant> {
         self.timed.then(Instant::now)
     }
@@ -440,17 +453,34 @@ impl Engine {
 
     fn step(&mut self, time: f64, h: f64) -> Result<(), CallError> {
         let started = self.clock();
-        for fmu in &mut self.instances {
+        for fmu in self.instances.iter_mut() {
             fmu.do_step(time, h)?;
         }
         self.account(started);
         Ok(())
     }
+}
 
-    /// Ends the run: fmi2Terminate where the instance can take it (errors
-    /// ignored: the run is over); dropping the instances frees them.
-    fn finish(self) {
-        for mut fmu in self.instances {
+/// The instances of a system's components, kept from one run of a
+/// [`Plan`] to the next: a later run resets them (fmi2Reset) instead of
+/// instantiating again, and instantiates afresh from the first one that
+/// cannot be reset. Dropping them frees them.
+#[derive(Default)]
+pub struct Instances {
+    /// Those of the first `live.len()` components, in component order.
+    live: Vec<Instance>,
+}
+
+impl Instances {
+    /// None yet: the first run instantiates them.
+    pub fn new() -> Self {
+        Instances::default()
+    }
+
+    /// Ends a run: fmi2Terminate where the instance can take it (errors
+    /// ignored: the run is over).
+    fn terminate(&mut self) {
+        for fmu in &mut self.live {
             let _ = fmu.terminate();
         }
     }
@@ -523,283 +553,601 @@ fn value_type(v: &Value) -> &'static str {
     }
 }
 
-/// Runs `system` with `options`.
-pub fn run(system: &System, options: &RunOptions) -> Result<RunReport, RunError> {
-    let wall = Instant::now();
-    let r = Resolved::open(system)?;
-
-    // Inputs fed by connections, then by the input file.
-    let mut inputs: Vec<(PortRef, Source)> = Vec::new();
-    for c in &system.connections {
-        let (Some(from_c), Some(to_c)) =
-            (r.component(&c.start_element), r.component(&c.end_element))
-        else {
-            return fail(format!(
-                "{}:{}: connection names an unknown component",
-                system.source.display(),
-                c.line
-            ));
-        };
-        let from = r.port(from_c, &c.start_connector, c.line)?;
-        let to = r.port(to_c, &c.end_connector, c.line)?;
-        inputs.push((to, Source::Port(from)));
-    }
-    let mut external_columns: Vec<(usize, PortRef)> = Vec::new();
-    if let Some((path, table)) = &options.input {
-        for (column, name) in table.columns.iter().enumerate() {
-            let Some(port) = r.port_by_full_name(name) else {
-                return fail(format!(
-                    "{}: column '{name}' names no variable of the system",
-                    path.display()
-                ));
-            };
-            if inputs.iter().any(|(t, _)| *t == port) {
-                return fail(format!(
-                    "{}: column '{name}': the input is already fed by a connection",
-                    path.display()
-                ));
-            }
-            if r.components[port.0].ports[port.1].role != Role::Input {
-                return fail(format!(
-                    "{}: column '{name}' is not an input",
-                    path.display()
-                ));
-            }
-            inputs.push((port, Source::External(external_columns.len())));
-            external_columns.push((column, port));
-        }
-    }
-
-    // What to record.
-    let recorded: Vec<PortRef> = match &options.record {
-        Some(names) => {
-            let mut refs = Vec::new();
-            for name in names {
-                match r.port_by_full_name(name) {
-                    Some(p) => refs.push(p),
-                    None => {
-                        return fail(format!(
-                            "--record: '{name}' names no Real, Integer or Boolean variable of the system"
-                        ));
-                    }
-                }
-            }
-            refs
-        }
-        None => {
-            let mut refs: Vec<PortRef> = Vec::new();
-            for (ci, c) in r.components.iter().enumerate() {
-                for (pi, p) in c.ports.iter().enumerate() {
-                    if matches!(p.role, Role::Output { .. }) {
-                        refs.push((ci, pi));
-                    }
-                }
-            }
-            refs.extend(external_columns.iter().map(|(_, p)| *p));
-            refs
-        }
-    };
-
-    let schedule =
-        schedule::build(&r.components, &inputs, &recorded, options.mode).map_err(|e| RunError {
-            message: format!("{}: {e}", system.source.display()),
-            recorded: None,
-        })?;
-
-    let h = step_size(&r, options.step, options.step_parameter.as_deref())?;
-    let start = system.start_time.unwrap_or(0.0);
-    let Some(stop) = options.stop_time.or(system.stop_time) else {
-        return fail(format!(
-            "{}: no stop time: the system has no ssd:DefaultExperiment stopTime; give --stop-time",
-            system.source.display()
-        ));
-    };
-    if stop.is_nan() || stop < start {
-        return fail(format!("stop time {stop} is before the start time {start}"));
-    }
-    let last = ((stop - start) / h + 1e-9).floor() as usize;
-
-    // Instantiate and initialize.
-    let mut instances = Vec::new();
-    for (ci, c) in system.components.iter().enumerate() {
-        let mut fmu = r.fmus[ci]
-            .instantiate(&c.name, options.fmu_logging)
-            .map_err(|e| RunError {
-                message: e.to_string(),
-                recorded: None,
-            })?;
-        let init = (|| -> Result<(), RunError> {
-            let call = |e: CallError| RunError {
-                message: e.to_string(),
-                recorded: None,
-            };
-            fmu.setup_experiment(start, Some(stop)).map_err(call)?;
-            fmu.enter_initialization_mode().map_err(call)?;
-            bind_parameters(&r, ci, &mut fmu)?;
-            fmu.exit_initialization_mode().map_err(call)?;
-            Ok(())
-        })();
-        if let Err(e) = init {
-            Engine::new(instances, Vec::new()).finish();
-            return Err(e);
-        }
-        instances.push(fmu);
-    }
-
-    let buffers = schedule
-        .ops
-        .iter()
-        .map(|op| {
-            let n = op.slots.len();
-            let range = op.slot_range();
-            let gathered_real = op.kind == Kind::Real && range.is_none();
-            Buffers {
-                range,
-                real: vec![0.0; if gathered_real { n } else { 0 }],
-                integer: vec![0; if op.kind == Kind::Integer { n } else { 0 }],
-                boolean: vec![false; if op.kind == Kind::Boolean { n } else { 0 }],
-            }
-        })
-        .collect();
-    let mut engine = Engine::new(instances, buffers);
-
-    // The signal store starts at the inputs' start values, which external
-    // inputs keep until the first row of the input file.
-    let mut store = vec![0.0; schedule.slot_kinds.len()];
-    for (e, (_, port)) in external_columns.iter().enumerate() {
-        let v = &r.fmus[port.0].description().variables;
-        let name = &r.components[port.0].ports[port.1].name;
-        if let Some(var) = v.iter().find(|var| &var.name == name) {
-            store[schedule.slot_of_external[e]] = start_value(&var.ty);
-        }
-    }
-
-    let columns: Vec<String> = recorded.iter().map(|p| r.full_name(*p)).collect();
-    let record_slots: Vec<usize> = recorded.iter().map(|p| schedule.slot_of_port[p]).collect();
-    let mut table = Table::new(columns);
-    table.reserve(last + 1);
-    let mut row = vec![0.0; record_slots.len()];
-    let tolerance = 1e-9 * h;
-    let loop_started = Instant::now();
-    let mut timed_samples_time = Duration::ZERO;
-    for n in 0..=last {
-        let time = start + n as f64 * h;
-        engine.timed = n % TIMING_STRIDE == 0;
-        let sample_started = engine.clock();
-        if let Some((_, input)) = &options.input
-            && let Some(row) = input.row_at(time, tolerance)
-        {
-            for (e, (column, _)) in external_columns.iter().enumerate() {
-                store[schedule.slot_of_external[e]] = row[*column];
-            }
-        }
-        let stopped = |engine: Engine, table: Table, message: String| {
-            engine.finish();
-            Err(RunError {
-                message,
-                recorded: Some(table),
-            })
-        };
-        let failed = |e: &CallError| {
-            let mut message = format!("at time {time} (sample {n}): {e}");
-            if e.status() == Fmi2Error::Fatal {
-                message.push_str(&format!(
-                    "\ninstance '{}' is left unfreed: FMI 2.0 allows no call after fmi2Fatal",
-                    e.instance
-                ));
-            }
-            message
-        };
-        if let Err(e) = engine.exchange(&schedule, &mut store) {
-            return stopped(engine, table, failed(&e));
-        }
-        for (v, &slot) in row.iter_mut().zip(&record_slots) {
-            *v = store[slot];
-        }
-        if !options.allow_non_finite
-            && let Some(j) = row.iter().position(|v| !v.is_finite())
-        {
-            let name = table.columns[j].clone();
-            let v = row[j];
-            return stopped(
-                engine,
-                table,
-                format!(
-                    "{name} is {v} at sample {n} (time {time}); the run stops at the first \
-                     non-finite value (--allow-non-finite records them instead)"
-                ),
-            );
-        }
-        table.push(time, &row);
-        if n < last
-            && let Err(e) = engine.step(time, h)
-        {
-            return stopped(engine, table, failed(&e));
-        }
-        if let Some(started) = sample_started {
-            timed_samples_time += started.elapsed();
-        }
-        if let Some(progress) = &options.progress {
-            progress(n + 1, last + 1);
-        }
-    }
-
-    let loop_time = loop_started.elapsed();
-    let counts = final_counts(&r, &mut engine, &options.counters);
-    let default_plot = recorded
-        .iter()
-        .filter(|p| {
-            let port = &r.components[p.0].ports[p.1];
-            port.kind == Kind::Real
-                && (port.role == Role::Input
-                    || port.role
-                        == (Role::Output {
-                            depends_on: Some(vec![]),
-                        }))
-        })
-        .map(|p| r.full_name(*p))
-        .collect();
-    // The timed samples' share inside FMI calls, applied to the whole loop.
-    let share = engine.fmu_time.as_secs_f64() / timed_samples_time.as_secs_f64().max(1e-12);
-    let fmu_time = loop_time.mul_f64(share);
-    engine.finish();
-    Ok(RunReport {
-        table,
-        step: h,
-        wall_time: wall.elapsed(),
-        loop_time,
-        fmu_time,
-        counts,
-        default_plot,
-    })
+/// A parameter value set after the system's bindings, for one run (`run
+/// --set`, a sweep's trial): its type is the variable's.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Override {
+    pub component: usize,
+    value_reference: u32,
+    pub value: Value,
+    /// `component.parameter`, for messages.
+    pub name: String,
 }
 
-/// The integer outputs `names` of every component that has all of them.
-fn final_counts(r: &Resolved, engine: &mut Engine, names: &[String]) -> Vec<Counts> {
-    let mut found = Vec::new();
-    if names.is_empty() {
-        return found;
+impl Override {
+    fn set(&self, fmu: &mut Instance) -> Result<(), CallError> {
+        let vr = [self.value_reference];
+        match &self.value {
+            Value::Real(x) => fmu.set_real(&vr, &[*x]),
+            Value::Integer(x) => fmu.set_integer(&vr, &[*x]),
+            Value::Boolean(x) => fmu.set_boolean(&vr, &[*x]),
+            Value::String(x) => fmu.set_string(&vr, &[x.as_str()]),
+        }
+        .map(|_| ())
     }
-    for (ci, c) in r.system.components.iter().enumerate() {
-        let d = r.fmus[ci].description();
-        let vrs: Option<Vec<u32>> = names
+}
+
+/// Receives the recorded values of each sample as the run produces them.
+pub trait Recorder {
+    /// The values of [`Plan::columns`] at `time`; an error stops the run
+    /// with its message.
+    fn record(&mut self, time: f64, values: &[f64]) -> Result<(), String>;
+}
+
+/// A system ready to run, as many times as asked: its FMUs opened, its
+/// variables resolved, its schedule, step and samples fixed. It is `Sync`:
+/// threads may run it at once, each with its own [`Instances`].
+pub struct Plan {
+    r: Resolved,
+    input: Option<(PathBuf, Table)>,
+    /// Per external signal: its column in the input file and its input.
+    external_columns: Vec<(usize, PortRef)>,
+    recorded: Vec<PortRef>,
+    columns: Vec<String>,
+    record_slots: Vec<usize>,
+    schedule: schedule::Schedule,
+    step: f64,
+    start: f64,
+    stop: f64,
+    /// The index of the last sample: samples 0..=last.
+    last: usize,
+    fmu_logging: bool,
+    allow_non_finite: bool,
+    counters: Vec<String>,
+}
+
+/// The integer outputs a component's counters are read from.
+fn counter_references(description: &ModelDescription, names: &[String]) -> Option<Vec<u32>> {
+    names
+        .iter()
+        .map(|n| {
+            description
+                .variable(n)
+                .filter(|v| {
+                    v.causality == Causality::Output && kind_of(&v.ty) == Some(Kind::Integer)
+                })
+                .map(|v| v.value_reference)
+        })
+        .collect()
+}
+
+impl Plan {
+    /// Opens the FMUs of `system` and prepares runs as `options` say.
+    pub fn new(system: &System, options: RunOptions) -> Result<Plan, RunError> {
+        let r = Resolved::open(system)?;
+        let system = &r.system;
+
+        // Inputs fed by connections, then by the input file.
+        let mut inputs: Vec<(PortRef, Source)> = Vec::new();
+        for c in &system.connections {
+            let (Some(from_c), Some(to_c)) =
+                (r.component(&c.start_element), r.component(&c.end_element))
+            else {
+                return fail(format!(
+                    "{}:{}: connection names an unknown component",
+                    system.source.display(),
+                    c.line
+                ));
+            };
+            let from = r.port(from_c, &c.start_connector, c.line)?;
+            let to = r.port(to_c, &c.end_connector, c.line)?;
+            inputs.push((to, Source::Port(from)));
+        }
+        let mut external_columns: Vec<(usize, PortRef)> = Vec::new();
+        if let Some((path, table)) = &options.input {
+            for (column, name) in table.columns.iter().enumerate() {
+                let Some(port) = r.port_by_full_name(name) else {
+                    return fail(format!(
+                        "{}: column '{name}' names no variable of the system",
+                        path.display()
+                    ));
+                };
+                if inputs.iter().any(|(t, _)| *t == port) {
+                    return fail(format!(
+                        "{}: column '{name}': the input is already fed by a connection",
+                        path.display()
+                    ));
+                }
+                if r.components[port.0].ports[port.1].role != Role::Input {
+                    return fail(format!(
+                        "{}: column '{name}' is not an input",
+                        path.display()
+                    ));
+                }
+                inputs.push((port, Source::External(external_columns.len())));
+                external_columns.push((column, port));
+            }
+        }
+
+        // What to record.
+        let recorded: Vec<PortRef> = match &options.record {
+            Some(names) => {
+                let mut refs = Vec::new();
+                for name in names {
+                    match r.port_by_full_name(name) {
+                        Some(p) => refs.push(p),
+                        None => {
+                            return fail(format!(
+                                "--record: '{name}' names no Real, Integer or Boolean variable of the system"
+                            ));
+                        }
+                    }
+                }
+                refs
+            }
+            None => {
+                let mut refs: Vec<PortRef> = Vec::new();
+                for (ci, c) in r.components.iter().enumerate() {
+                    for (pi, p) in c.ports.iter().enumerate() {
+                        if matches!(p.role, Role::Output { .. }) {
+                            refs.push((ci, pi));
+                        }
+                    }
+                }
+                refs.extend(external_columns.iter().map(|(_, p)| *p));
+                refs
+            }
+        };
+
+        let schedule =
+            schedule::build(&r.components, &inputs, &recorded, options.mode).map_err(|e| {
+                RunError {
+                    message: format!("{}: {e}", system.source.display()),
+                    recorded: None,
+                }
+            })?;
+
+        let h = step_size(&r, options.step, options.step_parameter.as_deref())?;
+        let start = system.start_time.unwrap_or(0.0);
+        let Some(stop) = options.stop_time.or(system.stop_time) else {
+            return fail(format!(
+                "{}: no stop time: the system has no ssd:DefaultExperiment stopTime; give --stop-time",
+                system.source.display()
+            ));
+        };
+        if stop.is_nan() || stop < start {
+            return fail(format!("stop time {stop} is before the start time {start}"));
+        }
+        let last = ((stop - start) / h + 1e-9).floor() as usize;
+        let columns = recorded.iter().map(|p| r.full_name(*p)).collect();
+        let record_slots = recorded.iter().map(|p| schedule.slot_of_port[p]).collect();
+        Ok(Plan {
+            input: options.input,
+            external_columns,
+            recorded,
+            columns,
+            record_slots,
+            schedule,
+            step: h,
+            start,
+            stop,
+            last,
+            fmu_logging: options.fmu_logging,
+            allow_non_finite: options.allow_non_finite,
+            counters: options.counters,
+            r,
+        })
+    }
+
+    /// The system it runs.
+    pub fn system(&self) -> &System {
+        &self.r.system
+    }
+
+    /// The model description of component `ci`.
+    pub fn description(&self, ci: usize) -> &ModelDescription {
+        self.r.fmus[ci].description()
+    }
+
+    /// The index of the component called `name`.
+    pub fn component(&self, name: &str) -> Option<usize> {
+        self.r.component(name)
+    }
+
+    /// The recorded variables, `component.variable`, in the order
+    /// [`Recorder::record`] receives them.
+    pub fn columns(&self) -> &[String] {
+        &self.columns
+    }
+
+    /// The step size.
+    pub fn step(&self) -> f64 {
+        self.step
+    }
+
+    /// The number of samples of a run: start to stop time inclusive.
+    pub fn samples(&self) -> usize {
+        self.last + 1
+    }
+
+    /// Whether the same parameter values give the same results whatever
+    /// other threads run meanwhile: false when a component's FMU allows
+    /// only one instance per process.
+    pub fn runs_in_parallel(&self) -> bool {
+        self.r.fmus.iter().all(|f| {
+            !f.description()
+                .co_simulation
+                .can_be_instantiated_only_once_per_process
+        })
+    }
+
+    /// Columns worth plotting by default: outputs that depend on no input
+    /// (a plant's outputs) and inputs fed from the input file.
+    pub fn default_plot(&self) -> Vec<String> {
+        let r = &self.r;
+        self.recorded
             .iter()
-            .map(|n| {
-                d.variable(n)
-                    .filter(|v| {
-                        v.causality == Causality::Output && kind_of(&v.ty) == Some(Kind::Integer)
-                    })
-                    .map(|v| v.value_reference)
+            .filter(|p| {
+                let port = &r.components[p.0].ports[p.1];
+                port.kind == Kind::Real
+                    && (port.role == Role::Input
+                        || port.role
+                            == (Role::Output {
+                                depends_on: Some(vec![]),
+                            }))
             })
-            .collect();
-        let Some(vrs) = vrs else { continue };
-        let mut values = vec![0i32; vrs.len()];
-        if engine.instances[ci].get_integer(&vrs, &mut values).is_ok() {
-            found.push(Counts {
-                component: c.name.clone(),
-                values: values.into_iter().map(i64::from).collect(),
-            });
+            .map(|p| r.full_name(*p))
+            .collect()
+    }
+
+    /// `component.parameter`: the component (the longest name that fits,
+    /// as names may hold dots) and the parameter's name.
+    pub fn parameter<'a>(&self, full: &'a str) -> Result<(usize, &'a str), String> {
+        let found = self
+            .r
+            .system
+            .components
+            .iter()
+            .enumerate()
+            .filter_map(|(ci, c)| {
+                let rest = full.strip_prefix(c.name.as_str())?.strip_prefix('.')?;
+                Some((ci, c.name.len(), rest))
+            })
+            .max_by_key(|&(_, len, _)| len);
+        match found {
+            Some((ci, _, name)) => Ok((ci, name)),
+            None => {
+                let names: Vec<&str> = self
+                    .r
+                    .system
+                    .components
+                    .iter()
+                    .map(|c| c.name.as_str())
+                    .collect();
+                Err(format!(
+                    "'{full}' names no component of the system (expected COMPONENT.PARAMETER; \
+                     the components: {})",
+                    names.join(", ")
+                ))
+            }
         }
     }
-    found
+
+    /// `value` for parameter `name` of component `ci`, checked to be a
+    /// parameter that takes a value of its type within its declared range.
+    pub fn override_value(&self, ci: usize, name: &str, value: Value) -> Result<Override, String> {
+        let v = self.parameter_variable(ci, name)?;
+        let component = &self.r.system.components[ci].name;
+        let value = match (&v.ty, value) {
+            (VariableType::Real { .. }, Value::Integer(x)) => Value::Real(f64::from(x)),
+            (VariableType::Real { .. }, x @ Value::Real(_))
+            | (
+                VariableType::Integer { .. } | VariableType::Enumeration { .. },
+                x @ Value::Integer(_),
+            )
+            | (VariableType::Boolean { .. }, x @ Value::Boolean(_))
+            | (VariableType::String { .. }, x @ Value::String(_)) => x,
+            (ty, x) => {
+                return Err(format!(
+                    "{component}.{name} is {}, not {}",
+                    ty.name(),
+                    value_type(&x)
+                ));
+            }
+        };
+        let number = match &value {
+            Value::Real(x) => Some(*x),
+            Value::Integer(x) => Some(f64::from(*x)),
+            _ => None,
+        };
+        if let Some(x) = number
+            && !v.range.contains(x)
+        {
+            return Err(format!(
+                "{component}.{name} = {x} is outside its range {} ({})",
+                v.range,
+                self.description(ci).model_name
+            ));
+        }
+        Ok(Override {
+            component: ci,
+            value_reference: v.value_reference,
+            value,
+            name: format!("{component}.{name}"),
+        })
+    }
+
+    /// `COMPONENT.PARAMETER` set to `text`, read as the parameter's type.
+    pub fn parse_override(&self, full: &str, text: &str) -> Result<Override, String> {
+        let (ci, name) = self.parameter(full)?;
+        let v = self.parameter_variable(ci, name)?;
+        let text = text.trim();
+        let wrong = |what: &str| format!("{full} = '{text}': not {what}");
+        let value = match v.ty {
+            VariableType::Real { .. } => match text.parse::<f64>() {
+                Ok(x) if x.is_finite() => Value::Real(x),
+                _ => return Err(wrong("a finite real number")),
+            },
+            VariableType::Integer { .. } | VariableType::Enumeration { .. } => {
+                Value::Integer(text.parse::<i32>().map_err(|_| wrong("a 32-bit integer"))?)
+            }
+            VariableType::Boolean { .. } => Value::Boolean(match text {
+                "true" | "1" => true,
+                "false" | "0" => false,
+                _ => return Err(wrong("a Boolean (true, false, 1 or 0)")),
+            }),
+            VariableType::String { .. } => Value::String(text.to_string()),
+        };
+        self.override_value(ci, name, value)
+    }
+
+    /// Parameter `name` of component `ci`.
+    fn parameter_variable(&self, ci: usize, name: &str) -> Result<&ScalarVariable, String> {
+        let description = self.description(ci);
+        let component = &self.r.system.components[ci].name;
+        let Some(v) = description.variable(name) else {
+            let parameters: Vec<&str> = description
+                .variables
+                .iter()
+                .filter(|v| v.causality == Causality::Parameter)
+                .map(|v| v.name.as_str())
+                .collect();
+            return Err(format!(
+                "component '{component}' ({}) has no parameter '{name}' (its parameters: {})",
+                description.model_name,
+                parameters.join(", ")
+            ));
+        };
+        if v.causality != Causality::Parameter {
+            return Err(format!(
+                "{component}.{name} is {}, not a parameter",
+                v.causality.xml_name()
+            ));
+        }
+        Ok(v)
+    }
+
+    /// Brings every instance to the first sample: reset or instantiated,
+    /// set up, the bindings and `overrides` set, initialized.
+    fn initialize(
+        &self,
+        instances: &mut Instances,
+        overrides: &[Override],
+    ) -> Result<(), RunError> {
+        let r = &self.r;
+        let call = |e: CallError| RunError {
+            message: e.to_string(),
+            recorded: None,
+        };
+        for (ci, c) in r.system.components.iter().enumerate() {
+            if ci < instances.live.len() && instances.live[ci].reset().is_err() {
+                instances.live.truncate(ci);
+            }
+            if ci == instances.live.len() {
+                let fmu = r.fmus[ci]
+                    .instantiate(&c.name, self.fmu_logging)
+                    .map_err(call)?;
+                instances.live.push(fmu);
+            }
+            let fmu = &mut instances.live[ci];
+            fmu.setup_experiment(self.start, Some(self.stop))
+                .map_err(call)?;
+            fmu.enter_initialization_mode().map_err(call)?;
+            bind_parameters(r, ci, fmu)?;
+            for o in overrides.iter().filter(|o| o.component == ci) {
+                o.set(fmu).map_err(|e| RunError {
+                    message: format!("{}: {e}", o.name),
+                    recorded: None,
+                })?;
+            }
+            fmu.exit_initialization_mode().map_err(call)?;
+        }
+        Ok(())
+    }
+
+    /// One run with `overrides` on top of the system's bindings, each
+    /// sample's recorded values handed to `recorder`; `progress` is called
+    /// after each communication point with (done, total). The instances are
+    /// terminated at the end, ready for the next run.
+    pub fn run(
+        &self,
+        instances: &mut Instances,
+        overrides: &[Override],
+        recorder: &mut dyn Recorder,
+        progress: Option<&dyn Fn(usize, usize)>,
+    ) -> Result<RunReport, RunError> {
+        let wall = Instant::now();
+        let initialized = self.initialize(instances, overrides);
+        let result = initialized.and_then(|()| self.step_through(instances, recorder, progress));
+        instances.terminate();
+        result.map(|mut report| {
+            report.wall_time = wall.elapsed();
+            report
+        })
+    }
+
+    /// The loop over the samples, from initialized instances.
+    fn step_through(
+        &self,
+        instances: &mut Instances,
+        recorder: &mut dyn Recorder,
+        progress: Option<&dyn Fn(usize, usize)>,
+    ) -> Result<RunReport, RunError> {
+        let (schedule, h, last) = (&self.schedule, self.step, self.last);
+        let mut engine = Engine {
+            instances: &mut instances.live,
+            buffers: Buffers::for_ops(schedule),
+            timed: false,
+            fmu_time: Duration::ZERO,
+        };
+
+        // The signal store starts at the inputs' start values, which external
+        // inputs keep until the first row of the input file.
+        let mut store = vec![0.0; schedule.slot_kinds.len()];
+        for (e, (_, port)) in self.external_columns.iter().enumerate() {
+            let v = &self.r.fmus[port.0].description().variables;
+            let name = &self.r.components[port.0].ports[port.1].name;
+            if let Some(var) = v.iter().find(|var| &var.name == name) {
+                store[schedule.slot_of_external[e]] = start_value(&var.ty);
+            }
+        }
+
+        let mut row = vec![0.0; self.record_slots.len()];
+        let tolerance = 1e-9 * h;
+        let loop_started = Instant::now();
+        let mut timed_samples_time = Duration::ZERO;
+        for n in 0..=last {
+            let time = self.start + n as f64 * h;
+            engine.timed = n % TIMING_STRIDE == 0;
+            let sample_started = engine.clock();
+            if let Some((_, input)) = &self.input
+                && let Some(row) = input.row_at(time, tolerance)
+            {
+                for (e, (column, _)) in self.external_columns.iter().enumerate() {
+                    store[schedule.slot_of_external[e]] = row[*column];
+                }
+            }
+            let stopped = |message: String| {
+                Err(RunError {
+                    message,
+                    recorded: Some(n),
+                })
+            };
+            let failed = |e: &CallError| {
+                let mut message = format!("at time {time} (sample {n}): {e}");
+                if e.status() == Fmi2Error::Fatal {
+                    message.push_str(&format!(
+                        "\ninstance '{}' is left unfreed: FMI 2.0 allows no call after fmi2Fatal",
+                        e.instance
+                    ));
+                }
+                message
+            };
+            if let Err(e) = engine.exchange(schedule, &mut store) {
+                return stopped(failed(&e));
+            }
+            for (v, &slot) in row.iter_mut().zip(&self.record_slots) {
+                *v = store[slot];
+            }
+            if !self.allow_non_finite
+                && let Some(j) = row.iter().position(|v| !v.is_finite())
+            {
+                let name = &self.columns[j];
+                let v = row[j];
+                return stopped(format!(
+                    "{name} is {v} at sample {n} (time {time}); the run stops at the first \
+                     non-finite value (--allow-non-finite records them instead)"
+                ));
+            }
+            if let Err(message) = recorder.record(time, &row) {
+                return stopped(message);
+            }
+            if n < last
+                && let Err(e) = engine.step(time, h)
+            {
+                return Err(RunError {
+                    message: failed(&e),
+                    recorded: Some(n + 1),
+                });
+            }
+            if let Some(started) = sample_started {
+                timed_samples_time += started.elapsed();
+            }
+            if let Some(progress) = progress {
+                progress(n + 1, last + 1);
+            }
+        }
+
+        let loop_time = loop_started.elapsed();
+        let counts = self.final_counts(engine.instances);
+        // The timed samples' share inside FMI calls, applied to the whole loop.
+        let share = engine.fmu_time.as_secs_f64() / timed_samples_time.as_secs_f64().max(1e-12);
+        Ok(RunReport {
+            samples: last + 1,
+            first_time: self.start,
+            last_time: self.start + last as f64 * h,
+            step: h,
+            wall_time: Duration::ZERO,
+            loop_time,
+            fmu_time: loop_time.mul_f64(share),
+            counts,
+        })
+    }
+
+    /// The integer outputs [`RunOptions::counters`] of every component
+    /// that has all of them.
+    fn final_counts(&self, instances: &mut [Instance]) -> Vec<Counts> {
+        let mut found = Vec::new();
+        if self.counters.is_empty() {
+            return found;
+        }
+        for (ci, c) in self.r.system.components.iter().enumerate() {
+            let Some(vrs) = counter_references(self.r.fmus[ci].description(), &self.counters)
+            else {
+                continue;
+            };
+            let mut values = vec![0i32; vrs.len()];
+            if instances[ci].get_integer(&vrs, &mut values).is_ok() {
+                found.push(Counts {
+                    component: c.name.clone(),
+                    values: values.into_iter().map(i64::from).collect(),
+                });
+            }
+        }
+        found
+    }
+
+    /// [`RunOptions::counters`].
+    pub fn counters(&self) -> &[String] {
+        &self.counters
+    }
+
+    /// The components that have every counter of [`RunOptions::counters`].
+    pub fn counted_components(&self) -> Vec<usize> {
+        if self.counters.is_empty() {
+            return Vec::new();
+        }
+        (0..self.r.system.components.len())
+            .filter(|&ci| counter_references(self.description(ci), &self.counters).is_some())
+            .collect()
+    }
+}
+
+/// Keeps every sample.
+impl Recorder for Table {
+    fn record(&mut self, time: f64, values: &[f64]) -> Result<(), String> {
+        self.push(time, values);
+        Ok(())
+    }
+}
+
+/// Runs `system` once with `options` and keeps every recorded sample in a
+/// table (for long runs, give [`Plan::run`] a recorder that streams).
+pub fn record(system: &System, options: RunOptions) -> Result<(Table, RunReport), RunError> {
+    let wall = Instant::now();
+    let plan = Plan::new(system, options)?;
+    let mut table = Table::new(plan.columns().to_vec());
+    let mut report = plan.run(&mut Instances::new(), &[], &mut table, None)?;
+    report.wall_time = wall.elapsed();
+    Ok((table, report))
 }

@@ -34,29 +34,25 @@ pub struct Curve<'a> {
     pub values: &'a [f64],
 }
 
-/// The x axis of a plot over `times`: for a fixed-step run (times evenly
-/// spaced by h > 0) the sample numbers t / h, labelled with the step, else the
-/// times in seconds.
-fn x_axis(times: &[f64]) -> (Vec<f64>, String) {
-    if let [t0, t1, ..] = times {
-        let h = t1 - t0;
-        let even = times
-            .iter()
-            .enumerate()
-            .all(|(k, &t)| (t - (t0 + k as f64 * h)).abs() <= 1e-9 * t.abs().max(1.0));
-        if h > 0.0 && even {
+/// The x axis of a plot over `times`: for a fixed-step run (`step` h) the
+/// sample numbers t / h, labelled with the step, else the times in seconds.
+fn x_axis(times: &[f64], step: Option<f64>) -> (Vec<f64>, String) {
+    match step {
+        Some(h) if h > 0.0 => {
             let samples = times.iter().map(|t| t / h).collect();
-            return (samples, format!("sample (Ts = {h} s)"));
+            (samples, format!("sample (Ts = {h} s)"))
         }
+        _ => (times.to_vec(), "time [s]".to_string()),
     }
-    (times.to_vec(), "time [s]".to_string())
 }
 
-/// Plots `curves` over `times` into a PNG at `path`.
+/// Plots `curves` over `times` (of a run with this fixed `step`, if any)
+/// into a PNG at `path`.
 pub fn plot_curves(
     path: &Path,
     title: &str,
     times: &[f64],
+    step: Option<f64>,
     curves: &[Curve],
 ) -> Result<(), PlotError> {
     let fail = |e: &dyn std::fmt::Display| PlotError::at(path, e);
@@ -76,7 +72,7 @@ pub fn plot_curves(
         (lo, hi) = (-1.0, 1.0);
     }
     let margin = ((hi - lo) * 0.05).max(1e-9);
-    let (xs, x_label) = x_axis(times);
+    let (xs, x_label) = x_axis(times, step);
     let (t0, t1) = (xs[0], *xs.last().expect("not empty"));
     let root = BitMapBackend::new(path, (1000, 600)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| fail(&e))?;
@@ -113,20 +109,170 @@ pub fn plot_curves(
     root.present().map_err(|e| fail(&e))
 }
 
+/// A median curve with a band from a low to a high quantile, over x.
+pub struct Band {
+    pub name: String,
+    /// (x, low, median, high), in the order pushed.
+    points: Vec<(f64, f64, f64, f64)>,
+}
+
+impl Band {
+    pub fn new(name: String) -> Self {
+        Band {
+            name,
+            points: Vec::new(),
+        }
+    }
+
+    pub fn push(&mut self, x: f64, low: f64, median: f64, high: f64) {
+        self.points.push((x, low, median, high));
+    }
+}
+
+/// One panel of [`plot_bands`]: its x axis and its bands.
+pub struct BandPanel {
+    pub x_label: String,
+    pub bands: Vec<Band>,
+}
+
+/// Bands at most a plot's legend lists.
+const LEGEND: usize = 12;
+
+/// Plots `panels` side by side into a PNG at `path`, each band's median as
+/// a line with its quantile band shaded; the y axis (`y_label`) is
+/// logarithmic when the values are positive and span more than two decades.
+pub fn plot_bands(
+    path: &Path,
+    title: &str,
+    y_label: &str,
+    panels: &[BandPanel],
+) -> Result<(), PlotError> {
+    let fail = |e: &dyn std::fmt::Display| PlotError::at(path, e);
+    let values = || {
+        panels
+            .iter()
+            .flat_map(|p| &p.bands)
+            .flat_map(|b| &b.points)
+            .flat_map(|&(_, l, m, h)| [l, m, h])
+            .filter(|v| v.is_finite())
+    };
+    let (lo, hi) = values().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+        (a.min(v), b.max(v))
+    });
+    if !lo.is_finite() {
+        return Err(PlotError::at(
+            path,
+            "nothing to plot: no trial ran to its end",
+        ));
+    }
+    let logarithmic = lo > 0.0 && hi / lo > 100.0;
+    let width = 560 * panels.len().max(1) as u32;
+    let root = BitMapBackend::new(path, (width, 520)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| fail(&e))?;
+    let root = root
+        .titled(title, ("sans-serif", 22))
+        .map_err(|e| fail(&e))?;
+    for (panel, area) in panels.iter().zip(root.split_evenly((1, panels.len()))) {
+        let xs = || panel.bands.iter().flat_map(|b| &b.points).map(|p| p.0);
+        let x0 = xs().fold(f64::INFINITY, f64::min);
+        let x1 = xs().fold(f64::NEG_INFINITY, f64::max);
+        let pad = ((x1 - x0) * 0.03).max(0.5);
+        let mut builder = ChartBuilder::on(&area);
+        builder
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(70);
+        let legend = panel.bands.len() <= LEGEND && panel.bands.iter().any(|b| !b.name.is_empty());
+        macro_rules! draw {
+            ($chart:expr) => {{
+                let mut chart = $chart;
+                chart
+                    .configure_mesh()
+                    .x_desc(panel.x_label.as_str())
+                    .y_desc(y_label)
+                    .draw()
+                    .map_err(|e| fail(&e))?;
+                for (i, band) in panel.bands.iter().enumerate() {
+                    let color = Palette99::pick(i).to_rgba();
+                    let mut outline: Vec<(f64, f64)> =
+                        band.points.iter().map(|p| (p.0, p.3)).collect();
+                    outline.extend(band.points.iter().rev().map(|p| (p.0, p.1)));
+                    chart
+                        .draw_series(std::iter::once(Polygon::new(outline, color.mix(0.15))))
+                        .map_err(|e| fail(&e))?;
+                    let series = chart
+                        .draw_series(LineSeries::new(
+                            band.points.iter().map(|p| (p.0, p.2)),
+                            color.stroke_width(2),
+                        ))
+                        .map_err(|e| fail(&e))?;
+                    if legend {
+                        series.label(band.name.as_str()).legend(move |(x, y)| {
+                            PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                        });
+                    }
+                }
+                if legend {
+                    chart
+                        .configure_series_labels()
+                        .background_style(WHITE.mix(0.8))
+                        .border_style(BLACK)
+                        .label_font(("sans-serif", 11))
+                        .draw()
+                        .map_err(|e| fail(&e))?;
+                }
+            }};
+        }
+        let x_range = (x0 - pad)..(x1 + pad);
+        if logarithmic {
+            draw!(
+                builder
+                    .build_cartesian_2d(x_range, (lo * 0.8..hi * 1.25).log_scale())
+                    .map_err(|e| fail(&e))?
+            );
+        } else {
+            let margin = ((hi - lo) * 0.05).max(1e-9);
+            draw!(
+                builder
+                    .build_cartesian_2d(x_range, (lo - margin)..(hi + margin))
+                    .map_err(|e| fail(&e))?
+            );
+        }
+    }
+    root.present().map_err(|e| fail(&e))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
     fn fixed_steps_are_plotted_over_the_sample_number() {
-        let (xs, label) = x_axis(&[0.0, 0.5, 1.0, 1.5]);
+        let (xs, label) = x_axis(&[0.0, 0.5, 1.5], Some(0.5));
         assert_eq!(
             (xs, label.as_str()),
-            (vec![0.0, 1.0, 2.0, 3.0], "sample (Ts = 0.5 s)")
+            (vec![0.0, 1.0, 3.0], "sample (Ts = 0.5 s)")
         );
-        let (xs, label) = x_axis(&[0.0, 1.0, 3.0]);
+        let (xs, label) = x_axis(&[0.0, 1.0, 3.0], None);
         assert_eq!((xs, label.as_str()), (vec![0.0, 1.0, 3.0], "time [s]"));
-        assert_eq!(x_axis(&[2.0]).1, "time [s]");
+    }
+
+    #[test]
+    fn writes_a_png_of_bands() {
+        let path = std::env::temp_dir().join(format!("harness-bands-{}.png", std::process::id()));
+        let mut band = Band::new("b".into());
+        for x in 0..5 {
+            let m = f64::from(x + 1);
+            band.push(f64::from(x), m / 2.0, m, 2.0 * m);
+        }
+        let panel = BandPanel {
+            x_label: "x".into(),
+            bands: vec![band],
+        };
+        plot_bands(&path, "test", "cost", &[panel]).unwrap();
+        let bytes = std::fs::read(&path).unwrap();
+        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+        std::fs::remove_file(&path).unwrap();
     }
 
     #[test]
@@ -138,6 +284,7 @@ mod tests {
             &path,
             "test",
             &times,
+            Some(1.0),
             &[Curve {
                 name: "y",
                 values: &y,

@@ -4,6 +4,7 @@
 //! The format is plain CSV with a header `time,<component>.<variable>,...`
 //! and one row per time point.
 
+use crate::output::{OutputError, OutputFile};
 use std::fmt;
 use std::fs;
 use std::io::Write;
@@ -156,94 +157,119 @@ impl Table {
         self.values.extend_from_slice(values);
     }
 
-    fn to_csv(&self) -> String {
-        let mut s = String::from("time");
-        for c in &self.columns {
-            s.push(',');
-            s.push_str(c);
-        }
-        s.push('\n');
-        for (t, row) in self.times.iter().zip(self.rows()) {
-            s.push_str(&format!("{t}"));
-            for v in row {
-                s.push_str(&format!(",{v}"));
-            }
-            s.push('\n');
-        }
-        s
-    }
-
-    /// Writes the table to `path` atomically: a reader sees the old file or
-    /// the complete new one, never a part.
+    /// Writes the table to `path` as an [`OutputFile`]: a reader sees the
+    /// old file or the complete new one, never a part.
     pub fn write(&self, path: &Path) -> Result<(), TableError> {
-        let error = |message: String| TableError {
-            file: path.to_path_buf(),
+        let error = |e: OutputError| TableError {
+            file: e.path,
             line: None,
-            message,
+            message: e.problem,
         };
-        let partial = path.with_extension("csv.part");
-        let mut file =
-            fs::File::create(&partial).map_err(|e| error(format!("cannot be created: {e}")))?;
-        file.write_all(self.to_csv().as_bytes())
-            .and_then(|()| file.sync_all())
-            .map_err(|e| error(format!("cannot be written: {e}")))?;
-        fs::rename(&partial, path).map_err(|e| error(format!("cannot be put in place: {e}")))
+        let mut csv = CsvWriter::new(OutputFile::create(path).map_err(error)?, &self.columns)
+            .map_err(|e| write_error(path, &e))?;
+        for (t, row) in self.times.iter().zip(self.rows()) {
+            csv.row(*t, row).map_err(|e| write_error(path, &e))?;
+        }
+        csv.finish()
+            .map_err(|e| write_error(path, &e))?
+            .commit()
+            .map_err(error)
     }
 
     /// The first difference from `expected` beyond `atol + rtol |expected|`.
     pub fn first_mismatch(&self, expected: &Table, rtol: f64, atol: f64) -> Option<Mismatch> {
-        if self.columns != expected.columns {
-            let missing: Vec<&String> = expected
+        let mut comparison = Expectation::new(expected.clone(), &self.columns, rtol, atol);
+        for (t, row) in self.times.iter().zip(self.rows()) {
+            comparison.row(*t, row);
+        }
+        comparison.finish()
+    }
+}
+
+/// Compares rows with an expected table as they are produced, keeping
+/// nothing but the first difference: a difference in the columns comes
+/// first, then one in the number of rows, then the first value beyond
+/// `atol + rtol |expected|`.
+pub struct Expectation {
+    expected: Table,
+    rtol: f64,
+    atol: f64,
+    rows: usize,
+    columns: Option<Mismatch>,
+    value: Option<Mismatch>,
+}
+
+impl Expectation {
+    /// A comparison of rows of `columns` with `expected`.
+    pub fn new(expected: Table, columns: &[String], rtol: f64, atol: f64) -> Self {
+        let columns = (columns != expected.columns).then(|| {
+            let missing = expected
                 .columns
                 .iter()
-                .filter(|c| !self.columns.contains(c))
+                .filter(|c| !columns.contains(c))
+                .cloned()
                 .collect();
-            let extra: Vec<&String> = self
-                .columns
+            let extra = columns
                 .iter()
                 .filter(|c| !expected.columns.contains(c))
+                .cloned()
                 .collect();
-            return Some(Mismatch::Columns {
-                missing: missing.into_iter().cloned().collect(),
-                extra: extra.into_iter().cloned().collect(),
+            Mismatch::Columns { missing, extra }
+        });
+        Expectation {
+            expected,
+            rtol,
+            atol,
+            rows: 0,
+            columns,
+            value: None,
+        }
+    }
+
+    /// Compares the next row.
+    pub fn row(&mut self, time: f64, values: &[f64]) {
+        let i = self.rows;
+        self.rows += 1;
+        if self.columns.is_some() || self.value.is_some() || i >= self.expected.times.len() {
+            return;
+        }
+        let (rtol, atol) = (self.rtol, self.atol);
+        let close = |a: f64, b: f64| a == b || (a - b).abs() <= atol + rtol * b.abs();
+        let te = self.expected.times[i];
+        if !close(time, te) {
+            self.value = Some(Mismatch::Value {
+                column: "time".into(),
+                sample: i,
+                time: te,
+                got: time,
+                expected: te,
+            });
+            return;
+        }
+        let expected_row = self.expected.row(i);
+        if let Some(j) = (0..values.len()).find(|&j| !close(values[j], expected_row[j])) {
+            self.value = Some(Mismatch::Value {
+                column: self.expected.columns[j].clone(),
+                sample: i,
+                time: te,
+                got: values[j],
+                expected: expected_row[j],
             });
         }
-        if self.times.len() != expected.times.len() {
+    }
+
+    /// The first difference, once every row has been compared.
+    pub fn finish(self) -> Option<Mismatch> {
+        if self.columns.is_some() {
+            return self.columns;
+        }
+        if self.rows != self.expected.times.len() {
             return Some(Mismatch::Rows {
-                got: self.times.len(),
-                expected: expected.times.len(),
+                got: self.rows,
+                expected: self.expected.times.len(),
             });
         }
-        for (i, ((t, row), (te, expected_row))) in self
-            .times
-            .iter()
-            .zip(self.rows())
-            .zip(expected.times.iter().zip(expected.rows()))
-            .enumerate()
-        {
-            let close = |a: f64, b: f64| a == b || (a - b).abs() <= atol + rtol * b.abs();
-            if !close(*t, *te) {
-                return Some(Mismatch::Value {
-                    column: "time".into(),
-                    sample: i,
-                    time: *te,
-                    got: *t,
-                    expected: *te,
-                });
-            }
-            for (j, (a, b)) in row.iter().zip(expected_row).enumerate() {
-                if !close(*a, *b) {
-                    return Some(Mismatch::Value {
-                        column: self.columns[j].clone(),
-                        sample: i,
-                        time: *te,
-                        got: *a,
-                        expected: *b,
-                    });
-                }
-            }
-        }
-        None
+        self.value
     }
 }
 
@@ -293,6 +319,211 @@ impl fmt::Display for Mismatch {
             ),
         }
     }
+}
+
+fn write_error(path: &Path, e: &std::io::Error) -> TableError {
+    TableError {
+        file: path.to_path_buf(),
+        line: None,
+        message: format!("cannot be written: {e}"),
+    }
+}
+
+/// Writes a table row by row as it is produced: the header `time,<column>,...`,
+/// then one line per row, each number spelled exactly as Rust's `{}`
+/// formatting spells it (shortest round-trip digits, never an exponent).
+pub struct CsvWriter<W: Write> {
+    out: std::io::BufWriter<W>,
+    line: Vec<u8>,
+    width: usize,
+}
+
+impl<W: Write> CsvWriter<W> {
+    /// Writes the header of `columns` to `out`.
+    pub fn new(out: W, columns: &[String]) -> std::io::Result<Self> {
+        let mut out = std::io::BufWriter::with_capacity(1 << 16, out);
+        out.write_all(b"time")?;
+        for c in columns {
+            out.write_all(b",")?;
+            out.write_all(c.as_bytes())?;
+        }
+        out.write_all(b"\n")?;
+        Ok(CsvWriter {
+            out,
+            line: Vec::with_capacity(64 * (columns.len() + 1)),
+            width: columns.len(),
+        })
+    }
+
+    /// Appends the row of `values` (one per column) at `time`.
+    pub fn row(&mut self, time: f64, values: &[f64]) -> std::io::Result<()> {
+        assert_eq!(values.len(), self.width, "one value per column");
+        self.line.clear();
+        push_number(&mut self.line, time);
+        for &v in values {
+            self.line.push(b',');
+            push_number(&mut self.line, v);
+        }
+        self.line.push(b'\n');
+        self.out.write_all(&self.line)
+    }
+
+    /// Flushes the rows and returns the writer.
+    pub fn finish(self) -> std::io::Result<W> {
+        self.out.into_inner().map_err(|e| e.into_error())
+    }
+}
+
+/// Appends `v` as `format!("{v}")` spells it, several times faster: whole
+/// numbers (counters, stamps, flags) directly, others from the shortest
+/// round-trip digits (Ryū), laid out without an exponent as `{}` does.
+pub fn push_number(out: &mut Vec<u8>, v: f64) {
+    if v == v.trunc() && v.abs() < 1e15 {
+        if v == 0.0 && v.is_sign_negative() {
+            out.extend_from_slice(b"-0");
+        } else {
+            out.extend_from_slice(itoa::Buffer::new().format(v as i64).as_bytes());
+        }
+        return;
+    }
+    if !v.is_finite() {
+        out.extend_from_slice(if v.is_nan() {
+            b"NaN"
+        } else if v > 0.0 {
+            b"inf"
+        } else {
+            b"-inf"
+        });
+        return;
+    }
+    let mut buffer = ryu::Buffer::new();
+    let text = buffer.format_finite(v).as_bytes();
+    let (negative, text) = match text.split_first() {
+        Some((b'-', rest)) => (true, rest),
+        _ => (false, text),
+    };
+    // Ryū writes `d.ddd`, `ddd.ddd`, `0.000ddd` or `d.ddde±x`; gather the
+    // significant digits and the power of ten of the first one.
+    let (mantissa, exponent) = match text.iter().position(|&c| c == b'e') {
+        Some(e) => {
+            let x: i32 = std::str::from_utf8(&text[e + 1..])
+                .ok()
+                .and_then(|x| x.parse().ok())
+                .expect("Ryū writes an integer exponent");
+            (&text[..e], x)
+        }
+        None => (text, 0),
+    };
+    let point = mantissa
+        .iter()
+        .position(|&c| c == b'.')
+        .unwrap_or(mantissa.len());
+    let mut digits = [0u8; 32];
+    let mut count = 0;
+    // The power of ten of the digit before the point is point - 1.
+    let mut first_power = point as i32 - 1 + exponent;
+    for &c in mantissa.iter().filter(|&&c| c != b'.') {
+        if count == 0 && c == b'0' {
+            first_power -= 1;
+            continue;
+        }
+        digits[count] = c;
+        count += 1;
+    }
+    while count > 1 && digits[count - 1] == b'0' {
+        count -= 1;
+    }
+    // Where v lies exactly halfway between two shortest candidates, Ryū
+    // takes the even digit and `{}` the larger one.
+    if is_halfway(v.abs(), &digits[..count], first_power - count as i32 + 1) {
+        let mut k = count;
+        loop {
+            if k == 0 {
+                digits.copy_within(0..count, 1);
+                digits[0] = b'1';
+                first_power += 1;
+                count += 1;
+                break;
+            }
+            k -= 1;
+            if digits[k] == b'9' {
+                digits[k] = b'0';
+            } else {
+                digits[k] += 1;
+                break;
+            }
+        }
+        while count > 1 && digits[count - 1] == b'0' {
+            count -= 1;
+        }
+    }
+    let digits = &digits[..count];
+    if negative {
+        out.push(b'-');
+    }
+    // `{}` writes the digits with zeros up to the point, or after `0.`.
+    if first_power < 0 {
+        out.extend_from_slice(b"0.");
+        out.extend(std::iter::repeat_n(b'0', (-first_power - 1) as usize));
+        out.extend_from_slice(digits);
+    } else {
+        let whole = first_power as usize + 1;
+        if whole >= digits.len() {
+            out.extend_from_slice(digits);
+            out.extend(std::iter::repeat_n(b'0', whole - digits.len()));
+        } else {
+            out.extend_from_slice(&digits[..whole]);
+            out.push(b'.');
+            out.extend_from_slice(&digits[whole..]);
+        }
+    }
+}
+
+/// Whether `v` (positive, finite) is exactly `digits·10^last + 5·10^(last-1)`,
+/// the midpoint after the digits: v = m·2^e has that short an exact
+/// decimal expansion only when m·2^e or m·5^-e is a small integer.
+fn is_halfway(v: f64, digits: &[u8], last: i32) -> bool {
+    let bits = v.to_bits();
+    let (mut m, mut e) = (
+        (bits & ((1 << 52) - 1)) as u128,
+        ((bits >> 52) & 0x7ff) as i32,
+    );
+    if e == 0 {
+        e = 1;
+    } else {
+        m |= 1 << 52;
+    }
+    e -= 1075;
+    if m == 0 {
+        return false;
+    }
+    let zeros = m.trailing_zeros();
+    m >>= zeros;
+    e += zeros as i32;
+    // v = n·10^power exactly.
+    let (mut n, mut power) = if e >= 0 {
+        match 2u128.checked_pow(e as u32).and_then(|p| m.checked_mul(p)) {
+            Some(n) => (n, 0),
+            None => return false,
+        }
+    } else {
+        match 5u128
+            .checked_pow((-e) as u32)
+            .and_then(|p| m.checked_mul(p))
+        {
+            Some(n) => (n, e),
+            None => return false,
+        }
+    };
+    while n % 10 == 0 {
+        n /= 10;
+        power += 1;
+    }
+    let mut midpoint: u128 = 0;
+    for &d in digits {
+        midpoint = midpoint * 10 + u128::from(d - b'0');
+    }
+    n == midpoint * 10 + 5 && power == last - 1
 }
 
 /// Numbers as CSV writers spell them, plus `true`/`false`.
@@ -367,10 +598,64 @@ mod tests {
         t.push(1.0, &[1e-300, 7.0]);
         let path = write_temp("out.csv", "old");
         t.write(&path).unwrap();
-        assert!(!path.with_extension("csv.part").exists());
+        assert_eq!(fs::read_dir(path.parent().unwrap()).unwrap().count(), 1);
         let back = Table::read(&path).unwrap();
         assert_eq!(back, t);
         assert_eq!(back.first_mismatch(&t, 0.0, 0.0), None);
+    }
+
+    #[test]
+    fn numbers_are_spelled_as_rust_formats_them() {
+        let mut special = vec![
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            0.1 + 0.2,
+            1e-300,
+            -2.5e-308,
+            5e-324,
+            1e300,
+            f64::MAX,
+            f64::MIN_POSITIVE,
+            1e15,
+            1e16,
+            123456789012345.6,
+            9.999999999999999e14,
+            1e-7,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        // Halfway cases: multiples of 1/4 between 2^50 and 2^51, where
+        // the shortest digits stop one place before the exact value's 5.
+        for k in 0..2000u64 {
+            special.push((1u64 << 50) as f64 + k as f64 * 1.25e11 + 0.25);
+            special.push((1u64 << 50) as f64 + k as f64 * 3.5e10 + 0.75);
+        }
+        special.push(1_308_548_795_726_862.0 + 0.25);
+        // Odd mantissas times small powers of two: short exact expansions.
+        for shift in -12..=12 {
+            for i in 0..500u64 {
+                let m = ((1u64 << 52) + i * 7_919_113 + 1) as f64;
+                special.push(m * 2f64.powi(shift));
+            }
+        }
+        // Random bit patterns cover every exponent; a SplitMix64 stream.
+        let mut x: u64 = 0x9E37_79B9_7F4A_7C15;
+        for _ in 0..200_000 {
+            x = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
+            let mut z = x;
+            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            special.push(f64::from_bits(z ^ (z >> 31)));
+        }
+        let mut out = Vec::new();
+        for v in special {
+            out.clear();
+            push_number(&mut out, v);
+            assert_eq!(std::str::from_utf8(&out).unwrap(), format!("{v}"), "{v:e}");
+        }
     }
 
     #[test]

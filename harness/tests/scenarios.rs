@@ -23,9 +23,9 @@ fn run(name: &str, input: Option<&str>) -> Table {
         input,
         ..RunOptions::default()
     };
-    master::run(&system, &options)
+    master::record(&system, options)
         .unwrap_or_else(|e| panic!("{name}: {e}"))
-        .table
+        .0
 }
 
 fn column<'a>(t: &'a Table, name: &str) -> impl Iterator<Item = f64> + 'a {

@@ -77,6 +77,30 @@ pub struct ScalarVariable {
     /// from causality and variability).
     pub initial: Option<Initial>,
     pub ty: VariableType,
+    /// The type element's `min` and `max` (Real, Integer, Enumeration).
+    pub range: Range,
+}
+
+/// A variable's declared bounds, either of which may be absent.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Range {
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+}
+
+impl Range {
+    /// Whether `x` is within the bounds.
+    pub fn contains(&self, x: f64) -> bool {
+        self.min.is_none_or(|m| x >= m) && self.max.is_none_or(|m| x <= m)
+    }
+}
+
+impl fmt::Display for Range {
+    /// `[min, max]`, an absent bound left empty.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let bound = |b: Option<f64>| b.map_or(String::new(), |b| b.to_string());
+        write!(f, "[{}, {}]", bound(self.min), bound(self.max))
+    }
 }
 
 /// The variable's type element and its `start` attribute.
@@ -469,8 +493,21 @@ fn model_variables(list: &Tag) -> Parsed<Vec<ScalarVariable>> {
             element,
             file: tag.file,
         };
-        let ty = match types.next() {
-            Some(element) => variable_type(&typed(element))?,
+        let (ty, range) = match types.next() {
+            Some(element) => {
+                let t = typed(element);
+                let bounded =
+                    matches!(t.element.local.as_str(), "Real" | "Integer" | "Enumeration");
+                let range = if bounded {
+                    Range {
+                        min: t.real("min")?,
+                        max: t.real("max")?,
+                    }
+                } else {
+                    Range::default()
+                };
+                (variable_type(&t)?, range)
+            }
             None => {
                 return Err(tag.error(
                     None,
@@ -493,7 +530,11 @@ fn model_variables(list: &Tag) -> Parsed<Vec<ScalarVariable>> {
             ));
         }
         lines.insert(variable.name.clone(), tag.element.line);
-        variables.push(ScalarVariable { ty, ..variable });
+        variables.push(ScalarVariable {
+            ty,
+            range,
+            ..variable
+        });
     }
     Ok(variables)
 }
@@ -628,6 +669,7 @@ fn scalar_variable(tag: &Tag) -> Parsed<ScalarVariable> {
         initial: tag.choice("initial", Initial::ALL)?,
         // Replaced by the type element's, which every variable must have.
         ty: VariableType::Real { start: None },
+        range: Range::default(),
     })
 }
 

@@ -36,7 +36,7 @@ mod log;
 
 pub use description::{
     Causality, CoSimulation, DefaultExperiment, Dependencies, DescriptionError, Initial,
-    ModelDescription, NamingConvention, ScalarVariable, Unknown, Variability, VariableType,
+    ModelDescription, NamingConvention, Range, ScalarVariable, Unknown, Variability, VariableType,
 };
 pub use fmi_abi::{Fmi2Error, Fmi2Res, LogStatus};
 pub use instance::{CallError, Failure, Instance, State};
