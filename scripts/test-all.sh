@@ -67,5 +67,10 @@ command -v cargo-fuzz >/dev/null || cargo install --quiet --locked cargo-fuzz
     RUSTC_BOOTSTRAP=1 cargo fuzz run fmi_calls -- -max_total_time="$FUZZ_SECONDS" 2>&1 | tail -n 1
 )
 
+step "Python: the native sweep engine (npc_fmu_native, maturin)"
+# A release build of the extension into the venv; it shares the release
+# profile's dependencies with the FMU step above.
+VIRTUAL_ENV=$VENV "$VENV/bin/maturin" develop --release --quiet -m python/native/Cargo.toml
+
 step "Python: tests"
 NPC_FMU_DIR=$ROOT/out/fmus "$VENV/bin/python" -m pytest python/tests -q -p no:cacheprovider

@@ -13,7 +13,6 @@ At each sample the outputs are read in that dependency order (semantics.md,
 
 from __future__ import annotations
 
-import functools
 import os
 import shutil
 import warnings
@@ -226,26 +225,6 @@ def packet_widths(generator: FmuInstance, compensator: FmuInstance, channel: Fmu
     return widths
 
 
-def _accepts_old_argument_order(run):
-    """Until montecarlo.py moves to the keyword, run_loop(fmu_dir, config, steps,
-    reference) still works, with a DeprecationWarning."""
-
-    @functools.wraps(run)
-    def wrapper(*args, **kwargs):
-        if args and isinstance(args[0], str | os.PathLike):
-            warnings.warn(
-                "run_loop(fmu_dir, config, ...) is deprecated: use "
-                "run_loop(config, steps, reference, fmu_dir=...)",
-                DeprecationWarning,
-                stacklevel=2,
-            )
-            kwargs["fmu_dir"], *args = args
-        return run(*args, **kwargs)
-
-    return wrapper
-
-
-@_accepts_old_argument_order
 def run_loop(
     config: LoopConfig,
     steps: int,
@@ -289,7 +268,7 @@ def run_loop(
         paths["ArxPlant"] = Path(plant_fmu)
     message = constant_reference_warning(config, steps, reference)
     if message:
-        warnings.warn(message, ConstantReferenceWarning, stacklevel=3)
+        warnings.warn(message, ConstantReferenceWarning, stacklevel=2)
     r_of = reference_function(reference)
     Ts = config.Ts
     result = np.zeros(steps, RESULT_DTYPE)

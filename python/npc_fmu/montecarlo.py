@@ -1,151 +1,219 @@
-"""Monte-Carlo study of Example 1's tracking cost over random network delays,
-each task one closed loop through the FMUs, on dask.distributed.
+"""Monte-Carlo study of networked predictive control on the harness's sweep
+engine (the native extension npc_fmu_native), through Dask.
 
-The cost of one run of `steps` samples with the unit step r at sample 50 is
+The question: how does the tracking cost of Example 1's loop grow with the
+delay bound (within and beyond the horizon N = 25), with packet loss and with
+model error, and what does the compensation buy over plain networked control?
+Each trial runs Example 1 (the DC motor, N = f = 25, preview 26, 200 samples,
+unit step at sample 50) with plant noise, delays uniform on 0..K in both
+channels, both channels losing packets with probability p, the plant's gain
+(its B coefficients) m times the generator's model, and the compensator on
+(NPC) or off (the newest packet's first control whatever its age: plain
+networked control). Its cost is sse = Σ_t (y(t) - r(t))^2. Every trial's
+seed gives the plant and both channels their own seeds (harness sweep's
+derivation, docs/sweep.md), so cells differing in one parameter see the same
+noise and delays: their differences are paired.
 
-    J = Σ_{t=0}^{steps-1} (r(t) - y(t))^2.
+Command line (a LocalCluster of processes by default, or any scheduler):
 
-A task fixes the delay bound K (both channels uniform on 0..K samples), the
-drop probability p (both channels), a model-error factor m (the plant's
-coefficients but a0 are m times the generator's model; 1 is Example 1 itself)
-and a seed (forward channel seed 2·seed, backward 2·seed + 1). The generator is
-Example 1's design for delays up to N = f = 25.
+    python -m npc_fmu.montecarlo --out out/study                # the default study
+    python -m npc_fmu.montecarlo --out out/study --scheduler tcp://host:8786
+    python -m npc_fmu.montecarlo --out out/small --seeds 20 --bounds 0,25,40
 
-Command line (LocalCluster of processes by default, or any scheduler):
-
-    python -m npc_fmu.montecarlo --workers 2
-    python -m npc_fmu.montecarlo --scheduler tcp://host:8786
-    python -m npc_fmu.montecarlo --compare-workers 1,2   # same tasks: wall times, speed-up
-
-From a notebook:
-
-    from npc_fmu.montecarlo import connect, make_tasks, run_study, summarise, format_summary
-    tasks = make_tasks(bounds=(0, 25, 40), drops=(0.0, 0.2), mismatches=(1.0,), seeds=range(20))
-    with connect(workers=2) as client:
-        results = run_study(client, "out/fmus", tasks)
-    print(format_summary(summarise(tasks, results)))
-
-The FMUs travel to the workers as bytes (scattered once), so workers on other
-machines need no shared file system, only this package and fmpy installed.
+The results are checkpointed in the --out folder, one Parquet file per chunk
+of trials; a rerun with the same arguments skips the chunks that are there.
 """
 
 from __future__ import annotations
 
 import argparse
-import atexit
-import hashlib
-import importlib
-import itertools
+import json
 import os
-import shutil
+import sys
 import tempfile
 import time
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
-from dataclasses import dataclass, replace
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
-from typing import NamedTuple
 
 import numpy as np
 
-from .config import ChannelConfig, LoopConfig, example1, mismatched, step_reference
-from .loop import FMU_NAMES, run_loop
+from .config import LoopConfig, example1, step_reference
+from .system import SystemBundle
 
-MODULE = "npc_fmu.montecarlo"
-DEFAULT_FMU_DIR = Path(__file__).resolve().parents[2] / "out" / "fmus"
 STEPS = 200
-REFERENCE = step_reference(50)
+STEP_AT = 50
+CHUNK = 1000
+OK = "ok"
 
 
 @dataclass(frozen=True)
-class Task:
-    """One closed loop: delays uniform on 0..delay_bound and losses with
-    drop_probability in both channels, model-error factor `mismatch`, `seed`."""
+class StudySpec:
+    """The grid: delay bounds K (both channels uniform on 0..K), drop
+    probabilities p (both channels), plant gains m (model error: the plant's
+    B is m times the generator's), the compensator on and off, `seeds`
+    trials per cell, plant noise of standard deviation `noise_std`."""
 
-    delay_bound: int
-    drop_probability: float
-    mismatch: float
-    seed: int
+    bounds: tuple[int, ...] = (0, 1, 2, 5, 10, 15, 20, 25, 30, 35, 40)
+    drops: tuple[float, ...] = (0.0, 0.1, 0.2, 0.3)
+    gains: tuple[float, ...] = (0.9, 1.0, 1.1)
+    compensate: tuple[bool, ...] = (True, False)
+    seeds: int = 400
+    noise_std: float = 0.02
+    steps: int = STEPS
+
+    def validate(self) -> None:
+        """ValueError naming the first bad field."""
+        checks = [
+            ("bounds", self.bounds, lambda k: isinstance(k, int) and k >= 0),
+            ("drops", self.drops, lambda p: 0.0 <= p <= 1.0),
+            ("gains", self.gains, lambda m: m > 0.0),
+            ("compensate", self.compensate, lambda c: isinstance(c, bool)),
+        ]
+        for name, values, ok in checks:
+            if not values:
+                raise ValueError(f"{name}: no values")
+            bad = [v for v in values if not ok(v)]
+            if bad:
+                raise ValueError(f"{name}: {bad} out of range")
+        if self.seeds < 1 or self.steps < 2 or self.noise_std < 0:
+            raise ValueError(f"seeds ({self.seeds}) >= 1, steps ({self.steps}) >= 2 and "
+                             f"noise_std ({self.noise_std}) >= 0 are required")
+
+    def base(self) -> LoopConfig:
+        """Example 1 with the study's plant noise."""
+        return example1("random").with_(plant_noise_std=self.noise_std)
+
+    def vary(self) -> list[str]:
+        """The grid as `harness sweep --vary` arguments, outermost first."""
+        b0, b1 = self.base().plant.B
+        gains = ",".join(f"{m * b0!r}:{m * b1!r}" for m in self.gains)
+        return [
+            f"plant.B[0],plant.B[1]={gains}",
+            "comp.compensate=" + ",".join(str(c).lower() for c in self.compensate),
+            "fwd.delayMax,bwd.delayMax=" + ",".join(map(str, self.bounds)),
+            "fwd.dropProbability,bwd.dropProbability=" + ",".join(map(repr, self.drops)),
+        ]
+
+    def error(self) -> str:
+        """e = y(t) - r(t): the generator's input gen.r is r(t + preview)."""
+        return f"plant.y:gen.r@{self.base().generator.preview}"
+
+    def cell_values(self) -> list[dict]:
+        """Per grid cell (in trial order), its gain, compensate, K and p."""
+        return [dict(gain=m, compensate=c, bound=k, drop=p)
+                for m in self.gains for c in self.compensate for k in self.bounds for p in self.drops]
 
 
-class TaskResult(NamedTuple):
-    cost: float  # J = Σ (r - y)^2
-    starved: int  # samples at which the compensator had no prediction (fallback)
+# ------------------------------------------------------------------ the engine on a worker
+
+_STUDIES: dict[tuple, object] = {}  # (digest, arguments) -> npc_fmu_native.Study in this process
+_FILES: dict[str, tuple[Path, Path]] = {}  # digest -> the bundle's files in this process
 
 
-def make_tasks(
-    bounds: Iterable[int], drops: Iterable[float], mismatches: Iterable[float], seeds: Iterable[int]
-) -> list[Task]:
-    """Every combination, seeds innermost."""
-    combinations = itertools.product(bounds, drops, mismatches, seeds)
-    return [Task(*combination) for combination in combinations]
+def _local_study(bundle: SystemBundle, seeds: str, vary: tuple[str, ...], error: str):
+    """The study of `bundle` in this process: its files written and the
+    system opened once per process."""
+    import npc_fmu_native
+
+    key = (bundle.digest, seeds, vary, error)
+    if key not in _STUDIES:
+        if bundle.digest not in _FILES:
+            folder = Path(tempfile.mkdtemp(prefix="npc-study-"))
+            _FILES[bundle.digest] = bundle.write(folder)
+        ssp, csv = _FILES[bundle.digest]
+        _STUDIES[key] = npc_fmu_native.Study(str(ssp), error=error, seeds=seeds,
+                                             vary=list(vary), input=str(csv))
+    return _STUDIES[key]
 
 
-def task_config(task: Task) -> LoopConfig:
-    """Example 1's loop (N = f = 25, preview 26) with the task's channels and plant."""
-    def channel(seed: int) -> ChannelConfig:
-        return ChannelConfig(0, task.delay_bound, task.drop_probability, seed)
-
-    forward, backward = channel(2 * task.seed), channel(2 * task.seed + 1)
-    config = replace(example1("random"), forward=forward, backward=backward)
-    return mismatched(config, task.mismatch)
+def run_chunk(bundle: SystemBundle, seeds: str, vary: tuple[str, ...], error: str,
+              first: int, count: int) -> dict:
+    """Trials first..first+count-1 (the unit of work sent to a worker)."""
+    return _local_study(bundle, seeds, vary, error).run(first, count, threads=1)
 
 
-def evaluate(result: np.ndarray) -> TaskResult:
-    """J and the starved samples of one run (RESULT_DTYPE rows)."""
-    return TaskResult(float(np.sum((result["r"] - result["y"]) ** 2)), int(result["starved"].sum()))
+# ------------------------------------------------------------------ the study
 
 
-# ------------------------------------------------------------------ FMUs on the workers
+@dataclass
+class Study:
+    """A study ready to submit: the spec, the system as bytes, the sweep's
+    arguments, checked by opening it here."""
 
-_LOCAL_COPIES: dict[str, Path] = {}  # FmuBundle.digest -> where this process wrote it
+    spec: StudySpec
+    bundle: SystemBundle
+    seeds: str
+    vary: tuple[str, ...]
+    error: str
+    trials: int = field(init=False)
+    columns: list = field(init=False)
 
-
-@dataclass(frozen=True)
-class FmuBundle:
-    """The four FMU files' contents, identified by their SHA-256."""
-
-    digest: str
-    files: dict[str, bytes]
+    def __post_init__(self):
+        study = _local_study(self.bundle, self.seeds, self.vary, self.error)
+        self.trials = study.trials
+        self.columns = study.columns
 
     @classmethod
-    def read(cls, fmu_dir: str | Path) -> FmuBundle:
-        paths = {name: Path(fmu_dir) / f"{name}.fmu" for name in FMU_NAMES}
-        missing = [str(path) for path in paths.values() if not path.is_file()]
-        if missing:
-            raise FileNotFoundError(f"missing FMUs: {', '.join(missing)}")
-        files = {name: path.read_bytes() for name, path in paths.items()}
-        digest = hashlib.sha256()
-        for name in FMU_NAMES:
-            digest.update(name.encode() + b"\0" + files[name])
-        return cls(digest.hexdigest(), files)
+    def of(cls, spec: StudySpec, fmu_dir: str | Path | None = None) -> Study:
+        """Checks the spec and opens its system (ValueError or
+        FileNotFoundError before anything runs)."""
+        spec.validate()
+        bundle = SystemBundle.of(spec.base(), spec.steps, step_reference(STEP_AT), fmu_dir)
+        return cls(spec, bundle, f"0..{spec.seeds - 1}", tuple(spec.vary()), spec.error())
 
-    def local_dir(self) -> Path:
-        """A directory with the FMUs in this process, written on first use and
-        removed when the process exits."""
-        directory = _LOCAL_COPIES.get(self.digest)
-        if directory is None:
-            directory = Path(tempfile.mkdtemp(prefix="npc-fmus-"))
-            atexit.register(shutil.rmtree, directory, ignore_errors=True)
-            for name, data in self.files.items():
-                (directory / f"{name}.fmu").write_bytes(data)
-            _LOCAL_COPIES[self.digest] = directory
-        return directory
+    def chunks(self, size: int) -> list[tuple[int, int]]:
+        if size < 1:
+            raise ValueError(f"chunk size {size}: at least 1")
+        return [(first, min(size, self.trials - first)) for first in range(0, self.trials, size)]
+
+    def manifest(self, chunk: int) -> dict:
+        return {"spec": asdict(self.spec), "system": self.bundle.digest, "seeds": self.seeds,
+                "vary": list(self.vary), "error": self.error, "trials": self.trials, "chunk": chunk}
 
 
-def run_task(bundle: FmuBundle, task: Task, steps: int = STEPS) -> TaskResult:
-    """One closed loop through the FMUs (the unit of work sent to a worker)."""
-    return evaluate(run_loop(bundle.local_dir(), task_config(task), steps, REFERENCE))
+def _chunk_path(folder: Path, first: int, count: int) -> Path:
+    return folder / f"trials-{first:010d}-{first + count - 1:010d}.parquet"
 
 
-# ------------------------------------------------------------------ dask
+def _write_parquet(path: Path, columns: dict) -> None:
+    """Columns to `path`, through a new temporary file renamed when complete."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    table = pa.table({name: pa.array(values) for name, values in columns.items()})
+    handle, temporary = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    os.close(handle)
+    try:
+        pq.write_table(table, temporary)
+        os.replace(temporary, path)
+    except BaseException:
+        Path(temporary).unlink(missing_ok=True)
+        raise
+
+
+def prepare_folder(study: Study, folder: str | Path, chunk: int) -> Path:
+    """The checkpoint folder, created or checked to hold this study."""
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    manifest = folder / "study.json"
+    wanted = json.loads(json.dumps(study.manifest(chunk)))  # tuples as JSON gives them back
+    if manifest.exists():
+        found = json.loads(manifest.read_text())
+        if found != wanted:
+            differing = sorted(k for k in wanted if found.get(k) != wanted[k])
+            raise ValueError(f"{folder} holds another study (its {', '.join(differing)} "
+                             "differ): give another --out, or the same arguments")
+    else:
+        manifest.write_text(json.dumps(wanted, indent=1) + "\n")
+    return folder
 
 
 @contextmanager
 def connect(workers: int = 2, scheduler: str | None = None) -> Iterator:
     """A dask Client: of the scheduler at `scheduler` (e.g. tcp://host:8786) if
-    given, else of a LocalCluster of `workers` single-threaded processes (each
-    loop holds the GIL, so processes, not threads, run loops in parallel)."""
+    given, else of a LocalCluster of `workers` single-threaded processes."""
     from dask.distributed import Client, LocalCluster
 
     if scheduler is not None:
@@ -154,180 +222,235 @@ def connect(workers: int = 2, scheduler: str | None = None) -> Iterator:
         return
     if workers < 1:
         raise ValueError(f"workers = {workers}: a LocalCluster needs at least 1 worker")
-    cluster = LocalCluster(
-        n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
-    )
+    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                           dashboard_address=None)
     with cluster, Client(cluster) as client:
         yield client
 
 
-def run_study(
-    client, fmu_dir: str | Path, tasks: Sequence[Task], steps: int = STEPS
-) -> list[TaskResult]:
-    """Every task on the client's workers; results in task order."""
-    bundle = client.scatter(FmuBundle.read(fmu_dir), broadcast=True, hash=False)
-    futures = [client.submit(run_task, bundle, task, steps, pure=False) for task in tasks]
-    return client.gather(futures)
+def run_study(client, study: Study, folder: str | Path, chunk: int = CHUNK,
+              progress: bool = True) -> dict:
+    """Every chunk not yet in `folder` on the client's workers, each written
+    to `folder` as it finishes; then all the results, in trial order."""
+    folder = prepare_folder(study, folder, chunk)
+    todo = [(f, n) for f, n in study.chunks(chunk) if not _chunk_path(folder, f, n).exists()]
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=study.trials, unit="trial", initial=study.trials - sum(n for _, n in todo),
+                   disable=not sys.stderr.isatty())
+    if todo:
+        from dask.distributed import as_completed
+
+        bundle = client.scatter(study.bundle, broadcast=True, hash=False)
+        futures = {}
+        for first, count in todo:
+            future = client.submit(run_chunk, bundle, study.seeds, study.vary, study.error,
+                                   first, count, pure=False)
+            futures[future] = (first, count)
+        for future in as_completed(futures):
+            first, count = futures[future]
+            _write_parquet(_chunk_path(folder, first, count), future.result())
+            if bar is not None:
+                bar.update(count)
+    if bar is not None:
+        bar.close()
+    return load_results(study, folder, chunk)
 
 
-# ------------------------------------------------------------------ summary
+def load_results(study: Study, folder: str | Path, chunk: int = CHUNK) -> dict:
+    """The checkpointed results of `study` in `folder`: column -> array, in trial order."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    paths = [_chunk_path(Path(folder), f, n) for f, n in study.chunks(chunk)]
+    missing = [p.name for p in paths if not p.exists()]
+    if missing:
+        raise FileNotFoundError(f"{folder}: {len(missing)} chunk(s) not done, e.g. {missing[0]}")
+    table = pa.concat_tables([pq.read_table(p) for p in paths])
+    return {name: table.column(name).to_numpy(zero_copy_only=False) for name in table.column_names}
+
+
+# ------------------------------------------------------------------ what the results say
+
+
+def trial_config(spec: StudySpec, results: dict, i: int) -> LoopConfig:
+    """The loop of trial `i` as a LoopConfig (for the fmpy master), from the
+    parameter values its row names."""
+    value = lambda name: results[name][i].item()  # noqa: E731
+    return spec.base().with_(
+        plant_B=(value("plant.B[0]"), value("plant.B[1]")),
+        plant_seed=value("plant.seed"),
+        compensator_compensate=bool(value("comp.compensate")),
+        forward_delay_max=value("fwd.delayMax"), backward_delay_max=value("bwd.delayMax"),
+        forward_drop_probability=value("fwd.dropProbability"),
+        backward_drop_probability=value("bwd.dropProbability"),
+        forward_seed=value("fwd.seed"), backward_seed=value("bwd.seed"),
+    )
+
+
+
+def failures(results: dict, limit: int = 10) -> list[str]:
+    """The failed trials: their parameters and the FMU's message."""
+    failed = np.flatnonzero(results["status"] != OK)
+    skip = {"trial", "seed", "sse", "iae", "max_abs", "status"}
+    names = [n for n in results if n not in skip and "." in n and not n.endswith(
+        ("starved", "sent", "delivered", "dropped", "superseded"))]
+    lines = []
+    for i in failed[:limit]:
+        values = ", ".join(f"{n}={results[n][i]}" for n in names)
+        lines.append(f"trial {results['trial'][i]} (seed {results['seed'][i]}; {values}): "
+                     f"{results['status'][i]}")
+    if failed.size > limit:
+        lines.append(f"... and {failed.size - limit} more")
+    return lines
 
 
 @dataclass(frozen=True)
-class Group:
-    """Statistics of J over the seeds of one (mismatch, delay bound, drop) cell."""
+class Cell:
+    """Statistics of sse over one cell's trials that ran to the end
+    (quantiles linear between order statistics, std of the population)."""
 
-    mismatch: float
-    delay_bound: int
-    drop_probability: float
-    tasks: int
+    gain: float
+    compensate: bool
+    bound: int
+    drop: float
+    trials: int
+    failed: int
     mean: float
-    std: float  # population standard deviation over the seeds
-    min: float
-    max: float
-    starved: float  # mean starved samples per run
+    std: float
+    q05: float
+    q50: float
+    q95: float
+    starved: float  # mean starved samples per trial
 
 
-def summarise(tasks: Sequence[Task], results: Sequence[TaskResult]) -> list[Group]:
-    """One Group per (mismatch, delay bound, drop), sorted by them."""
-    if len(tasks) != len(results):
-        raise ValueError(f"{len(tasks)} tasks but {len(results)} results")
-    cells: dict[tuple, list[TaskResult]] = {}
-    for task, result in zip(tasks, results, strict=True):
-        cell = (task.mismatch, task.delay_bound, task.drop_probability)
-        cells.setdefault(cell, []).append(result)
-    groups = []
-    for (mismatch, bound, drop), members in sorted(cells.items()):
-        cost = np.array([member.cost for member in members])
-        starved = np.array([member.starved for member in members])
-        groups.append(Group(mismatch, bound, drop, cost.size, float(cost.mean()), float(cost.std()),
-                            float(cost.min()), float(cost.max()), float(starved.mean())))
-    return groups
+def summarise(spec: StudySpec, results: dict) -> list[Cell]:
+    """One Cell per grid cell, in trial order."""
+    cells = []
+    seeds = spec.seeds
+    for c, values in enumerate(spec.cell_values()):
+        rows = slice(c * seeds, (c + 1) * seeds)
+        ok = results["status"][rows] == OK
+        sse = results["sse"][rows][ok]
+        q05, q50, q95 = np.quantile(sse, [0.05, 0.5, 0.95]) if sse.size else (np.nan,) * 3
+        starved = results["comp.starved"][rows][ok]
+        cells.append(Cell(**values, trials=seeds, failed=int((~ok).sum()),
+                          mean=float(sse.mean()) if sse.size else np.nan,
+                          std=float(sse.std()) if sse.size else np.nan,
+                          q05=float(q05), q50=float(q50), q95=float(q95),
+                          starved=float(starved.mean()) if starved.size else np.nan))
+    return cells
 
 
-def format_summary(groups: Sequence[Group]) -> str:
-    """A Markdown table of the groups."""
-    lines = [
-        "| model error m | delay bound K | drop p | runs "
-        "| mean J | std J | min J | max J | starved samples |",
-        "|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
-    ]
-    for g in groups:
-        lines.append(
-            f"| {g.mismatch:g} | {g.delay_bound} | {g.drop_probability:g} | {g.tasks} "
-            f"| {g.mean:.6f} | {g.std:.2e} | {g.min:.6f} | {g.max:.6f} | {g.starved:.1f} |"
-        )
+def format_summary(cells: Sequence[Cell]) -> str:
+    """A Markdown table of the cells."""
+    lines = ["| gain m | NPC | K | p | trials | failed | mean sse | std | q05 | q50 | q95 | starved |",
+             "|---:|:---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    for c in cells:
+        lines.append(f"| {c.gain:g} | {'on' if c.compensate else 'off'} | {c.bound} | {c.drop:g} "
+                     f"| {c.trials} | {c.failed} | {c.mean:.6f} | {c.std:.4f} | {c.q05:.4f} "
+                     f"| {c.q50:.4f} | {c.q95:.4f} | {c.starved:.2f} |")
     return "\n".join(lines) + "\n"
 
 
-# ------------------------------------------------------------------ speed-up
+def cell(cells: Sequence[Cell], **values) -> Cell:
+    """The cell with these values."""
+    (found,) = [c for c in cells if all(getattr(c, k) == v for k, v in values.items())]
+    return found
 
 
-class Timing(NamedTuple):
-    workers: int | None  # None: in this process, without dask
-    start: float | None  # seconds to start the cluster and import this module on every worker
-    study: float  # wall seconds from reading the FMUs to the last result
-    cpu: float  # CPU seconds the running processes (this one, or the workers) spent meanwhile
+def figure(spec: StudySpec, cells: Sequence[Cell], path: str | Path, N: int = 25):
+    """Median sse with its 5-95 % band against K, NPC and the baseline, one
+    panel per (gain, drop)."""
+    import matplotlib
 
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
 
-def _cpu_seconds(client) -> float:
-    """Total CPU time of the client's worker processes so far."""
-    return sum(client.run(time.process_time).values())
-
-
-def compare_workers(
-    fmu_dir: str | Path, tasks: Sequence[Task], counts: Sequence[int], steps: int = STEPS
-) -> tuple[list[TaskResult], list[Timing]]:
-    """The same tasks in this process without dask, then on a LocalCluster of
-    each worker count; every run must give the same results bit for bit."""
-    begin, cpu = time.perf_counter(), time.process_time()
-    bundle = FmuBundle.read(fmu_dir)
-    serial = [run_task(bundle, task, steps) for task in tasks]
-    timings = [Timing(None, None, time.perf_counter() - begin, time.process_time() - cpu)]
-    for count in counts:
-        begin = time.perf_counter()
-        with connect(workers=count) as client:
-            client.run(importlib.import_module, MODULE)
-            started, cpu = time.perf_counter(), _cpu_seconds(client)
-            results = run_study(client, fmu_dir, tasks, steps)
-            finished, cpu = time.perf_counter(), _cpu_seconds(client) - cpu
-        if results != serial:
-            raise RuntimeError(
-                f"LocalCluster of {count} worker(s): results differ from the serial run's"
-            )
-        timings.append(Timing(count, started - begin, finished - started, cpu))
-    return serial, timings
-
-
-def format_timings(timings: Sequence[Timing], tasks: int) -> str:
-    """A Markdown table: start-up, study wall time, per task, speed-up over 1
-    worker, and the cores the run got (its CPU time over its wall time): below
-    the worker count when other processes compete for the cores."""
-    one = next((t.study for t in timings if t.workers == 1), None)
-    lines = [
-        "| run | start-up [s] | study wall time [s] | per task [ms] | speed-up vs 1 worker "
-        "| CPU time [s] | cores used |",
-        "|---|---:|---:|---:|---:|---:|---:|",
-    ]
-    for t in timings:
-        label = f"LocalCluster, {t.workers} worker(s)" if t.workers else "this process, no dask"
-        start = "-" if t.start is None else f"{t.start:.2f}"
-        speedup = "-" if one is None else f"{one / t.study:.2f}"
-        per_task = 1000 * t.study / tasks
-        lines.append(f"| {label} | {start} | {t.study:.2f} | {per_task:.0f} | {speedup} "
-                     f"| {t.cpu:.2f} | {t.cpu / t.study:.2f} |")
-    return "\n".join(lines) + "\n"
+    rows, columns = len(spec.gains), len(spec.drops)
+    fig, axes = plt.subplots(rows, columns, figsize=(3.2 * columns, 2.6 * rows), sharex=True,
+                             sharey="row", squeeze=False)
+    for i, m in enumerate(spec.gains):
+        for j, p in enumerate(spec.drops):
+            ax = axes[i][j]
+            for compensate, color, label in ((True, "C0", "NPC"), (False, "C3", "baseline")):
+                if compensate not in spec.compensate:
+                    continue
+                line = [cell(cells, gain=m, compensate=compensate, bound=k, drop=p) for k in spec.bounds]
+                ax.fill_between(spec.bounds, [c.q05 for c in line], [c.q95 for c in line],
+                                color=color, alpha=0.2, linewidth=0)
+                ax.plot(spec.bounds, [c.q50 for c in line], color=color, label=label)
+            ax.axvline(N, color="grey", linestyle=":", linewidth=1)
+            ax.set_title(f"gain {m:g}×, drops {p:g}", fontsize=9)
+            if i == rows - 1:
+                ax.set_xlabel("delay bound K [samples]")
+            if j == 0:
+                ax.set_ylabel("sse")
+    axes[0][0].legend(fontsize=8)
+    fig.suptitle(f"Example 1, noise σ = {spec.noise_std:g}: median sse and 5-95 % band "
+                 f"over {spec.seeds} seeds (dotted: N = {N})", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
 
 
 # ------------------------------------------------------------------ command line
 
 
 def _numbers(kind):
-    return lambda text: [kind(item) for item in text.split(",") if item]
+    return lambda text: tuple(kind(item) for item in text.split(",") if item)
 
 
-def main(argv: Sequence[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(
-        prog="python -m npc_fmu.montecarlo", description=__doc__.split("\n\n")[0]
-    )
-    parser.add_argument(
-        "--fmu-dir", type=Path, default=Path(os.environ.get("NPC_FMU_DIR", DEFAULT_FMU_DIR)),
-        help="directory of the four FMUs (default: $NPC_FMU_DIR, else <repo>/out/fmus)",
-    )
-    parser.add_argument("--bounds", type=_numbers(int), default=[0, 10, 25, 40],
-                        help="delay bounds K, comma-separated (default 0,10,25,40)")
-    parser.add_argument("--drops", type=_numbers(float), default=[0.0, 0.3],
-                        help="drop probabilities, comma-separated (default 0,0.3)")
-    parser.add_argument("--mismatch", type=_numbers(float), default=[1.0],
-                        help="model-error factors m, comma-separated (default 1: Example 1)")
-    parser.add_argument("--seeds", type=int, default=10,
-                        help="seeds 0..SEEDS-1 per cell (default 10)")
-    parser.add_argument("--steps", type=int, default=STEPS,
-                        help=f"samples per run (default {STEPS})")
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m npc_fmu.montecarlo",
+                                     description=__doc__.split("\n\n")[0])
+    default = StudySpec()
+    parser.add_argument("--out", type=Path, required=True,
+                        help="folder for the checkpointed results (Parquet per chunk)")
+    parser.add_argument("--fmu-dir", type=Path, default=None,
+                        help="folder of the four FMUs (default: $NPC_FMU_DIR, else <repo>/out/fmus)")
+    parser.add_argument("--bounds", type=_numbers(int), default=default.bounds)
+    parser.add_argument("--drops", type=_numbers(float), default=default.drops)
+    parser.add_argument("--gains", type=_numbers(float), default=default.gains,
+                        help="plant gain / model gain (model error)")
+    parser.add_argument("--seeds", type=int, default=default.seeds, help="trials per cell")
+    parser.add_argument("--noise", type=float, default=default.noise_std)
+    parser.add_argument("--chunk-size", type=int, default=CHUNK, help="trials per task")
+    parser.add_argument("--plot", type=Path, help="PNG of the study")
     where = parser.add_mutually_exclusive_group()
-    where.add_argument("--workers", type=int, default=2,
-                       help="LocalCluster worker processes (default 2)")
-    where.add_argument("--scheduler",
-                       help="address of a running dask scheduler, e.g. tcp://host:8786")
-    where.add_argument("--compare-workers", type=_numbers(int), metavar="COUNTS",
-                       help="run the tasks serially and on LocalClusters of these sizes "
-                            "(e.g. 1,2); print wall times and speed-up")
+    where.add_argument("--workers", type=int, default=2, help="LocalCluster worker processes")
+    where.add_argument("--scheduler", help="address of a running dask scheduler, tcp://host:port")
     args = parser.parse_args(argv)
-    if args.seeds < 1 or args.steps < 1:
-        parser.error(f"--seeds ({args.seeds}) and --steps ({args.steps}) must be at least 1")
-    tasks = make_tasks(args.bounds, args.drops, args.mismatch, range(args.seeds))
-    print(f"{len(tasks)} tasks of {args.steps} samples: K in {args.bounds}, p in {args.drops}, "
-          f"m in {args.mismatch}, seeds 0..{args.seeds - 1}")
-    if args.compare_workers:
-        results, timings = compare_workers(args.fmu_dir, tasks, args.compare_workers, args.steps)
-        print(format_timings(timings, len(tasks)))
-    else:
-        with connect(args.workers, args.scheduler) as client:
-            results = run_study(client, args.fmu_dir, tasks, args.steps)
-    print(format_summary(summarise(tasks, results)), end="")
+    spec = replace(default, bounds=args.bounds, drops=args.drops, gains=args.gains,
+                   seeds=args.seeds, noise_std=args.noise)
+    try:
+        study = Study.of(spec, args.fmu_dir)
+        study.chunks(args.chunk_size)
+        prepare_folder(study, args.out, args.chunk_size)
+    except (ValueError, FileNotFoundError) as e:
+        parser.error(str(e))
+    print(f"{study.trials} trials of {spec.steps} samples in chunks of {args.chunk_size}")
+    started = time.perf_counter()
+    with connect(args.workers, args.scheduler) as client:
+        results = run_study(client, study, args.out, args.chunk_size)
+    wall = time.perf_counter() - started
+    cells = summarise(spec, results)
+    print(format_summary(cells), end="")
+    print(f"{study.trials} trials in {wall:.1f} s ({study.trials / wall:.0f} trials/s)")
+    if args.plot:
+        figure(spec, cells, args.plot)
+    failed = failures(results)
+    if failed:
+        print("failed trials:\n" + "\n".join(failed), file=sys.stderr)
+        return 1
+    return 0
 
 
 if __name__ == "__main__":
     # Call the importable module's main: the functions sent to the workers must be
-    # pickled as npc_fmu.montecarlo.run_task, which workers can import, not __main__'s.
-    importlib.import_module(MODULE).main()
+    # pickled as npc_fmu.montecarlo.run_chunk, which workers can import.
+    import importlib
+
+    sys.exit(importlib.import_module("npc_fmu.montecarlo").main())

@@ -1,72 +1,236 @@
-"""npc_fmu.montecarlo: a handful of tasks on a one-worker LocalCluster against
-the numpy reference loop."""
+"""npc_fmu.montecarlo on the native sweep engine: against the fmpy master,
+across worker counts and chunk sizes, on a real dask scheduler, with bad
+arguments and failing trials, and what the default study must show."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
 
-from npc_fmu.config import example1, step_reference
-from npc_fmu.montecarlo import (
-    FmuBundle,
-    Task,
-    TaskResult,
+npc_fmu_native = pytest.importorskip(
+    "npc_fmu_native", reason="the native extension: maturin develop -m python/native/Cargo.toml")
+
+from npc_fmu.config import step_reference  # noqa: E402
+from npc_fmu.loop import run_loop  # noqa: E402
+from npc_fmu.montecarlo import (  # noqa: E402
+    STEP_AT,
+    Study,
+    StudySpec,
+    cell,
     connect,
-    make_tasks,
+    failures,
     run_study,
     summarise,
-    task_config,
+    trial_config,
 )
-from npc_fmu.reference import simulate_loop
 
-STEPS = 120
-# delays within and beyond N = 25, drops, exact and wrong models
-TASKS = [Task(10, 0.0, 1.0, 0), Task(25, 0.2, 1.1, 1), Task(40, 0.3, 1.0, 2), Task(5, 0.1, 0.9, 3)]
+SMALL = StudySpec(bounds=(0, 10, 40), drops=(0.0, 0.3), gains=(0.9, 1.0), seeds=3, steps=120)
 
 
-def test_study_on_a_local_cluster_matches_the_reference_loop(fmu_dir):
-    with connect(workers=1) as local:
-        assert len(local.scheduler_info()["workers"]) == 1
-        # the same cluster reached by its address, as --scheduler does
-        with connect(scheduler=local.scheduler.address) as client:
-            results = run_study(client, fmu_dir, TASKS, STEPS)
-    for task, result in zip(TASKS, results, strict=True):
-        expected = simulate_loop(task_config(task), STEPS, step_reference(50))
-        cost = float(np.sum((expected["r"] - expected["y"]) ** 2))
-        assert result.cost == pytest.approx(cost, rel=1e-9), task
-        assert result.starved == expected["starved"].sum(), task
-    assert len({round(result.cost, 6) for result in results}) > 1  # the tasks differ
+@pytest.fixture(scope="module")
+def small(fmu_dir):
+    return Study.of(SMALL, fmu_dir)
 
 
-def test_task_config():
-    base = example1("random")
-    config = task_config(Task(delay_bound=7, drop_probability=0.25, mismatch=1.2, seed=5))
-    for channel, seed in ((config.forward, 10), (config.backward, 11)):
-        assert (channel.delay_min, channel.delay_max) == (0, 7)
-        assert (channel.drop_probability, channel.seed) == (0.25, seed)
-    assert config.generator == base.generator and config.compensator == base.compensator
-    assert config.plant.A == (1.0, 1.2 * -1.088, 1.2 * 0.2369)
-    assert config.plant.B == (1.2 * 0.009201, 1.2 * 0.005709)
-    assert task_config(Task(7, 0.25, 1.0, 5)).plant == base.plant
+def native(study: Study, threads: int = 1) -> dict:
+    from npc_fmu.montecarlo import _local_study
+
+    return _local_study(study.bundle, study.seeds, study.vary, study.error).run(threads=threads)
 
 
-def test_make_tasks_and_summarise():
-    tasks = make_tasks(bounds=(0, 5), drops=(0.0,), mismatches=(1.0,), seeds=(0, 1))
-    assert tasks == [Task(0, 0.0, 1.0, 0), Task(0, 0.0, 1.0, 1),
-                     Task(5, 0.0, 1.0, 0), Task(5, 0.0, 1.0, 1)]
-    results = [TaskResult(1.0, 0), TaskResult(3.0, 2), TaskResult(5.0, 1), TaskResult(5.0, 1)]
-    first, second = summarise(tasks, results)
-    assert (first.delay_bound, first.tasks, first.starved) == (0, 2, 1.0)
-    assert (first.mean, first.std, first.min, first.max) == (2.0, 1.0, 1.0, 3.0)
-    assert (second.delay_bound, second.mean, second.std, second.starved) == (5, 5.0, 0.0, 1.0)
-    with pytest.raises(ValueError, match="4 tasks but 3 results"):
-        summarise(tasks, results[:3])
+def same(a: dict, b: dict):
+    assert a.keys() == b.keys()
+    for name in a:
+        np.testing.assert_array_equal(np.asarray(a[name]), np.asarray(b[name]), err_msg=name)
 
 
-def test_fmu_bundle(fmu_dir, tmp_path):
-    bundle = FmuBundle.read(fmu_dir)
-    local = bundle.local_dir()
-    assert local == bundle.local_dir()  # written once per process
-    for name, data in bundle.files.items():
-        assert (local / f"{name}.fmu").read_bytes() == data
-        assert data == (fmu_dir / f"{name}.fmu").read_bytes()
-    with pytest.raises(FileNotFoundError, match="NpcGenerator.fmu"):
-        FmuBundle.read(tmp_path)
+def test_native_trials_match_the_fmpy_master(small, fmu_dir):
+    results = native(small)
+    assert small.trials == 3 * 2 * 2 * 3 * 2
+    # One trial of every (gain, compensate) pair, at varied K and p.
+    for i in (0, 17, 23, 30, 41, 58, 64, 71):
+        config = trial_config(SMALL, results, i)
+        loop = run_loop(config, SMALL.steps, step_reference(STEP_AT), fmu_dir=fmu_dir)
+        sse = float(np.sum((loop["y"] - loop["r"]) ** 2))
+        assert results["status"][i] == "ok"
+        assert abs(results["sse"][i] - sse) <= 1e-12 * max(1.0, sse), i
+        assert abs(results["max_abs"][i] - np.abs(loop["y"] - loop["r"]).max()) <= 1e-12, i
+        assert results["comp.starved"][i] == loop["starved"].sum(), i
+        for prefix, channel in (("fwd", "fwd"), ("bwd", "bwd")):
+            assert results[f"{prefix}.dropped"][i] == loop[f"{channel}_dropped"][-1], i
+    assert len(set(np.round(results["sse"], 9))) > 20, "the trials differ"
+
+
+def test_seeds_are_derived_as_documented(small):
+    def mix(x):
+        mask = (1 << 64) - 1
+        z = (x + 0x9E3779B97F4A7C15) & mask
+        z = ((z ^ (z >> 30)) * 0xBF58476D1CE4E5B9) & mask
+        z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) & mask
+        return z ^ (z >> 31)
+
+    def fnv1a(name):
+        h = 0xCBF29CE484222325
+        for byte in name.encode():
+            h = ((h ^ byte) * 0x100000001B3) & ((1 << 64) - 1)
+        return h
+
+    results = native(small)
+    for i in range(0, small.trials, 7):
+        for component in ("plant", "fwd", "bwd"):
+            seed = int(results["seed"][i]) & ((1 << 64) - 1)
+            assert results[f"{component}.seed"][i] == mix(mix(seed) ^ fnv1a(component)) >> 33
+
+
+def test_results_do_not_depend_on_threads_workers_or_chunks(small, tmp_path):
+    one_thread = native(small, threads=1)
+    same(native(small, threads=2), one_thread)
+    with connect(workers=1) as client:
+        by_one = run_study(client, small, tmp_path / "one", chunk=7, progress=False)
+    with connect(workers=2) as client:
+        by_two = run_study(client, small, tmp_path / "two", chunk=25, progress=False)
+        # A rerun finds every chunk done and submits nothing.
+        files = sorted((tmp_path / "two").glob("*.parquet"))
+        stamps = [f.stat().st_mtime_ns for f in files]
+        again = run_study(client, small, tmp_path / "two", chunk=25, progress=False)
+        assert [f.stat().st_mtime_ns for f in files] == stamps
+    for results in (by_one, by_two, again):
+        assert results.keys() == one_thread.keys()
+        for name in results:
+            np.testing.assert_array_equal(results[name], np.asarray(one_thread[name]), err_msg=name)
+    assert len(files) == 3
+
+
+def test_a_rerun_finishes_an_interrupted_study(small, tmp_path):
+    folder = tmp_path / "study"
+    with connect(workers=1) as client:
+        full = run_study(client, small, folder, chunk=20, progress=False)
+        chunks = sorted(folder.glob("*.parquet"))
+        chunks[1].unlink()  # as if the study had stopped before this chunk
+        again = run_study(client, small, folder, chunk=20, progress=False)
+    for name in full:
+        np.testing.assert_array_equal(again[name], full[name], err_msg=name)
+    with pytest.raises(ValueError, match="holds another study"):
+        prepare = Study.of(replace(SMALL, seeds=4), None)
+        with connect(workers=1) as client:
+            run_study(client, prepare, folder, chunk=20, progress=False)
+
+
+def test_a_real_scheduler_and_two_workers_on_localhost(small, tmp_path):
+    bin_dir = Path(sys.executable).parent
+    scheduler_file = tmp_path / "scheduler.json"
+    started = []
+    env = {**os.environ, "DASK_DISTRIBUTED__WORKER__DAEMON": "False"}
+
+    def start(*args):
+        process = subprocess.Popen([str(bin_dir / "dask"), *args], cwd=tmp_path, env=env,
+                                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                                   start_new_session=True)
+        started.append(process)
+
+    try:
+        start("scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
+              "--scheduler-file", str(scheduler_file))
+        for _ in range(300):
+            if scheduler_file.exists() and scheduler_file.stat().st_size:
+                break
+            time.sleep(0.1)
+        address = json.loads(scheduler_file.read_text())["address"]
+        assert address.startswith("tcp://127.0.0.1:")
+        for _ in range(2):
+            start("worker", address, "--nworkers", "1", "--nthreads", "1", "--no-dashboard")
+        with connect(scheduler=address) as client:
+            client.wait_for_workers(2, timeout=60)
+            results = run_study(client, small, tmp_path / "out", chunk=10, progress=False)
+            workers = client.scheduler_info()["workers"]
+        assert len(workers) == 2
+        same(results, {k: np.asarray(v) for k, v in native(small).items()})
+    finally:
+        for process in started:
+            os.killpg(process.pid, signal.SIGTERM)
+        for process in started:
+            process.wait(timeout=30)
+
+
+def test_bad_arguments_are_refused_before_anything_runs(fmu_dir, small):
+    with pytest.raises(ValueError, match=r"drops: \[1.5\] out of range"):
+        Study.of(replace(SMALL, drops=(0.0, 1.5)), fmu_dir)
+    with pytest.raises(ValueError, match="bounds: no values"):
+        Study.of(replace(SMALL, bounds=()), fmu_dir)
+    ssp, csv = small.bundle.write(Path(os.environ.get("TMPDIR", "/tmp")))
+    cases = [
+        (dict(vary=["fwd.dropProbability=0,1.5"]), r"--vary fwd.dropProbability=0,1.5: "
+         r"fwd.dropProbability = 1.5 is outside its range \[0, 1\]"),
+        (dict(vary=["fdw.seed=1"]), "names no component of the system"),
+        (dict(vary=["fwd.delay=1"]), "component 'fwd' \\(NetworkDelay\\) has no parameter 'delay'"),
+        (dict(vary=["fwd.seed=1,2"]), "is a seed: its values come from --seeds"),
+        (dict(seeds="5..2"), "--seeds: 5..2 is empty"),
+        (dict(vary=["comp.N="]), "no values"),
+        (dict(error="plant.x"), "--error plant.x"),
+    ]
+    for arguments, message in cases:
+        kwargs = dict(error="plant.y", seeds="0..1", vary=[], input=str(csv)) | arguments
+        with pytest.raises(ValueError, match=message):
+            npc_fmu_native.Study(str(ssp), **kwargs)
+    ssp.unlink()
+    csv.unlink()
+
+
+def test_a_failing_trial_is_reported_with_its_parameters_and_the_fmus_message(small):
+    ssp, csv = small.bundle.write(Path(os.environ.get("TMPDIR", "/tmp")))
+    study = npc_fmu_native.Study(str(ssp), error="plant.y", seeds="0..1", input=str(csv),
+                                 vary=["fwd.delayMin=0,30"])
+    results = {k: np.asarray(v) for k, v in study.run(threads=2).items()}
+    ssp.unlink()
+    csv.unlink()
+    assert list(results["status"][:2]) == ["ok", "ok"]
+    assert np.isnan(results["sse"][2:]).all() and (results["fwd.sent"][2:] == -1).all()
+    message = results["status"][2]
+    assert "fmi2ExitInitializationMode" in message and "delayMin" in message, message
+    report = failures(results)
+    assert len(report) == 2
+    assert "trial 2 (seed 0;" in report[0] and "fwd.delayMin=30" in report[0], report[0]
+    assert "delayMin" in report[0] and "delayMax" in report[0], report[0]
+
+
+def test_the_study_shows_what_the_papers_claims_imply(fmu_dir):
+    """Exact model: NPC below the baseline for every K >= 1 and flat up to
+    N = 25 while the baseline grows; past N and with drops the baseline
+    grows further and NPC falls back more often (its starved samples), its
+    cost still within 1e-5 of the delay-free loop's: with delays uniform on
+    0..K the newest packet is almost always younger than N (README)."""
+    spec = replace(StudySpec(), gains=(1.0,), seeds=40)
+    study = Study.of(spec, fmu_dir)
+    results = {k: np.asarray(v) for k, v in native(study, threads=2).items()}
+    assert (results["status"] == "ok").all()
+    cells = summarise(spec, results)
+
+    def mean(compensate, k, p):
+        return cell(cells, gain=1.0, compensate=compensate, bound=k, drop=p).mean
+
+    def starved(k, p):
+        return cell(cells, gain=1.0, compensate=True, bound=k, drop=p).starved
+
+    N = 25
+    delay_free = mean(True, 0, 0.0)
+    within = [k for k in spec.bounds if k <= N]
+    for p in spec.drops:
+        for k in spec.bounds:
+            if k >= 1:
+                assert mean(True, k, p) < mean(False, k, p), (k, p)
+            assert abs(mean(True, k, p) - delay_free) < 1e-5 * delay_free, (k, p)
+        for a, b in zip(within, within[1:]):
+            assert mean(False, b, p) > mean(False, a, p), (a, b, p)
+        assert mean(False, N, p) > 1.3 * mean(False, 0, p), p
+        assert mean(False, 40, p) > mean(False, N, p), p
+    for k in spec.bounds:
+        assert mean(False, k, 0.3) > mean(False, k, 0.0), k
+        assert starved(k, 0.3) > starved(k, 0.0) or k == 0 and starved(0, 0.0) == 0, k
+    assert starved(40, 0.3) > starved(N, 0.3) > starved(N, 0.0) > starved(0, 0.0) == 0

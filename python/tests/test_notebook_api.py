@@ -50,13 +50,6 @@ def test_run_loop_says_where_it_looked(tmp_path, monkeypatch):
         run_loop(config, SHORT)
 
 
-def test_the_old_argument_order_still_runs_with_a_deprecation_warning(fmu_dir):
-    config, reference = example2("c"), 0.0
-    with pytest.warns(DeprecationWarning, match=r"use run_loop\(config, steps, reference, fmu_dir=\.\.\.\)"):
-        old = run_loop(fmu_dir, config, SHORT, reference)
-    assert first_difference(old, run_loop(config, SHORT, reference, fmu_dir=fmu_dir), tol=0.0) is None
-
-
 def test_bad_arguments_are_named(fmu_dir):
     with pytest.raises(TypeError, match="config must be a LoopConfig, not NoneType"):
         run_loop(None, SHORT, fmu_dir=fmu_dir)

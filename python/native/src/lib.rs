@@ -1,0 +1,254 @@
+//! `npc_fmu_native`: the harness's sweep engine (`harness sweep`) for
+//! Python. A [`Study`] opens an SSP system once and checks the sweep's
+//! arguments; [`Study::run`] runs any range of its trials on threads of its
+//! own, the GIL released, and returns the results as NumPy arrays, one per
+//! column of `harness sweep --out`.
+
+use harness::master::RunOptions;
+use harness::ssp::{self, Value};
+use harness::sweep::results::{Column, ColumnType, OK};
+use harness::sweep::{self, Sweep, TrialResult};
+use harness::table::Table;
+use numpy::PyArray1;
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use std::path::PathBuf;
+
+/// A sweep of one SSP system: `Study(system, error=..., seeds="A..B",
+/// vary=["COMP.PARAM=v1,v2", ...], input=None, stop_time=None, step=None)`
+/// with the arguments of `harness sweep`; a bad one raises ValueError
+/// naming it, before any trial runs.
+#[pyclass(frozen)]
+struct Study {
+    sweep: Sweep,
+}
+
+fn value_error(e: impl std::fmt::Display) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+/// The values of column `k` of `rows` for a NumPy array or a list.
+enum Cells {
+    Integer(Vec<i64>),
+    Real(Vec<f64>),
+    Boolean(Vec<bool>),
+    Text(Vec<String>),
+}
+
+/// Column `k` of the results rows (the order of [`Sweep::columns`]); a
+/// failed trial's counts are -1.
+fn cells(columns: &[Column], k: usize, rows: &[TrialResult]) -> Cells {
+    let parameters = rows.first().map_or(0, |r| r.parameters.len());
+    let costs = 2 + parameters;
+    let status = columns.len() - 1;
+    match columns[k].ty {
+        ColumnType::Integer => Cells::Integer(
+            rows.iter()
+                .map(|r| match k {
+                    0 => r.trial as i64,
+                    1 => r.seed,
+                    _ if k < costs => match r.parameters[k - 2] {
+                        Value::Integer(x) => i64::from(x),
+                        _ => unreachable!("an Integer column"),
+                    },
+                    _ => r.counts.get(k - costs - 3).copied().unwrap_or(-1),
+                })
+                .collect(),
+        ),
+        ColumnType::Real => Cells::Real(
+            rows.iter()
+                .map(|r| match k {
+                    _ if k == costs => r.sse,
+                    _ if k == costs + 1 => r.iae,
+                    _ if k == costs + 2 => r.max_abs,
+                    _ => match r.parameters[k - 2] {
+                        Value::Real(x) => x,
+                        _ => unreachable!("a Real column"),
+                    },
+                })
+                .collect(),
+        ),
+        ColumnType::Boolean => Cells::Boolean(
+            rows.iter()
+                .map(|r| matches!(r.parameters[k - 2], Value::Boolean(true)))
+                .collect(),
+        ),
+        ColumnType::Text => Cells::Text(
+            rows.iter()
+                .map(|r| {
+                    if k == status {
+                        match &r.status {
+                            Ok(()) => OK.to_string(),
+                            Err(message) => message.clone(),
+                        }
+                    } else {
+                        sweep::value_text(&r.parameters[k - 2])
+                    }
+                })
+                .collect(),
+        ),
+    }
+}
+
+#[pymethods]
+impl Study {
+    #[new]
+    // One argument per keyword of the Python constructor.
+    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (system, *, error, seeds = "0".to_string(), vary = Vec::new(), input = None, stop_time = None, step = None))]
+    fn new(
+        py: Python<'_>,
+        system: PathBuf,
+        error: String,
+        seeds: String,
+        vary: Vec<String>,
+        input: Option<PathBuf>,
+        stop_time: Option<f64>,
+        step: Option<f64>,
+    ) -> PyResult<Self> {
+        py.detach(move || {
+            let loaded = ssp::load(&system).map_err(value_error)?;
+            let input = match input {
+                Some(path) => {
+                    let table = Table::read(&path).map_err(value_error)?;
+                    Some((path, table))
+                }
+                None => None,
+            };
+            let options = harness::npc::with_conventions(RunOptions {
+                stop_time,
+                step,
+                input,
+                ..RunOptions::default()
+            });
+            let args = sweep::SweepArgs { seeds, vary, error };
+            let sweep = Sweep::new(&loaded, options, &args, &harness::npc::sweep_conventions())
+                .map_err(value_error)?;
+            Ok(Study { sweep })
+        })
+    }
+
+    /// The number of trials: grid cells times seeds.
+    #[getter]
+    fn trials(&self) -> u64 {
+        self.sweep.trials()
+    }
+
+    /// The number of grid cells; trial i belongs to cell i // seeds_per_cell.
+    #[getter]
+    fn cells(&self) -> u64 {
+        self.sweep.cells()
+    }
+
+    #[getter]
+    fn seeds_per_cell(&self) -> u64 {
+        self.sweep.seeds_per_cell()
+    }
+
+    /// The samples of one trial.
+    #[getter]
+    fn samples(&self) -> usize {
+        self.sweep.plan().samples()
+    }
+
+    /// (name, type) of each results column, type one of "integer", "real",
+    /// "boolean", "text".
+    #[getter]
+    fn columns(&self) -> Vec<(String, &'static str)> {
+        self.sweep
+            .columns()
+            .iter()
+            .map(|c| {
+                let ty = match c.ty {
+                    ColumnType::Integer => "integer",
+                    ColumnType::Real => "real",
+                    ColumnType::Boolean => "boolean",
+                    ColumnType::Text => "text",
+                };
+                (c.name.clone(), ty)
+            })
+            .collect()
+    }
+
+    /// The varied parameters of each --vary, outermost first.
+    #[getter]
+    fn axes(&self) -> Vec<Vec<String>> {
+        self.sweep
+            .axes()
+            .iter()
+            .map(|a| a.parameters.clone())
+            .collect()
+    }
+
+    /// Trials `first .. first + count` (default: to the last) on `threads`
+    /// threads, the GIL released meanwhile: a dict of column name -> NumPy
+    /// array (a list of str for text columns), rows in trial order. A
+    /// failed trial has NaN costs, counts of -1 and its message as status.
+    #[pyo3(signature = (first = 0, count = None, threads = 1))]
+    fn run<'py>(
+        &self,
+        py: Python<'py>,
+        first: u64,
+        count: Option<u64>,
+        threads: usize,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let trials = self.sweep.trials();
+        let count = count.unwrap_or(trials.saturating_sub(first));
+        let end = first
+            .checked_add(count)
+            .filter(|&end| end <= trials)
+            .ok_or_else(|| {
+                value_error(format!(
+                    "trials {first}..{first}+{count} are beyond the study's {trials}"
+                ))
+            })?;
+        if threads == 0 {
+            return Err(value_error("threads = 0: at least one thread"));
+        }
+        let sweep = &self.sweep;
+        let rows = py.detach(|| {
+            let mut rows = Vec::with_capacity(count as usize);
+            let done: Result<(), std::convert::Infallible> = sweep.run(
+                first..end,
+                threads,
+                |r| {
+                    rows.push(r);
+                    Ok(())
+                },
+                &|_| {},
+            );
+            done.map(|()| rows)
+        });
+        let rows = match rows {
+            Ok(rows) => rows,
+            Err(never) => match never {},
+        };
+        let result = PyDict::new(py);
+        let columns = sweep.columns();
+        for (k, column) in columns.iter().enumerate() {
+            match cells(columns, k, &rows) {
+                Cells::Integer(v) => result.set_item(&column.name, PyArray1::from_vec(py, v))?,
+                Cells::Real(v) => result.set_item(&column.name, PyArray1::from_vec(py, v))?,
+                Cells::Boolean(v) => result.set_item(&column.name, PyArray1::from_vec(py, v))?,
+                Cells::Text(v) => result.set_item(&column.name, PyList::new(py, v)?)?,
+            }
+        }
+        Ok(result)
+    }
+}
+
+/// `derive_seed(trial_seed, component)`: the seed a sweep gives the `seed`
+/// parameter of `component` in a trial with seed `trial_seed` (the formula
+/// is harness::npc::derive_seed's).
+#[pyfunction]
+fn derive_seed(trial_seed: i64, component: &str) -> i32 {
+    harness::npc::derive_seed(trial_seed, component)
+}
+
+#[pymodule]
+fn npc_fmu_native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<Study>()?;
+    m.add_function(wrap_pyfunction!(derive_seed, m)?)?;
+    Ok(())
+}
