@@ -170,7 +170,7 @@ fn drive(unit: &mut Unit, from: i32, to: i32) -> Vec<f64> {
 /// in a fresh instance, continues bit-identically.
 #[test]
 fn every_model_continues_bit_identically_from_a_deserialized_state() {
-    for model in &MODELS {
+    for model in MODELS {
         let mut original = Unit::of(model, "original");
         original.initialize();
         original.start();

@@ -76,24 +76,26 @@ fn model_descriptions_match_the_variable_tables() {
     }
 }
 
-/// Replaces the text between `<!-- BEGIN variables X -->` and
-/// `<!-- END variables X -->` with the generated table.
+/// Replaces the text between `<!-- BEGIN variables -->` and
+/// `<!-- END variables -->` with the table of every model of the registry,
+/// in its order, so a new model's table appears without an edit.
 fn with_tables(readme: &str) -> String {
-    let mut text = readme.to_string();
-    for doc in documents() {
-        let begin = format!("<!-- BEGIN variables {} -->\n", doc.identifier);
-        let end = format!("<!-- END variables {} -->", doc.identifier);
-        let start = text
-            .find(&begin)
-            .unwrap_or_else(|| panic!("README.md lacks the marker {begin}"))
-            + begin.len();
-        let stop = start
-            + text[start..]
-                .find(&end)
-                .unwrap_or_else(|| panic!("README.md lacks the marker {end}"));
-        text.replace_range(start..stop, &doc.markdown);
-    }
-    text
+    let (begin, end) = ("<!-- BEGIN variables -->\n", "<!-- END variables -->");
+    let start = readme
+        .find(begin)
+        .unwrap_or_else(|| panic!("README.md lacks the marker {begin}"))
+        + begin.len();
+    let stop = start
+        + readme[start..]
+            .find(end)
+            .unwrap_or_else(|| panic!("README.md lacks the marker {end}"));
+    let tables: Vec<String> = documents().map(|doc| doc.markdown).collect();
+    format!(
+        "{}{}{}",
+        &readme[..start],
+        tables.join("\n"),
+        &readme[stop..]
+    )
 }
 
 #[test]

@@ -3,7 +3,7 @@
 //! tests iterate over it. A crate lists its models once:
 //!
 //! ```ignore
-//! pub static MODELS: [ModelEntry; 2] = [entry::<Gain>(), entry::<Delay>()];
+//! pub static MODELS: &[ModelEntry] = &[entry::<Gain>(), entry::<Delay>()];
 //! ```
 
 use crate::docs::{html_documentation, markdown_table};

@@ -7,7 +7,7 @@ use crate::variables::{TableBuilder, Values, Var};
 use state_codec::{DecodeError, Decoder, Encoder, Persist};
 
 /// The registry of the layer's own tests.
-pub static MODELS: [ModelEntry; 1] = [entry::<Counter>()];
+pub static MODELS: &[ModelEntry] = &[entry::<Counter>()];
 
 pub struct Vars {
     u: Var<f64>,

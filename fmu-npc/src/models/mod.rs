@@ -16,7 +16,7 @@ use fmi_export::{Events, ModelEntry, Package, entry};
 
 /// Every model of this binary, once: the FMI functions instantiate from it,
 /// `harness pack` packs it, the documents and the generic tests follow it.
-pub static MODELS: [ModelEntry; 4] = [
+pub static MODELS: &[ModelEntry] = &[
     entry::<NpcGenerator>(),
     entry::<NpcCompensator>(),
     entry::<NetworkDelay>(),

@@ -43,7 +43,7 @@ pub struct Unit {
 
 impl Unit {
     pub fn new<M: Model>(name: &str) -> Self {
-        let entry = registry::by_identifier(&MODELS, M::IDENTIFIER)
+        let entry = registry::by_identifier(MODELS, M::IDENTIFIER)
             .unwrap_or_else(|| panic!("{} is not in the registry", M::IDENTIFIER));
         Self::of(entry, name)
     }

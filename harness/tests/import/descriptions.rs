@@ -132,7 +132,7 @@ fn matches_table(model: &ModelEntry) {
 /// without an edit.
 #[test]
 fn the_generated_descriptions_match_the_variable_tables() {
-    for model in &MODELS {
+    for model in MODELS {
         matches_table(model);
     }
 }
