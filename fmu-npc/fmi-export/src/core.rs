@@ -7,6 +7,31 @@ use crate::model::{Environment, Events, LayoutRef, Model};
 use crate::variables::{Causality, Kind, Values};
 use std::fmt;
 
+/// Why the core refused an operation: the message the version's layer logs.
+/// A boxed string, so that a `Result<(), Refusal>` is returned in registers
+/// on the hot path.
+#[derive(Debug, PartialEq, Eq)]
+pub struct Refusal(Box<str>);
+
+impl Refusal {
+    pub fn message(&self) -> &str {
+        &self.0
+    }
+}
+
+impl From<String> for Refusal {
+    #[cold]
+    fn from(message: String) -> Self {
+        Refusal(message.into_boxed_str())
+    }
+}
+
+impl fmt::Display for Refusal {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
 /// The instance's data that an FMU state saves.
 pub struct Data<M> {
     pub start_time: f64,
@@ -77,34 +102,37 @@ impl<M: Model> Core<M> {
         self.data = Self::fresh(&self.layout.table.start_values());
     }
 
+    #[inline]
     fn sample_period(&self) -> f64 {
         self.data.values.get(self.layout.table.sample_period())
     }
 
     /// The experiment's start and (optional) stop time.
-    pub fn setup(&mut self, start_time: f64, stop_time: Option<f64>) -> Result<(), String> {
+    pub fn setup(&mut self, start_time: f64, stop_time: Option<f64>) -> Result<(), Refusal> {
         if !start_time.is_finite() {
-            return Err(format!("startTime = {start_time} must be finite"));
+            return Err(Refusal::from(format!(
+                "startTime = {start_time} must be finite"
+            )));
         }
         if let Some(stop) = stop_time.filter(|&s| s.is_nan() || s < start_time) {
-            return Err(format!(
+            return Err(Refusal::from(format!(
                 "stopTime = {stop} is before startTime = {start_time}"
-            ));
+            )));
         }
         self.data.start_time = start_time;
         Ok(())
     }
 
     /// Builds the model from the current parameters when they changed.
-    pub fn configure(&mut self) -> Result<(), String> {
+    pub fn configure(&mut self) -> Result<(), Refusal> {
         if self.data.model.is_some() && !self.data.parameters_changed {
             return Ok(());
         }
         let ts = self.sample_period();
         if !(ts.is_finite() && ts > 0.0) {
-            return Err(format!(
+            return Err(Refusal::from(format!(
                 "parameter Ts = {ts}: the sample period must be finite and > 0"
-            ));
+            )));
         }
         let values = &self.data.values;
         for v in self.layout.table.variables() {
@@ -120,16 +148,16 @@ impl<M: Model> Core<M> {
             let above = v.max.is_some_and(|m| x > m);
             if below || above {
                 let bound = |b: Option<f64>| b.map_or(String::new(), |b| b.to_string());
-                return Err(format!(
+                return Err(Refusal::from(format!(
                     "parameter {} = {x} is outside its range [{}, {}]",
                     v.name,
                     bound(v.min),
                     bound(v.max)
-                ));
+                )));
             }
         }
         let model = M::configure(&self.layout.vars, values, &self.environment)
-            .map_err(|e| e.to_string())?;
+            .map_err(|e| Refusal::from(e.to_string()))?;
         self.data.model = Some(model);
         self.data.parameters_changed = false;
         self.data.outputs_fresh = false;
@@ -137,12 +165,13 @@ impl<M: Model> Core<M> {
     }
 
     /// Ends initialization: the model is built and the clock at sample 0.
-    pub fn start(&mut self) -> Result<(), String> {
+    pub fn start(&mut self) -> Result<(), Refusal> {
         self.configure()?;
         self.data.sample = 0;
         Ok(())
     }
 
+    #[inline]
     fn evaluate(&mut self) {
         if let Some(model) = self.data.model.as_mut() {
             model.evaluate(&self.layout.vars, &mut self.data.values);
@@ -150,8 +179,14 @@ impl<M: Model> Core<M> {
         }
     }
 
-    /// Brings the outputs up to date if any of `vrs` is an output.
-    fn refresh_outputs(&mut self, vrs: &[u32], outputs: Outputs) -> Result<(), String> {
+    /// Brings the outputs up to date if any of `vrs` is an output; `outputs`
+    /// says what may be done, and is asked only when they are stale.
+    #[inline]
+    fn refresh_outputs(
+        &mut self,
+        vrs: &[u32],
+        outputs: impl FnOnce() -> Outputs,
+    ) -> Result<(), Refusal> {
         if self.data.outputs_fresh {
             return Ok(());
         }
@@ -164,7 +199,7 @@ impl<M: Model> Core<M> {
         if !wants_output {
             return Ok(());
         }
-        match outputs {
+        match outputs() {
             Outputs::Configure => self.configure()?,
             Outputs::Evaluate => {}
             Outputs::Keep => return Ok(()),
@@ -199,15 +234,15 @@ impl<M: Model> Core<M> {
         kind: Kind,
         vrs: &[u32],
         out: &mut [T],
-        outputs: Outputs,
+        outputs: impl FnOnce() -> Outputs,
         read: impl Fn(&Values, usize) -> T,
-    ) -> Result<(), String> {
+    ) -> Result<(), Refusal> {
         self.refresh_outputs(vrs, outputs)?;
         let access = self.layout.table.access();
         for (&vr, o) in vrs.iter().zip(out.iter_mut()) {
             match access.get(vr as usize) {
                 Some(a) if a.kind == kind => *o = read(&self.data.values, a.slot as usize),
-                _ => return Err(self.bad_reference(vr, kind)),
+                _ => return Err(Refusal::from(self.bad_reference(vr, kind))),
             }
         }
         Ok(())
@@ -234,7 +269,7 @@ impl<M: Model> Core<M> {
         parameters_open: bool,
         finite: impl Fn(T) -> bool,
         write: impl Fn(&mut Values, usize, T),
-    ) -> Result<(), String> {
+    ) -> Result<(), Refusal> {
         let access = self.layout.table.access();
         let mut sets_parameter = false;
         let accepted = vrs.iter().zip(values).all(|(&vr, &x)| {
@@ -244,7 +279,13 @@ impl<M: Model> Core<M> {
             })
         });
         if !accepted {
-            return Err(self.refusal(kind, vrs, values, parameters_open, finite));
+            return Err(Refusal::from(self.refusal(
+                kind,
+                vrs,
+                values,
+                parameters_open,
+                finite,
+            )));
         }
         for (&vr, &x) in vrs.iter().zip(values) {
             write(&mut self.data.values, access[vr as usize].slot as usize, x);
@@ -295,12 +336,12 @@ impl<M: Model> Core<M> {
     }
 
     /// Reads string variables.
-    pub fn get_strings(&self, vrs: &[u32], out: &mut Vec<String>) -> Result<(), String> {
+    pub fn get_strings(&self, vrs: &[u32], out: &mut Vec<String>) -> Result<(), Refusal> {
         out.clear();
         for &vr in vrs {
             let slot = match self.layout.table.access().get(vr as usize) {
                 Some(a) if a.kind == Kind::String => a.slot as usize,
-                _ => return Err(self.bad_reference(vr, Kind::String)),
+                _ => return Err(Refusal::from(self.bad_reference(vr, Kind::String))),
             };
             out.push(self.data.values.string[slot].clone());
         }
@@ -309,27 +350,28 @@ impl<M: Model> Core<M> {
 
     /// Commits the current sample and moves to the next one. `notes`
     /// collects the model's events when given.
+    #[inline]
     pub fn do_step(
         &mut self,
         current_time: f64,
         step_size: f64,
         notes: Option<&mut Vec<String>>,
-    ) -> Result<(), String> {
+    ) -> Result<(), Refusal> {
         let ts = self.sample_period();
         if !(step_size.is_finite() && (step_size - ts).abs() <= 1e-9 * ts) {
-            return Err(format!(
+            return Err(Refusal::from(format!(
                 "communicationStepSize = {step_size} is not the sample period Ts = {ts}: \
                  each step advances exactly one sample"
-            ));
+            )));
         }
         let position = (current_time - self.data.start_time) / ts;
         if !(position.is_finite() && position.round() == self.data.sample as f64) {
             let expected = self.data.start_time + self.data.sample as f64 * ts;
-            return Err(format!(
+            return Err(Refusal::from(format!(
                 "currentCommunicationPoint = {current_time} is not the FMU's current \
                  sample {} (time {expected}): steps must follow each other",
                 self.data.sample
-            ));
+            )));
         }
         if !self.data.outputs_fresh {
             self.evaluate();

@@ -210,6 +210,7 @@ pub struct Events<'a> {
 }
 
 impl<'a> Events<'a> {
+    #[inline]
     pub fn new(sink: Option<&'a mut Vec<String>>) -> Self {
         Events { sink }
     }

@@ -188,10 +188,12 @@ impl<T> fmt::Debug for Array<T> {
 }
 
 impl<T> Array<T> {
+    #[inline]
     pub fn len(&self) -> usize {
         self.len
     }
 
+    #[inline]
     pub fn is_empty(&self) -> bool {
         self.len == 0
     }
@@ -227,6 +229,7 @@ impl Values {
     pub fn slice_mut<T: Scalar>(&mut self, a: Array<T>) -> &mut [T] {
         &mut T::column_mut(self)[a.slot..a.slot + a.len]
     }
+    #[inline]
     pub fn text(&self, v: Var<String>) -> &str {
         &self.string[v.slot]
     }
@@ -250,15 +253,18 @@ pub struct Table {
 
 impl Table {
     /// Variables in value-reference order (value reference = index).
+    #[inline]
     pub fn variables(&self) -> &[Variable] {
         &self.variables
     }
 
     /// The dispatch entry of every value reference, indexed by it.
+    #[inline]
     pub fn access(&self) -> &[Access] {
         &self.access
     }
 
+    #[inline]
     pub fn get(&self, value_reference: u32) -> Option<&Variable> {
         self.variables.get(value_reference as usize)
     }
@@ -272,6 +278,7 @@ impl Table {
     }
 
     /// The parameter that holds the sample period.
+    #[inline]
     pub fn sample_period(&self) -> Var<f64> {
         self.sample_period
     }

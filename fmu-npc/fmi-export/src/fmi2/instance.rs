@@ -161,13 +161,19 @@ impl<M: Model> Instance<M> {
     }
 
     /// Runs a core operation for `f`, reporting its refusal as an error.
-    fn checked<T>(&mut self, f: Function, result: Result<T, String>) -> Result<T, Fmi2Error> {
-        result.map_err(|message| self.error(f, &message))
+    #[inline]
+    fn checked<T, E: fmt::Display>(
+        &mut self,
+        f: Function,
+        result: Result<T, E>,
+    ) -> Result<T, Fmi2Error> {
+        result.map_err(|refusal| self.error(f, &refusal.to_string()))
     }
 
-    /// What a get may do to the outputs in the current state.
-    fn outputs(&self) -> Outputs {
-        match self.state {
+    /// What a get may do to the outputs in `state`.
+    #[inline]
+    fn outputs(state: State) -> Outputs {
+        match state {
             State::InitializationMode => Outputs::Configure,
             State::StepComplete => Outputs::Evaluate,
             _ => Outputs::Keep,
@@ -175,10 +181,12 @@ impl<M: Model> Instance<M> {
     }
 
     /// Parameters may be set until initialization ends.
+    #[inline]
     fn parameters_open(&self) -> bool {
         matches!(self.state, State::Instantiated | State::InitializationMode)
     }
 
+    #[inline]
     fn get<T>(
         &mut self,
         f: Function,
@@ -188,12 +196,13 @@ impl<M: Model> Instance<M> {
         read: impl Fn(&crate::variables::Values, usize) -> T,
     ) -> Fmi2Result {
         self.enter(f)?;
-        let outputs = self.outputs();
-        let result = self.core.get(kind, vrs, out, outputs, read);
+        let state = self.state;
+        let result = self.core.get(kind, vrs, out, || Self::outputs(state), read);
         self.checked(f, result)?;
         Ok(Fmi2Res::Ok)
     }
 
+    #[inline]
     fn set<T: Copy + fmt::Display>(
         &mut self,
         f: Function,
