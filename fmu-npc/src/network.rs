@@ -13,6 +13,17 @@ use std::path::Path;
 /// The longest delay a channel holds a packet, in samples.
 pub const MAX_DELAY: i64 = 10_000;
 
+/// The largest trace file read: 64 MiB, room for millions of entries with
+/// comments, and a bound on what a path such as `/dev/zero` can cost.
+pub const MAX_TRACE_BYTES: u64 = 64 << 20;
+
+/// The most entries a trace may have: 2^22, over an hour of a kilohertz
+/// loop's packets before the trace repeats.
+pub const MAX_TRACE_ENTRIES: usize = 1 << 22;
+
+/// The longest trace path taken: longer than any path a system accepts.
+const MAX_PATH_BYTES: usize = 4096;
+
 /// The delay of each packet, in samples, or `None` for a lost packet.
 #[derive(Clone, Debug, PartialEq)]
 pub enum DelayLaw {
@@ -46,7 +57,9 @@ impl DelayLaw {
     }
 
     /// Parses a delay trace: one entry per line, a delay in samples or the
-    /// word `drop`; blank lines and text after `#` are ignored.
+    /// word `drop`; blank lines and text after `#` are ignored. An error
+    /// names the line but does not quote it beyond a delay out of range:
+    /// the file may be one that is no trace, whose text is nobody's business.
     pub fn parse_trace(text: &str, source: &str) -> Result<Self, ParameterError> {
         let mut entries = Vec::new();
         for (number, line) in text.lines().enumerate() {
@@ -54,19 +67,34 @@ impl DelayLaw {
             if entry.is_empty() {
                 continue;
             }
+            let at = || format!("file {source}, line {}", number + 1);
+            if entries.len() == MAX_TRACE_ENTRIES {
+                return Err(ParameterError::new(
+                    "trace",
+                    format!(
+                        "{}: the trace has more than {MAX_TRACE_ENTRIES} entries",
+                        at()
+                    ),
+                ));
+            }
             if entry.eq_ignore_ascii_case("drop") {
                 entries.push(None);
                 continue;
             }
             match entry.parse::<i64>() {
                 Ok(k) if (0..=MAX_DELAY).contains(&k) => entries.push(Some(k)),
-                _ => {
+                Ok(k) => {
+                    return Err(ParameterError::new(
+                        "trace",
+                        format!("{}: delay {k} is outside 0..={MAX_DELAY} samples", at()),
+                    ));
+                }
+                Err(_) => {
                     return Err(ParameterError::new(
                         "trace",
                         format!(
-                            "file {source}, line {}: '{entry}' is neither a delay in samples \
-                             (0..={MAX_DELAY}) nor 'drop'",
-                            number + 1
+                            "{}: neither a delay in samples (0..={MAX_DELAY}) nor 'drop'",
+                            at()
                         ),
                     ));
                 }
@@ -83,12 +111,44 @@ impl DelayLaw {
         Ok(DelayLaw::Trace(entries))
     }
 
+    /// Reads the trace file at `path`: a regular file of UTF-8 text of at
+    /// most [`MAX_TRACE_BYTES`] (a device, a pipe or a folder is refused
+    /// before it is read).
     pub fn read_trace(path: &Path) -> Result<Self, ParameterError> {
-        let text = std::fs::read_to_string(path).map_err(|e| {
-            ParameterError::new(
+        let length = path.as_os_str().len();
+        if length > MAX_PATH_BYTES {
+            return Err(ParameterError::new(
                 "trace",
-                format!("file {} cannot be read: {e}", path.display()),
-            )
+                format!("is {length} bytes long, longer than any path ({MAX_PATH_BYTES})"),
+            ));
+        }
+        let fail = |problem: String| {
+            ParameterError::new("trace", format!("file {}: {problem}", path.display()))
+        };
+        let read = || -> std::io::Result<Vec<u8>> {
+            use std::io::Read;
+            let mut bytes = Vec::new();
+            if std::fs::metadata(path)?.is_file() {
+                let file = std::fs::File::open(path)?;
+                if file.metadata()?.is_file() {
+                    file.take(MAX_TRACE_BYTES + 1).read_to_end(&mut bytes)?;
+                    return Ok(bytes);
+                }
+            }
+            Err(std::io::Error::other("not a regular file"))
+        };
+        let bytes = read().map_err(|e| fail(format!("cannot be read: {e}")))?;
+        if bytes.len() as u64 > MAX_TRACE_BYTES {
+            return Err(fail(format!(
+                "larger than {MAX_TRACE_BYTES} bytes, the most a trace may have"
+            )));
+        }
+        let text = String::from_utf8(bytes).map_err(|e| {
+            let line = 1 + e.as_bytes()[..e.utf8_error().valid_up_to()]
+                .iter()
+                .filter(|&&b| b == b'\n')
+                .count();
+            fail(format!("line {line} is not UTF-8 text"))
         })?;
         Self::parse_trace(&text, &path.display().to_string())
     }
@@ -479,13 +539,62 @@ mod tests {
     #[test]
     fn trace_errors_name_file_and_line() {
         let e = DelayLaw::parse_trace("1\n2\nfast\n", "d.txt").unwrap_err();
+        assert!(
+            !e.to_string().contains("fast"),
+            "the line is not quoted: {e}"
+        );
         assert_eq!(e.parameter, "trace");
         assert!(
-            e.rule.contains("d.txt, line 3") && e.rule.contains("'fast'"),
+            e.rule.contains("d.txt, line 3") && e.rule.contains("neither a delay"),
             "{e}"
         );
         assert!(DelayLaw::parse_trace("# nothing\n", "e.txt").is_err());
-        assert!(DelayLaw::parse_trace("-1\n", "n.txt").is_err());
+        let e = DelayLaw::parse_trace("-1\n", "n.txt").unwrap_err();
+        assert!(e.rule.contains("line 1: delay -1 is outside"), "{e}");
+        let longest = "0\n".repeat(MAX_TRACE_ENTRIES);
+        assert!(DelayLaw::parse_trace(&longest, "l.txt").is_ok());
+        let e = DelayLaw::parse_trace(&(longest + "drop\n"), "l.txt").unwrap_err();
+        assert!(e.rule.contains("more than 4194304 entries"), "{e}");
+    }
+
+    #[test]
+    fn trace_files_are_read_within_bounds() {
+        let dir = std::env::temp_dir().join(format!("npc-bounds-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let rule = |path: &Path| DelayLaw::read_trace(path).unwrap_err().rule;
+        // A device, a folder: refused before a byte is read.
+        for endless in [Path::new("/dev/zero"), dir.as_path()] {
+            assert!(
+                rule(endless).contains("not a regular file"),
+                "{}",
+                rule(endless)
+            );
+        }
+        // One byte too many, in a sparse file that costs no disk.
+        let big = dir.join("big.txt");
+        std::fs::File::create(&big)
+            .unwrap()
+            .set_len(MAX_TRACE_BYTES + 1)
+            .unwrap();
+        assert!(
+            rule(&big).contains("larger than 67108864 bytes"),
+            "{}",
+            rule(&big)
+        );
+        let latin1 = dir.join("latin1.txt");
+        std::fs::write(&latin1, b"1\n2\n\xe9t\xe9\n").unwrap();
+        assert!(
+            rule(&latin1).ends_with("line 3 is not UTF-8 text"),
+            "{}",
+            rule(&latin1)
+        );
+        let long = dir.join("x".repeat(5000));
+        assert!(
+            rule(&long).contains("longer than any path"),
+            "{}",
+            rule(&long)
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]

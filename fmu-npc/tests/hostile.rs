@@ -165,7 +165,8 @@ fn a_trace_with_a_garbage_line_is_an_error_naming_the_file_and_line() {
     assert!(ch.fmu.exit_initialization_mode().is_err());
     let message = ch.messages.errors().pop().unwrap();
     assert!(
-        message.contains(&format!("file {path}, line 4")) && message.contains("'fast'"),
+        message.contains(&format!("file {path}, line 4: neither a delay"))
+            && !message.contains("fast"),
         "{message}"
     );
 }
