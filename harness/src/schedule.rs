@@ -8,8 +8,14 @@
 //! visits one FMU at several points of a step when its outputs depend on
 //! different inputs, which is what a loop with same-sample paths needs.
 //! Consecutive nodes of one FMU, direction and type are merged into one call.
+//!
+//! The work is linear in the ports, connections and declared dependencies
+//! (up to the logarithm of the ordered sets): an output that declares no
+//! dependencies waits for one point per component, "every input set",
+//! rather than for each input, and the choice among the ready nodes is an
+//! indexed lookup.
 
-use std::collections::{BTreeSet, HashMap};
+use std::collections::{BTreeMap, BTreeSet, HashMap, HashSet};
 use std::fmt;
 
 /// The value types that can flow along connections.
@@ -167,6 +173,16 @@ struct Node {
     port: PortRef,
 }
 
+/// A vertex of the dependency graph: a call, or the point at which every
+/// input of a component that is set has been set, which the outputs
+/// without declared dependencies wait for (one vertex and n + m edges
+/// instead of n × m edges for n such inputs and m such outputs).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+enum Vertex {
+    Call(Node),
+    InputsSet(usize),
+}
+
 /// Builds the schedule.
 ///
 /// `inputs` lists every input that is set at each communication point and
@@ -182,7 +198,7 @@ pub fn build(
 
     // The nodes and the edges between them.
     let mut nodes: BTreeSet<Node> = BTreeSet::new();
-    let mut edges: Vec<(Node, Node)> = Vec::new();
+    let mut edges: Vec<(Vertex, Vertex)> = Vec::new();
     for &(target, source) in inputs {
         if port(target).role != Role::Input {
             return Err(ScheduleError::NotAnInput(full_name(components, target)));
@@ -209,7 +225,7 @@ pub fn build(
                 port: from,
             };
             nodes.insert(get);
-            edges.push((get, set));
+            edges.push((Vertex::Call(get), Vertex::Call(set)));
         }
     }
     for &r in recorded {
@@ -218,31 +234,48 @@ pub fn build(
             port: r,
         });
     }
-    let set_inputs: BTreeSet<PortRef> = inputs.iter().map(|(t, _)| *t).collect();
-    for node in nodes.clone() {
+    let is_set: HashSet<PortRef> = inputs.iter().map(|(t, _)| *t).collect();
+    let set = |port: PortRef| {
+        Vertex::Call(Node {
+            direction: Direction::Set,
+            port,
+        })
+    };
+    // The inputs of each component that are set, in port order, found once.
+    let mut set_inputs: Vec<Vec<usize>> = vec![Vec::new(); components.len()];
+    for &(c, p) in &is_set {
+        set_inputs[c].push(p);
+    }
+    let mut waited_for = vec![false; components.len()];
+    for &node in &nodes {
         if node.direction != Direction::Get {
             continue;
         }
         let (c, p) = node.port;
-        let upstream: Vec<usize> = match &port(node.port).role {
+        let get = Vertex::Call(node);
+        match &port(node.port).role {
             Role::Output {
                 depends_on: Some(d),
-            } => d.clone(),
-            Role::Output { depends_on: None } => (0..components[c].ports.len())
-                .filter(|&i| components[c].ports[i].role == Role::Input)
-                .collect(),
-            // Reading an input back shows the value set this step.
-            Role::Input => vec![p],
-            Role::Other => vec![],
-        };
-        for i in upstream {
-            if set_inputs.contains(&(c, i)) {
-                let set = Node {
-                    direction: Direction::Set,
-                    port: (c, i),
-                };
-                edges.push((set, node));
+            } => edges.extend(
+                d.iter()
+                    .filter(|&&i| is_set.contains(&(c, i)))
+                    .map(|&i| (set((c, i)), get)),
+            ),
+            Role::Output { depends_on: None } if !set_inputs[c].is_empty() => {
+                if !waited_for[c] {
+                    waited_for[c] = true;
+                    set_inputs[c].sort_unstable();
+                    edges.extend(
+                        set_inputs[c]
+                            .iter()
+                            .map(|&i| (set((c, i)), Vertex::InputsSet(c))),
+                    );
+                }
+                edges.push((Vertex::InputsSet(c), get));
             }
+            // Reading an input back shows the value set this step.
+            Role::Input if is_set.contains(&(c, p)) => edges.push((set((c, p)), get)),
+            _ => {}
         }
     }
     let order = match mode {
@@ -330,106 +363,145 @@ fn jacobi_order(components: &[ComponentPorts], nodes: &BTreeSet<Node>) -> Vec<No
     order
 }
 
+/// The calls ready to be placed, indexed for the choice that
+/// [`topological_order`] makes.
+#[derive(Default)]
+struct Ready {
+    /// In node order, for the smallest.
+    all: BTreeSet<Node>,
+    /// By component, direction, type and port: a call to merge with the last.
+    by_call: BTreeSet<(usize, Direction, Kind, usize)>,
+    /// By component, then in node order: a call of the last one's component.
+    by_component: BTreeSet<(usize, Direction, usize)>,
+}
+
+impl Ready {
+    fn insert(&mut self, n: Node, kind: Kind) {
+        let (c, p) = n.port;
+        self.all.insert(n);
+        self.by_call.insert((c, n.direction, kind, p));
+        self.by_component.insert((c, n.direction, p));
+    }
+
+    fn remove(&mut self, n: Node, kind: Kind) {
+        let (c, p) = n.port;
+        self.all.remove(&n);
+        self.by_call.remove(&(c, n.direction, kind, p));
+        self.by_component.remove(&(c, n.direction, p));
+    }
+
+    /// A ready call of the same component, direction and type as `last`,
+    /// else one of the same component, else the smallest; the first in node
+    /// order in each case.
+    fn choose(&self, last: Option<(Node, Kind)>) -> Option<Node> {
+        let node = |c, direction, p| Node {
+            direction,
+            port: (c, p),
+        };
+        if let Some((last, kind)) = last {
+            let (c, d) = (last.port.0, last.direction);
+            if let Some(&(c, d, _, p)) = self
+                .by_call
+                .range((c, d, kind, 0)..=(c, d, kind, usize::MAX))
+                .next()
+            {
+                return Some(node(c, d, p));
+            }
+            let component = (c, Direction::Get, 0)..=(c, Direction::Set, usize::MAX);
+            if let Some(&(c, d, p)) = self.by_component.range(component).next() {
+                return Some(node(c, d, p));
+            }
+        }
+        self.all.first().copied()
+    }
+}
+
 /// Kahn's algorithm. Among the ready nodes it prefers one of the same
 /// component, direction and type as the node just placed, then one of the
 /// same component, so that calls can be merged; otherwise the smallest.
+/// An "every input set" vertex is passed as soon as it is reached.
 fn topological_order(
     components: &[ComponentPorts],
     nodes: &BTreeSet<Node>,
-    edges: &[(Node, Node)],
+    edges: &[(Vertex, Vertex)],
 ) -> Result<Vec<Node>, ScheduleError> {
-    let mut indegree: HashMap<Node, usize> = nodes.iter().map(|n| (*n, 0)).collect();
-    let mut successors: HashMap<Node, Vec<Node>> = HashMap::new();
-    for (a, b) in edges {
-        *indegree.get_mut(b).expect("edges join nodes") += 1;
-        successors.entry(*a).or_default().push(*b);
+    let mut indegree: HashMap<Vertex, usize> =
+        nodes.iter().map(|n| (Vertex::Call(*n), 0)).collect();
+    let mut successors: HashMap<Vertex, Vec<Vertex>> = HashMap::new();
+    for &(a, b) in edges {
+        indegree.entry(a).or_insert(0);
+        *indegree.entry(b).or_insert(0) += 1;
+        successors.entry(a).or_default().push(b);
     }
-    let mut ready: BTreeSet<Node> = indegree
-        .iter()
-        .filter(|(_, d)| **d == 0)
-        .map(|(n, _)| *n)
-        .collect();
     let kind = |n: &Node| components[n.port.0].ports[n.port.1].kind;
-    let mut order: Vec<Node> = Vec::with_capacity(nodes.len());
-    while !ready.is_empty() {
-        let next = match order.last() {
-            Some(last) => ready
-                .iter()
-                .find(|n| {
-                    n.port.0 == last.port.0
-                        && n.direction == last.direction
-                        && kind(n) == kind(last)
-                })
-                .or_else(|| ready.iter().find(|n| n.port.0 == last.port.0))
-                .copied(),
-            None => None,
+    let mut ready = Ready::default();
+    for n in nodes {
+        if indegree[&Vertex::Call(*n)] == 0 {
+            ready.insert(*n, kind(n));
         }
-        .unwrap_or_else(|| *ready.iter().next().expect("not empty"));
-        ready.remove(&next);
+    }
+    let mut order: Vec<Node> = Vec::with_capacity(nodes.len());
+    while let Some(next) = ready.choose(order.last().map(|n| (*n, kind(n)))) {
+        ready.remove(next, kind(&next));
         order.push(next);
-        for s in successors.get(&next).into_iter().flatten() {
-            let d = indegree.get_mut(s).expect("successors are nodes");
-            *d -= 1;
-            if *d == 0 {
-                ready.insert(*s);
+        let mut passed = vec![Vertex::Call(next)];
+        while let Some(v) = passed.pop() {
+            for s in successors.get(&v).into_iter().flatten() {
+                let d = indegree.get_mut(s).expect("successors are vertices");
+                *d -= 1;
+                if *d == 0 {
+                    match *s {
+                        Vertex::Call(n) => ready.insert(n, kind(&n)),
+                        Vertex::InputsSet(_) => passed.push(*s),
+                    }
+                }
             }
         }
     }
     if order.len() == nodes.len() {
         return Ok(order);
     }
-    let placed: BTreeSet<Node> = order.into_iter().collect();
     Err(ScheduleError::AlgebraicLoop(find_cycle(
-        components,
-        nodes,
-        &placed,
-        &successors,
+        components, &indegree, edges,
     )))
 }
 
-/// A cycle among the nodes Kahn's algorithm could not place, as names
-/// ending where it starts.
+/// A cycle among the vertices Kahn's algorithm could not place (those left
+/// with predecessors), as names ending where it starts. Each of them has a
+/// predecessor among them, so walking back from one must come round.
 fn find_cycle(
     components: &[ComponentPorts],
-    nodes: &BTreeSet<Node>,
-    placed: &BTreeSet<Node>,
-    successors: &HashMap<Node, Vec<Node>>,
+    indegree: &HashMap<Vertex, usize>,
+    edges: &[(Vertex, Vertex)],
 ) -> Vec<String> {
-    let left: Vec<Node> = nodes.difference(placed).copied().collect();
-    let left_set: BTreeSet<Node> = left.iter().copied().collect();
-    // Every unplaced node has an unplaced predecessor, so walking backwards
-    // never stops; walking forwards along unplaced successors does not either
-    // for nodes on a cycle. Walk forward until a node repeats.
-    let mut path: Vec<Node> = vec![left[0]];
-    let mut seen: HashMap<Node, usize> = HashMap::from([(left[0], 0)]);
-    loop {
-        let current = *path.last().expect("the path is never empty");
-        let next = successors
-            .get(&current)
-            .into_iter()
-            .flatten()
-            .find(|s| left_set.contains(s))
-            .copied();
-        let Some(next) = next else {
-            // A dead end: it cannot be on a cycle; restart from the next node.
-            path.pop();
-            if path.is_empty() {
-                return left.iter().map(|n| full_name(components, n.port)).collect();
-            }
-            continue;
-        };
-        if let Some(&start) = seen.get(&next) {
-            let mut cycle: Vec<String> = path[start..]
-                .iter()
-                .map(|n| full_name(components, n.port))
-                .collect();
-            cycle.push(full_name(components, next.port));
-            cycle.dedup();
-            return cycle;
-        }
-        seen.insert(next, path.len());
-        path.push(next);
+    let left = |v: &Vertex| indegree[v] > 0;
+    let mut predecessor: BTreeMap<Vertex, Vertex> = BTreeMap::new();
+    for (a, b) in edges.iter().filter(|(a, b)| left(a) && left(b)) {
+        predecessor.entry(*b).or_insert(*a);
     }
+    let (&start, _) = predecessor
+        .first_key_value()
+        .expect("a vertex that could not be placed has a predecessor that could not be");
+    let mut path = Vec::new();
+    let mut seen: HashMap<Vertex, usize> = HashMap::new();
+    let mut v = start;
+    while let std::collections::hash_map::Entry::Vacant(slot) = seen.entry(v) {
+        slot.insert(path.len());
+        path.push(v);
+        v = predecessor[&v];
+    }
+    // `path[seen[v]..]` is the cycle walked backwards.
+    let mut cycle: Vec<String> = path[seen[&v]..]
+        .iter()
+        .rev()
+        .filter_map(|v| match v {
+            Vertex::Call(n) => Some(full_name(components, n.port)),
+            Vertex::InputsSet(_) => None,
+        })
+        .collect();
+    cycle.push(cycle[0].clone());
+    cycle.dedup();
+    cycle
 }
 
 #[cfg(test)]
