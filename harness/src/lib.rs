@@ -4,9 +4,11 @@
 //! stability of its designs.
 //!
 //! The generic part ([`fmu`], [`ssp`], [`schedule`], [`master`], [`table`],
-//! [`plot`]) knows no model: what is NPC-specific sits in [`npc`],
+//! [`plot`], and for files from elsewhere [`unpack`], [`cleanup`],
+//! [`text`]) knows no model: what is NPC-specific sits in [`npc`],
 //! [`pack`] and [`stability`], behind the feature.
 
+pub mod cleanup;
 pub mod fmu;
 pub mod master;
 #[cfg(feature = "npc")]
@@ -19,4 +21,6 @@ pub mod ssp;
 #[cfg(feature = "npc")]
 pub mod stability;
 pub mod table;
+pub mod text;
+pub mod unpack;
 pub mod xml;

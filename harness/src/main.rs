@@ -4,11 +4,12 @@
 
 use clap::{Args, Parser, Subcommand};
 use harness::fmu::{ImportError, preload_global};
-use harness::master::{self, RunError, RunOptions, RunReport};
+use harness::master::{self, DEFAULT_MAX_SAMPLES, RunError, RunOptions, RunReport};
 use harness::plot::{Curve, PlotError, plot_curves};
 use harness::schedule::Mode;
 use harness::ssp;
 use harness::table::{Mismatch, Table, TableError};
+use harness::{cleanup, text, unpack};
 #[cfg(feature = "npc")]
 use harness::{npc, pack, stability};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -24,10 +25,65 @@ use std::process::ExitCode;
     about = "Co-simulation harness for FMI 2.0 co-simulation FMUs"
 )]
 struct Cli {
+    #[command(flatten)]
+    unpack: UnpackArgs,
     #[command(subcommand)]
     command: Command,
 }
 
+/// The bounds on unpacking .fmu and .ssp archives (docs/robustness.md).
+#[derive(Args)]
+struct UnpackArgs {
+    /// The most bytes the unpacked .fmu and .ssp archives may hold at once
+    /// (K, M, G, T: powers of 1024).
+    #[arg(long, global = true, value_name = "SIZE",
+          default_value_t = Size(unpack::Limits::default().total))]
+    max_unpacked: Size,
+    /// The most bytes one entry of an archive may unpack to.
+    #[arg(long, global = true, value_name = "SIZE",
+          default_value_t = Size(unpack::Limits::default().entry))]
+    max_unpacked_entry: Size,
+}
+
+/// A number of bytes, written with an optional K, M, G or T (powers of 1024).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Size(u64);
+
+const SIZE_UNITS: [(char, u32); 4] = [('T', 40), ('G', 30), ('M', 20), ('K', 10)];
+
+impl std::str::FromStr for Size {
+    type Err = String;
+    fn from_str(text: &str) -> Result<Self, String> {
+        let (digits, shift) = match SIZE_UNITS
+            .iter()
+            .find(|(unit, _)| text.ends_with(*unit) || text.ends_with(unit.to_ascii_lowercase()))
+        {
+            Some(&(_, shift)) => (&text[..text.len() - 1], shift),
+            None => (text, 0),
+        };
+        digits
+            .parse::<u64>()
+            .ok()
+            .and_then(|n| n.checked_mul(1 << shift))
+            .map(Size)
+            .ok_or_else(|| format!("'{text}' is not a size in bytes such as 4096, 512M or 8G"))
+    }
+}
+
+impl fmt::Display for Size {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match SIZE_UNITS
+            .iter()
+            .find(|&&(_, shift)| self.0 != 0 && self.0.is_multiple_of(1 << shift))
+        {
+            Some(&(unit, shift)) => write!(f, "{}{unit}", self.0 >> shift),
+            None => write!(f, "{}", self.0),
+        }
+    }
+}
+
+// Parsed once per process: the size of the largest variant costs nothing.
+#[allow(clippy::large_enum_variant)]
 #[derive(Subcommand)]
 enum Command {
     /// Run an SSP system (.ssd or .ssp) with a fixed step.
@@ -110,6 +166,9 @@ struct RunArgs {
     /// Shared libraries to load globally first (e.g. libpython for pythonfmu FMUs).
     #[arg(long)]
     preload: Vec<PathBuf>,
+    /// The most communication points the run may have.
+    #[arg(long, default_value_t = DEFAULT_MAX_SAMPLES)]
+    max_samples: usize,
 }
 
 #[cfg(feature = "npc")]
@@ -338,10 +397,6 @@ fn run(args: RunArgs) -> Result<(), CliError> {
         preload_global(lib)?;
     }
     let system = ssp::load(&args.system)?;
-    let input = match &args.input {
-        Some(path) => Some((path.clone(), Table::read(path)?)),
-        None => None,
-    };
     let bar = std::io::stderr().is_terminal().then(|| {
         let bar = ProgressBar::new(0);
         bar.set_style(
@@ -356,7 +411,7 @@ fn run(args: RunArgs) -> Result<(), CliError> {
     let options = RunOptions {
         stop_time: args.stop_time,
         step: args.step,
-        input,
+        input: args.input.clone(),
         record: args.record.clone(),
         mode: if args.jacobi {
             Mode::Jacobi
@@ -371,6 +426,7 @@ fn run(args: RunArgs) -> Result<(), CliError> {
                 b.set_position(done as u64);
             })
         }),
+        max_samples: args.max_samples,
         ..RunOptions::default()
     };
     #[cfg(feature = "npc")]
@@ -430,6 +486,10 @@ fn run(args: RunArgs) -> Result<(), CliError> {
 }
 
 fn execute(cli: Cli) -> Result<(), CliError> {
+    unpack::set_limits(unpack::Limits {
+        total: cli.unpack.max_unpacked.0,
+        entry: cli.unpack.max_unpacked_entry.0,
+    });
     match cli.command {
         Command::Run(args) => run(args),
         #[cfg(feature = "npc")]
@@ -461,11 +521,39 @@ fn execute(cli: Cli) -> Result<(), CliError> {
 }
 
 fn main() -> ExitCode {
-    match execute(Cli::parse()) {
+    let cli = Cli::parse();
+    if let Err(problem) = cleanup::remove_on_signal() {
+        eprintln!("harness: warning: {problem}; an interrupted run may leave its files behind");
+    }
+    match execute(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(error) => {
-            eprintln!("harness: {error}");
+            eprintln!("harness: {}", text::bounded(&error.to_string()));
             ExitCode::FAILURE
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sizes_read_and_write_with_binary_units() {
+        for (text, bytes) in [
+            ("4096", 4096),
+            ("512M", 512 << 20),
+            ("8g", 8 << 30),
+            ("1T", 1 << 40),
+        ] {
+            assert_eq!(text.parse::<Size>(), Ok(Size(bytes)), "{text}");
+        }
+        assert_eq!(Size(8 << 30).to_string(), "8G");
+        assert_eq!(Size(1536 << 20).to_string(), "1536M");
+        assert_eq!(Size(1000).to_string(), "1000");
+        assert_eq!(Size(0).to_string(), "0");
+        for bad in ["", "G", "1.5G", "-1", "99999999999T", "8GiB"] {
+            assert!(bad.parse::<Size>().is_err(), "{bad}");
         }
     }
 }

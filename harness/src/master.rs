@@ -13,8 +13,9 @@ use crate::fmu::{
 };
 use crate::schedule::{self, ComponentPorts, Direction, Kind, Mode, Port, PortRef, Role, Source};
 use crate::ssp::{System, Value};
-use crate::table::Table;
-use std::collections::HashMap;
+use crate::table::{Signals, Table};
+use crate::text::excerpt;
+use std::collections::{HashMap, HashSet};
 use std::fmt;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -25,8 +26,9 @@ pub struct RunOptions {
     pub stop_time: Option<f64>,
     /// Overrides the step size.
     pub step: Option<f64>,
-    /// Values for inputs no connection feeds, by column `component.variable`.
-    pub input: Option<(PathBuf, Table)>,
+    /// A CSV file of values for inputs no connection feeds, by column
+    /// `component.variable` (read as the run reaches its rows: [`Signals`]).
+    pub input: Option<PathBuf>,
     /// Variables to record as `component.variable`; `None`: every output of
     /// every component and every input fed from `input`.
     pub record: Option<Vec<String>>,
@@ -43,7 +45,17 @@ pub struct RunOptions {
     /// Integer outputs read at the end of the run from every component
     /// that has all of them ([`RunReport::counts`]).
     pub counters: Vec<String>,
+    /// The most communication points a run may have.
+    pub max_samples: usize,
 }
+
+/// The default [`RunOptions::max_samples`]: ten million, hours of a
+/// kilohertz loop; a stop time or step from a file cannot ask for more.
+pub const DEFAULT_MAX_SAMPLES: usize = 10_000_000;
+
+/// The most values a run may record in memory (samples times columns, the
+/// times included): 2 GiB of them.
+pub const MAX_RECORDED_VALUES: usize = 1 << 28;
 
 impl Default for RunOptions {
     fn default() -> Self {
@@ -58,6 +70,7 @@ impl Default for RunOptions {
             progress: None,
             step_parameter: None,
             counters: Vec::new(),
+            max_samples: DEFAULT_MAX_SAMPLES,
         }
     }
 }
@@ -186,7 +199,12 @@ struct Resolved<'s> {
     system: &'s System,
     fmus: Vec<std::rc::Rc<Fmu>>,
     components: Vec<ComponentPorts>,
+    /// The port of each (component, variable name).
     index: HashMap<(usize, String), usize>,
+    /// The index of each component name.
+    by_name: HashMap<&'s str, usize>,
+    /// The lengths of the component names, longest first.
+    name_lengths: Vec<usize>,
 }
 
 impl<'s> Resolved<'s> {
@@ -221,31 +239,38 @@ impl<'s> Resolved<'s> {
                 index.insert((ci, p.name.clone()), pi);
             }
         }
+        let by_name: HashMap<&str, usize> = system
+            .components
+            .iter()
+            .enumerate()
+            .map(|(i, c)| (c.name.as_str(), i))
+            .collect();
+        let mut name_lengths: Vec<usize> = by_name.keys().map(|n| n.len()).collect();
+        name_lengths.sort_unstable_by(|a, b| b.cmp(a));
+        name_lengths.dedup();
         Ok(Resolved {
             system,
             fmus,
             components,
             index,
+            by_name,
+            name_lengths,
         })
     }
 
     fn component(&self, name: &str) -> Option<usize> {
-        self.system.components.iter().position(|c| c.name == name)
+        self.by_name.get(name).copied()
     }
 
     /// `component.variable` (the component name may itself contain dots:
     /// the longest matching component name wins).
     fn port_by_full_name(&self, full: &str) -> Option<PortRef> {
-        let mut best: Option<PortRef> = None;
-        for (ci, c) in self.system.components.iter().enumerate() {
-            if let Some(variable) = full.strip_prefix(&c.name).and_then(|r| r.strip_prefix('.'))
-                && let Some(&p) = self.index.get(&(ci, variable.to_string()))
-                && best.is_none_or(|(b, _)| self.system.components[b].name.len() < c.name.len())
-            {
-                best = Some((ci, p));
-            }
-        }
-        best
+        self.name_lengths.iter().find_map(|&n| {
+            let (component, variable) = (full.get(..n)?, full.get(n..)?.strip_prefix('.')?);
+            let ci = self.component(component)?;
+            let &p = self.index.get(&(ci, variable.to_string()))?;
+            Some((ci, p))
+        })
     }
 
     fn port(&self, component: usize, variable: &str, line: usize) -> Result<PortRef, RunError> {
@@ -253,10 +278,11 @@ impl<'s> Resolved<'s> {
             Some(&p) => Ok((component, p)),
             None => fail(format!(
                 "{}:{line}: connection: component '{}' ({}) has no Real, Integer or Boolean \
-                 variable '{variable}'",
+                 variable '{}'",
                 self.system.source.display(),
                 self.system.components[component].name,
-                self.fmus[component].description().model_name
+                self.fmus[component].description().model_name,
+                excerpt(variable)
             )),
         }
     }
@@ -270,7 +296,8 @@ impl<'s> Resolved<'s> {
 }
 
 /// The step size: `--step`, else the components' common step parameter,
-/// else their common default-experiment step.
+/// else their common default-experiment step; finite and positive whichever
+/// gives it.
 fn step_size(
     r: &Resolved,
     step: Option<f64>,
@@ -313,7 +340,7 @@ fn step_size(
             bound_values.push((format!("{}.{name}", c.name), value));
         }
         if let Some(h) = common(bound_values, &format!("step parameter {name}"))? {
-            return Ok(h);
+            return positive_step(h, &format!("the components' step parameter {name}"));
         }
     }
     let defaults: Vec<(String, f64)> = r
@@ -330,7 +357,10 @@ fn step_size(
         })
         .collect();
     match common(defaults, "default step size")? {
-        Some(h) => Ok(h),
+        Some(h) => positive_step(
+            h,
+            "the components' default experiment stepSize in their model descriptions",
+        ),
         None => {
             let parameter =
                 step_parameter.map_or(String::new(), |n| format!("a {n} parameter or "));
@@ -338,6 +368,33 @@ fn step_size(
                 "no step size: no component has {parameter}a default step; give --step"
             ))
         }
+    }
+}
+
+/// `h` if it can be a step size: finite and positive.
+fn positive_step(h: f64, source: &str) -> Result<f64, RunError> {
+    if h.is_finite() && h > 0.0 {
+        Ok(h)
+    } else {
+        fail(format!(
+            "the step size {h} from {source} is not finite and > 0; give --step"
+        ))
+    }
+}
+
+/// The number of communication points from `start` to `stop` with step
+/// `h`, one at each multiple of `h` up to `stop` (and a billionth of a step
+/// beyond, for rounding), if it is at most `max`.
+fn sample_count(start: f64, stop: f64, h: f64, max: usize) -> Result<usize, String> {
+    let steps = ((stop - start) / h + 1e-9).floor();
+    // A NaN or infinite count fails the comparison as well as a large one.
+    if steps.is_finite() && steps < max as f64 {
+        Ok(steps as usize + 1)
+    } else {
+        Err(format!(
+            "from {start} to {stop} in steps of {h} is {steps} steps: more than the {max} \
+             communication points a run may have (--max-samples)"
+        ))
     }
 }
 
@@ -466,7 +523,7 @@ fn bind_parameters(r: &Resolved, ci: usize, fmu: &mut Instance) -> Result<(), Ru
                 "{}:{}: parameter '{}' of component '{}'",
                 r.system.source.display(),
                 p.line,
-                p.name,
+                excerpt(&p.name),
                 c.name
             )
         };
@@ -526,6 +583,13 @@ fn value_type(v: &Value) -> &'static str {
 /// Runs `system` with `options`.
 pub fn run(system: &System, options: &RunOptions) -> Result<RunReport, RunError> {
     let wall = Instant::now();
+    let mut signals = match &options.input {
+        Some(path) => Some(Signals::open(path).map_err(|e| RunError {
+            message: e.to_string(),
+            recorded: None,
+        })?),
+        None => None,
+    };
     let r = Resolved::open(system)?;
 
     // Inputs fed by connections, then by the input file.
@@ -545,15 +609,18 @@ pub fn run(system: &System, options: &RunOptions) -> Result<RunReport, RunError>
         inputs.push((to, Source::Port(from)));
     }
     let mut external_columns: Vec<(usize, PortRef)> = Vec::new();
-    if let Some((path, table)) = &options.input {
-        for (column, name) in table.columns.iter().enumerate() {
-            let Some(port) = r.port_by_full_name(name) else {
+    if let Some(signals) = &signals {
+        let connected: HashSet<PortRef> = inputs.iter().map(|(t, _)| *t).collect();
+        let path = signals.file();
+        for (column, name) in signals.columns().iter().enumerate() {
+            let name = excerpt(name);
+            let Some(port) = r.port_by_full_name(&name) else {
                 return fail(format!(
                     "{}: column '{name}' names no variable of the system",
                     path.display()
                 ));
             };
-            if inputs.iter().any(|(t, _)| *t == port) {
+            if connected.contains(&port) {
                 return fail(format!(
                     "{}: column '{name}': the input is already fed by a connection",
                     path.display()
@@ -614,10 +681,29 @@ pub fn run(system: &System, options: &RunOptions) -> Result<RunReport, RunError>
             system.source.display()
         ));
     };
-    if stop.is_nan() || stop < start {
+    if !stop.is_finite() {
+        return fail(format!(
+            "stop time {stop}: the stop time must be a finite number"
+        ));
+    }
+    if stop < start {
         return fail(format!("stop time {stop} is before the start time {start}"));
     }
-    let last = ((stop - start) / h + 1e-9).floor() as usize;
+    let samples =
+        sample_count(start, stop, h, options.max_samples).map_err(|message| RunError {
+            message: format!("{}: {message}", system.source.display()),
+            recorded: None,
+        })?;
+    let values = samples.checked_mul(recorded.len() + 1);
+    if values.is_none_or(|v| v > MAX_RECORDED_VALUES) {
+        return fail(format!(
+            "recording {} variables at {samples} communication points takes more than the \
+             {MAX_RECORDED_VALUES} values a run may hold in memory: record fewer (--record) or \
+             shorten the run",
+            recorded.len()
+        ));
+    }
+    let last = samples - 1;
 
     // Instantiate and initialize.
     let mut instances = Vec::new();
@@ -667,9 +753,8 @@ pub fn run(system: &System, options: &RunOptions) -> Result<RunReport, RunError>
     // inputs keep until the first row of the input file.
     let mut store = vec![0.0; schedule.slot_kinds.len()];
     for (e, (_, port)) in external_columns.iter().enumerate() {
-        let v = &r.fmus[port.0].description().variables;
         let name = &r.components[port.0].ports[port.1].name;
-        if let Some(var) = v.iter().find(|var| &var.name == name) {
+        if let Some(var) = r.fmus[port.0].description().variable(name) {
             store[schedule.slot_of_external[e]] = start_value(&var.ty);
         }
     }
@@ -686,13 +771,6 @@ pub fn run(system: &System, options: &RunOptions) -> Result<RunReport, RunError>
         let time = start + n as f64 * h;
         engine.timed = n % TIMING_STRIDE == 0;
         let sample_started = engine.clock();
-        if let Some((_, input)) = &options.input
-            && let Some(row) = input.row_at(time, tolerance)
-        {
-            for (e, (column, _)) in external_columns.iter().enumerate() {
-                store[schedule.slot_of_external[e]] = row[*column];
-            }
-        }
         let stopped = |engine: Engine, table: Table, message: String| {
             engine.finish();
             Err(RunError {
@@ -700,6 +778,17 @@ pub fn run(system: &System, options: &RunOptions) -> Result<RunReport, RunError>
                 recorded: Some(table),
             })
         };
+        if let Some(signals) = &mut signals {
+            match signals.at(time, tolerance) {
+                Ok(Some(row)) => {
+                    for (e, (column, _)) in external_columns.iter().enumerate() {
+                        store[schedule.slot_of_external[e]] = row[*column];
+                    }
+                }
+                Ok(None) => {}
+                Err(e) => return stopped(engine, table, format!("at time {time}: {e}")),
+            }
+        }
         let failed = |e: &CallError| {
             let mut message = format!("at time {time} (sample {n}): {e}");
             if e.status() == Fmi2Error::Fatal {

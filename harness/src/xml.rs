@@ -4,9 +4,12 @@
 //! error can name it.
 //!
 //! Lines are counted as the reader goes (no table of line starts is kept),
-//! and the tree is at most [`MAX_DEPTH`] elements deep, so a small file
-//! cannot make the reader use much more memory than the tree itself.
+//! the tree is at most [`MAX_DEPTH`] elements deep and at most
+//! [`MAX_TREE_BYTES`] large, and every quotation in an error is shortened,
+//! so a small file cannot make the reader use much more memory or time
+//! than a tree of that size.
 
+use crate::text::excerpt;
 use quick_xml::NsReader;
 use quick_xml::XmlVersion;
 use quick_xml::events::{BytesStart, Event};
@@ -14,6 +17,16 @@ use quick_xml::name::ResolveResult;
 
 /// The deepest nesting read: far beyond any model description or SSD.
 pub const MAX_DEPTH: usize = 256;
+
+/// The most memory the element tree of one document may take, as
+/// [`Element::cost`] and [`Attribute::cost`] estimate it: 2 GiB, several
+/// times the tree of the largest model descriptions in use (a few hundred
+/// MB of text with a million variables), and a bound on what a document of
+/// tiny elements can make of a compressed FMU.
+pub const MAX_TREE_BYTES: usize = 2 << 30;
+
+/// What one heap allocation costs beyond its bytes.
+const ALLOCATION: usize = 16;
 
 /// One element of the document.
 #[derive(Debug)]
@@ -45,7 +58,22 @@ pub struct Attribute {
     pub line: usize,
 }
 
+impl Attribute {
+    fn cost(&self) -> usize {
+        std::mem::size_of::<Attribute>() + self.name.len() + self.value.len() + 2 * ALLOCATION
+    }
+}
+
 impl Element {
+    /// The bytes the element takes without its attributes and children.
+    fn cost(&self) -> usize {
+        std::mem::size_of::<Element>()
+            + self.ns.len()
+            + self.local.len()
+            + self.qname.len()
+            + 3 * ALLOCATION
+    }
+
     /// The value of the unprefixed attribute `name`.
     pub fn attribute(&self, name: &str) -> Option<&str> {
         self.attributes
@@ -108,8 +136,9 @@ fn newlines(bytes: &[u8]) -> usize {
     bytes.iter().filter(|&&b| b == b'\n').count()
 }
 
-/// Where attribute `name=` stands in a tag's source, so a tag spread over
-/// lines gives the attribute's own line.
+/// Where attribute `name=` stands in `source`, the rest of a tag's text
+/// after the attributes before it, so a tag spread over lines gives each
+/// attribute its own line.
 fn attribute_offset(source: &str, name: &str) -> Option<usize> {
     source.match_indices(name).find_map(|(i, _)| {
         let before = source[..i].chars().next_back()?;
@@ -120,6 +149,11 @@ fn attribute_offset(source: &str, name: &str) -> Option<usize> {
 
 /// Parses `text` into its root element.
 pub fn parse(text: &str) -> Result<Element, XmlError> {
+    parse_within(text, MAX_TREE_BYTES)
+}
+
+/// [`parse`] with a tree of at most `max_tree_bytes`.
+fn parse_within(text: &str, max_tree_bytes: usize) -> Result<Element, XmlError> {
     // A byte order mark is not part of the document; it is one line-less
     // character, so stripping it leaves every line number as it was.
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
@@ -128,6 +162,7 @@ pub fn parse(text: &str) -> Result<Element, XmlError> {
     let mut version = XmlVersion::Implicit1_0;
     let mut open: Vec<Element> = Vec::new();
     let mut root: Option<Element> = None;
+    let mut tree_bytes = 0usize;
     let fail = |line, open: &[Element], message: String| {
         Err(XmlError {
             line,
@@ -144,7 +179,12 @@ pub fn parse(text: &str) -> Result<Element, XmlError> {
             Ok((resolved, event)) => (owned_namespace(resolved), event),
             Err(e) => {
                 let at = lines.line(reader.error_position());
-                return fail(at, &open, format!("not well-formed XML: {e}"));
+                let problem = e.to_string();
+                return fail(
+                    at,
+                    &open,
+                    format!("not well-formed XML: {}", excerpt(&problem)),
+                );
             }
         };
         let end = reader.buffer_position();
@@ -196,7 +236,8 @@ pub fn parse(text: &str) -> Result<Element, XmlError> {
                             line,
                             &open,
                             format!(
-                                "encoding `{encoding}` is not supported: the file must be UTF-8"
+                                "encoding `{}` is not supported: the file must be UTF-8",
+                                excerpt(&encoding)
                             ),
                         );
                     }
@@ -224,6 +265,22 @@ pub fn parse(text: &str) -> Result<Element, XmlError> {
         };
         let source = &text[offset as usize..end as usize];
         let element = element(&start, namespace, version, source, line)?;
+        tree_bytes += element.cost()
+            + element
+                .attributes
+                .iter()
+                .map(Attribute::cost)
+                .sum::<usize>();
+        if tree_bytes > max_tree_bytes {
+            return Err(XmlError {
+                line,
+                element: Some(element.qname),
+                message: format!(
+                    "the document's elements take more than {max_tree_bytes} bytes of memory, \
+                     more than a document may take"
+                ),
+            });
+        }
         if open.is_empty() && root.is_some() {
             return Err(XmlError {
                 line,
@@ -274,24 +331,33 @@ fn element(
         Namespace::Bound(ns) => ns,
         Namespace::Unbound => String::new(),
         Namespace::Unknown(prefix) => {
+            let prefix = excerpt(&prefix);
             return fail(line, format!("namespace prefix `{prefix}` is not declared"));
         }
     };
     let mut attributes = Vec::new();
+    // Attributes stand in order: each is looked for after the one before,
+    // and its line counted on from there.
+    let (mut cursor, mut at) = (0, line);
     for attribute in start.attributes() {
         let attribute = match attribute {
             Ok(a) => a,
-            Err(e) => return fail(line, format!("bad attribute: {e}")),
+            Err(e) => return fail(line, format!("bad attribute: {}", excerpt(&e.to_string()))),
         };
         if attribute.key.as_namespace_binding().is_some() || attribute.key.prefix().is_some() {
             continue;
         }
         let name = attribute.key.as_ref().to_owned();
-        let at =
-            line + attribute_offset(source, &name).map_or(0, |i| newlines(&source.as_bytes()[..i]));
+        if let Some(i) = attribute_offset(&source[cursor..], &name) {
+            at += newlines(&source.as_bytes()[cursor..cursor + i]);
+            cursor += i + name.len();
+        }
         let value = match attribute.normalized_value(version) {
             Ok(v) => v.into_owned(),
-            Err(e) => return fail(at, format!("attribute `{name}`: {e}")),
+            Err(e) => {
+                let (name, e) = (excerpt(&name), e.to_string());
+                return fail(at, format!("attribute `{name}`: {}", excerpt(&e)));
+            }
         };
         attributes.push(Attribute {
             name,
@@ -412,6 +478,49 @@ mod tests {
             assert_eq!(error.element.as_deref(), element, "{text:?}: {error:?}");
             assert!(error.message.contains(message), "{text:?}: {error:?}");
         }
+    }
+
+    #[test]
+    fn the_tree_is_bounded_at_the_element_that_exceeds_it() {
+        let many = format!("<r>\n{}</r>", "<a x=\"1\"/>\n".repeat(1000));
+        let all = parse(&many).unwrap();
+        assert_eq!(all.children.len(), 1000);
+        let one = Element {
+            ns: String::new(),
+            local: "a".into(),
+            qname: "a".into(),
+            attributes: vec![attribute("x", "1", 2)],
+            children: Vec::new(),
+            line: 2,
+            text_line: None,
+        };
+        let each = one.cost() + one.attributes[0].cost();
+        let root = one.cost();
+        // Room for the root and 499 elements: the 500th, on line 501, is refused.
+        let error = parse_within(&many, root + 499 * each).unwrap_err();
+        assert_eq!((error.line, error.element.as_deref()), (501, Some("a")));
+        assert!(error.message.contains("take more than"), "{error:?}");
+        assert!(parse_within(&many, root + 1000 * each).is_ok());
+    }
+
+    #[test]
+    fn a_tag_of_many_attributes_gives_each_its_line() {
+        let attributes: String = (0..20_000).map(|i| format!("\n a{i}=\"{i}\"")).collect();
+        let root = parse(&format!("<r{attributes}/>")).unwrap();
+        assert_eq!(root.attributes.len(), 20_000);
+        for (i, a) in root.attributes.iter().enumerate() {
+            assert_eq!((a.line, a.value.as_str()), (i + 2, i.to_string().as_str()));
+        }
+    }
+
+    #[test]
+    fn quotations_in_errors_are_shortened() {
+        let long = "x".repeat(10_000);
+        let error = parse(&format!("<r>\n<{long}>\n</r>")).unwrap_err();
+        assert!(error.message.len() < 1000, "{}", error.message.len());
+        let error = parse(&format!("<r a=\"&{long};\"/>")).unwrap_err();
+        assert!(error.message.contains("bytes in all"), "{error:?}");
+        assert!(error.message.len() < 1000, "{}", error.message.len());
     }
 
     #[test]

@@ -14,13 +14,8 @@ fn system(name: &str) -> PathBuf {
 
 fn run(name: &str, input: Option<&str>) -> Table {
     let system = harness::ssp::load(system(name)).unwrap();
-    let input = input.map(|f| {
-        let path = common::systems().join(f);
-        let table = Table::read(&path).unwrap();
-        (path, table)
-    });
     let options = RunOptions {
-        input,
+        input: input.map(|f| common::systems().join(f)),
         ..RunOptions::default()
     };
     master::run(&system, &options)

@@ -4,6 +4,7 @@
 //! The parser checks what it reads (FMI 2.0 standard, section 2.2): every
 //! error names the file, the line, the element and the attribute.
 
+use crate::text::excerpt;
 use crate::xml::{self, Element};
 use std::collections::HashMap;
 use std::fmt;
@@ -31,6 +32,8 @@ pub struct ModelDescription {
     pub outputs: Vec<Unknown>,
     /// `<ModelStructure><InitialUnknowns>`.
     pub initial_unknowns: Vec<Unknown>,
+    /// The position in `variables` of each name, for [`Self::variable`].
+    by_name: HashMap<String, usize>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -181,7 +184,7 @@ impl ModelDescription {
 
     /// The variable called `name`.
     pub fn variable(&self, name: &str) -> Option<&ScalarVariable> {
-        self.variables.iter().find(|v| v.name == name)
+        self.by_name.get(name).map(|&i| &self.variables[i])
     }
 
     /// Reads and parses the file at `path`.
@@ -238,7 +241,13 @@ pub struct DescriptionError {
 
 impl fmt::Display for DescriptionError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}:{}: <{}>", self.file, self.line, self.element)?;
+        write!(
+            f,
+            "{}:{}: <{}>",
+            self.file,
+            self.line,
+            excerpt(&self.element)
+        )?;
         if let Some(attribute) = &self.attribute {
             write!(f, " attribute '{attribute}'")?;
         }
@@ -310,8 +319,9 @@ impl<'e> Tag<'e> {
     ) -> Parsed<Option<T>> {
         self.optional(name)
             .map(|v| {
-                parse(v)
-                    .map_err(|expected| self.error(Some(name), format!("'{v}' is not {expected}")))
+                parse(v).map_err(|expected| {
+                    self.error(Some(name), format!("'{}' is not {expected}", excerpt(v)))
+                })
             })
             .transpose()
     }
@@ -326,6 +336,18 @@ impl<'e> Tag<'e> {
                 .parse::<f64>()
                 .map_err(|_| "a real number".to_string())
         })
+    }
+
+    /// A real attribute that must be a finite number: a time, a step size,
+    /// a tolerance (Rust reads `NaN` and `inf` as numbers).
+    fn finite(&self, name: &str) -> Parsed<Option<f64>> {
+        let value = self.real(name)?;
+        match value {
+            Some(v) if !v.is_finite() => {
+                Err(self.error(Some(name), format!("{v} is not a finite number")))
+            }
+            _ => Ok(value),
+        }
     }
 
     fn choice<T: Copy>(&self, name: &str, all: &[(&str, T)]) -> Parsed<Option<T>> {
@@ -370,7 +392,7 @@ fn read_root(root: &Tag) -> Parsed<ModelDescription> {
             None,
             format!(
                 "the root element must be <fmiModelDescription>, not <{}>",
-                root.name()
+                excerpt(root.name())
             ),
         ));
     }
@@ -394,10 +416,10 @@ fn read_root(root: &Tag) -> Parsed<ModelDescription> {
     };
     let default_experiment = match single(root, "DefaultExperiment")? {
         Some(tag) => DefaultExperiment {
-            start_time: tag.real("startTime")?,
-            stop_time: tag.real("stopTime")?,
-            step_size: tag.real("stepSize")?,
-            tolerance: tag.real("tolerance")?,
+            start_time: tag.finite("startTime")?,
+            stop_time: tag.finite("stopTime")?,
+            step_size: tag.finite("stepSize")?,
+            tolerance: tag.finite("tolerance")?,
         },
         None => DefaultExperiment::default(),
     };
@@ -407,9 +429,9 @@ fn read_root(root: &Tag) -> Parsed<ModelDescription> {
             log_categories.push(category.required("name")?.to_string());
         }
     }
-    let variables = match single(root, "ModelVariables")? {
+    let (variables, by_name) = match single(root, "ModelVariables")? {
         Some(list) => model_variables(&list)?,
-        None => Vec::new(),
+        None => Default::default(),
     };
     let (outputs, initial_unknowns) = match single(root, "ModelStructure")? {
         Some(structure) => (
@@ -431,6 +453,7 @@ fn read_root(root: &Tag) -> Parsed<ModelDescription> {
         variables,
         outputs,
         initial_unknowns,
+        by_name,
     })
 }
 
@@ -444,18 +467,21 @@ fn single<'e>(parent: &Tag<'e>, name: &'static str) -> Parsed<Option<Tag<'e>>> {
     Ok(first)
 }
 
-/// The `<ScalarVariable>`s of `<ModelVariables>`, each with its type.
-fn model_variables(list: &Tag) -> Parsed<Vec<ScalarVariable>> {
+/// The `<ScalarVariable>`s of `<ModelVariables>`, each with its type, and
+/// the position of each name.
+fn model_variables(list: &Tag) -> Parsed<(Vec<ScalarVariable>, HashMap<String, usize>)> {
     let mut variables = Vec::new();
-    let mut lines: HashMap<String, usize> = HashMap::new();
+    let mut lines = Vec::new();
+    let mut by_name: HashMap<String, usize> = HashMap::new();
     for tag in list.children("ScalarVariable") {
         let variable = scalar_variable(&tag)?;
-        if let Some(&first) = lines.get(&variable.name) {
+        if let Some(&first) = by_name.get(&variable.name) {
             return Err(tag.error(
                 Some("name"),
                 format!(
-                    "'{}' is already the name of the variable on line {first}",
-                    variable.name
+                    "'{}' is already the name of the variable on line {}",
+                    excerpt(&variable.name),
+                    lines[first]
                 ),
             ));
         }
@@ -477,7 +503,7 @@ fn model_variables(list: &Tag) -> Parsed<Vec<ScalarVariable>> {
                     format!(
                         "variable '{}' has no type element (Real, Integer, Boolean, String or \
                          Enumeration)",
-                        variable.name
+                        excerpt(&variable.name)
                     ),
                 ));
             }
@@ -487,15 +513,16 @@ fn model_variables(list: &Tag) -> Parsed<Vec<ScalarVariable>> {
                 None,
                 format!(
                     "variable '{}' already has the type element <{}>; a variable has exactly one",
-                    variable.name,
+                    excerpt(&variable.name),
                     ty.name()
                 ),
             ));
         }
-        lines.insert(variable.name.clone(), tag.element.line);
+        by_name.insert(variable.name.clone(), variables.len());
+        lines.push(tag.element.line);
         variables.push(ScalarVariable { ty, ..variable });
     }
-    Ok(variables)
+    Ok((variables, by_name))
 }
 
 /// The `<Unknown>`s of the list `<name>` (`Outputs` or `InitialUnknowns`)
@@ -535,7 +562,7 @@ fn unknowns(
                     format!(
                         "{} is variable '{}' of causality {}, but <Outputs> lists outputs only",
                         unknown.index,
-                        variable.name,
+                        excerpt(&variable.name),
                         variable.causality.xml_name()
                     ),
                 ));
@@ -552,7 +579,8 @@ fn header(tag: &Tag) -> Parsed<Header> {
         return Err(tag.error(
             Some("fmiVersion"),
             format!(
-                "'{version}': this importer reads FMI 2.0 model descriptions (fmiVersion=\"2.0\")"
+                "'{}': this importer reads FMI 2.0 model descriptions (fmiVersion=\"2.0\")",
+                excerpt(version)
             ),
         ));
     }
@@ -580,7 +608,10 @@ fn co_simulation(tag: &Tag) -> Parsed<CoSimulation> {
     if model_identifier.is_empty() || model_identifier.contains(['/', '\\']) {
         return Err(tag.error(
             Some("modelIdentifier"),
-            format!("'{model_identifier}' is not a file name (it names the binary)"),
+            format!(
+                "'{}' is not a file name (it names the binary)",
+                excerpt(model_identifier)
+            ),
         ));
     }
     Ok(CoSimulation {
@@ -663,7 +694,7 @@ fn unknown(tag: &Tag) -> Parsed<Unknown> {
                     item.parse::<usize>().map_err(|_| {
                         tag.error(
                             Some("dependencies"),
-                            format!("'{item}' is not a variable index (1, 2, ...)"),
+                            format!("'{}' is not a variable index (1, 2, ...)", excerpt(item)),
                         )
                     })
                 })
@@ -804,6 +835,27 @@ mod tests {
             "DefaultExperiment",
             Some("stepSize"),
             "not a real number",
+        );
+        for (bad, says) in [
+            ("NaN", "NaN is not a finite"),
+            ("-inf", "-inf is not a finite"),
+        ] {
+            refused(
+                r#"stepSize="0.5""#,
+                &format!(r#"stepSize="{bad}""#),
+                "stepSize",
+                "DefaultExperiment",
+                Some("stepSize"),
+                says,
+            );
+        }
+        refused(
+            r#"stopTime="10""#,
+            r#"stopTime="inf""#,
+            "stopTime",
+            "DefaultExperiment",
+            Some("stopTime"),
+            "inf is not a finite",
         );
         // An attribute on its own line of a tag spread over lines.
         refused(

@@ -192,7 +192,7 @@ impl Binary {
         // FMU the caller chose to import; trusting its code is what importing
         // an FMU means, as with every FMI importer.
         let library = unsafe { Library::open(Some(path), RTLD_NOW | RTLD_LOCAL) }
-            .map_err(|e| LoadError::Open(e.to_string()))?;
+            .map_err(|e| LoadError::Open(dl_message(&e)))?;
         let functions = Functions::resolve(&library).map_err(LoadError::Missing)?;
         Ok(Binary {
             functions,
@@ -213,6 +213,15 @@ impl Binary {
     }
 }
 
+/// libloading's error with the text of `dlerror` it carries as its source:
+/// its own message is only "dlopen failed", the reason is in the source.
+fn dl_message(e: &libloading::Error) -> String {
+    match std::error::Error::source(e) {
+        Some(reason) => format!("{e}: {reason}"),
+        None => e.to_string(),
+    }
+}
+
 /// Loads the shared library at `path` into the global namespace
 /// (RTLD_NOW | RTLD_GLOBAL) and keeps it for the life of the process, so
 /// binaries loaded later resolve their undefined symbols against it.
@@ -221,7 +230,7 @@ pub fn preload_global(path: &Path) -> Result<(), String> {
     // SAFETY: loading runs the library's initialisers; the caller names a
     // library meant to be shared by the process, such as libpython.
     let library =
-        unsafe { Library::open(Some(path), RTLD_NOW | RTLD_GLOBAL) }.map_err(|e| e.to_string())?;
+        unsafe { Library::open(Some(path), RTLD_NOW | RTLD_GLOBAL) }.map_err(|e| dl_message(&e))?;
     // Never closed: FMUs bind to its symbols for as long as they are loaded.
     let _handle = library.into_raw();
     Ok(())

@@ -28,8 +28,9 @@
 //! An FMU's messages are also kept per instance ([`Instance::take_log`]) and
 //! echoed on standard error as [`set_echo`] says.
 
-mod archive;
 mod description;
+#[cfg(target_os = "linux")]
+mod elf;
 mod ffi;
 mod instance;
 mod log;
@@ -42,17 +43,19 @@ pub use fmi_abi::{Fmi2Error, Fmi2Res, LogStatus};
 pub use instance::{CallError, Failure, Instance, State};
 pub use log::{Echo, LogRecord, set_echo};
 
-use archive::MODEL_DESCRIPTION;
+use crate::unpack::{self, UnpackError, Unpacked as UnpackedArchive};
 use ffi::{Binary, LoadError};
 use fmi_abi::fmi2;
 use std::fmt;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::AtomicUsize;
-use tempfile::TempDir;
 
 /// The FMI platform folder of binaries this build can load.
 pub const PLATFORM: &str = "linux64";
+
+/// The archive entry every FMU has at its root.
+pub const MODEL_DESCRIPTION: &str = "modelDescription.xml";
 
 /// An opened FMU: its unpacked files, model description and loaded binary.
 /// Instances keep what they need alive, so an `Fmu` may be dropped before
@@ -73,7 +76,7 @@ struct Unpacked {
     live_instances: AtomicUsize,
     binary: Arc<Binary>,
     /// Declared last: removed after the binary is unloaded.
-    dir: TempDir,
+    dir: UnpackedArchive,
 }
 
 impl Fmu {
@@ -83,7 +86,20 @@ impl Fmu {
     pub fn open(path: impl AsRef<Path>) -> Result<Fmu, ImportError> {
         let path = path.as_ref();
         let fmu = path.to_path_buf();
-        let dir = archive::unpack(path)?;
+        let dir = unpack::unpack(path, MODEL_DESCRIPTION).map_err(|e| match e {
+            UnpackError::Archive(problem) => ImportError::Archive {
+                fmu: fmu.clone(),
+                problem,
+            },
+            UnpackError::Entry { entry, rule } => ImportError::UnsafeEntry {
+                fmu: fmu.clone(),
+                entry,
+                rule,
+            },
+            UnpackError::Missing { .. } => {
+                ImportError::MissingModelDescription { fmu: fmu.clone() }
+            }
+        })?;
         let file = format!("{}:{MODEL_DESCRIPTION}", path.display());
         let bytes = std::fs::read(dir.path().join(MODEL_DESCRIPTION)).map_err(|e| {
             ImportError::Archive {
@@ -103,6 +119,16 @@ impl Fmu {
                 binary,
             });
         }
+        // dlopen maps a truncated file and crashes with SIGBUS when it reads
+        // past its end: the binary is checked first.
+        #[cfg(target_os = "linux")]
+        elf::check_shared_object(&dir.path().join(&binary)).map_err(|problem| {
+            ImportError::Binary {
+                fmu: fmu.clone(),
+                binary: binary.clone(),
+                problem,
+            }
+        })?;
         let loaded = Binary::load(&dir.path().join(&binary)).map_err(|e| match e {
             LoadError::Open(problem) => {
                 let hint = if problem.contains("undefined symbol") {
@@ -239,12 +265,15 @@ pub fn preload_global(path: impl AsRef<Path>) -> Result<(), ImportError> {
 /// Why an FMU cannot be opened.
 #[derive(Debug)]
 pub enum ImportError {
-    /// The file cannot be read as a ZIP archive or unpacked.
+    /// The file cannot be read as a ZIP archive or unpacked, or as a whole
+    /// it breaks a rule of [`crate::unpack`] (inconsistent headers, too large).
     Archive {
         fmu: PathBuf,
         problem: String,
     },
-    /// An archive entry that would be written outside the unpack directory.
+    /// An archive entry that [`crate::unpack`] refuses: one that would be
+    /// written outside the unpack directory, a symbolic link, an alias of
+    /// another entry, one too large.
     UnsafeEntry {
         fmu: PathBuf,
         entry: String,

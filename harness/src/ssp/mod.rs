@@ -23,8 +23,9 @@ pub const SSV: &str = "http://ssp-standard.org/SSP1/SystemStructureParameterValu
 
 pub use write::write_plain;
 
+use crate::unpack::{self, Unpacked};
 use std::fmt;
-use std::fs::{self, File};
+use std::fs;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -186,10 +187,11 @@ pub struct Connection {
     pub line: usize,
 }
 
-/// The folder a .ssp archive was extracted to; removed when the last clone
-/// is dropped. Two are equal when they are the same folder.
+/// The folder a .ssp archive was extracted to (by [`crate::unpack`]);
+/// removed when the last clone is dropped. Two are equal when they are the
+/// same folder.
 #[derive(Debug, Clone)]
-pub struct ExtractedArchive(Arc<tempfile::TempDir>);
+pub struct ExtractedArchive(Arc<Unpacked>);
 
 impl ExtractedArchive {
     pub fn path(&self) -> &Path {
@@ -234,9 +236,9 @@ impl fmt::Display for SspError {
             write!(f, ":{line}")?;
         }
         if let Some(element) = &self.element {
-            write!(f, ": {element}")?;
+            write!(f, ": {}", crate::text::excerpt(element))?;
         }
-        write!(f, ": {}", self.message)
+        write!(f, ": {}", crate::text::bounded(&self.message))
     }
 }
 
@@ -291,25 +293,8 @@ fn read_text(path: &Path, display: &str) -> Result<String, SspError> {
 }
 
 fn load_archive(path: &Path, absolute: &Path) -> Result<System, SspError> {
-    let fail = |message: String| SspError::whole_file(path, message);
-    let file = File::open(path).map_err(|e| fail(format!("cannot open: {e}")))?;
-    let mut zip =
-        zip::ZipArchive::new(file).map_err(|e| fail(format!("not a ZIP archive: {e}")))?;
-    if zip.index_for_name(DEFAULT_SSD).is_none() {
-        return Err(fail(format!(
-            "the archive has no {DEFAULT_SSD} at its root, which every .ssp must have"
-        )));
-    }
-    let folder = tempfile::Builder::new()
-        .prefix("harness-ssp-")
-        .tempdir()
-        .map_err(|e| fail(format!("cannot create a folder to extract it to: {e}")))?;
-    zip.extract(folder.path()).map_err(|e| {
-        fail(format!(
-            "cannot extract it to {}: {e}",
-            folder.path().display()
-        ))
-    })?;
+    let folder = unpack::unpack(path, DEFAULT_SSD)
+        .map_err(|e| SspError::whole_file(path, format!("refusing the archive: {e}")))?;
     let display = format!("{}!/{DEFAULT_SSD}", path.display());
     let text = read_text(&folder.path().join(DEFAULT_SSD), &display)?;
     let mut system = read::read_system(

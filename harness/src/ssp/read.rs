@@ -4,11 +4,12 @@
 //! geometry, `id`, `description`, authoring metadata), or rejected.
 
 use super::lexical::{is_ssp1_version, parse_bool, parse_double, parse_int};
-use super::shorthand::{expand, has_range};
+use super::shorthand::{MAX_EXPANDED, count, expand, has_range};
 use super::{
     Component, Connection, Connector, ConnectorKind, Parameter, ScalarType, SspError, System, Value,
 };
 use super::{SSC, SSD, SSV};
+use crate::text::excerpt;
 use crate::xml::{self, Element};
 use std::collections::HashMap;
 use std::collections::hash_map::Entry;
@@ -98,13 +99,14 @@ impl Document<'_> {
         let namespace = if e.ns.is_empty() {
             "no namespace".to_owned()
         } else {
-            format!("namespace {}", e.ns)
+            format!("namespace {}", excerpt(&e.ns))
         };
         self.error(
             e,
             format!(
                 "not an SSP 1.0 element of {} (found `{}` in {namespace})",
-                parent.qname, e.local
+                excerpt(&parent.qname),
+                excerpt(&e.local)
             ),
         )
     }
@@ -116,7 +118,10 @@ impl Document<'_> {
             if !allowed.contains(&name.as_str()) && !BASE_ATTRIBUTES.contains(&name.as_str()) {
                 return Err(self.error(
                     e,
-                    format!("`{name}` is not an SSP 1.0 attribute of this element"),
+                    format!(
+                        "`{}` is not an SSP 1.0 attribute of this element",
+                        excerpt(name)
+                    ),
                 ));
             }
         }
@@ -147,7 +152,10 @@ impl Document<'_> {
         } else {
             Err(self.error(
                 e,
-                format!("version `{version}` is not SSP 1.0 (expected `1.0`)"),
+                format!(
+                    "version `{}` is not SSP 1.0 (expected `1.0`)",
+                    excerpt(version)
+                ),
             ))
         }
     }
@@ -158,7 +166,10 @@ impl Document<'_> {
                 parse_double(text).ok_or_else(|| {
                     self.error(
                         e,
-                        format!("`{attribute}`: `{text}` is not a number (xs:double)"),
+                        format!(
+                            "`{attribute}`: `{}` is not a number (xs:double)",
+                            excerpt(text)
+                        ),
                     )
                 })
             })
@@ -173,11 +184,11 @@ impl Document<'_> {
                 format!(
                     "the root element must be SystemStructureDescription in namespace {SSD}, \
                      not `{}` in {}",
-                    root.local,
+                    excerpt(&root.local),
                     if root.ns.is_empty() {
-                        "no namespace"
+                        "no namespace".into()
                     } else {
-                        &root.ns
+                        excerpt(&root.ns)
                     }
                 ),
             ));
@@ -290,16 +301,25 @@ impl Document<'_> {
     fn elements(&self, e: &Element) -> Result<Vec<Component>> {
         self.check(e, &[])?;
         let mut components: Vec<Component> = Vec::new();
+        let mut lines: HashMap<String, usize> = HashMap::new();
+        let declarations = e
+            .children
+            .iter()
+            .filter(|c| is(c, SSD, "Component"))
+            .flat_map(|c| c.children.iter().filter(|c| is(c, SSD, "Connectors")))
+            .flat_map(|c| c.children.iter().filter(|c| is(c, SSD, "Connector")));
+        self.check_expansion(declarations, "name", "connectors")?;
         for child in &e.children {
             match (child.ns.as_str(), child.local.as_str()) {
                 (SSD, "Component") => {
                     let component = self.component(child)?;
-                    if let Some(first) = components.iter().find(|c| c.name == component.name) {
+                    if let Some(first) = lines.insert(component.name.clone(), component.line) {
                         return Err(self.error(
                             child,
                             format!(
-                                "component name `{}` is already used by the component at line {}",
-                                component.name, first.line
+                                "component name `{}` is already used by the component at line \
+                                 {first}",
+                                excerpt(&component.name)
                             ),
                         ));
                     }
@@ -317,6 +337,35 @@ impl Document<'_> {
         Ok(components)
     }
 
+    /// Checks, before any name is expanded, that the names the attribute
+    /// `attribute` of `elements` stands for (`what`) are at most
+    /// [`MAX_EXPANDED`] in all; a malformed name counts once here and is
+    /// reported where it is read.
+    fn check_expansion<'e>(
+        &self,
+        elements: impl Iterator<Item = &'e Element>,
+        attribute: &str,
+        what: &str,
+    ) -> Result<()> {
+        let mut total = 0;
+        for e in elements {
+            total += e
+                .attribute(attribute)
+                .and_then(|n| count(n).ok())
+                .unwrap_or(1);
+            if total > MAX_EXPANDED {
+                return Err(self.error(
+                    e,
+                    format!(
+                        "the system has more than {MAX_EXPANDED} {what} once index ranges are \
+                         expanded, more than a system may have"
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// `ssd:Component`.
     fn component(&self, e: &Element) -> Result<Component> {
         self.check(e, &["name", "source", "type", "implementation"])?;
@@ -329,7 +378,10 @@ impl Document<'_> {
         {
             return Err(self.unsupported(
                 e,
-                &format!("component type `{kind}`; only FMUs ({FMU_TYPE}) are read"),
+                &format!(
+                    "component type `{}`; only FMUs ({FMU_TYPE}) are read",
+                    excerpt(kind)
+                ),
             ));
         }
         match e.attribute("implementation") {
@@ -344,7 +396,8 @@ impl Document<'_> {
                 return Err(self.error(
                     e,
                     format!(
-                        "`implementation` is `{other}`, not any, CoSimulation or ModelExchange"
+                        "`implementation` is `{}`, not any, CoSimulation or ModelExchange",
+                        excerpt(other)
                     ),
                 ));
             }
@@ -353,7 +406,11 @@ impl Document<'_> {
         let source = resolve_source(&self.base, source_uri).map_err(|message| {
             self.error(
                 e,
-                format!("component `{name}`: source `{source_uri}` {message}"),
+                format!(
+                    "component `{}`: source `{}` {message}",
+                    excerpt(name),
+                    excerpt(source_uri)
+                ),
             )
         })?;
         let (mut connectors, mut bindings) = (None, None);
@@ -397,7 +454,7 @@ impl Document<'_> {
                             child,
                             format!(
                                 "connector `{}` is already declared at line {}",
-                                connector.name,
+                                excerpt(&connector.name),
                                 first.get()
                             ),
                         ));
@@ -431,7 +488,8 @@ impl Document<'_> {
                 return Err(self.error(
                     e,
                     format!(
-                        "kind `{other}` is not input, output, parameter or calculatedParameter"
+                        "kind `{}` is not input, output, parameter or calculatedParameter",
+                        excerpt(other)
                     ),
                 ));
             }
@@ -514,14 +572,20 @@ impl Document<'_> {
         {
             return Err(self.unsupported(
                 e,
-                &format!("binding type `{kind}`; only {PARAMETER_SET_TYPE} is read"),
+                &format!(
+                    "binding type `{}`; only {PARAMETER_SET_TYPE} is read",
+                    excerpt(kind)
+                ),
             ));
         }
         if let Some(base) = e.attribute("sourceBase")
             && base != "SSD"
             && base != "component"
         {
-            return Err(self.error(e, format!("`sourceBase` is `{base}`, not SSD or component")));
+            return Err(self.error(
+                e,
+                format!("`sourceBase` is `{}`, not SSD or component", excerpt(base)),
+            ));
         }
         let prefix = e.attribute("prefix").unwrap_or("");
         let mut values = None;
@@ -589,7 +653,7 @@ impl Document<'_> {
                     child,
                     format!(
                         "parameter `{}` is already given at line {first} of this parameter set",
-                        parameter.name
+                        excerpt(&parameter.name)
                     ),
                 ));
             }
@@ -608,8 +672,9 @@ impl Document<'_> {
                 return Err(self.error(
                     e,
                     format!(
-                        "`{name}`: index ranges are expanded in connector names only; give one \
-                         ssv:Parameter per index"
+                        "`{}`: index ranges are expanded in connector names only; give one \
+                         ssv:Parameter per index",
+                        excerpt(&name)
                     ),
                 ));
             }
@@ -637,7 +702,10 @@ impl Document<'_> {
         let (value, _) = value.ok_or_else(|| {
             self.error(
                 e,
-                format!("parameter `{name}` has no ssv:Real, ssv:Integer, ssv:Boolean or ssv:String value"),
+                format!(
+                    "parameter `{}` has no ssv:Real, ssv:Integer, ssv:Boolean or ssv:String value",
+                    excerpt(&name)
+                ),
             )
         })?;
         Ok(Parameter {
@@ -657,7 +725,8 @@ impl Document<'_> {
         }
         self.check_leaf(e, &["value"])?;
         let text = self.required(e, "value")?;
-        let invalid = |what: &str| self.error(e, format!("value `{text}` is not {what}"));
+        let invalid =
+            |what: &str| self.error(e, format!("value `{}` is not {what}", excerpt(text)));
         Ok(match e.local.as_str() {
             "Real" => {
                 Value::Real(parse_double(text).ok_or_else(|| invalid("a number (xs:double)"))?)
@@ -687,6 +756,8 @@ impl Document<'_> {
             .collect();
         let mut fed: HashMap<(String, String), usize> = HashMap::new();
         let mut connections = Vec::new();
+        let connections_elements = e.children.iter().filter(|c| is(c, SSD, "Connection"));
+        self.check_expansion(connections_elements, "startConnector", "connections")?;
         for child in &e.children {
             if (child.ns.as_str(), child.local.as_str()) != (SSD, "Connection") {
                 return Err(self.unexpected(child, e));
@@ -702,7 +773,8 @@ impl Document<'_> {
                         format!(
                             "`{}.{}` is already connected at line {first}; an input takes one \
                              connection",
-                            connection.end_element, connection.end_connector
+                            excerpt(&connection.end_element),
+                            excerpt(&connection.end_connector)
                         ),
                     ));
                 }
@@ -734,7 +806,10 @@ impl Document<'_> {
         {
             return Err(self.error(
                 e,
-                format!("`suppressUnitConversion` is `{text}`, not a boolean"),
+                format!(
+                    "`suppressUnitConversion` is `{}`, not a boolean",
+                    excerpt(text)
+                ),
             ));
         }
         for child in &e.children {
@@ -773,30 +848,35 @@ impl Document<'_> {
             let Some(component) = components.get(element) else {
                 return Err(self.error(
                     e,
-                    format!("`{element_attribute}`: no component is named `{element}`"),
+                    format!(
+                        "`{element_attribute}`: no component is named `{}`",
+                        excerpt(element)
+                    ),
                 ));
             };
-            let names = expand(connector).map_err(|r| self.error(e, r.to_string()))?;
+            let names = count(connector).map_err(|r| self.error(e, r.to_string()))?;
             endpoints.push((component, connector_attribute, connector, names));
         }
         let [
-            (start, start_attribute, start_text, starts),
-            (end, end_attribute, end_text, ends),
-        ] = &endpoints[..]
+            (start, start_attribute, start_text, start_count),
+            (end, end_attribute, end_text, end_count),
+        ] = endpoints[..]
         else {
             unreachable!("a connection has a start and an end");
         };
-        if starts.len() != ends.len() {
+        if start_count != end_count {
             return Err(self.error(
                 e,
                 format!(
-                    "`{start_attribute}` `{start_text}` stands for {} connectors but \
-                     `{end_attribute}` `{end_text}` for {}; both ends must have the same count",
-                    starts.len(),
-                    ends.len()
+                    "`{start_attribute}` `{}` stands for {start_count} connectors but \
+                     `{end_attribute}` `{}` for {end_count}; both ends must have the same count",
+                    excerpt(start_text),
+                    excerpt(end_text),
                 ),
             ));
         }
+        let expanded = |text: &str| expand(text).map_err(|r| self.error(e, r.to_string()));
+        let (starts, ends) = (expanded(start_text)?, expanded(end_text)?);
         let kind_of = |component: &Component, connector: &str| -> Result<Option<ConnectorKind>> {
             if component.connectors.is_empty() {
                 return Ok(None);
@@ -806,22 +886,24 @@ impl Document<'_> {
                 None => Err(self.error(
                     e,
                     format!(
-                        "component `{}` declares no connector `{connector}` (a component that \
+                        "component `{}` declares no connector `{}` (a component that \
                          declares connectors must declare every connected one)",
-                        component.name
+                        excerpt(&component.name),
+                        excerpt(connector)
                     ),
                 )),
             }
         };
         starts
             .iter()
-            .zip(ends)
+            .zip(&ends)
             .map(|(s, t)| {
                 let (start_kind, end_kind) = (kind_of(start, s)?, kind_of(end, t)?);
                 let a = (start.name.as_str(), s.as_str());
                 let b = (end.name.as_str(), t.as_str());
                 let reversed = reversed(start_kind, end_kind).map_err(|why| {
-                    self.error(e, format!("`{}.{}` to `{}.{}`: {why}", a.0, a.1, b.0, b.1))
+                    let [a0, a1, b0, b1] = [a.0, a.1, b.0, b.1].map(excerpt);
+                    self.error(e, format!("`{a0}.{a1}` to `{b0}.{b1}`: {why}"))
                 })?;
                 let ((start_element, start_connector), (end_element, end_connector)) =
                     if reversed { (b, a) } else { (a, b) };
@@ -835,6 +917,11 @@ impl Document<'_> {
             })
             .collect()
     }
+}
+
+/// Whether `e` is the element `local` of namespace `ns`.
+fn is(e: &Element, ns: &str, local: &str) -> bool {
+    (e.ns.as_str(), e.local.as_str()) == (ns, local)
 }
 
 /// Whether a connection from a connector of kind `start` to one of kind
@@ -861,6 +948,10 @@ fn reversed(
     }
 }
 
+/// The longest `source` read: a path of the most bytes Linux takes (4096),
+/// every one of them percent-encoded.
+const MAX_SOURCE_BYTES: usize = 3 * 4096;
+
 /// Resolves a component's `source`, a relative URI reference (RFC 3986),
 /// against `base`, and checks that the file exists. Percent escapes are
 /// decoded; `.` and `..` segments are removed as RFC 3986 prescribes (in a
@@ -871,6 +962,12 @@ fn resolve_source(base: &Base, uri: &str) -> std::result::Result<PathBuf, String
     let first_segment = uri.split('/').next().unwrap_or_default();
     if uri.is_empty() {
         return Err("is empty".into());
+    }
+    if uri.len() > MAX_SOURCE_BYTES {
+        return Err(format!(
+            "is {} bytes long, longer than the path of a file can be",
+            uri.len()
+        ));
     }
     if first_segment.contains(':') {
         return Err("is an absolute URI; use a path relative to the SSD".into());
@@ -900,7 +997,8 @@ fn resolve_source(base: &Base, uri: &str) -> std::result::Result<PathBuf, String
             }
             name if name.contains(['/', '\0']) => {
                 return Err(format!(
-                    "has a segment `{name}` that is not a file name once decoded"
+                    "has a segment `{}` that is not a file name once decoded",
+                    excerpt(name)
                 ));
             }
             name => {
@@ -916,7 +1014,7 @@ fn resolve_source(base: &Base, uri: &str) -> std::result::Result<PathBuf, String
     } else {
         Err(format!(
             "resolves to {}, which is not a file",
-            path.display()
+            excerpt(&path.to_string_lossy())
         ))
     }
 }
@@ -933,7 +1031,10 @@ fn percent_decode(segment: &str) -> std::result::Result<String, String> {
                 .and_then(|h| u8::from_str_radix(h, 16).ok())
                 .filter(|_| bytes[i + 1].is_ascii_hexdigit() && bytes[i + 2].is_ascii_hexdigit());
             let Some(byte) = hex else {
-                return Err(format!("has a malformed percent escape in `{segment}`"));
+                return Err(format!(
+                    "has a malformed percent escape in `{}`",
+                    excerpt(segment)
+                ));
             };
             decoded.push(byte);
             i += 3;
@@ -942,7 +1043,8 @@ fn percent_decode(segment: &str) -> std::result::Result<String, String> {
             i += 1;
         }
     }
-    String::from_utf8(decoded).map_err(|_| format!("`{segment}` does not decode to UTF-8"))
+    String::from_utf8(decoded)
+        .map_err(|_| format!("`{}` does not decode to UTF-8", excerpt(segment)))
 }
 
 #[cfg(test)]
@@ -1019,7 +1121,13 @@ mod tests {
             resolve_source(&archive, "resources/A%20B.fmu").unwrap(),
             expected
         );
-        let cases: [(&Base, &str, &str); 9] = [
+        let long = "a".repeat(MAX_SOURCE_BYTES + 1);
+        let cases: [(&Base, &str, &str); 10] = [
+            (
+                &folder,
+                &long,
+                "is 12289 bytes long, longer than the path of a file can be",
+            ),
             (&archive, "../up.fmu", "leaves the .ssp archive"),
             (
                 &archive,

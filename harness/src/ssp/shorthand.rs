@@ -7,6 +7,12 @@
 /// `[0..3000000000]` is an error rather than an exhausted memory.
 pub const MAX_RANGE_LEN: u64 = 100_000;
 
+/// The most connectors the components of one system may declare, and the
+/// most connections it may have, once index ranges are expanded: ten full
+/// ranges, far beyond the systems in use, and a bound on what a small file
+/// can make the reader build.
+pub const MAX_EXPANDED: u64 = 1_000_000;
+
 /// A name whose index range breaks a rule.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct RangeError {
@@ -17,7 +23,7 @@ pub struct RangeError {
 
 impl std::fmt::Display for RangeError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "`{}`: {}", self.name, self.rule)
+        write!(f, "`{}`: {}", crate::text::excerpt(&self.name), self.rule)
     }
 }
 
@@ -51,6 +57,7 @@ fn find_range(name: &str) -> Result<Option<Range>, RangeError> {
         let Some((a, b)) = inside.split_once("..") else {
             continue;
         };
+        let inside = crate::text::excerpt(inside);
         let bound = |s: &str| -> Result<u64, RangeError> {
             if s.is_empty() || !s.bytes().all(|c| c.is_ascii_digit()) {
                 return Err(fail(format!(
@@ -58,7 +65,7 @@ fn find_range(name: &str) -> Result<Option<Range>, RangeError> {
                 )));
             }
             s.parse()
-                .map_err(|_| fail(format!("index `{s}` is too large")))
+                .map_err(|_| fail(format!("index `{}` is too large", crate::text::excerpt(s))))
         };
         let (first, last) = (bound(a)?, bound(b)?);
         if first > last {
@@ -84,6 +91,11 @@ fn find_range(name: &str) -> Result<Option<Range>, RangeError> {
         });
     }
     Ok(found)
+}
+
+/// How many names `name` stands for, found without making them.
+pub fn count(name: &str) -> Result<u64, RangeError> {
+    Ok(find_range(name)?.map_or(1, |range| range.last - range.first + 1))
 }
 
 /// The names `name` stands for, in increasing index order.
@@ -131,6 +143,9 @@ mod tests {
             ["ctrl.u[0]", "ctrl.u[1]", "ctrl.u[2]", "ctrl.u[3]"]
         );
         assert_eq!(expand("a[2..2].b").unwrap(), ["a[2].b"]);
+        for name in ["ctrl.u[0..3]", "a[2..2].b", "u", "u[7]"] {
+            assert_eq!(count(name).unwrap(), expand(name).unwrap().len() as u64);
+        }
         assert_eq!(expand("m[1][5..6]").unwrap(), ["m[1][5]", "m[1][6]"]);
         assert!(has_range("in.x[0..32]").unwrap());
         // 33 names, as a packet of these FMUs has: each index once, in order.

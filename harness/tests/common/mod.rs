@@ -7,6 +7,8 @@
 //! cargo's temporary folder for integration tests.
 #![allow(dead_code)]
 
+pub mod archive;
+
 use std::fs;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;

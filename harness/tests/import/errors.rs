@@ -1,54 +1,16 @@
 //! Bad FMUs and failing calls: every error names what failed, and the
 //! FMU's own messages come back with the status.
 
+use crate::archive::{self, Entry};
 use crate::common::{Param, fmus, initialized, ok, open, set_params, vr};
 use harness::fmu::{Failure, Fmi2Error, Fmu, ImportError};
-use std::fs::File;
-use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
-use zip::write::SimpleFileOptions;
-use zip::{CompressionMethod, ZipArchive, ZipWriter};
-
-/// What to do with one entry when copying an archive.
-enum Entry {
-    Keep,
-    Drop,
-    Replace(Vec<u8>),
-    Rename(String),
-    /// Keep it and add another entry after it.
-    Add(String, Vec<u8>),
-}
 
 /// Copies ArxPlant.fmu into `dir/name`, letting `edit` change each entry
 /// (by name and contents); returns the new file's path.
 fn repack(dir: &Path, name: &str, edit: impl Fn(&str, &[u8]) -> Entry) -> PathBuf {
-    let source = fmus().join("ArxPlant.fmu");
-    let mut zip = ZipArchive::new(File::open(&source).unwrap()).unwrap();
     let path = dir.join(name);
-    let mut out = ZipWriter::new(File::create(&path).unwrap());
-    // Stored, not deflated: compressing the debug binary takes seconds.
-    let stored = SimpleFileOptions::default().compression_method(CompressionMethod::Stored);
-    let mut write = |name: &str, bytes: &[u8]| {
-        out.start_file(name, stored).unwrap();
-        out.write_all(bytes).unwrap();
-    };
-    for i in 0..zip.len() {
-        let mut entry = zip.by_index(i).unwrap();
-        let entry_name = entry.name().unwrap().into_owned();
-        let mut bytes = Vec::new();
-        entry.read_to_end(&mut bytes).unwrap();
-        match edit(&entry_name, &bytes) {
-            Entry::Keep => write(&entry_name, &bytes),
-            Entry::Drop => {}
-            Entry::Replace(new) => write(&entry_name, &new),
-            Entry::Rename(new_name) => write(&new_name, &bytes),
-            Entry::Add(extra, extra_bytes) => {
-                write(&entry_name, &bytes);
-                write(&extra, &extra_bytes);
-            }
-        }
-    }
-    out.finish().unwrap();
+    archive::repack(&fmus().join("ArxPlant.fmu"), &path, edit);
     path
 }
 
@@ -83,7 +45,7 @@ fn bad_archives_are_refused_with_the_entry_and_the_rule() {
         matches!(&e, ImportError::UnsafeEntry { entry, .. } if entry == "resources/../../evil.txt"),
         "{e}"
     );
-    assert!(e.to_string().contains("leaves the FMU's directory"), "{e}");
+    assert!(e.to_string().contains("leaves the archive's folder"), "{e}");
     assert!(!dir.path().parent().unwrap().join("evil.txt").exists());
 
     let no_description = repack(dir.path(), "nodescription.fmu", |entry, _| {

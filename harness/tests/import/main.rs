@@ -4,6 +4,8 @@
 //!
 //! One test binary, so the FMUs are packed once (see `common::fmus`).
 
+#[path = "../common/archive.rs"]
+mod archive;
 mod common;
 mod descriptions;
 mod errors;
