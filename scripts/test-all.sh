@@ -14,9 +14,10 @@ step() { printf '\n== %s\n' "$*"; }
 step "Debian packages"
 # libclang-dev: bindgen in fmi-sys, the importer the harness's tests check against;
 # valgrind: the memory check of the harness on every scenario;
-# liblapack-dev, libblas-dev: Clarabel's SDP cones in harness stability.
+# liblapack-dev, libblas-dev: Clarabel's SDP cones in harness stability;
+# time: GNU time, the peak memory of the harness in its hostile-input tests.
 missing=()
-for package in libclang-dev valgrind liblapack-dev libblas-dev; do
+for package in libclang-dev valgrind liblapack-dev libblas-dev time; do
     dpkg -s "$package" >/dev/null 2>&1 || missing+=("$package")
 done
 if [ ${#missing[@]} -gt 0 ]; then
