@@ -386,14 +386,14 @@ fn positive_step(h: f64, source: &str) -> Result<f64, RunError> {
 /// `h`, one at each multiple of `h` up to `stop` (and a billionth of a step
 /// beyond, for rounding), if it is at most `max`.
 fn sample_count(start: f64, stop: f64, h: f64, max: usize) -> Result<usize, String> {
-    let steps = ((stop - start) / h + 1e-9).floor();
+    let points = ((stop - start) / h + 1e-9).floor() + 1.0;
     // A NaN or infinite count fails the comparison as well as a large one.
-    if steps.is_finite() && steps < max as f64 {
-        Ok(steps as usize + 1)
+    if points.is_finite() && points <= max as f64 {
+        Ok(points as usize)
     } else {
         Err(format!(
-            "from {start} to {stop} in steps of {h} is {steps} steps: more than the {max} \
-             communication points a run may have (--max-samples)"
+            "from {start:?} to {stop:?} in steps of {h:?} makes {points:?} communication points, \
+             more than the {max} a run may have (--max-samples)"
         ))
     }
 }
@@ -891,4 +891,30 @@ fn final_counts(r: &Resolved, engine: &mut Engine, names: &[String]) -> Vec<Coun
         }
     }
     found
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sample_counts_include_both_ends_and_stop_at_the_limit() {
+        assert_eq!(sample_count(0.0, 10.0, 1.0, 100), Ok(11));
+        assert_eq!(sample_count(5.0, 5.0, 1.0, 100), Ok(1));
+        // 0.3 / 0.1 is 2.9999999999999996: the rounding margin keeps time 0.3.
+        assert_eq!(sample_count(0.0, 0.3, 0.1, 100), Ok(4));
+        assert_eq!(sample_count(0.0, 0.35, 0.1, 100), Ok(4));
+        assert_eq!(sample_count(0.0, 99.0, 1.0, 100), Ok(100));
+        let over = sample_count(0.0, 100.0, 1.0, 100).unwrap_err();
+        assert!(
+            over.contains("makes 101.0 communication points, more than the 100"),
+            "{over}"
+        );
+        for (stop, h) in [(1e300, 1.0), (10.0, 1e-300), (f64::MAX, f64::MIN_POSITIVE)] {
+            assert!(
+                sample_count(-f64::MAX, stop, h, usize::MAX).is_err(),
+                "{stop} {h}"
+            );
+        }
+    }
 }

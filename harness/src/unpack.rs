@@ -174,9 +174,14 @@ pub fn unpack(archive: &Path, required: &str) -> Result<Unpacked, UnpackError> {
     let planned = plan(&mut zip, required, limits)?;
     let declared: u64 = planned.iter().map(|p| p.declared).sum();
     reserve(&IN_USE, declared, limits.total).map_err(|in_use| {
+        let beyond = if in_use == 0 {
+            "more than".to_string()
+        } else {
+            format!("which with the {in_use} bytes of the archives unpacked before exceeds")
+        };
         whole(format!(
-            "it unpacks to {declared} bytes, which with the {in_use} bytes of the archives \
-             unpacked before exceeds the limit of {} bytes (--max-unpacked)",
+            "it unpacks to {declared} bytes, {beyond} the limit of {} bytes of unpacked archives \
+             (--max-unpacked)",
             limits.total
         ))
     })?;

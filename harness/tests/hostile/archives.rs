@@ -256,7 +256,7 @@ fn sizes_beyond_the_limits_are_refused_before_anything_is_written() {
             200.0,
         );
     dir.harness(&["run", ssd, "--max-unpacked", "64M"]).refused(
-        &["exceeds the limit of 67108864 bytes (--max-unpacked)"],
+        &["bytes, more than the limit of 67108864 bytes of unpacked archives (--max-unpacked)"],
         30.0,
         200.0,
     );

@@ -82,7 +82,7 @@ fn plant_run(dir: &Scratch, experiment: &str, ts: &str) -> PathBuf {
 #[test]
 fn the_number_of_samples_is_bounded_from_every_source() {
     let dir = Scratch::new();
-    let too_many = "more than the 10000000 communication points a run may have (--max-samples)";
+    let too_many = "more than the 10000000 a run may have (--max-samples)";
     for stop in ["1e12", "1e300"] {
         let ssd = plant_run(&dir, &format!("startTime=\"0\" stopTime=\"{stop}\""), "1");
         dir.harness(&["run", ssd.to_str().unwrap()])
@@ -120,7 +120,7 @@ fn the_number_of_samples_is_bounded_from_every_source() {
     );
     // The limit is the user's to raise.
     dir.harness(&["run", ssd, "--max-samples", "10"]).refused(
-        &["more than the 10 communication points"],
+        &["makes 11.0 communication points, more than the 10 a run"],
         30.0,
         200.0,
     );
