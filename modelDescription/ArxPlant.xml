@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ArxPlant" guid="{dbe89390-7908-8a66-deae-096fa0883d7d}" description="Discrete-time ARX plant A(z^-1) y(t) = z^-d B(z^-1) u(t) + e(t) with white Gaussian noise e, eq. (30) of Liu et al. (IFAC 2005)" version="0.1.0" generationTool="fmu-npc 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ArxPlant" guid="{f3cb053a-e07e-3c74-b38a-90a24d04a7a7}" description="Discrete-time ARX plant A(z^-1) y(t) = z^-d B(z^-1) u(t) + e(t) with white Gaussian noise e, eq. (30) of Liu et al. (IFAC 2005)" version="0.1.0" generationTool="fmu-npc 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ArxPlant" needsExecutionTool="false" canHandleVariableCommunicationStepSize="false" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="s">
@@ -14,7 +14,7 @@
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="100" stepSize="1"/>
   <ModelVariables>
-    <ScalarVariable name="Ts" valueReference="0" description="Sample period: one fmi2DoStep advances one sample" causality="parameter" variability="fixed">
+    <ScalarVariable name="Ts" valueReference="0" description="Sample period: the FMU samples every Ts seconds after the start" causality="parameter" variability="fixed">
       <Real start="1" unit="s" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="A[0]" valueReference="1" description="Coefficient of z^-0 in A(z^-1)" causality="parameter" variability="fixed">
@@ -119,7 +119,7 @@
       <Unknown index="33" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="33"/>
+      <Unknown index="33" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="NpcCompensator" guid="{be9af775-a735-0fc0-9723-5b613e5743af}" description="Network delay compensator of networked predictive control (Liu et al., IFAC 2005): applies u(t|s) of the newest control packet s (eq. 23) and sends the measurement packet" version="0.1.0" generationTool="fmu-npc 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="NpcCompensator" guid="{a708622f-9b53-87d6-22ab-18dae92e2195}" description="Network delay compensator of networked predictive control (Liu et al., IFAC 2005): applies u(t|s) of the newest control packet s (eq. 23) and sends the measurement packet" version="0.1.0" generationTool="fmu-npc 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="NpcCompensator" needsExecutionTool="false" canHandleVariableCommunicationStepSize="false" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="s">
@@ -14,7 +14,7 @@
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="100" stepSize="1"/>
   <ModelVariables>
-    <ScalarVariable name="Ts" valueReference="0" description="Sample period: one fmi2DoStep advances one sample" causality="parameter" variability="fixed">
+    <ScalarVariable name="Ts" valueReference="0" description="Sample period: the FMU samples every Ts seconds after the start" causality="parameter" variability="fixed">
       <Real start="1" unit="s" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="N" valueReference="1" description="Horizon of the control packets: u[0..N] hold predictions" causality="parameter" variability="fixed">
@@ -184,18 +184,18 @@
       <Unknown index="51" dependencies="39"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="40"/>
-      <Unknown index="41"/>
-      <Unknown index="42"/>
-      <Unknown index="43"/>
-      <Unknown index="44"/>
-      <Unknown index="45"/>
-      <Unknown index="46"/>
-      <Unknown index="47"/>
-      <Unknown index="48"/>
-      <Unknown index="49"/>
-      <Unknown index="50"/>
-      <Unknown index="51"/>
+      <Unknown index="40" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38"/>
+      <Unknown index="41" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38"/>
+      <Unknown index="42" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38"/>
+      <Unknown index="43" dependencies="1 2 3 4 39"/>
+      <Unknown index="44" dependencies="1 2 3 4 39"/>
+      <Unknown index="45" dependencies="1 2 3 4 39"/>
+      <Unknown index="46" dependencies="1 2 3 4 39"/>
+      <Unknown index="47" dependencies="1 2 3 4 39"/>
+      <Unknown index="48" dependencies="1 2 3 4 39"/>
+      <Unknown index="49" dependencies="1 2 3 4 39"/>
+      <Unknown index="50" dependencies="1 2 3 4 39"/>
+      <Unknown index="51" dependencies="1 2 3 4 39"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

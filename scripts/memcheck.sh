@@ -12,7 +12,11 @@ failed=0
 for system in tests/systems/*.ssd; do
     name=$(basename "$system" .ssd)
     input=()
-    [[ $name == example1_* ]] && input=(--input tests/systems/example1_reference.csv)
+    if [ -f "tests/systems/${name}_reference.csv" ]; then
+        input=(--input "tests/systems/${name}_reference.csv")
+    elif [[ $name == example1_* ]]; then
+        input=(--input tests/systems/example1_reference.csv)
+    fi
     log=$(mktemp)
     if valgrind --quiet --keep-debuginfo=yes --leak-check=full \
         --show-leak-kinds=definite,indirect --errors-for-leak-kinds=definite,indirect \

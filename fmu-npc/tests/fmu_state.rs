@@ -139,9 +139,10 @@ fn states_of_another_model_or_truncated_bytes_are_rejected() {
     assert!(plant.fmu.deserialize_state(&longer).is_err());
 }
 
-/// Steps `unit` over samples `from..to` with its Real inputs driven by a
-/// signal of the sample, and returns every Real output at every sample.
-fn drive(unit: &mut Unit, from: i32, to: i32) -> Vec<f64> {
+/// Steps `unit` over communication points `from..to` of step h with its
+/// Real inputs driven by a signal of the point, and returns every Real
+/// output at every point.
+fn drive(unit: &mut Unit, h: f64, from: i32, to: i32) -> Vec<f64> {
     let table = unit.table.clone();
     let of = |causality| -> Vec<u32> {
         table
@@ -161,31 +162,35 @@ fn drive(unit: &mut Unit, from: i32, to: i32) -> Vec<f64> {
         let mut out = vec![0.0; outputs.len()];
         unit.fmu.get_real(&outputs, &mut out).unwrap();
         seen.extend(out);
-        unit.fmu.do_step(f64::from(n), 1.0).unwrap();
+        unit.fmu.do_step(f64::from(n) * h, h).unwrap();
     }
     seen
 }
 
 /// The registry drives the loop: every model's serialized state, restored
-/// in a fresh instance, continues bit-identically.
+/// in a fresh instance, continues bit-identically, taken at a sample (the
+/// model's default step) and between samples (a quarter of it: point 7 is
+/// three quarters into a sample of a sampled model).
 #[test]
 fn every_model_continues_bit_identically_from_a_deserialized_state() {
     for model in &MODELS {
-        let mut original = Unit::of(model, "original");
-        original.initialize();
-        original.start();
-        drive(&mut original, 0, 7);
-        let state = original.fmu.get_state().unwrap();
-        let bytes = original
-            .fmu
-            .serialize_state(Function::SerializeFMUstate, state.as_ref())
-            .unwrap();
-        let first = drive(&mut original, 7, 15);
+        for h in [1.0, 0.25].map(|f| f * (model.table)().default_step()) {
+            let mut original = Unit::of(model, "original");
+            original.initialize();
+            original.start();
+            drive(&mut original, h, 0, 7);
+            let state = original.fmu.get_state().unwrap();
+            let bytes = original
+                .fmu
+                .serialize_state(Function::SerializeFMUstate, state.as_ref())
+                .unwrap();
+            let first = drive(&mut original, h, 7, 15);
 
-        let mut copy = Unit::of(model, "copy");
-        let restored = copy.fmu.deserialize_state(&bytes).unwrap();
-        copy.fmu.set_state(restored.as_ref()).unwrap();
-        let again = drive(&mut copy, 7, 15);
-        assert_eq!(first, again, "{}", model.identifier);
+            let mut copy = Unit::of(model, "copy");
+            let restored = copy.fmu.deserialize_state(&bytes).unwrap();
+            copy.fmu.set_state(restored.as_ref()).unwrap();
+            let again = drive(&mut copy, h, 7, 15);
+            assert_eq!(first, again, "{} at h = {h}", model.identifier);
+        }
     }
 }

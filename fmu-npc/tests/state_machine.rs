@@ -127,8 +127,10 @@ fn in_state(model: &ModelEntry, state: State) -> Unit {
     u
 }
 
-/// Value references of one input and one output of each kind the model has.
+/// Value references of one input and one output of each kind the model has,
+/// and the step its model description proposes.
 struct Probe {
+    step: f64,
     real_input: u32,
     real_output: u32,
     integer_output: Option<u32>,
@@ -144,6 +146,7 @@ fn probe(model: &ModelEntry) -> Probe {
             .map(|v| v.value_reference)
     };
     Probe {
+        step: table.default_step(),
         real_input: find(Kind::Real, Causality::Input).unwrap(),
         real_output: find(Kind::Real, Causality::Output).unwrap(),
         integer_output: find(Kind::Integer, Causality::Output),
@@ -204,7 +207,7 @@ fn call(
         }
         Function::SetRealInputDerivatives => fmu.unsupported(f, "canInterpolateInputs is false"),
         Function::GetRealOutputDerivatives => fmu.unsupported(f, "maxOutputDerivativeOrder is 0"),
-        Function::DoStep => fmu.do_step(0.0, 1.0),
+        Function::DoStep => fmu.do_step(0.0, p.step),
         Function::CancelStep => fmu.unsupported(f, "canRunAsynchronuously is false"),
         Function::GetStatus | Function::GetIntegerStatus | Function::GetStringStatus => {
             fmu.unavailable_status(f, Some(StatusKind::DoStepStatus))
@@ -262,7 +265,7 @@ fn matrix(model: &ModelEntry) -> usize {
                 u.fmu.reset().unwrap();
                 u.initialize();
                 u.start();
-                u.fmu.do_step(0.0, 1.0).unwrap();
+                u.fmu.do_step(0.0, p.step).unwrap();
             }
             cases += 1;
         }

@@ -13,6 +13,11 @@ fn system(name: &str) -> PathBuf {
 }
 
 fn run(name: &str, input: Option<&str>) -> Table {
+    run_at(name, input, None)
+}
+
+/// The run of system `name` with the step `step` (default: the master's choice).
+fn run_at(name: &str, input: Option<&str>, step: Option<f64>) -> Table {
     let system = harness::ssp::load(system(name)).unwrap();
     let input = input.map(|f| {
         let path = common::systems().join(f);
@@ -21,6 +26,7 @@ fn run(name: &str, input: Option<&str>) -> Table {
     });
     let options = RunOptions {
         input,
+        step,
         ..RunOptions::default()
     };
     master::run(&system, &options)
@@ -101,4 +107,83 @@ fn example2_scenarios_match_their_golden_results() {
     assert!(last(&runs[0]) < early(&runs[0]), "case a decays");
     assert!(last(&runs[2]) < early(&runs[2]), "case c decays");
     assert!(last(&runs[1]) > 10.0 * early(&runs[1]), "case b grows");
+}
+
+/// Example 1's ARX model (36) at Ts = 0.1 s: A(z^-1), and B(z^-1) z^-1.
+const MOTOR_A: [f64; 3] = [1.0, -1.088, 0.2369];
+const MOTOR_B: [f64; 3] = [0.0, 0.009201, 0.005709];
+
+/// The Real parameters `name[0..3]` that component `component` of `system` binds.
+fn bound(system: &harness::ssp::System, component: &str, name: &str) -> Vec<f64> {
+    let c = system
+        .components
+        .iter()
+        .find(|c| c.name == component)
+        .unwrap();
+    (0..3)
+        .map(|i| {
+            let p = c
+                .parameters
+                .iter()
+                .find(|p| p.name == format!("{name}[{i}]"));
+            match p.map(|p| &p.value) {
+                Some(harness::ssp::Value::Real(v)) => *v,
+                other => panic!("{component}.{name}[{i}]: {other:?}"),
+            }
+        })
+        .collect()
+}
+
+#[test]
+fn example1_continuous_plant_is_the_arx_model_sampled() {
+    let system = harness::ssp::load(system("example1_continuous")).unwrap();
+    let motor = fmu_npc::continuous::inverse_zoh(&MOTOR_A, &MOTOR_B, 0.1).unwrap();
+    for (name, computed) in [("num", &motor.num), ("den", &motor.den)] {
+        let literal = bound(&system, "plant", name);
+        let scale = computed.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for (i, (l, c)) in literal.iter().zip(computed.iter()).enumerate() {
+            assert!(
+                (l - c).abs() <= 1e-14 * scale,
+                "{name}[{i}] = {l:e} in the scenario, {c:e} from inverse_zoh"
+            );
+        }
+    }
+}
+
+#[test]
+fn example1_continuous_at_ts_over_10_is_the_discrete_loop_at_the_sample_instants() {
+    let discrete = run("example1_random25", Some("example1_reference.csv"));
+    let continuous = run_at(
+        "example1_continuous",
+        Some("example1_continuous_reference.csv"),
+        Some(0.01),
+    );
+    assert_eq!(
+        continuous.times().len(),
+        10 * (discrete.times().len() - 1) + 1
+    );
+    let y: Vec<f64> = column(&discrete, "plant.y").collect();
+    let scale = y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    assert!(scale > 0.9, "the step was tracked");
+    let y_continuous: Vec<f64> = column(&continuous, "plant.y").collect();
+    let u_continuous: Vec<f64> = column(&continuous, "comp.u").collect();
+    let ages: Vec<f64> = column(&discrete, "comp.age").collect();
+    let ages_continuous: Vec<f64> = column(&continuous, "comp.age").collect();
+    for (t, (y, age)) in y.iter().zip(&ages).enumerate() {
+        let n = 10 * t;
+        assert!((continuous.times()[n] - 0.1 * t as f64).abs() < 1e-12);
+        assert!(
+            (y_continuous[n] - y).abs() <= 1e-8 * scale,
+            "sample {t}: {} vs the discrete loop's {y}",
+            y_continuous[n]
+        );
+        assert_eq!(ages_continuous[n], *age, "sample {t}");
+        // Between the samples the compensator holds u and the plant moves.
+        if n + 10 <= u_continuous.len() {
+            let held = &u_continuous[n..n + 10];
+            assert!(held.iter().all(|u| u == &held[0]), "sample {t}: {held:?}");
+        }
+    }
+    let between_moved = (0..y.len() - 1).any(|t| y_continuous[10 * t + 5] != y_continuous[10 * t]);
+    assert!(between_moved, "the plant moves between the samples");
 }

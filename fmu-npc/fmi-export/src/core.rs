@@ -1,17 +1,28 @@
 //! What an instance does whichever FMI version calls it: the values behind
 //! the value references, the parameters checked and the model built from
-//! them, the sample clock, and each step. A version's layer decides which
-//! call is allowed when and reports the errors this returns.
+//! them, the clock, and each step. A version's layer decides which call is
+//! allowed when and reports the errors this returns.
+//!
+//! The clock (docs/semantics.md, "Time"): a sampled model samples at the
+//! start time and every Ts after it, at the communication points of a
+//! constant step h = Ts/k (every k-th point; the outputs hold in between) or
+//! h = k·Ts (k samples per step); a continuous-time model advances by any h.
 
+use crate::clock::{Cadence, FixedStep};
 use crate::model::{Environment, Events, LayoutRef, Model};
-use crate::variables::{Causality, Kind, Values};
+use crate::variables::{Causality, Kind, TimeBase, Values};
 use std::fmt;
 
 /// The instance's data that an FMU state saves.
 pub struct Data<M> {
     pub start_time: f64,
-    /// The current sample: time is `start_time + sample * Ts`.
-    pub sample: i64,
+    /// The communication point reached: the start time, then the end of the
+    /// last successful fmi2DoStep.
+    pub time: f64,
+    /// The fmi2DoSteps taken since initialization ended.
+    pub steps: i64,
+    /// A sampled model's communication step, fixed by the first fmi2DoStep.
+    pub fixed_step: Option<FixedStep>,
     pub values: Values,
     /// Built from the parameters when initialization ends.
     pub model: Option<M>,
@@ -24,7 +35,9 @@ impl<M: Clone> Clone for Data<M> {
     fn clone(&self) -> Self {
         Data {
             start_time: self.start_time,
-            sample: self.sample,
+            time: self.time,
+            steps: self.steps,
+            fixed_step: self.fixed_step,
             values: self.values.clone(),
             model: self.model.clone(),
             parameters_changed: self.parameters_changed,
@@ -38,7 +51,7 @@ impl<M: Clone> Clone for Data<M> {
 pub enum Outputs {
     /// Initialization: build the model from the parameters, then evaluate.
     Configure,
-    /// Stepping: evaluate the current sample.
+    /// Stepping: evaluate the current sample (between samples the outputs hold).
     Evaluate,
     /// After termination or an error: keep the outputs as last computed.
     Keep,
@@ -64,7 +77,9 @@ impl<M: Model> Core<M> {
     fn fresh(start: &Values) -> Data<M> {
         Data {
             start_time: 0.0,
-            sample: 0,
+            time: 0.0,
+            steps: 0,
+            fixed_step: None,
             values: start.clone(),
             model: None,
             parameters_changed: true,
@@ -75,10 +90,6 @@ impl<M: Model> Core<M> {
     /// Back to the start values, as instantiated.
     pub fn reset(&mut self) {
         self.data = Self::fresh(&self.layout.table.start_values());
-    }
-
-    fn sample_period(&self) -> f64 {
-        self.data.values.get(self.layout.table.sample_period())
     }
 
     /// The experiment's start and (optional) stop time.
@@ -100,8 +111,13 @@ impl<M: Model> Core<M> {
         if self.data.model.is_some() && !self.data.parameters_changed {
             return Ok(());
         }
-        let ts = self.sample_period();
-        if !(ts.is_finite() && ts > 0.0) {
+        if let Some(ts) = self
+            .layout
+            .table
+            .sample_period()
+            .map(|v| self.data.values.get(v))
+            && !(ts.is_finite() && ts > 0.0)
+        {
             return Err(format!(
                 "parameter Ts = {ts}: the sample period must be finite and > 0"
             ));
@@ -136,11 +152,23 @@ impl<M: Model> Core<M> {
         Ok(())
     }
 
-    /// Ends initialization: the model is built and the clock at sample 0.
+    /// Ends initialization: the model is built and the clock at the start
+    /// (sample 0), the step not yet chosen.
     pub fn start(&mut self) -> Result<(), String> {
         self.configure()?;
-        self.data.sample = 0;
+        self.data.time = self.data.start_time;
+        self.data.steps = 0;
+        self.data.fixed_step = None;
         Ok(())
+    }
+
+    /// Whether the current communication point is a sample instant; always
+    /// so in continuous time, before the first step, and for h >= Ts.
+    fn at_sample(&self) -> bool {
+        match self.data.fixed_step.map(|s| s.cadence) {
+            Some(Cadence::StepsPerSample(k)) => k == 1 || self.data.steps % i64::from(k) == 0,
+            _ => true,
+        }
     }
 
     fn evaluate(&mut self) {
@@ -166,8 +194,8 @@ impl<M: Model> Core<M> {
         }
         match outputs {
             Outputs::Configure => self.configure()?,
-            Outputs::Evaluate => {}
-            Outputs::Keep => return Ok(()),
+            Outputs::Evaluate if self.at_sample() => {}
+            Outputs::Evaluate | Outputs::Keep => return Ok(()),
         }
         self.evaluate();
         Ok(())
@@ -307,47 +335,397 @@ impl<M: Model> Core<M> {
         Ok(())
     }
 
-    /// Commits the current sample and moves to the next one. `notes`
-    /// collects the model's events when given.
+    /// One communication step from `current_time` to `current_time +
+    /// step_size`: a sampled model commits the samples the step starts (none
+    /// between samples), a continuous-time model advances. `notes` collects
+    /// the model's events, each with its sample or time in front, when given.
     pub fn do_step(
         &mut self,
         current_time: f64,
         step_size: f64,
-        notes: Option<&mut Vec<String>>,
+        mut notes: Option<&mut Vec<String>>,
     ) -> Result<(), String> {
-        let ts = self.sample_period();
-        if !(step_size.is_finite() && (step_size - ts).abs() <= 1e-9 * ts) {
+        if !(step_size.is_finite() && step_size > 0.0) {
             return Err(format!(
-                "communicationStepSize = {step_size} is not the sample period Ts = {ts}: \
-                 each step advances exactly one sample"
+                "communicationStepSize = {step_size}: it must be finite and > 0"
             ));
         }
-        let position = (current_time - self.data.start_time) / ts;
-        if !(position.is_finite() && position.round() == self.data.sample as f64) {
-            let expected = self.data.start_time + self.data.sample as f64 * ts;
+        let fixed_step = match self.layout.table.time_base() {
+            TimeBase::Sampled(ts) => Some(self.step_for(step_size, self.data.values.get(ts))?),
+            TimeBase::Continuous { .. } => None,
+        };
+        let off = (current_time - self.data.time).abs();
+        if off.is_nan() || off > 0.5 * step_size {
             return Err(format!(
-                "currentCommunicationPoint = {current_time} is not the FMU's current \
-                 sample {} (time {expected}): steps must follow each other",
-                self.data.sample
+                "currentCommunicationPoint = {current_time} is not the FMU's time {} (the end \
+                 of its last step, after {} steps): steps must follow each other",
+                self.data.time, self.data.steps
             ));
         }
+        let steps = self.data.steps;
+        match fixed_step.map(|s| s.cadence) {
+            None => self.advance(step_size, notes)?,
+            Some(Cadence::StepsPerSample(k)) => {
+                let k = i64::from(k);
+                if k == 1 || steps % k == 0 {
+                    self.commit_sample(steps / k, notes);
+                }
+            }
+            Some(Cadence::SamplesPerStep(k)) => {
+                let k = i64::from(k);
+                for j in 0..k {
+                    self.commit_sample(steps * k + j, notes.as_deref_mut());
+                }
+            }
+        }
+        self.data.fixed_step = fixed_step;
+        self.data.steps += 1;
+        self.data.time = current_time + step_size;
+        self.data.outputs_fresh = false;
+        Ok(())
+    }
+
+    /// The step `step_size` of a sampled model: that of the first step.
+    fn step_for(&self, step_size: f64, ts: f64) -> Result<FixedStep, String> {
+        match self.data.fixed_step {
+            Some(fixed) if fixed.is(step_size) => Ok(fixed),
+            Some(fixed) => Err(format!(
+                "communicationStepSize = {step_size} differs from {}, the step of the first \
+                 fmi2DoStep: with canHandleVariableCommunicationStepSize=\"false\" every step \
+                 must be the same (to {:e} relative)",
+                fixed.size,
+                crate::clock::TOLERANCE
+            )),
+            None => FixedStep::new(step_size, ts),
+        }
+    }
+
+    /// Commits sample `sample` with the inputs as last set.
+    fn commit_sample(&mut self, sample: i64, notes: Option<&mut Vec<String>>) {
         if !self.data.outputs_fresh {
             self.evaluate();
         }
-        let mut events = Events::new(notes);
         let model = self
             .data
             .model
             .as_mut()
             .expect("initialization built the model before stepping");
-        model.step(&self.layout.vars, &self.data.values, &mut events);
-        self.data.sample += 1;
+        let (vars, values) = (&self.layout.vars, &self.data.values);
+        labelled(
+            notes,
+            || format!("sample {sample}"),
+            |events| {
+                model.step(vars, values, events);
+            },
+        );
         self.data.outputs_fresh = false;
-        Ok(())
+    }
+
+    /// Advances a continuous-time model by `step_size` with the inputs held.
+    fn advance(&mut self, step_size: f64, notes: Option<&mut Vec<String>>) -> Result<(), String> {
+        if !self.data.outputs_fresh {
+            self.evaluate();
+        }
+        let model = self
+            .data
+            .model
+            .as_mut()
+            .expect("initialization built the model before stepping");
+        let (vars, values, time) = (&self.layout.vars, &self.data.values, self.data.time);
+        labelled(
+            notes,
+            || format!("time {time}"),
+            |events| model.advance(vars, values, step_size, events),
+        )
     }
 
     /// The time the instance has reached.
     pub fn time(&self) -> f64 {
-        self.data.start_time + self.data.sample as f64 * self.sample_period()
+        self.data.time
+    }
+}
+
+/// Runs `f` with an event sink into `notes` (none when `None`), then puts
+/// `label` in front of each note it added.
+fn labelled<R>(
+    notes: Option<&mut Vec<String>>,
+    label: impl Fn() -> String,
+    f: impl FnOnce(&mut Events) -> R,
+) -> R {
+    let Some(notes) = notes else {
+        return f(&mut Events::new(None));
+    };
+    let first = notes.len();
+    let result = f(&mut Events::new(Some(&mut *notes)));
+    for note in &mut notes[first..] {
+        *note = format!("{}: {note}", label());
+    }
+    result
+}
+
+#[cfg(test)]
+mod tests {
+    //! The clock through the FMI 2.0 instance, with the test models: Counter
+    //! (Ts = 1; u = 1, y = 2, echo = 3, samples = 4) and Integrator (gain =
+    //! 0, limit = 1, u = 2, y = 3).
+    use crate::fmi2::{Fmu, Instance, StatusKind};
+    use crate::log::{LogStatus, Logger};
+    use crate::model::{Environment, Model};
+    use crate::test_model::{Counter, Integrator};
+    use std::sync::{Arc, Mutex};
+
+    #[derive(Clone, Default)]
+    struct Log(Arc<Mutex<Vec<(LogStatus, String)>>>);
+
+    impl Logger for Log {
+        fn log(&self, status: LogStatus, _: &str, message: &str) {
+            self.0.lock().unwrap().push((status, message.to_string()));
+        }
+    }
+
+    impl Log {
+        fn errors(&self) -> Vec<String> {
+            let log = self.0.lock().unwrap();
+            let errors = log.iter().filter(|(s, _)| *s == LogStatus::Error);
+            errors.map(|(_, m)| m.clone()).collect()
+        }
+        fn events(&self) -> Vec<String> {
+            let log = self.0.lock().unwrap();
+            let events = log.iter().filter(|(s, _)| *s == LogStatus::Ok);
+            events.map(|(_, m)| m.clone()).collect()
+        }
+    }
+
+    fn started<M: Model>(start_time: f64) -> (Instance<M>, Log) {
+        let log = Log::default();
+        let mut i = Instance::<M>::new("i", Box::new(log.clone()), false, Environment::default());
+        i.setup_experiment(start_time, None).unwrap();
+        i.enter_initialization_mode().unwrap();
+        i.exit_initialization_mode().unwrap();
+        (i, log)
+    }
+
+    /// (y, echo, samples) of the Counter.
+    fn counter_outputs(i: &mut Instance<Counter>) -> (f64, f64, i32) {
+        let mut reals = [0.0; 2];
+        let mut samples = [0];
+        i.get_real(&[2, 3], &mut reals).unwrap();
+        i.get_integer(&[4], &mut samples).unwrap();
+        (reals[0], reals[1], samples[0])
+    }
+
+    fn last_time<M: Model>(i: &mut Instance<M>) -> f64 {
+        i.real_status(StatusKind::LastSuccessfulTime).unwrap()
+    }
+
+    #[test]
+    fn a_step_of_ts_over_k_samples_at_every_kth_point_and_holds_between() {
+        let (mut i, _) = started::<Counter>(0.0);
+        let h = 0.25;
+        // The inputs at the sample points 0, 4, 8, ...
+        let mut sampled = Vec::new();
+        for n in 0..12 {
+            // A new input at every point: only those at sample points count.
+            let u = f64::from(n) + 1.0;
+            i.set_real(&[1], &[u]).unwrap();
+            if n % 4 == 0 {
+                sampled.push(u);
+            }
+            // At sample s = n / 4 the outputs are those of that sample, from
+            // its input (echo) and the inputs of the samples before (y).
+            let s = sampled.len() - 1;
+            let (y, echo, samples) = counter_outputs(&mut i);
+            assert_eq!(samples as usize, s, "point {n}");
+            assert_eq!(echo, sampled[s], "point {n}: held since the sample");
+            assert_eq!(y, sampled[..s].iter().sum::<f64>(), "point {n}");
+            i.do_step(f64::from(n) * h, h).unwrap();
+            assert_eq!(last_time(&mut i), f64::from(n + 1) * h);
+        }
+        // Point 12 is sample 3: its input is the one last set, at point 11.
+        assert_eq!(counter_outputs(&mut i), (1.0 + 5.0 + 9.0, 12.0, 3));
+    }
+
+    #[test]
+    fn the_inputs_last_set_before_a_sample_point_are_its_inputs() {
+        let (mut i, _) = started::<Counter>(0.0);
+        i.do_step(0.0, 0.5).unwrap();
+        // Set between samples, not again at the next sample point.
+        i.set_real(&[1], &[7.0]).unwrap();
+        assert_eq!(counter_outputs(&mut i), (0.0, 0.0, 0), "sample 0's, held");
+        i.do_step(0.5, 0.5).unwrap();
+        assert_eq!(counter_outputs(&mut i), (0.0, 7.0, 1));
+        i.do_step(1.0, 0.5).unwrap();
+        i.do_step(1.5, 0.5).unwrap();
+        assert_eq!(counter_outputs(&mut i), (7.0, 7.0, 2));
+    }
+
+    #[test]
+    fn a_step_of_k_ts_runs_k_samples_with_the_inputs_held() {
+        let (mut i, log) = started::<Counter>(0.0);
+        i.set_debug_logging(true, &["logEvents"]).unwrap();
+        i.set_real(&[1], &[-2.0]).unwrap();
+        assert_eq!(counter_outputs(&mut i), (0.0, -2.0, 0));
+        i.do_step(0.0, 3.0).unwrap();
+        assert_eq!(counter_outputs(&mut i), (-6.0, -2.0, 3));
+        i.set_real(&[1], &[1.0]).unwrap();
+        i.do_step(3.0, 3.0).unwrap();
+        assert_eq!(counter_outputs(&mut i), (-3.0, 1.0, 6));
+        assert_eq!(last_time(&mut i), 6.0);
+        let events: Vec<String> = log
+            .events()
+            .into_iter()
+            .filter(|e| e.contains("negative"))
+            .collect();
+        assert_eq!(
+            events,
+            [
+                "sample 0: negative input -2",
+                "sample 1: negative input -2",
+                "sample 2: negative input -2"
+            ]
+        );
+    }
+
+    #[test]
+    fn a_step_that_fits_no_ratio_fails_at_the_first_step_naming_ts() {
+        for h in [0.3, 1.5, 0.0, -1.0, f64::NAN] {
+            let (mut i, log) = started::<Counter>(0.0);
+            assert!(i.do_step(0.0, h).is_err(), "{h}");
+            let errors = log.errors();
+            assert_eq!(errors.len(), 1, "{errors:?}");
+            assert!(
+                errors[0].starts_with(&format!("fmi2DoStep: communicationStepSize = {h}")),
+                "{errors:?}"
+            );
+            if h > 0.0 {
+                assert!(errors[0].contains("sample period Ts = 1"), "{errors:?}");
+                assert!(
+                    errors[0].contains("Ts/k") && errors[0].contains("nearest"),
+                    "{errors:?}"
+                );
+            }
+            // Nothing happened: after fmi2Reset the instance starts afresh.
+            i.reset().unwrap();
+        }
+    }
+
+    #[test]
+    fn a_varying_step_is_refused() {
+        let (mut i, log) = started::<Counter>(0.0);
+        i.do_step(0.0, 0.5).unwrap();
+        assert!(i.do_step(0.5, 0.25).is_err());
+        let errors = log.errors();
+        assert!(
+            errors[0].starts_with(
+                "fmi2DoStep: communicationStepSize = 0.25 differs from 0.5, the step of the \
+                 first fmi2DoStep"
+            ),
+            "{errors:?}"
+        );
+        // A step that differs only by rounding is the same step.
+        let (mut i, _) = started::<Counter>(0.0);
+        let times = [0.0, 0.1, 0.2, 0.30000000000000004, 0.4];
+        for w in times.windows(2) {
+            i.do_step(w[0], w[1] - w[0]).unwrap();
+        }
+        assert_eq!(last_time(&mut i), 0.4);
+    }
+
+    #[test]
+    fn the_communication_point_must_be_the_fmus_time() {
+        let (mut i, log) = started::<Counter>(0.0);
+        i.do_step(0.0, 0.25).unwrap();
+        assert!(i.do_step(0.5, 0.25).is_err());
+        assert!(
+            log.errors()[0].starts_with(
+                "fmi2DoStep: currentCommunicationPoint = 0.5 is not the FMU's time 0.25"
+            ),
+            "{:?}",
+            log.errors()
+        );
+    }
+
+    #[test]
+    fn samples_are_counted_from_a_start_time_off_the_ts_grid() {
+        let (mut i, _) = started::<Counter>(0.3);
+        assert_eq!(last_time(&mut i), 0.3);
+        for n in 0..4 {
+            i.set_real(&[1], &[1.0]).unwrap();
+            i.do_step(0.3 + f64::from(n) * 0.5, 0.5).unwrap();
+        }
+        // Samples at 0.3 and 1.3; the FMU is at 2.3, sample 2.
+        assert_eq!(counter_outputs(&mut i), (2.0, 1.0, 2));
+        assert!((last_time(&mut i) - 2.3).abs() < 1e-15);
+        assert!(i.do_step(2.0, 0.5).is_err(), "not the FMU's time");
+    }
+
+    /// The Counter's outputs at points `from..to` of step h, with inputs n + 1.
+    fn run(i: &mut Instance<Counter>, h: f64, from: i32, to: i32) -> Vec<(f64, f64, i32)> {
+        (from..to)
+            .map(|n| {
+                i.set_real(&[1], &[f64::from(n) + 1.0]).unwrap();
+                let outputs = counter_outputs(i);
+                i.do_step(f64::from(n) * h, h).unwrap();
+                outputs
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_state_taken_between_samples_continues_between_samples() {
+        let h = 0.25;
+        let (mut i, _) = started::<Counter>(0.0);
+        run(&mut i, h, 0, 6);
+        let state = i.get_state().unwrap();
+        let bytes = i
+            .serialize_state(crate::fmi2::Function::SerializeFMUstate, state.as_ref())
+            .unwrap();
+        let first = run(&mut i, h, 6, 14);
+        i.set_state(state.as_ref()).unwrap();
+        assert_eq!(run(&mut i, h, 6, 14), first);
+        assert_eq!(last_time(&mut i), 14.0 * h);
+
+        let (mut copy, log) = started::<Counter>(0.0);
+        let restored = copy.deserialize_state(&bytes).unwrap();
+        copy.set_state(restored.as_ref()).unwrap();
+        assert_eq!(run(&mut copy, h, 6, 14), first);
+        // The restored state kept the first step's size.
+        assert!(copy.do_step(14.0 * h, 2.0 * h).is_err());
+        assert!(
+            log.errors()[0].contains("differs from 0.25"),
+            "{:?}",
+            log.errors()
+        );
+    }
+
+    #[test]
+    fn continuous_time_takes_any_step_and_reports_what_advance_refuses() {
+        let (mut i, log) = started::<Integrator>(1.0);
+        i.set_debug_logging(true, &["logEvents"]).unwrap();
+        let mut y = [0.0];
+        let mut time = 1.0;
+        let mut long_step_at = 0.0;
+        for (u, h) in [(2.0, 0.1), (-1.0, 0.25), (4.0, 0.05), (1.0, 2.0)] {
+            i.set_real(&[2], &[u]).unwrap();
+            i.do_step(time, h).unwrap();
+            long_step_at = time;
+            time += h;
+        }
+        i.get_real(&[3], &mut y).unwrap();
+        assert!((y[0] - (0.2 - 0.25 + 0.2 + 2.0)).abs() < 1e-15, "{y:?}");
+        assert_eq!(last_time(&mut i), time);
+        assert_eq!(
+            log.events(),
+            [format!("time {long_step_at}: a long step of 2 s")]
+        );
+        i.set_real(&[2], &[1e3]).unwrap();
+        assert!(i.do_step(time, 1.0).is_err());
+        assert_eq!(
+            log.errors(),
+            ["fmi2DoStep: y = 1002.15 would exceed the limit 100"]
+        );
+        let mut after = [0.0];
+        i.get_real(&[3], &mut after).unwrap();
+        assert_eq!(after, y, "the refused step changed nothing");
     }
 }

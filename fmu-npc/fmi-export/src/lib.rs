@@ -4,13 +4,15 @@
 //! crate turns it into an FMU that any FMI tool can call.
 //!
 //! - [`model`], [`variables`]: what a model author sees; no FMI version.
-//! - [`core`]: the version-neutral instance (values, parameters, clock).
+//! - [`core`]: the version-neutral instance (values, parameters, clock);
+//!   [`clock`]: how a constant communication step meets the samples.
 //! - [`snapshot`]: FMU states and their serialized form.
 //! - [`fmi2`]: FMI 2.0 for Co-Simulation: state machine, instance, model
 //!   description, and the C functions ([`fmi2::ffi`], the only `unsafe`
 //!   code, exported by [`export_fmi2!`] from the crate that lists the models).
 //! - [`registry`], [`docs`]: the models of a binary and their documents.
 
+pub mod clock;
 pub mod core;
 pub mod docs;
 pub mod fmi2;
@@ -28,4 +30,4 @@ pub use fmi_abi::fmi2 as abi;
 pub use log::Logger;
 pub use model::{Environment, Events, LayoutCell, Model, Package};
 pub use registry::{Documents, ModelEntry, entry};
-pub use variables::{Array, Dependency, TableBuilder, Values, Var};
+pub use variables::{Array, Dependency, TableBuilder, TimeBase, Values, Var};

@@ -38,7 +38,9 @@ pub trait Model: Sized + Clone + Send + Persist + 'static {
     /// Why parameters were refused; its text names the parameter and the rule.
     type ConfigError: fmt::Display;
 
-    /// Declares the variables, sample period first.
+    /// Declares the variables, the time base first: a sampled model its
+    /// sample period ([`TableBuilder::sample_period`]), a continuous-time
+    /// model [`TableBuilder::continuous_time`].
     fn declare(table: &mut TableBuilder) -> Self::Vars;
 
     /// Where the model's one shared layout lives:
@@ -52,22 +54,65 @@ pub trait Model: Sized + Clone + Send + Persist + 'static {
         environment: &Environment,
     ) -> Result<Self, Self::ConfigError>;
 
-    /// Writes the outputs of the current sample into `values`, from the
-    /// committed state and the inputs in `values`; the state is unchanged.
+    /// Writes the outputs of the current sample (or, in continuous time,
+    /// instant) into `values`, from the committed state and the inputs in
+    /// `values`; the state is unchanged.
     fn evaluate(&mut self, vars: &Self::Vars, values: &mut Values);
 
-    /// Commits the current sample with the inputs in `values`.
-    fn step(&mut self, vars: &Self::Vars, values: &Values, events: &mut Events);
+    /// A sampled model commits the current sample with the inputs in
+    /// `values` (the layer calls it once per sample). A continuous-time
+    /// model keeps this default and implements [`Self::advance`].
+    fn step(&mut self, vars: &Self::Vars, values: &Values, events: &mut Events) {
+        let _ = (vars, values, events);
+    }
+
+    /// A continuous-time model advances its state by `step_size` seconds
+    /// (> 0) with the inputs in `values` held, or says why it cannot: the
+    /// error names the signal or value and the rule. A sampled model keeps
+    /// this default: the layer calls it for continuous-time models only.
+    fn advance(
+        &mut self,
+        vars: &Self::Vars,
+        values: &Values,
+        step_size: f64,
+        events: &mut Events,
+    ) -> Result<(), String> {
+        let _ = (vars, values, step_size, events);
+        Ok(())
+    }
 
     /// The model's layout, shared while any use of it is held.
     fn layout() -> LayoutRef<Self::Vars> {
         Self::layout_cell().get(Layout::of::<Self>)
     }
 
-    /// The model's GUID: a hash of its table, computed once per library load.
+    /// The model's GUID: a hash of its FMI 2.0 model description, so that
+    /// any change of what a tool reads there gives a new GUID; computed once
+    /// per library load.
     fn guid() -> &'static str {
-        Self::layout_cell().guid(Layout::of::<Self>)
+        Self::layout_cell().guid(crate::fmi2::description::fingerprint::<Self>)
     }
+}
+
+/// A GUID `{xxxxxxxx-xxxx-xxxx-xxxx-xxxxxxxxxxxx}` that is a hash of `text`
+/// (two 64-bit FNV-1a hashes with different bases).
+pub fn guid_of(text: &[u8]) -> String {
+    let fnv1a = |basis: u64| {
+        text.iter().fold(basis, |h, &b| {
+            (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
+        })
+    };
+    let (hi, lo) = (fnv1a(0xcbf2_9ce4_8422_2325), fnv1a(0x6c62_272e_07bb_0142));
+    let guid = format!(
+        "{{{:08x}-{:04x}-{:04x}-{:04x}-{:012x}}}",
+        hi >> 32,
+        (hi >> 16) & 0xffff,
+        hi & 0xffff,
+        lo >> 48,
+        lo & 0xffff_ffff_ffff
+    );
+    debug_assert_eq!(guid.len(), GUID_LEN);
+    guid
 }
 
 /// Where an instance runs, as the host told it when instantiating.
@@ -160,11 +205,10 @@ impl<V> LayoutCell<V> {
         LayoutRef { layout, cell: self }
     }
 
-    /// The model's GUID, without keeping its tables.
-    fn guid(&'static self, build: impl FnOnce() -> Layout<V>) -> &'static str {
+    /// The model's GUID, made by `compute` the first time.
+    fn guid(&'static self, compute: impl FnOnce() -> String) -> &'static str {
         let bytes = self.guid.get_or_init(|| {
-            let layout = self.get(build);
-            let guid = layout.table.guid(layout.identifier, layout.package.version);
+            let guid = compute();
             let mut bytes = [0u8; GUID_LEN];
             bytes.copy_from_slice(guid.as_bytes());
             bytes

@@ -1,10 +1,11 @@
 //! FMU states: what a state handle holds, and its serialized form.
 //!
-//! A serialized state is `magic, GUID, phase, start time, sample, values,
-//! flags, model state`, then an FNV-1a checksum of all of it, so corrupted
-//! bytes are rejected rather than restored. The phase is the calling FMI
+//! A serialized state is `magic, GUID, phase, start time, time, steps, the
+//! fixed step, values, flags, model state`, then an FNV-1a checksum of all
+//! of it, so corrupted bytes are rejected rather than restored. The phase is the calling FMI
 //! version's state-machine state ([`Phase`]).
 
+use crate::clock::FixedStep;
 use crate::core::Data;
 use crate::model::{Environment, Model};
 use crate::variables::Table;
@@ -12,7 +13,7 @@ use state_codec::{DecodeError, Decoder, Encoder};
 use std::fmt;
 
 /// Magic bytes at the start of a serialized FMU state.
-const STATE_MAGIC: &[u8; 8] = b"NPCFMUS1";
+const STATE_MAGIC: &[u8; 8] = b"NPCFMUS2";
 
 /// The state of an FMI version's state machine, as an FMU state saves it.
 pub trait Phase: Copy + fmt::Display {
@@ -53,7 +54,10 @@ pub fn encode<M: Model, P: Phase>(s: &Snapshot<M, P>) -> Vec<u8> {
     e.bytes(M::guid().as_bytes());
     e.i64(s.phase.code());
     e.f64(d.start_time);
-    e.i64(d.sample);
+    e.f64(d.time);
+    e.i64(d.steps);
+    e.bool(d.fixed_step.is_some());
+    e.f64(d.fixed_step.map_or(0.0, |s| s.size));
     e.f64s(&d.values.real);
     let integers: Vec<i64> = d.values.integer.iter().map(|&v| i64::from(v)).collect();
     e.i64s(&integers);
@@ -105,7 +109,15 @@ pub fn decode<M: Model, P: Phase>(
     let code = d.i64().map_err(bad)?;
     let phase = P::from_saved_code(code).ok_or(format!("corrupt state: state code {code}"))?;
     let start_time = d.f64().map_err(bad)?;
-    let sample = d.i64().map_err(bad)?;
+    let time = d.f64().map_err(bad)?;
+    let steps = d.i64().map_err(bad)?;
+    if !(start_time.is_finite() && time.is_finite() && steps >= 0) {
+        return Err(format!(
+            "corrupt state: start time {start_time}, time {time}, {steps} steps"
+        ));
+    }
+    let has_fixed_step = d.bool().map_err(bad)?;
+    let step_size = d.f64().map_err(bad)?;
     let mut values = table.start_values();
     d.f64s_into("real values", &mut values.real).map_err(bad)?;
     let mut ints = vec![0i64; values.integer.len()];
@@ -137,6 +149,15 @@ pub fn decode<M: Model, P: Phase>(
         None
     };
     d.finish().map_err(bad)?;
+    let fixed_step = match (has_fixed_step, table.sample_period()) {
+        (false, _) => None,
+        (true, Some(ts)) => Some(
+            FixedStep::new(step_size, values.get(ts)).map_err(|e| format!("corrupt state: {e}"))?,
+        ),
+        (true, None) => {
+            return Err("corrupt state: a fixed step for a continuous-time model".into());
+        }
+    };
     if model.is_none() && phase.needs_model() {
         return Err(format!(
             "inconsistent state: {phase} without a configured model"
@@ -146,7 +167,9 @@ pub fn decode<M: Model, P: Phase>(
         phase,
         data: Data {
             start_time,
-            sample,
+            time,
+            steps,
+            fixed_step,
             values,
             model,
             parameters_changed,

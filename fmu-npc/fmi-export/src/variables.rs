@@ -61,8 +61,41 @@ impl Start {
     }
 }
 
+/// When a variable's value may change (FMI's `variability`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Variability {
+    /// A parameter: set before initialization ends, then fixed.
+    Fixed,
+    /// Changes at communication points only: every variable of a sampled
+    /// model, and the Integer and Boolean ones of a continuous-time model.
+    Discrete,
+    /// A Real input or output of a continuous-time model.
+    Continuous,
+}
+
+impl Variability {
+    pub fn xml_name(self) -> &'static str {
+        match self {
+            Variability::Fixed => "fixed",
+            Variability::Discrete => "discrete",
+            Variability::Continuous => "continuous",
+        }
+    }
+}
+
+/// How a model's time advances; its table declares one, before anything else.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum TimeBase {
+    /// Sampled at the period held in this parameter ([`TableBuilder::sample_period`]).
+    Sampled(Var<f64>),
+    /// Continuous time ([`TableBuilder::continuous_time`]): any communication
+    /// step; `default_step` is the default experiment's.
+    Continuous { default_step: f64 },
+}
+
 /// One scalar variable. Parameters are `fixed`; inputs and outputs are
-/// `discrete` (they change at samples only); outputs are `calculated`.
+/// `discrete` in a sampled model (they change at samples only), and the Real
+/// ones `continuous` in a continuous-time model; outputs are `calculated`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Variable {
     pub name: String,
@@ -80,18 +113,12 @@ pub struct Variable {
     pub array_index: Option<usize>,
     /// The description of the whole array (`{i}` read as `i`), or of the scalar.
     pub summary: String,
+    pub variability: Variability,
     /// Index into the [`Values`] array of its kind.
     slot: usize,
 }
 
 impl Variable {
-    pub fn variability(&self) -> &'static str {
-        match self.causality {
-            Causality::Parameter => "fixed",
-            Causality::Input | Causality::Output => "discrete",
-        }
-    }
-
     pub fn slot(&self) -> usize {
         self.slot
     }
@@ -245,7 +272,7 @@ pub struct Table {
     variables: Vec<Variable>,
     access: Vec<Access>,
     start: Values,
-    sample_period: Var<f64>,
+    time_base: TimeBase,
 }
 
 impl Table {
@@ -271,66 +298,43 @@ impl Table {
         self.start.clone()
     }
 
-    /// The parameter that holds the sample period.
-    pub fn sample_period(&self) -> Var<f64> {
-        self.sample_period
+    pub fn time_base(&self) -> TimeBase {
+        self.time_base
     }
 
-    /// A GUID derived from everything in the table that a tool relies on, and
-    /// the crate version, so any change of interface gives a new GUID.
-    pub fn guid(&self, model_identifier: &str, version: &str) -> String {
-        let mut text: Vec<u8> = Vec::with_capacity(64 * self.variables.len());
-        let mut field = |bytes: &[u8]| {
-            text.extend_from_slice(bytes);
-            text.push(0x1f);
-        };
-        field(model_identifier.as_bytes());
-        field(version.as_bytes());
-        for v in &self.variables {
-            field(v.name.as_bytes());
-            field(&v.value_reference.to_le_bytes());
-            field(v.kind.xml_name().as_bytes());
-            field(v.causality.xml_name().as_bytes());
-            field(
-                v.start
-                    .as_ref()
-                    .map_or(String::new(), Start::xml_value)
-                    .as_bytes(),
-            );
-            field(v.unit.unwrap_or("").as_bytes());
-            for bound in [v.min, v.max] {
-                field(&bound.map_or([0xff; 8], f64::to_le_bytes));
-            }
-            for d in &v.depends_on {
-                field(&d.to_le_bytes());
-            }
-            field(b"\n");
+    /// The parameter that holds the sample period, for a sampled model.
+    pub fn sample_period(&self) -> Option<Var<f64>> {
+        match self.time_base {
+            TimeBase::Sampled(ts) => Some(ts),
+            TimeBase::Continuous { .. } => None,
         }
-        let hi = fnv1a(&text, 0xcbf2_9ce4_8422_2325);
-        let lo = fnv1a(&text, 0x6c62_272e_07bb_0142);
-        format!(
-            "{{{:08x}-{:04x}-{:04x}-{:04x}-{:012x}}}",
-            hi >> 32,
-            (hi >> 16) & 0xffff,
-            hi & 0xffff,
-            lo >> 48,
-            lo & 0xffff_ffff_ffff
-        )
     }
-}
 
-fn fnv1a(bytes: &[u8], basis: u64) -> u64 {
-    bytes.iter().fold(basis, |h, &b| {
-        (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
-    })
+    /// The default experiment's step: the sample period's start value, or
+    /// the continuous-time model's default step.
+    pub fn default_step(&self) -> f64 {
+        match self.time_base {
+            TimeBase::Sampled(ts) => self.start.get(ts),
+            TimeBase::Continuous { default_step } => default_step,
+        }
+    }
+
+    /// The parameters, in value-reference order.
+    pub fn parameters(&self) -> impl Iterator<Item = &Variable> {
+        self.variables
+            .iter()
+            .filter(|v| v.causality == Causality::Parameter)
+    }
 }
 
 /// Builds a table; value references are given in order of declaration.
-/// A model declares its sample period first ([`Self::sample_period`]).
+/// A model declares its time base first: its sample period
+/// ([`Self::sample_period`]) or that it runs in continuous time
+/// ([`Self::continuous_time`]).
 pub struct TableBuilder {
     variables: Vec<Variable>,
     start: Values,
-    sample_period: Option<Var<f64>>,
+    time_base: Option<TimeBase>,
 }
 
 impl Default for TableBuilder {
@@ -349,7 +353,7 @@ impl TableBuilder {
                 boolean: Vec::new(),
                 string: Vec::new(),
             },
-            sample_period: None,
+            time_base: None,
         }
     }
 
@@ -390,6 +394,8 @@ impl TableBuilder {
             depends_on: deps,
             array_index,
             summary,
+            // Set by `build`, which knows the time base.
+            variability: Variability::Discrete,
             slot,
         });
         (slot, vr)
@@ -451,22 +457,37 @@ impl TableBuilder {
         }
     }
 
-    /// The sample period `Ts` (seconds, > 0), which every sampled model
-    /// declares first.
+    /// The sample period `Ts` (seconds, > 0) of a sampled model: its first
+    /// declaration.
     pub fn sample_period(&mut self, start: f64) -> Var<f64> {
-        assert!(
-            self.variables.is_empty(),
-            "the sample period is declared first"
-        );
+        self.first_declaration("the sample period");
         let ts = self.parameter(
             "Ts",
             start,
-            "Sample period: one fmi2DoStep advances one sample",
+            "Sample period: the FMU samples every Ts seconds after the start",
         );
         self.variables[0].unit = Some("s");
         self.variables[0].min = Some(0.0);
-        self.sample_period = Some(ts);
+        self.time_base = Some(TimeBase::Sampled(ts));
         ts
+    }
+
+    /// Declares a continuous-time model, whose default experiment steps by
+    /// `default_step` seconds (> 0): its first declaration.
+    pub fn continuous_time(&mut self, default_step: f64) {
+        self.first_declaration("continuous time");
+        assert!(
+            default_step.is_finite() && default_step > 0.0,
+            "the default step {default_step} is finite and > 0"
+        );
+        self.time_base = Some(TimeBase::Continuous { default_step });
+    }
+
+    fn first_declaration(&self, what: &str) {
+        assert!(
+            self.variables.is_empty() && self.time_base.is_none(),
+            "{what} is declared first, and a table has one time base"
+        );
     }
 
     pub fn parameter<T: Scalar>(&mut self, name: &str, start: T, description: &str) -> Var<T> {
@@ -538,12 +559,21 @@ impl TableBuilder {
         }
     }
 
-    /// The table. A model without [`Self::sample_period`] is a programming
-    /// error of the model, found by the first test that builds its table.
-    pub fn build(self) -> Table {
-        let sample_period = self
-            .sample_period
-            .expect("a model declares its sample period with TableBuilder::sample_period");
+    /// The table. A model that declares no time base is a programming error
+    /// of the model, found by the first test that builds its table.
+    pub fn build(mut self) -> Table {
+        let time_base = self.time_base.expect(
+            "a model declares its time base with TableBuilder::sample_period or \
+             TableBuilder::continuous_time",
+        );
+        let continuous = matches!(time_base, TimeBase::Continuous { .. });
+        for v in &mut self.variables {
+            v.variability = match v.causality {
+                Causality::Parameter => Variability::Fixed,
+                _ if continuous && v.kind == Kind::Real => Variability::Continuous,
+                _ => Variability::Discrete,
+            };
+        }
         let access = self
             .variables
             .iter()
@@ -557,7 +587,7 @@ impl TableBuilder {
             variables: self.variables,
             access,
             start: self.start,
-            sample_period,
+            time_base,
         }
     }
 }
@@ -591,22 +621,46 @@ mod tests {
         assert_eq!(v.get(n), 3);
         assert_eq!(v.get(y), 0.0);
         assert_eq!(v.get(ts), 1.0);
-        assert_eq!(t.sample_period(), ts);
+        assert_eq!(t.sample_period(), Some(ts));
+        assert_eq!(t.default_step(), 1.0);
+        assert_eq!(t.get(0).unwrap().variability, Variability::Fixed);
+        assert_eq!(t.by_name("x").unwrap().variability, Variability::Discrete);
+        assert_eq!(t.by_name("y").unwrap().variability, Variability::Discrete);
     }
 
     #[test]
-    fn guid_changes_with_the_interface() {
-        let table = |start: f64| {
-            let mut b = TableBuilder::new();
-            b.sample_period(1.0);
-            b.parameter("k", start, "gain");
-            b.build()
-        };
-        let g = table(1.0).guid("M", "1");
-        assert_eq!(g, table(1.0).guid("M", "1"));
-        assert_ne!(g, table(2.0).guid("M", "1"));
-        assert_ne!(g, table(1.0).guid("Other", "1"));
-        assert_ne!(g, table(1.0).guid("M", "2"));
-        assert_eq!(g.len(), 38);
+    fn a_continuous_time_table_has_no_sample_period_and_continuous_reals() {
+        let mut b = TableBuilder::new();
+        b.continuous_time(0.05);
+        let k = b.parameter("k", 2.0, "gain");
+        let x = b.input("x", 0.0, "input");
+        let n = b.input("n", 0, "count");
+        b.output::<f64>("y", "output", &[&x]);
+        let t = b.build();
+        assert_eq!(t.sample_period(), None);
+        assert_eq!(t.default_step(), 0.05);
+        assert_eq!(t.time_base(), TimeBase::Continuous { default_step: 0.05 });
+        let variability = |name| t.by_name(name).unwrap().variability;
+        assert_eq!(variability("k"), Variability::Fixed);
+        assert_eq!(variability("x"), Variability::Continuous);
+        assert_eq!(variability("n"), Variability::Discrete);
+        assert_eq!(variability("y"), Variability::Continuous);
+        assert_eq!(t.parameters().count(), 1);
+        assert_eq!(t.start_values().get(k), 2.0);
+        assert_eq!(t.start_values().get(n), 0);
+    }
+
+    #[test]
+    #[should_panic(expected = "declared first")]
+    fn the_time_base_comes_first() {
+        let mut b = TableBuilder::new();
+        b.parameter("k", 2.0, "gain");
+        b.sample_period(1.0);
+    }
+
+    #[test]
+    #[should_panic(expected = "declares its time base")]
+    fn a_table_needs_a_time_base() {
+        TableBuilder::new().build();
     }
 }

@@ -246,20 +246,28 @@ fuzz_target!(|data: &[u8]| {
     let (table, guid) = table_of(model);
     let table = &table;
     let fmu = c::Instance::new(guid);
-    let mut sample = 0.0f64;
+    // The communication point reached: steps of h follow each other.
+    let mut time = 0.0f64;
     while let Some(op) = input.byte() {
         // Every call checks its own status (see `c::check`).
         let _status = match op % 16 {
-            0 => fmu.setup(if input.byte().unwrap_or(0) < 200 {
-                0.0
-            } else {
-                input.f64()
-            }),
+            0 => {
+                let start = if input.byte().unwrap_or(0) < 200 {
+                    0.0
+                } else {
+                    input.f64()
+                };
+                let status = fmu.setup(start);
+                if status == 0 {
+                    time = start;
+                }
+                status
+            }
             1 => fmu.enter(),
             2 => fmu.exit(),
             3 => fmu.terminate(),
             4 => {
-                sample = 0.0;
+                time = 0.0;
                 let status = fmu.reset();
                 assert_eq!(status, 0, "fmi2Reset must always recover the instance");
                 status
@@ -299,9 +307,9 @@ fuzz_target!(|data: &[u8]| {
                 } else {
                     input.f64()
                 };
-                let status = fmu.step(sample, h);
+                let status = fmu.step(time, h);
                 if status == 0 {
-                    sample += 1.0;
+                    time += h;
                 }
                 status
             }

@@ -1,12 +1,14 @@
-//! The four FMUs and their registry. Each model is its variable table and
+//! The five FMUs and their registry. Each model is its variable table and
 //! its step; the FMI machinery is the generic `fmi-export` layer.
 
 pub mod arx_plant;
+pub mod continuous_plant;
 pub mod network_delay;
 pub mod npc_compensator;
 pub mod npc_generator;
 
 pub use arx_plant::ArxPlant;
+pub use continuous_plant::ContinuousPlant;
 pub use network_delay::NetworkDelay;
 pub use npc_compensator::NpcCompensator;
 pub use npc_generator::NpcGenerator;
@@ -16,11 +18,12 @@ use fmi_export::{Events, ModelEntry, Package, entry};
 
 /// Every model of this binary, once: the FMI functions instantiate from it,
 /// `harness pack` packs it, the documents and the generic tests follow it.
-pub static MODELS: [ModelEntry; 4] = [
+pub static MODELS: [ModelEntry; 5] = [
     entry::<NpcGenerator>(),
     entry::<NpcCompensator>(),
     entry::<NetworkDelay>(),
     entry::<ArxPlant>(),
+    entry::<ContinuousPlant>(),
 ];
 
 /// This crate, as every model description names it.

@@ -266,11 +266,24 @@ impl NpcLoop {
     }
 
     /// Runs `steps` samples from sample `first` with `reference_input(t)` on
-    /// the generator's `r`.
+    /// the generator's `r`, one fmi2DoStep of Ts = 1 per sample.
     pub fn run_from(
         &mut self,
         first: i64,
         steps: usize,
+        reference_input: impl Fn(i64) -> f64,
+    ) -> Trace {
+        self.run_at(first, steps, 1, reference_input)
+    }
+
+    /// As [`Self::run_from`], with `k` communication steps of Ts/k per
+    /// sample: the values are exchanged at every point, as a master does,
+    /// and the trace holds those of the sample points.
+    pub fn run_at(
+        &mut self,
+        first: i64,
+        steps: usize,
+        k: u32,
         reference_input: impl Fn(i64) -> f64,
     ) -> Trace {
         let meas_y = self.compensator.vrs("meas.y", 8);
@@ -284,35 +297,40 @@ impl NpcLoop {
         let mut trace = Trace::default();
         let mut buf8 = [0.0; 8];
         let mut buf33 = [0.0; 33];
+        let h = 1.0 / f64::from(k);
         for t in first..first + steps as i64 {
-            let y = self.plant.real("y");
-            self.compensator.set_real("y", y);
-            let stamp = self.compensator.integer("meas.stamp");
-            self.compensator.fmu.get_real(&meas_y, &mut buf8).unwrap();
-            self.backward.set_integer("in.stamp", stamp);
-            self.backward.fmu.set_real(&bwd_in, &buf8).unwrap();
-            let stamp = self.backward.integer("out.stamp");
-            self.backward.fmu.get_real(&bwd_out, &mut buf8).unwrap();
-            self.generator.set_integer("meas.stamp", stamp);
-            self.generator.fmu.set_real(&gen_meas, &buf8).unwrap();
-            self.generator.set_real("r", reference_input(t));
-            let stamp = self.generator.integer("ctrl.stamp");
-            self.generator.fmu.get_real(&ctrl_u, &mut buf33).unwrap();
-            self.forward.set_integer("in.stamp", stamp);
-            self.forward.fmu.set_real(&fwd_in, &buf33).unwrap();
-            let stamp = self.forward.integer("out.stamp");
-            self.forward.fmu.get_real(&fwd_out, &mut buf33).unwrap();
-            self.compensator.set_integer("ctrl.stamp", stamp);
-            self.compensator.fmu.set_real(&comp_ctrl, &buf33).unwrap();
-            let u = self.compensator.real("u");
-            trace.age.push(self.compensator.integer("age"));
-            trace.starved.push(self.compensator.boolean("starved"));
-            self.plant.set_real("u", u);
-            trace.y.push(y);
-            trace.u.push(u);
-            let time = t as f64;
-            for unit in self.units() {
-                unit.fmu.do_step(time, 1.0).unwrap();
+            for j in 0..k {
+                let y = self.plant.real("y");
+                self.compensator.set_real("y", y);
+                let stamp = self.compensator.integer("meas.stamp");
+                self.compensator.fmu.get_real(&meas_y, &mut buf8).unwrap();
+                self.backward.set_integer("in.stamp", stamp);
+                self.backward.fmu.set_real(&bwd_in, &buf8).unwrap();
+                let stamp = self.backward.integer("out.stamp");
+                self.backward.fmu.get_real(&bwd_out, &mut buf8).unwrap();
+                self.generator.set_integer("meas.stamp", stamp);
+                self.generator.fmu.set_real(&gen_meas, &buf8).unwrap();
+                self.generator.set_real("r", reference_input(t));
+                let stamp = self.generator.integer("ctrl.stamp");
+                self.generator.fmu.get_real(&ctrl_u, &mut buf33).unwrap();
+                self.forward.set_integer("in.stamp", stamp);
+                self.forward.fmu.set_real(&fwd_in, &buf33).unwrap();
+                let stamp = self.forward.integer("out.stamp");
+                self.forward.fmu.get_real(&fwd_out, &mut buf33).unwrap();
+                self.compensator.set_integer("ctrl.stamp", stamp);
+                self.compensator.fmu.set_real(&comp_ctrl, &buf33).unwrap();
+                let u = self.compensator.real("u");
+                if j == 0 {
+                    trace.age.push(self.compensator.integer("age"));
+                    trace.starved.push(self.compensator.boolean("starved"));
+                    trace.y.push(y);
+                    trace.u.push(u);
+                }
+                self.plant.set_real("u", u);
+                let time = t as f64 + f64::from(j) * h;
+                for unit in self.units() {
+                    unit.fmu.do_step(time, h).unwrap();
+                }
             }
         }
         trace

@@ -5,7 +5,7 @@ use fmi_export::ModelEntry;
 use fmi_export::variables::{self, Kind, Start, Table};
 use fmu_npc::models::MODELS;
 use harness::fmu::{
-    Causality, DefaultExperiment, Dependencies, ModelDescription, NamingConvention, VariableType,
+    Causality, Dependencies, ModelDescription, NamingConvention, Unknown, Variability, VariableType,
 };
 use std::path::Path;
 
@@ -15,6 +15,14 @@ fn committed(model: &ModelEntry) -> ModelDescription {
         .join("../modelDescription")
         .join(format!("{}.xml", model.identifier));
     ModelDescription::read(&path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn variability(v: variables::Variability) -> Variability {
+    match v {
+        variables::Variability::Fixed => Variability::Fixed,
+        variables::Variability::Discrete => Variability::Discrete,
+        variables::Variability::Continuous => Variability::Continuous,
+    }
 }
 
 fn causality(c: variables::Causality) -> Causality {
@@ -73,6 +81,12 @@ fn matches_table(model: &ModelEntry) {
         assert_eq!(parsed.value_reference, own.value_reference);
         assert_eq!(parsed.causality, causality(own.causality), "{}", own.name);
         assert_eq!(
+            parsed.variability,
+            variability(own.variability),
+            "{}",
+            own.name
+        );
+        assert_eq!(
             parsed.description.as_deref(),
             Some(own.description.as_str())
         );
@@ -92,38 +106,53 @@ fn matches_table(model: &ModelEntry) {
         .collect();
     assert_eq!(md.outputs.len(), own_outputs.len());
     assert_eq!(md.initial_unknowns.len(), own_outputs.len());
-    for (unknown, own) in md.outputs.iter().zip(&own_outputs) {
-        assert_eq!(md.variable_at(unknown.index).unwrap().name, own.name);
+    let names = |unknown: &Unknown| -> Vec<String> {
         let Dependencies::Only(indices) = &unknown.dependencies else {
-            panic!("{}: outputs declare their dependencies", own.name);
+            panic!("{}: outputs declare their dependencies", unknown.index);
         };
-        let parsed: Vec<&str> = indices
+        indices
             .iter()
-            .map(|&i| md.variable_at(i).unwrap().name.as_str())
-            .collect();
-        let declared: Vec<&str> = own
-            .depends_on
-            .iter()
-            .map(|&vr| table.get(vr).unwrap().name.as_str())
-            .collect();
-        assert_eq!(parsed, declared, "{}", own.name);
+            .map(|&i| md.variable_at(i).unwrap().name.clone())
+            .collect()
+    };
+    let named = |vrs: &mut dyn Iterator<Item = u32>| -> Vec<String> {
+        vrs.map(|vr| table.get(vr).unwrap().name.clone()).collect()
+    };
+    for ((unknown, initial), own) in md
+        .outputs
+        .iter()
+        .zip(&md.initial_unknowns)
+        .zip(&own_outputs)
+    {
+        assert_eq!(md.variable_at(unknown.index).unwrap().name, own.name);
+        assert_eq!(initial.index, unknown.index);
+        // At a sample: the inputs the table names.
+        let declared = named(&mut own.depends_on.iter().copied());
+        assert_eq!(names(unknown), declared, "{}", own.name);
+        // In initialization: those inputs and the parameters.
+        let mut knowns: Vec<u32> = table.parameters().map(|p| p.value_reference).collect();
+        knowns.extend(&own.depends_on);
+        knowns.sort_unstable();
+        assert_eq!(
+            names(initial),
+            named(&mut knowns.into_iter()),
+            "{}",
+            own.name
+        );
     }
-    for unknown in &md.initial_unknowns {
-        assert_eq!(unknown.dependencies, Dependencies::All);
-    }
-    let ts = table.start_values().get(table.sample_period());
-    assert_eq!(
-        md.default_experiment,
-        DefaultExperiment {
-            start_time: Some(0.0),
-            stop_time: Some(100.0),
-            step_size: Some(ts),
-            tolerance: None,
-        }
-    );
+    let experiment = &md.default_experiment;
+    assert_eq!(experiment.start_time, Some(0.0));
+    assert_eq!(experiment.step_size, Some(table.default_step()));
+    assert_eq!(experiment.tolerance, None);
+    let stop = experiment.stop_time.expect("a stop time");
+    assert!(stop >= 10.0 * table.default_step(), "{stop}");
     let cs = &md.co_simulation;
     assert!(cs.can_get_and_set_fmu_state && cs.can_serialize_fmu_state);
-    assert!(!cs.can_handle_variable_communication_step_size);
+    // A sampled model takes a constant step only; a continuous one any step.
+    assert_eq!(
+        cs.can_handle_variable_communication_step_size,
+        table.sample_period().is_none()
+    );
     assert!(!cs.can_be_instantiated_only_once_per_process);
     assert!(md.log_categories.iter().any(|c| c == "logEvents"));
 }

@@ -209,13 +209,14 @@ fn failing_calls_carry_the_function_and_the_fmus_messages() {
         "{e}"
     );
 
-    let e = plant.do_step(0.0, 0.5).unwrap_err();
+    let e = plant.do_step(0.0, 0.3).unwrap_err();
     assert_eq!(e.function, "fmi2DoStep");
     assert!(
         e.to_string()
             .starts_with("instance 'plant': fmi2DoStep returned fmi2Error: "),
         "{e}"
     );
+
     assert!(!e.messages.is_empty(), "{e}");
 
     let e = plant.set_real(&[u, u], &[1.0]).unwrap_err();

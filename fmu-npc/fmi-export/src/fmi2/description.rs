@@ -2,8 +2,8 @@
 //! model's variable table.
 
 use crate::log;
-use crate::model::Model;
-use crate::variables::{Causality, Variable};
+use crate::model::{self, Model};
+use crate::variables::{Causality, TimeBase, Variable};
 use quick_xml::Writer;
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
 
@@ -39,15 +39,32 @@ impl Xml {
 
 /// modelDescription.xml for model `M`.
 pub fn model_description<M: Model>() -> String {
+    write::<M>(M::guid())
+}
+
+/// The GUID of model `M`: a hash of its model description with an empty GUID.
+pub fn fingerprint<M: Model>() -> String {
+    model::guid_of(write::<M>("").as_bytes())
+}
+
+/// The indices (1-based positions in ModelVariables: value reference + 1)
+/// of `value_references`, as a `dependencies` list.
+fn indices(value_references: impl Iterator<Item = u32>) -> String {
+    let indices: Vec<String> = value_references.map(|vr| (vr + 1).to_string()).collect();
+    indices.join(" ")
+}
+
+fn write<M: Model>(guid: &str) -> String {
     let layout = M::layout();
+    let table = &layout.table;
     let version = M::PACKAGE.version;
     let tool = format!("{} {version}", M::PACKAGE.name);
-    let step_size = layout
-        .table
-        .start_values()
-        .get(layout.table.sample_period())
-        .to_string();
+    let step_size = table.default_step().to_string();
     let stop_time = M::DEFAULT_STOP_TIME.to_string();
+    let variable_step = match table.time_base() {
+        TimeBase::Sampled(_) => "false",
+        TimeBase::Continuous { .. } => "true",
+    };
 
     let mut x = Xml(Writer::new_with_indent(Vec::new(), b' ', 2));
     x.event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)));
@@ -56,7 +73,7 @@ pub fn model_description<M: Model>() -> String {
         &[
             ("fmiVersion", "2.0"),
             ("modelName", M::IDENTIFIER),
-            ("guid", M::guid()),
+            ("guid", guid),
             ("description", M::DESCRIPTION),
             ("version", version),
             ("generationTool", &tool),
@@ -69,7 +86,7 @@ pub fn model_description<M: Model>() -> String {
         &[
             ("modelIdentifier", M::IDENTIFIER),
             ("needsExecutionTool", "false"),
-            ("canHandleVariableCommunicationStepSize", "false"),
+            ("canHandleVariableCommunicationStepSize", variable_step),
             ("canInterpolateInputs", "false"),
             ("maxOutputDerivativeOrder", "0"),
             ("canRunAsynchronuously", "false"),
@@ -100,14 +117,14 @@ pub fn model_description<M: Model>() -> String {
     );
 
     x.open("ModelVariables", &[]);
-    for v in layout.table.variables() {
+    for v in table.variables() {
         let vr = v.value_reference.to_string();
         let mut attributes = vec![
             ("name", v.name.as_str()),
             ("valueReference", vr.as_str()),
             ("description", v.description.as_str()),
             ("causality", v.causality.xml_name()),
-            ("variability", v.variability()),
+            ("variability", v.variability.xml_name()),
         ];
         if v.causality == Causality::Output {
             attributes.push(("initial", "calculated"));
@@ -135,8 +152,7 @@ pub fn model_description<M: Model>() -> String {
 
     // Indices in ModelStructure are 1-based positions in ModelVariables,
     // which are the value references plus one.
-    let outputs: Vec<&Variable> = layout
-        .table
+    let outputs: Vec<&Variable> = table
         .variables()
         .iter()
         .filter(|v| v.causality == Causality::Output)
@@ -145,15 +161,24 @@ pub fn model_description<M: Model>() -> String {
     x.open("Outputs", &[]);
     for v in &outputs {
         let index = (v.value_reference + 1).to_string();
-        let deps: Vec<String> = v.depends_on.iter().map(|d| (d + 1).to_string()).collect();
-        let deps = deps.join(" ");
+        let deps = indices(v.depends_on.iter().copied());
         x.empty("Unknown", &[("index", &index), ("dependencies", &deps)]);
     }
     x.close("Outputs");
+    // In initialization mode an output is that of the first sample (or the
+    // start instant): it depends on the same inputs as then, and on the
+    // parameters, which are known (initial="exact") there.
     x.open("InitialUnknowns", &[]);
     for v in &outputs {
         let index = (v.value_reference + 1).to_string();
-        x.empty("Unknown", &[("index", &index)]);
+        let mut knowns: Vec<u32> = table
+            .parameters()
+            .map(|p| p.value_reference)
+            .chain(v.depends_on.iter().copied())
+            .collect();
+        knowns.sort_unstable();
+        let deps = indices(knowns.into_iter());
+        x.empty("Unknown", &[("index", &index), ("dependencies", &deps)]);
     }
     x.close("InitialUnknowns");
     x.close("ModelStructure");
@@ -161,4 +186,88 @@ pub fn model_description<M: Model>() -> String {
     let mut text = String::from_utf8(x.0.into_inner()).expect("the writer emits UTF-8");
     text.push('\n');
     text
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::test_model::{Counter, Integrator};
+
+    /// The attributes of the first element `<name ...>` after `after`.
+    fn element<'t>(text: &'t str, after: &str, name: &str) -> &'t str {
+        let rest = &text[text.find(after).unwrap()..];
+        let start = rest.find(&format!("<{name} ")).unwrap();
+        let end = start + rest[start..].find('>').unwrap();
+        &rest[start..end]
+    }
+
+    #[test]
+    fn a_sampled_model_steps_by_its_ts_and_a_continuous_one_by_any_step() {
+        let counter = model_description::<Counter>();
+        assert!(
+            element(&counter, "", "CoSimulation")
+                .contains(r#"canHandleVariableCommunicationStepSize="false""#)
+        );
+        assert!(element(&counter, "", "DefaultExperiment").contains(r#"stepSize="1""#));
+        let integrator = model_description::<Integrator>();
+        assert!(
+            element(&integrator, "", "CoSimulation")
+                .contains(r#"canHandleVariableCommunicationStepSize="true""#)
+        );
+        let experiment = element(&integrator, "", "DefaultExperiment");
+        assert!(experiment.contains(r#"stepSize="0.05""#), "{experiment}");
+        assert!(experiment.contains(r#"stopTime="5""#), "{experiment}");
+        for (text, variable, variability) in [
+            (&counter, "u", "discrete"),
+            (&counter, "y", "discrete"),
+            (&integrator, "u", "continuous"),
+            (&integrator, "y", "continuous"),
+            (&integrator, "gain", "fixed"),
+        ] {
+            let v = element(
+                text,
+                "<ModelVariables>",
+                &format!("ScalarVariable name=\"{variable}\""),
+            );
+            assert!(v.contains(&format!("variability=\"{variability}\"")), "{v}");
+        }
+    }
+
+    #[test]
+    fn initial_unknowns_depend_on_the_parameters_and_the_same_sample_inputs() {
+        // Counter: Ts 1, u 2, y 3, echo 4 (echo depends on u), samples 5.
+        let text = model_description::<Counter>();
+        let initial = &text[text.find("<InitialUnknowns>").unwrap()..];
+        assert!(
+            initial.contains(r#"<Unknown index="3" dependencies="1"/>"#),
+            "{initial}"
+        );
+        assert!(
+            initial.contains(r#"<Unknown index="4" dependencies="1 2"/>"#),
+            "{initial}"
+        );
+        assert!(
+            initial.contains(r#"<Unknown index="5" dependencies="1"/>"#),
+            "{initial}"
+        );
+        let outputs = &text[text.find("<Outputs>").unwrap()..text.find("</Outputs>").unwrap()];
+        assert!(
+            outputs.contains(r#"<Unknown index="4" dependencies="2"/>"#),
+            "{outputs}"
+        );
+    }
+
+    #[test]
+    fn the_guid_is_a_hash_of_the_description() {
+        let text = model_description::<Counter>();
+        assert!(text.contains(&format!("guid=\"{}\"", Counter::guid())));
+        assert_eq!(
+            Counter::guid(),
+            model::guid_of(write::<Counter>("").as_bytes())
+        );
+        assert_ne!(Counter::guid(), Integrator::guid());
+        let other = write::<Counter>("").replace("Sums its input", "Adds its input");
+        assert_ne!(model::guid_of(other.as_bytes()), Counter::guid());
+        assert_eq!(Counter::guid().len(), model::GUID_LEN);
+    }
 }

@@ -422,17 +422,12 @@ impl<M: Model> Fmu for Instance<M> {
     fn do_step(&mut self, current_time: f64, step_size: f64) -> Fmi2Result {
         let f = Function::DoStep;
         self.enter(f)?;
-        let sample = self.core.data.sample;
         let mut notes = Vec::new();
         let collect = self.logging[EVENTS].then_some(&mut notes);
         let result = self.core.do_step(current_time, step_size, collect);
         self.checked(f, result)?;
         for note in notes {
-            self.log(
-                LogStatus::Ok,
-                "logEvents",
-                &format!("sample {sample}: {note}"),
-            );
+            self.log(LogStatus::Ok, "logEvents", &note);
         }
         Ok(Fmi2Res::Ok)
     }
@@ -537,7 +532,13 @@ mod tests {
             assert!(decode(&corrupt).is_err(), "flip at {at}");
         }
         let decoded = decode(&bytes);
-        assert_eq!(decoded.unwrap().data.model.unwrap(), Counter { total: 2.5 });
+        assert_eq!(
+            decoded.unwrap().data.model.unwrap(),
+            Counter {
+                total: 2.5,
+                samples: 1
+            }
+        );
     }
 
     #[test]
