@@ -164,6 +164,7 @@ impl<M: Model> Core<M> {
 
     /// Whether the current communication point is a sample instant; always
     /// so in continuous time, before the first step, and for h >= Ts.
+    #[inline]
     fn at_sample(&self) -> bool {
         match self.data.fixed_step.map(|s| s.cadence) {
             Some(Cadence::StepsPerSample(k)) => k == 1 || self.data.steps % i64::from(k) == 0,
@@ -178,11 +179,18 @@ impl<M: Model> Core<M> {
         }
     }
 
-    /// Brings the outputs up to date if any of `vrs` is an output.
+    /// Brings the outputs up to date if any of `vrs` is an output. Inlined:
+    /// most gets find them fresh.
+    #[inline]
     fn refresh_outputs(&mut self, vrs: &[u32], outputs: Outputs) -> Result<(), String> {
         if self.data.outputs_fresh {
-            return Ok(());
+            Ok(())
+        } else {
+            self.refresh_stale_outputs(vrs, outputs)
         }
+    }
+
+    fn refresh_stale_outputs(&mut self, vrs: &[u32], outputs: Outputs) -> Result<(), String> {
         let access = self.layout.table.access();
         let wants_output = vrs.iter().any(|&vr| {
             access
@@ -350,9 +358,10 @@ impl<M: Model> Core<M> {
                 "communicationStepSize = {step_size}: it must be finite and > 0"
             ));
         }
-        let fixed_step = match self.layout.table.time_base() {
-            TimeBase::Sampled(ts) => Some(self.step_for(step_size, self.data.values.get(ts))?),
-            TimeBase::Continuous { .. } => None,
+        let fixed_step = match (self.layout.table.time_base(), self.data.fixed_step) {
+            (TimeBase::Continuous { .. }, _) => None,
+            (TimeBase::Sampled(_), Some(fixed)) if fixed.is(step_size) => Some(fixed),
+            (TimeBase::Sampled(ts), _) => Some(self.new_step(step_size, self.data.values.get(ts))?),
         };
         let off = (current_time - self.data.time).abs();
         if off.is_nan() || off > 0.5 * step_size {
@@ -385,10 +394,11 @@ impl<M: Model> Core<M> {
         Ok(())
     }
 
-    /// The step `step_size` of a sampled model: that of the first step.
-    fn step_for(&self, step_size: f64, ts: f64) -> Result<FixedStep, String> {
+    /// The step `step_size` of a sampled model whose fixed step, if any, is
+    /// another: refused then, else checked against the sample period.
+    #[cold]
+    fn new_step(&self, step_size: f64, ts: f64) -> Result<FixedStep, String> {
         match self.data.fixed_step {
-            Some(fixed) if fixed.is(step_size) => Ok(fixed),
             Some(fixed) => Err(format!(
                 "communicationStepSize = {step_size} differs from {}, the step of the first \
                  fmi2DoStep: with canHandleVariableCommunicationStepSize=\"false\" every step \
@@ -400,7 +410,9 @@ impl<M: Model> Core<M> {
         }
     }
 
-    /// Commits sample `sample` with the inputs as last set.
+    /// Commits sample `sample` with the inputs as last set. Always inlined:
+    /// it is most of a sample's fmi2DoStep.
+    #[inline(always)]
     fn commit_sample(&mut self, sample: i64, notes: Option<&mut Vec<String>>) {
         if !self.data.outputs_fresh {
             self.evaluate();
@@ -447,6 +459,7 @@ impl<M: Model> Core<M> {
 
 /// Runs `f` with an event sink into `notes` (none when `None`), then puts
 /// `label` in front of each note it added.
+#[inline(always)]
 fn labelled<R>(
     notes: Option<&mut Vec<String>>,
     label: impl Fn() -> String,
