@@ -3,8 +3,11 @@
     plant.y -> comp.y;  comp.meas -> bwd.in;  bwd.out -> gen.meas;  r -> gen.r;
     gen.ctrl -> fwd.in;  fwd.out -> comp.ctrl;  comp.u -> plant.u
 
-At each sample the outputs are read in that dependency order (semantics.md,
-"Wiring"), recorded, and then every FMU takes one step of Ts.
+At each communication point the outputs are read in that dependency order
+(semantics.md, "Wiring"), and then every FMU takes one step: of Ts, or of
+Ts/k with `steps_per_sample=k` (the NPC FMUs sample at every k-th point and
+hold their outputs in between, semantics.md "Time"; for a continuous-time
+plant). The rows are the sample points.
 
     from npc_fmu import example1, plot, run_loop, step_reference
     result = run_loop(example1("random"), 200, step_reference(50))
@@ -154,8 +157,8 @@ def open_fmu(
     unzipdir: str | None = None,
 ) -> Iterator[FmuInstance]:
     """An instance of the FMU at `path`, initialized as semantics.md expects:
-    setupExperiment(startTime=0), enterInitializationMode, Ts and the parameters,
-    exitInitializationMode. Terminated and freed on exit; extracted to a
+    setupExperiment(startTime=0), enterInitializationMode, Ts (if the FMU is
+    sampled: has a parameter Ts) and the parameters, exitInitializationMode. Terminated and freed on exit; extracted to a
     temporary directory unless `unzipdir` holds the extracted FMU.
 
     When a call fails with fmi2Fatal and its FMICallException leaves the
@@ -172,7 +175,8 @@ def open_fmu(
         try:
             instance.fmu.setupExperiment(startTime=0.0)
             instance.fmu.enterInitializationMode()
-            instance.set({"Ts": Ts, **parameters})
+            sample_period = {"Ts": Ts} if "Ts" in instance.names else {}
+            instance.set({**sample_period, **parameters})
             instance.fmu.exitInitializationMode()
             yield instance
             instance.fmu.terminate()
@@ -253,6 +257,8 @@ def run_loop(
     *,
     fmu_dir: str | Path | None = None,
     plant_fmu: str | Path | None = None,
+    plant_parameters: dict[str, object] | None = None,
+    steps_per_sample: int = 1,
 ) -> np.ndarray:
     """Co-simulate the closed loop of `config` for `steps` samples through the FMUs.
 
@@ -268,7 +274,12 @@ def run_loop(
       <repo>/out/fmus); FileNotFoundError says where it looked.
     plant_fmu: an FMU to use as the plant instead of ArxPlant.fmu: any FMU
       with ArxPlant's variables (Ts, A[i], B[i], delay, y0[i], noiseStd, seed;
-      input u; output y not depending on u).
+      input u; output y not depending on u), or, with plant_parameters, any
+      FMU with an input u and an output y not depending on u (such as
+      ContinuousPlant.fmu).
+    plant_parameters: the plant's parameters, instead of config.plant's.
+    steps_per_sample: k communication steps of Ts/k per sample (default 1);
+      every FMU is stepped, and every value exchanged, at each of them.
 
     Returns one RESULT_DTYPE row per sample (the fields of
     reference.simulate_loop): time [s], r = r(t), r_gen = r(t + preview), y,
@@ -282,6 +293,10 @@ def run_loop(
         raise TypeError(f"run_loop: config must be a LoopConfig, not {type(config).__name__}")
     if not isinstance(steps, int | np.integer) or steps < 1:
         raise ValueError(f"run_loop: steps is the number of samples, a positive integer, not {steps!r}")
+    if not isinstance(steps_per_sample, int | np.integer) or steps_per_sample < 1:
+        raise ValueError(
+            f"run_loop: steps_per_sample is a positive integer, not {steps_per_sample!r}"
+        )
     paths = find_fmus(fmu_dir)
     if plant_fmu is not None:
         if not Path(plant_fmu).is_file():
@@ -299,15 +314,15 @@ def run_loop(
             unzipped[name] = extract(str(path))
             stack.callback(shutil.rmtree, unzipped[name], ignore_errors=True)
 
-        def instance(fmu: str, name: str, part_config) -> FmuInstance:
-            parameters = part_config.fmi_parameters()
+        def instance(fmu: str, name: str, parameters: dict[str, object]) -> FmuInstance:
             return stack.enter_context(open_fmu(paths[fmu], name, Ts, parameters, unzipped[fmu]))
 
-        plant = instance("ArxPlant", "plant", config.plant)
-        comp = instance("NpcCompensator", "comp", config.compensator)
-        bwd = instance("NetworkDelay", "bwd", config.backward)
-        gen = instance("NpcGenerator", "gen", config.generator)
-        fwd = instance("NetworkDelay", "fwd", config.forward)
+        plant_values = config.plant.fmi_parameters() if plant_parameters is None else plant_parameters
+        plant = instance("ArxPlant", "plant", plant_values)
+        comp = instance("NpcCompensator", "comp", config.compensator.fmi_parameters())
+        bwd = instance("NetworkDelay", "bwd", config.backward.fmi_parameters())
+        gen = instance("NpcGenerator", "gen", config.generator.fmi_parameters())
+        fwd = instance("NetworkDelay", "fwd", config.forward.fmi_parameters())
         parts = (plant, comp, bwd, gen, fwd)
         widths = packet_widths(gen, comp, fwd)
 
@@ -326,33 +341,36 @@ def run_loop(
         padding = [0.0] * (widths.controls - widths.measurements)
         preview = config.generator.preview
 
+        h = Ts / steps_per_sample
         for t in range(steps):
-            time = t * Ts
-            y = plant.fmu.getReal(plant_y)[0]
-            comp.fmu.setReal(comp_y, [y])
-            meas_stamp = comp.fmu.getInteger(comp_meas_stamp)[0]
-            meas_y = comp.fmu.getReal(comp_meas_y)
-            b_stamp, b_x, b_counters, b_arrived = _send(bwd, bwd_io, meas_stamp, meas_y + padding)
-            r_gen = r_of(t + preview)
-            gen.fmu.setInteger(gen_meas_stamp, [b_stamp])
-            gen.fmu.setReal(gen_meas_y_r, b_x[: widths.measurements] + [r_gen])
-            ctrl_stamp = gen.fmu.getInteger(gen_ctrl_stamp)[0]
-            ctrl_u = gen.fmu.getReal(gen_ctrl_u)
-            f_stamp, f_x, f_counters, f_arrived = _send(fwd, fwd_io, ctrl_stamp, ctrl_u)
-            comp.fmu.setInteger(comp_ctrl_stamp, [f_stamp])
-            comp.fmu.setReal(comp_ctrl_u, f_x)
-            u = comp.fmu.getReal(comp_u)[0]
-            age = comp.fmu.getInteger(comp_age)[0]
-            starved = comp.fmu.getBoolean(comp_starved)[0]
-            plant.fmu.setReal(plant_u, [u])
+            for j in range(steps_per_sample):
+                time = t * Ts + j * h
+                y = plant.fmu.getReal(plant_y)[0]
+                comp.fmu.setReal(comp_y, [y])
+                meas_stamp = comp.fmu.getInteger(comp_meas_stamp)[0]
+                meas_y = comp.fmu.getReal(comp_meas_y)
+                b_stamp, b_x, b_counters, b_arrived = _send(bwd, bwd_io, meas_stamp, meas_y + padding)
+                r_gen = r_of(t + preview)
+                gen.fmu.setInteger(gen_meas_stamp, [b_stamp])
+                gen.fmu.setReal(gen_meas_y_r, b_x[: widths.measurements] + [r_gen])
+                ctrl_stamp = gen.fmu.getInteger(gen_ctrl_stamp)[0]
+                ctrl_u = gen.fmu.getReal(gen_ctrl_u)
+                f_stamp, f_x, f_counters, f_arrived = _send(fwd, fwd_io, ctrl_stamp, ctrl_u)
+                comp.fmu.setInteger(comp_ctrl_stamp, [f_stamp])
+                comp.fmu.setReal(comp_ctrl_u, f_x)
+                u = comp.fmu.getReal(comp_u)[0]
+                age = comp.fmu.getInteger(comp_age)[0]
+                starved = comp.fmu.getBoolean(comp_starved)[0]
+                plant.fmu.setReal(plant_u, [u])
 
-            row = result[t]
-            row["time"], row["r"], row["r_gen"] = time, r_of(t), r_gen
-            row["y"], row["u"], row["u_gen"] = y, u, ctrl_u[0]
-            row["age"], row["starved"] = age, starved
-            record_channel(row, "fwd", [f_stamp, f_arrived, *f_counters])
-            record_channel(row, "bwd", [b_stamp, b_arrived, *b_counters])
+                if j == 0:
+                    row = result[t]
+                    row["time"], row["r"], row["r_gen"] = time, r_of(t), r_gen
+                    row["y"], row["u"], row["u_gen"] = y, u, ctrl_u[0]
+                    row["age"], row["starved"] = age, starved
+                    record_channel(row, "fwd", [f_stamp, f_arrived, *f_counters])
+                    record_channel(row, "bwd", [b_stamp, b_arrived, *b_counters])
 
-            for part in parts:
-                part.fmu.doStep(currentCommunicationPoint=time, communicationStepSize=Ts)
+                for part in parts:
+                    part.fmu.doStep(currentCommunicationPoint=time, communicationStepSize=h)
     return result

@@ -1,8 +1,9 @@
-"""The NPC models' interface as the brief specifies them, independently of the
-Rust variable tables: INTERFACE, per model its variables, name -> (type,
+"""The models' interface as the brief and issue 11 specify them, independently of
+the Rust variable tables: INTERFACE, per model its variables, name -> (type,
 causality); OUTPUT_DEPENDENCIES, per model the inputs each output may depend on
 at the same sample (semantics.md, "Wiring"): output-name prefix -> allowed
 input names, a prefix ending in "." standing for every input under it.
+A model with a parameter Ts is sampled; the others run in continuous time.
 
 test_fmus.py fails for a model in modelDescription/ without a spec here, and
 for a spec of a model that is not there."""
@@ -47,6 +48,10 @@ INTERFACE = {
          ("starved", "Boolean", "output"), ("meas.stamp", "Integer", "output")],
         _indexed("meas.y", 8, "Real", "output"),
     ),
+    "ContinuousPlant": _table(
+        _indexed("num", 9, "Real", "parameter"), _indexed("den", 9, "Real", "parameter"),
+        [("u", "Real", "input"), ("y", "Real", "output")],
+    ),
     "NetworkDelay": _table(
         _TS,
         [("delayMin", "Integer", "parameter"), ("delayMax", "Integer", "parameter"),
@@ -62,6 +67,7 @@ INTERFACE = {
 
 OUTPUT_DEPENDENCIES = {
     "ArxPlant": {"y": ()},
+    "ContinuousPlant": {"y": ()},
     "NpcGenerator": {"ctrl.": ("meas.", "r")},
     "NpcCompensator": {"meas.": ("y",), "u": ("ctrl.",), "age": ("ctrl.",), "starved": ("ctrl.",)},
     "NetworkDelay": {"": ("in.",)},

@@ -4,6 +4,7 @@ fmu-manipulation-toolbox checker, fmpy.simulate_fmu, and the errors a host sees.
 import shutil
 import subprocess
 import sys
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -11,6 +12,8 @@ import pytest
 from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
 from fmpy.fmi2 import fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE
+from fmpy.fmi1 import FMICallException
+from fmpy.ssp.simulation import simulate_ssp
 from fmpy.validation import validate_fmu
 
 from conftest import MODEL_NAMES
@@ -35,6 +38,89 @@ def test_fmutool_check_passes(fmu_dir, name):
     assert "seems to be compliant with FMI-2.0" in report, report
     assert "No semantic error" in report, report
     assert "ERROR" not in report, report
+
+
+@pytest.mark.parametrize("name", MODEL_NAMES)
+def test_simulate_fmu_runs_each_fmu_with_fmpys_defaults(fmu_dir, name):
+    """fmpy's simulate_fmu with nothing but the FMU: its default experiment."""
+    path = str(fmu_dir / f"{name}.fmu")
+    experiment = read_model_description(path).defaultExperiment
+    result = simulate_fmu(path)
+    steps = round(float(experiment.stopTime) / float(experiment.stepSize))
+    assert len(result) == steps + 1
+    np.testing.assert_allclose(result["time"][-1], float(experiment.stopTime))
+
+
+def one_component_ssp(fmu, name, folder):
+    """An SSP archive of `fmu` alone, every output a connector (fmpy's SSP master
+    wants every input connector connected; the inputs keep their start values)."""
+    description = read_model_description(str(fmu))
+    connectors = "".join(
+        f'<ssd:Connector name="{v.name}" kind="output"/>'
+        for v in description.modelVariables if v.causality == "output")
+    ssd = f"""<?xml version="1.0" encoding="UTF-8"?>
+<ssd:SystemStructureDescription version="1.0" name="{name}"
+    xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription">
+  <ssd:System name="alone">
+    <ssd:Elements>
+      <ssd:Component name="{name}" source="resources/{name}.fmu" type="application/x-fmu-sharedlibrary">
+        <ssd:Connectors>{connectors}</ssd:Connectors>
+      </ssd:Component>
+    </ssd:Elements>
+  </ssd:System>
+</ssd:SystemStructureDescription>
+"""
+    archive = folder / f"{name}.ssp"
+    with zipfile.ZipFile(archive, "w") as z:
+        z.writestr("SystemStructure.ssd", ssd)
+        z.write(fmu, f"resources/{name}.fmu")
+    return archive
+
+
+@pytest.mark.parametrize("name", MODEL_NAMES)
+def test_simulate_ssp_runs_each_fmu_with_fmpys_defaults(fmu_dir, name, tmp_path):
+    """fmpy's SSP master's defaults: stop time 1 s, step 0.01 s, a hundredth of a
+    sampled FMU's Ts = 1 (it samples at 0 and holds, semantics.md "Time")."""
+    ssp = one_component_ssp(fmu_dir / f"{name}.fmu", name, tmp_path)
+    rows = simulate_ssp(str(ssp))
+    assert 100 <= len(rows) <= 101
+    np.testing.assert_allclose(np.diff(rows["time"]), 0.01)
+    outputs = [c for c in rows.dtype.names if c != "time"]
+    assert outputs
+    description = read_model_description(str(fmu_dir / f"{name}.fmu"))
+    if not description.coSimulation.canHandleVariableCommunicationStepSize:
+        # A row holds the outputs after the step from its time: before 1 s, sample 0's.
+        before = rows[rows["time"] + 0.01 < 1.0 - 1e-9]
+        for column in outputs:
+            assert (before[column] == before[column][0]).all(), column
+
+
+@pytest.mark.parametrize("interval", [0.25, 3.0])
+def test_simulate_fmu_at_a_divisor_or_multiple_of_ts_samples_on_the_ts_grid(fmu_dir, interval):
+    """ArxPlant stepped by fmpy at Ts/4 or 3 Ts under a unit step: at whole
+    times the run at Ts, held in between."""
+    start = {"A[0]": 1.0, "A[1]": -1.088, "A[2]": 0.2369, "B[0]": 0.009201, "B[1]": 0.005709}
+    step = np.array([(0.0, 1.0), (1.0, 1.0)], dtype=[("time", float), ("u", float)])
+    path = str(fmu_dir / "ArxPlant.fmu")
+    at_ts = simulate_fmu(path, stop_time=30.0, input=step, start_values=start, output=["y"])
+    other = simulate_fmu(path, stop_time=30.0, output_interval=interval, input=step,
+                         start_values=start, output=["y"])
+    assert len(other) == round(30.0 / interval) + 1
+    samples = np.floor(other["time"] + 1e-9).astype(int)
+    np.testing.assert_array_equal(other["y"], at_ts["y"][samples])
+    assert np.ptp(at_ts["y"]) > 0.09  # the step response rose to its gain 0.1
+
+
+def test_simulate_fmu_with_a_step_that_fits_no_ratio_names_ts(fmu_dir):
+    messages = []
+
+    def log(env, instance, status, category, message):
+        messages.append(message.decode())
+
+    with pytest.raises(FMICallException):
+        simulate_fmu(str(fmu_dir / "NpcGenerator.fmu"), output_interval=0.3, logger=log)
+    assert any("communicationStepSize = 0.3 does not fit the sample period Ts = 1" in m
+               for m in messages), messages
 
 
 def series(numerator, denominator, n):

@@ -42,7 +42,17 @@ def test_interface(fmu_dir, name):
     assert sorted(set(variables) - set(expected)) == [], f"{name} has these beyond its spec"
     for var_name, kind_and_causality in expected.items():
         assert variables[var_name] == kind_and_causality, var_name
-    assert float(next(v for v in description.modelVariables if v.name == "Ts").start) == 1.0
+    # A sampled model declares Ts = 1 and a constant step; a continuous one any step.
+    cs = description.coSimulation
+    if "Ts" in expected:
+        assert float(next(v for v in description.modelVariables if v.name == "Ts").start) == 1.0
+        assert float(description.defaultExperiment.stepSize) == 1.0
+        assert not cs.canHandleVariableCommunicationStepSize
+    else:
+        assert cs.canHandleVariableCommunicationStepSize
+        assert {v.variability for v in description.modelVariables if v.causality != "parameter"} == {
+            "continuous"
+        }
 
 
 @pytest.mark.parametrize("name", SPECIFIED)

@@ -1,5 +1,7 @@
 """The two masters agree: the harness's CSV for every scenario in tests/systems
-equals the fmpy loop (npc_fmu.loop.run_loop) run on the same parameters.
+equals the fmpy loop (npc_fmu.loop.run_loop) run on the same parameters. A
+scenario with a continuous-time plant (parameters num[i], den[i]) runs in both
+at h = Ts/10 and is compared at the sample points.
 
 The fmpy configuration is built from the SSD's own parameter bindings (over the
 FMUs' start values), so the comparison cannot drift from the scenario files.
@@ -56,6 +58,7 @@ def config_of(values: dict[str, dict[str, object]]) -> LoopConfig:
     p, g, c = values["plant"], values["gen"], values["comp"]
     channel = lambda b: ChannelConfig(b.get("delayMin", 0), b.get("delayMax", 0), b.get("dropProbability", 0.0), b.get("seed", 0))
     return LoopConfig(
+        Ts=g.get("Ts", 1.0),
         plant=PlantConfig(
             A=coefficients(p, "A", 1.0),
             B=coefficients(p, "B", 0.0),
@@ -80,16 +83,19 @@ def config_of(values: dict[str, dict[str, object]]) -> LoopConfig:
     )
 
 
-def reference_of(scenario: str, preview: int):
+def reference_of(scenario: str, preview: int, Ts: float):
     """The reference the scenario feeds: Example 1 reads r(t + preview) from
-    example1_reference.csv (held from each row's time on); Example 2 has none."""
+    its own SCENARIO_reference.csv or example1_reference.csv (held from each
+    row's time on, in seconds); Example 2 has none."""
     if not scenario.startswith("example1"):
         return 0.0, []
-    with open(SYSTEMS / "example1_reference.csv") as f:
+    own = SYSTEMS / f"{scenario}_reference.csv"
+    path = own if own.exists() else SYSTEMS / "example1_reference.csv"
+    with open(path) as f:
         rows = [(float(t), float(r)) for t, r in list(csv.reader(f))[1:]]
     ((t0, r0), (t1, r1)) = rows
     assert (t0, r0, r1) == (0.0, 0.0, 1.0), "a single step from 0 to 1 is expected"
-    return step_reference(int(t1) + preview), ["--input", str(SYSTEMS / "example1_reference.csv")]
+    return step_reference(round(t1 / Ts) + preview), ["--input", str(path)]
 
 
 # (harness column, fmpy field)
@@ -105,13 +111,19 @@ def test_harness_and_fmpy_loop_agree(fmu_dir, tmp_path, scenario):
     assert HARNESS.is_file(), f"{HARNESS} is missing: cargo build --release -p harness"
     values, stop = bindings(SYSTEMS / f"{scenario}.ssd")
     config = config_of(values)
-    reference, input_args = reference_of(scenario, config.generator.preview)
+    reference, input_args = reference_of(scenario, config.generator.preview, config.Ts)
+    continuous = "num[0]" in values["plant"]
+    k = 10 if continuous else 1
+    plant = dict(plant_fmu=fmu_dir / "ContinuousPlant.fmu", plant_parameters=values["plant"]) if continuous else {}
+    step_args = ["--step", repr(config.Ts / k)] if continuous else []
     out = tmp_path / "harness.csv"
-    subprocess.run([str(HARNESS), "run", str(SYSTEMS / f"{scenario}.ssd"), *input_args, "--out", str(out)], check=True, capture_output=True)
-    harness = np.genfromtxt(out, delimiter=",", names=True, deletechars="")
-    fmpy = run_loop(config, int(stop) + 1, reference, fmu_dir=fmu_dir)
-    assert len(harness) == len(fmpy) == int(stop) + 1
-    np.testing.assert_array_equal(harness["time"], fmpy["time"])
+    subprocess.run([str(HARNESS), "run", str(SYSTEMS / f"{scenario}.ssd"), *input_args, *step_args, "--out", str(out)],
+                   check=True, capture_output=True)
+    harness = np.genfromtxt(out, delimiter=",", names=True, deletechars="")[::k]
+    samples = round(stop / config.Ts) + 1
+    fmpy = run_loop(config, samples, reference, fmu_dir=fmu_dir, steps_per_sample=k, **plant)
+    assert len(harness) == len(fmpy) == samples
+    np.testing.assert_allclose(harness["time"], fmpy["time"], rtol=0, atol=1e-12)
     for column, field in COLUMNS:
         got, expected = harness[column], fmpy[field].astype(float)
         scale = np.maximum(np.abs(expected), 1.0)
