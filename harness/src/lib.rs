@@ -4,9 +4,11 @@
 //! stability of its designs.
 //!
 //! The generic part ([`fmu`], [`ssp`], [`schedule`], [`master`], [`table`],
-//! [`plot`], [`output`], [`record`]) knows no model: what is NPC-specific sits in [`npc`],
+//! [`plot`], [`output`], [`record`], and for files from elsewhere [`unpack`],
+//! [`cleanup`], [`text`]) knows no model: what is NPC-specific sits in [`npc`],
 //! [`pack`] and [`stability`], behind the feature.
 
+pub mod cleanup;
 pub mod fmu;
 pub mod master;
 #[cfg(feature = "npc")]
@@ -22,4 +24,6 @@ pub mod ssp;
 pub mod stability;
 pub mod sweep;
 pub mod table;
+pub mod text;
+pub mod unpack;
 pub mod xml;

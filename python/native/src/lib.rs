@@ -8,7 +8,6 @@ use harness::master::RunOptions;
 use harness::ssp::{self, Value};
 use harness::sweep::results::{Column, ColumnType, OK};
 use harness::sweep::{self, Sweep, TrialResult};
-use harness::table::Table;
 use numpy::PyArray1;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -109,13 +108,6 @@ impl Study {
     ) -> PyResult<Self> {
         py.detach(move || {
             let loaded = ssp::load(&system).map_err(value_error)?;
-            let input = match input {
-                Some(path) => {
-                    let table = Table::read(&path).map_err(value_error)?;
-                    Some((path, table))
-                }
-                None => None,
-            };
             let options = harness::npc::with_conventions(RunOptions {
                 stop_time,
                 step,
