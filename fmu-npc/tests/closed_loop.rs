@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{Channel, Example, LoopConfig, NpcLoop, dc_motor, pendulum};
+use common::{Channel, Example, LoopConfig, NpcLoop, pendulum};
 use fmu_npc::generator::Design;
 use fmu_npc::generator::rollout::{Histories, rollout};
 use fmu_npc::poly::Poly;
@@ -38,18 +38,6 @@ fn nominal_step_response(ex: &Example, steps: usize) -> Vec<f64> {
     y
 }
 
-fn example1(forward: Channel, backward: Channel) -> LoopConfig {
-    LoopConfig {
-        plant: dc_motor(),
-        model: dc_motor(),
-        horizon: 25,
-        feedback_delay: 25,
-        preview: 1 + 25,
-        forward,
-        backward,
-    }
-}
-
 fn assert_equal_to_delay_free(cfg: &LoopConfig, steps: usize) -> common::Trace {
     let preview = i64::from(cfg.preview);
     let trace = NpcLoop::new(cfg).run(steps, |t| if t + preview >= STEP_AT { 1.0 } else { 0.0 });
@@ -68,8 +56,10 @@ fn assert_equal_to_delay_free(cfg: &LoopConfig, steps: usize) -> common::Trace {
 
 #[test]
 fn example1_constant_25_step_delays_are_compensated_exactly() {
-    let trace =
-        assert_equal_to_delay_free(&example1(Channel::constant(25), Channel::constant(25)), 300);
+    let trace = assert_equal_to_delay_free(
+        &LoopConfig::example1(Channel::constant(25), Channel::constant(25)),
+        300,
+    );
     assert!(trace.age[30..].iter().all(|&a| a == 25));
 }
 
@@ -85,7 +75,7 @@ fn example1_random_delays_up_to_25_are_compensated_exactly() {
         max: 25,
         seed: 12,
     };
-    let trace = assert_equal_to_delay_free(&example1(forward, backward), 300);
+    let trace = assert_equal_to_delay_free(&LoopConfig::example1(forward, backward), 300);
     let mut ages: Vec<i32> = trace.age[30..].to_vec();
     ages.sort_unstable();
     ages.dedup();

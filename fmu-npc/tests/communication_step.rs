@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::{Channel, LoopConfig, NpcLoop, Unit, dc_motor};
+use common::{Channel, LoopConfig, NpcLoop, Unit};
 use fmi_export::ModelEntry;
 use fmi_export::fmi2::StatusKind;
 use fmi_export::variables::{Causality, Kind};
@@ -209,23 +209,7 @@ fn a_continuous_time_model_takes_steps_of_any_size() {
 /// is the loop at Ts, bit for bit.
 #[test]
 fn example_1_at_ts_over_k_is_example_1_at_ts() {
-    let config = LoopConfig {
-        plant: dc_motor(),
-        model: dc_motor(),
-        horizon: 25,
-        feedback_delay: 25,
-        preview: 26,
-        forward: Channel {
-            min: 0,
-            max: 25,
-            seed: 1,
-        },
-        backward: Channel {
-            min: 0,
-            max: 25,
-            seed: 2,
-        },
-    };
+    let config = LoopConfig::example1(Channel::uniform(25, 1), Channel::uniform(25, 2));
     let reference = |t: i64| if t >= 30 { 1.0 } else { 0.0 };
     let once = NpcLoop::new(&config).run(150, reference);
     assert!(once.y.iter().any(|&y| y > 0.5), "the loop tracked the step");

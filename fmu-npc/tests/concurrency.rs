@@ -3,26 +3,10 @@
 
 mod common;
 
-use common::{Channel, LoopConfig, NpcLoop, Trace, dc_motor};
+use common::{Channel, LoopConfig, NpcLoop, Trace};
 
 fn config(seed: i32) -> LoopConfig {
-    LoopConfig {
-        plant: dc_motor(),
-        model: dc_motor(),
-        horizon: 25,
-        feedback_delay: 25,
-        preview: 26,
-        forward: Channel {
-            min: 0,
-            max: 25,
-            seed,
-        },
-        backward: Channel {
-            min: 0,
-            max: 25,
-            seed: seed + 100,
-        },
-    }
+    LoopConfig::example1(Channel::uniform(25, seed), Channel::uniform(25, seed + 100))
 }
 
 fn run(seed: i32) -> Trace {

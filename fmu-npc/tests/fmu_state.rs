@@ -3,30 +3,17 @@
 
 mod common;
 
-use common::{Channel, LoopConfig, NpcLoop, Unit, dc_motor};
+use common::{Channel, LoopConfig, NpcLoop, Unit};
 use fmi_export::fmi2::Function;
 use fmi_export::variables::{Causality, Kind};
 use fmu_npc::models::{ArxPlant, MODELS, NpcGenerator};
 use std::any::Any;
 
 fn random_loop() -> NpcLoop {
-    NpcLoop::new(&LoopConfig {
-        plant: dc_motor(),
-        model: dc_motor(),
-        horizon: 25,
-        feedback_delay: 25,
-        preview: 26,
-        forward: Channel {
-            min: 0,
-            max: 25,
-            seed: 3,
-        },
-        backward: Channel {
-            min: 0,
-            max: 25,
-            seed: 4,
-        },
-    })
+    NpcLoop::new(&LoopConfig::example1(
+        Channel::uniform(25, 3),
+        Channel::uniform(25, 4),
+    ))
 }
 
 fn reference(t: i64) -> f64 {

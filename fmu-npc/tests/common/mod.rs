@@ -167,6 +167,11 @@ pub struct Channel {
 }
 
 impl Channel {
+    /// Delays uniform on 0..=max samples, drawn from `seed`.
+    pub fn uniform(max: i32, seed: i32) -> Self {
+        Channel { min: 0, max, seed }
+    }
+
     pub fn constant(k: i32) -> Self {
         Channel {
             min: k,
@@ -185,6 +190,22 @@ pub struct LoopConfig {
     pub preview: i32,
     pub forward: Channel,
     pub backward: Channel,
+}
+
+impl LoopConfig {
+    /// Example 1 (DC motor, PID) with an exact model, N = 25 and the
+    /// generator designed for a feedback delay of 25 samples.
+    pub fn example1(forward: Channel, backward: Channel) -> Self {
+        LoopConfig {
+            plant: dc_motor(),
+            model: dc_motor(),
+            horizon: 25,
+            feedback_delay: 25,
+            preview: 26,
+            forward,
+            backward,
+        }
+    }
 }
 
 /// What the loop produced at each sample.
