@@ -423,6 +423,33 @@ impl<M: Model> Core<M> {
     /// it is most of a sample's fmi2DoStep.
     #[inline(always)]
     fn commit_sample(&mut self, sample: i64, notes: Option<&mut Vec<String>>) {
+        self.on_evaluated_model(
+            notes,
+            || format!("sample {sample}"),
+            |model, vars, values, events| model.step(vars, values, events),
+        );
+        self.data.outputs_fresh = false;
+    }
+
+    /// Advances a continuous-time model by `step_size` with the inputs held.
+    fn advance(&mut self, step_size: f64, notes: Option<&mut Vec<String>>) -> Result<(), String> {
+        let time = self.data.time;
+        self.on_evaluated_model(
+            notes,
+            || format!("time {time}"),
+            |model, vars, values, events| model.advance(vars, values, step_size, events),
+        )
+    }
+
+    /// Runs `f` on the model once its outputs are up to date with the inputs
+    /// as last set (a step starts from them), its events labelled `label`.
+    #[inline(always)]
+    fn on_evaluated_model<R>(
+        &mut self,
+        notes: Option<&mut Vec<String>>,
+        label: impl Fn() -> String,
+        f: impl FnOnce(&mut M, &M::Vars, &Values, &mut Events) -> R,
+    ) -> R {
         if !self.data.outputs_fresh {
             self.evaluate();
         }
@@ -432,32 +459,7 @@ impl<M: Model> Core<M> {
             .as_mut()
             .expect("initialization built the model before stepping");
         let (vars, values) = (&self.layout.vars, &self.data.values);
-        labelled(
-            notes,
-            || format!("sample {sample}"),
-            |events| {
-                model.step(vars, values, events);
-            },
-        );
-        self.data.outputs_fresh = false;
-    }
-
-    /// Advances a continuous-time model by `step_size` with the inputs held.
-    fn advance(&mut self, step_size: f64, notes: Option<&mut Vec<String>>) -> Result<(), String> {
-        if !self.data.outputs_fresh {
-            self.evaluate();
-        }
-        let model = self
-            .data
-            .model
-            .as_mut()
-            .expect("initialization built the model before stepping");
-        let (vars, values, time) = (&self.layout.vars, &self.data.values, self.data.time);
-        labelled(
-            notes,
-            || format!("time {time}"),
-            |events| model.advance(vars, values, step_size, events),
-        )
+        labelled(notes, label, |events| f(model, vars, values, events))
     }
 
     /// The time the instance has reached.
