@@ -338,6 +338,13 @@ pub fn push_number(out: &mut Vec<u8>, v: f64) {
     }
     let mut buffer = ryu::Buffer::new();
     let text = buffer.format_finite(v).as_bytes();
+    // Without an exponent (`e-308` at most: in the last five bytes) and away
+    // from a tie, Ryū's text is `{}`'s: the common case of a recorded signal.
+    let exponent = text[text.len().saturating_sub(5)..].contains(&b'e');
+    if !exponent && !may_be_halfway(v) {
+        out.extend_from_slice(text);
+        return;
+    }
     let (negative, text) = match text.split_first() {
         Some((b'-', rest)) => (true, rest),
         _ => (false, text),
@@ -417,6 +424,23 @@ pub fn push_number(out: &mut Vec<u8>, v: f64) {
             out.extend_from_slice(&digits[whole..]);
         }
     }
+}
+
+/// Whether `v` (finite) may lie halfway between two shortest candidates:
+/// false when its exact decimal expansion is longer than 18 significant
+/// digits, one more than the shortest digits ever have. v = m·2^e with m
+/// odd and e < 0 has the expansion m·5^-e·10^e, whose digits are at least
+/// those of 5^-e: 19 once -e > 25.
+fn may_be_halfway(v: f64) -> bool {
+    let bits = v.to_bits();
+    let fraction = bits & ((1 << 52) - 1);
+    let biased = ((bits >> 52) & 0x7ff) as i32;
+    let (m, e) = if biased == 0 {
+        (fraction, -1074)
+    } else {
+        (fraction | (1 << 52), biased - 1075)
+    };
+    m != 0 && e + m.trailing_zeros() as i32 >= -25
 }
 
 /// Whether `v` (positive, finite) is exactly `digits·10^last + 5·10^(last-1)`,
@@ -875,6 +899,17 @@ mod tests {
             z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
             z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
             special.push(f64::from_bits(z ^ (z >> 31)));
+        }
+        // Signals as a run records them: every scale without an exponent.
+        for scale in -5..=15 {
+            for _ in 0..20_000 {
+                x = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
+                let mut z = x;
+                z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+                z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+                let unit = (z >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+                special.push(unit * 10f64.powi(scale));
+            }
         }
         let mut out = Vec::new();
         for v in special {
