@@ -351,6 +351,65 @@ fn two_runs_sharing_one_out_leave_one_complete_result() {
 }
 
 #[test]
+fn a_failed_run_or_expand_leaves_the_previous_results_in_place() {
+    // The CSV, the PNG and the expanded SSD reach their names only when
+    // complete: a run that fails after its outputs were created, and an
+    // expand whose system is refused, leave the old files as they were.
+    let dir = tempfile::tempdir().unwrap();
+    let (out, png, plain) = (
+        dir.path().join("r.csv"),
+        dir.path().join("r.png"),
+        dir.path().join("plain.ssd"),
+    );
+    for path in [&out, &png, &plain] {
+        fs::write(path, "the previous result").unwrap();
+    }
+    let nan = dir.path().join("nan.csv");
+    fs::write(&nan, "time,gen.r\n0,0\n24,1\n50,NaN\n").unwrap();
+    let o = harness(&[
+        "run",
+        &system(),
+        "--input",
+        p(&nan),
+        "--out",
+        p(&out),
+        "--plot",
+        p(&png),
+    ]);
+    assert!(!o.status.success(), "{}", text(&o));
+    assert!(text(&o).contains("NaN"), "{}", text(&o));
+    let broken = dir.path().join("broken.ssd");
+    fs::write(&broken, "<ssd:SystemStructureDescription").unwrap();
+    let o = harness(&["expand", p(&broken), "--out", p(&plain)]);
+    assert!(!o.status.success(), "{}", text(&o));
+    for path in [&out, &png, &plain] {
+        assert_eq!(
+            fs::read_to_string(path).unwrap(),
+            "the previous result",
+            "{}",
+            path.display()
+        );
+    }
+    let mut names: Vec<String> = fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(
+        names,
+        [
+            "broken.ssd",
+            "nan.csv",
+            "plain.ssd",
+            "r.csv",
+            "r.incomplete.csv",
+            "r.png"
+        ],
+        "no temporary file is left"
+    );
+}
+
+#[test]
 fn an_output_naming_an_input_or_a_folder_is_refused_before_the_run() {
     let dir = tempfile::tempdir().unwrap();
     let input = dir.path().join("reference.csv");
