@@ -3,7 +3,7 @@
 --threads 2`, through npc_fmu.montecarlo on a LocalCluster of 2 Dask
 workers, and a sample of the same trials through the fmpy master
 (npc_fmu.loop.run_loop); then `harness run` writing 1,000,000 samples of the
-default recording. Wall time and peak resident memory of each process.
+default recording. Wall time and peak resident memory of each process (GNU time).
 
     cd <repo> && cargo build --release -p harness && ./target/release/harness pack
     maturin develop --release -m python/native/Cargo.toml
@@ -11,7 +11,6 @@ default recording. Wall time and peak resident memory of each process.
 """
 
 import argparse
-import os
 import subprocess
 import sys
 import tempfile
@@ -31,16 +30,17 @@ SYSTEM = REPO / "tests" / "systems" / "example1_random25.ssd"
 REFERENCE = REPO / "tests" / "systems" / "example1_reference.csv"
 
 
-def timed(command: list[str]) -> tuple[float, float, str]:
-    """Wall seconds, peak resident MB and standard output of `command`."""
-    start = time.perf_counter()
-    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
-    out = process.stdout.read()
-    _, status, usage = os.wait4(process.pid, 0)
-    wall = time.perf_counter() - start
-    if status != 0:
-        sys.exit(f"{' '.join(command)} failed")
-    return wall, usage.ru_maxrss / 1024, out
+def timed(command: list[str]) -> tuple[float, float, float]:
+    """Wall seconds, peak resident MB and CPU seconds of `command`, as
+    GNU time measures them (the child's own peak: this process's rusage
+    would count the memory of the Python process it was forked from)."""
+    with tempfile.NamedTemporaryFile("r") as measured:
+        process = subprocess.run(["/usr/bin/time", "-f", "%e %M %U %S", "-o", measured.name, *command],
+                                 stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+        if process.returncode != 0:
+            sys.exit(f"{' '.join(command)} failed")
+        wall, kilobytes, user, system = map(float, measured.read().split())
+    return wall, kilobytes / 1024, user + system
 
 
 def main():
@@ -61,7 +61,7 @@ def main():
                    "--out", f"{tmp}/sweep.parquet"]
         for vary in study.vary:
             command += ["--vary", vary]
-        sweep_wall, sweep_rss, _ = timed(command)
+        sweep_wall, sweep_rss, sweep_cpu = timed(command)
 
         start = time.perf_counter()
         with connect(workers=2) as client:
@@ -90,7 +90,8 @@ def main():
     sweep_rate, dask_rate = study.trials / sweep_wall, study.trials / dask_wall
     print(f"{study.trials} trials of {spec.steps} samples")
     print(f"harness sweep --threads 2: {sweep_wall:7.2f} s, {sweep_rate:7.0f} trials/s, "
-          f"{sweep_rss:.0f} MB resident")
+          f"{sweep_rss:.0f} MB resident, {sweep_cpu:.2f} s CPU ({sweep_cpu / sweep_wall:.2f} cores; "
+          f"{sweep_cpu / 2:.1f} s on 2 free cores)")
     print(f"Dask LocalCluster(2):      {dask_wall:7.2f} s ({dask_study:.2f} s after the cluster is up), "
           f"{dask_rate:7.0f} trials/s")
     print(f"fmpy run_loop:             {fmpy_rate:7.1f} trials/s ({len(sample)} trials, checked to 1e-12)")
