@@ -118,12 +118,13 @@ impl Axis {
     }
 
     /// Its `k`th value as a number for an axis of a plot: the first
-    /// parameter's, or `k` for a String or Boolean one.
+    /// parameter's (a Boolean as 0 or 1), or `k` for a String.
     pub fn coordinate(&self, k: usize) -> f64 {
         match &self.values[k][0].value {
             Value::Real(x) => *x,
             Value::Integer(x) => f64::from(*x),
-            _ => k as f64,
+            Value::Boolean(x) => f64::from(u8::from(*x)),
+            Value::String(_) => k as f64,
         }
     }
 }

@@ -151,7 +151,8 @@ pub fn plot(
         .map(|c| sweep.cell_of(c * sweep.seeds_per_cell()).1)
         .collect();
     let mut panels = Vec::new();
-    for (a, axis) in axes.iter().enumerate() {
+    // A parameter with one value has no curve to draw against it.
+    for (a, axis) in axes.iter().enumerate().filter(|(_, axis)| axis.len() > 1) {
         // The other axes' values of each cell name its band.
         let mut bands: Vec<(Vec<usize>, Band)> = Vec::new();
         for (cell, indices) in cell_indices.iter().enumerate() {
