@@ -419,7 +419,7 @@ fn an_output_naming_an_input_or_a_folder_is_refused_before_the_run() {
     let fmu = common::packed_fmus().join("ArxPlant.fmu");
     let missing = dir.path().join("no/such/folder/r.csv");
     let same_input = dir.path().join(".").join("reference.csv");
-    let cases: [(&str, &str, &str); 5] = [
+    let cases: [(&str, &str, &str); 6] = [
         (
             "--out",
             p(&same_input),
@@ -429,6 +429,12 @@ fn an_output_naming_an_input_or_a_folder_is_refused_before_the_run() {
         ("--out", p(&fmu), "--out names an FMU of the system"),
         ("--out", p(dir.path()), "is a folder"),
         ("--plot", p(&missing), "does not exist"),
+        // No one, root included, creates files in /proc: found before the run.
+        (
+            "--out",
+            "/proc/harness-r.csv",
+            "cannot create a file in /proc",
+        ),
     ];
     for (flag, path, expected) in cases {
         let o = harness(&["run", &system, "--input", p(&input), flag, path]);
