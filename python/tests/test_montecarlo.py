@@ -234,3 +234,27 @@ def test_the_study_shows_what_the_papers_claims_imply(fmu_dir):
         assert mean(False, k, 0.3) > mean(False, k, 0.0), k
         assert starved(k, 0.3) > starved(k, 0.0) or k == 0 and starved(0, 0.0) == 0, k
     assert starved(40, 0.3) > starved(N, 0.3) > starved(N, 0.0) > starved(0, 0.0) == 0
+
+
+def test_past_the_horizon_a_constant_delay_starves_npc(tmp_path, fmu_dir):
+    """Where every control packet is older than N (a constant forward delay
+    of N + 1), NPC's cost grows past the baseline's; at N it is the
+    delay-free loop's (README, the study's last paragraph)."""
+    spec = replace(StudySpec(), seeds=10)
+    study = Study.of(spec, fmu_dir)
+    ssp, csv = study.bundle.write(tmp_path)
+    sweep = npc_fmu_native.Study(
+        str(ssp), error=study.error, seeds="0..9", input=str(csv),
+        vary=["comp.compensate=true,false",
+              "fwd.delayMin,fwd.delayMax,bwd.delayMax=0:0:0,25:25:0,26:26:0"])
+    results = {k: np.asarray(v) for k, v in sweep.run(threads=2).items()}
+    assert (results["status"] == "ok").all()
+    # Trials in order: compensate (true, false) x delay (0, 25, 26) x 10 seeds.
+    mean = results["sse"].reshape(2, 3, 10).mean(axis=2)
+    (npc_0, npc_n, npc_past), (base_0, base_n, base_past) = mean
+    starved = results["comp.starved"].reshape(2, 3, 10)[0]
+    assert npc_0 == base_0
+    assert abs(npc_n - npc_0) < 1e-4 * npc_0
+    assert base_n > 2 * npc_n and base_past > base_n
+    assert (starved[2] == spec.steps).all(), "every sample starved"
+    assert npc_past > 3 * base_past
