@@ -493,8 +493,13 @@ fn create_output(
     Ok(OutputFile::create(path)?)
 }
 
-/// The files a run of `system` reads, which no output may name.
-fn run_inputs<'a>(system: &'a ssp::System, args: &'a RunArgs) -> Vec<(&'static str, &'a Path)> {
+/// The files a run of `system` reads, which no output may name: the
+/// system, its FMUs, the `--input` CSV and the `--expect` file.
+fn run_inputs<'a>(
+    system: &'a ssp::System,
+    input: Option<&'a Path>,
+    expect: Option<&'a Path>,
+) -> Vec<(&'static str, &'a Path)> {
     let mut inputs: Vec<(&str, &Path)> = vec![("the system", system.source.as_path())];
     inputs.extend(
         system
@@ -502,12 +507,8 @@ fn run_inputs<'a>(system: &'a ssp::System, args: &'a RunArgs) -> Vec<(&'static s
             .iter()
             .map(|c| ("an FMU of the system", c.source.as_path())),
     );
-    if let Some(input) = &args.input {
-        inputs.push(("the input CSV (--input)", input));
-    }
-    if let Some(expected) = &args.expect {
-        inputs.push(("the expected results (--expect)", expected));
-    }
+    inputs.extend(input.map(|p| ("the input CSV (--input)", p)));
+    inputs.extend(expect.map(|p| ("the expected results (--expect)", p)));
     inputs
 }
 
@@ -518,7 +519,7 @@ fn run(args: RunArgs) -> Result<(), CliError> {
     let system = ssp::load(&args.system)?;
     let sets = parse_sets(&args.set)?;
     // Every output is checked, and its file created, before anything runs.
-    let inputs = run_inputs(&system, &args);
+    let inputs = run_inputs(&system, args.input.as_deref(), args.expect.as_deref());
     let out = args
         .out
         .as_deref()
@@ -702,16 +703,7 @@ fn run_sweep(args: SweepArgs) -> Result<(), CliError> {
         Some(n) => n,
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
     };
-    let mut inputs: Vec<(&str, &Path)> = vec![("the system", system.source.as_path())];
-    inputs.extend(
-        system
-            .components
-            .iter()
-            .map(|c| ("an FMU of the system", c.source.as_path())),
-    );
-    if let Some(input) = &args.input {
-        inputs.push(("the input CSV (--input)", input));
-    }
+    let mut inputs = run_inputs(&system, args.input.as_deref(), None);
     if let Some(out) = &args.out {
         sweep::results::check_results_path(out)
             .map_err(|e| CliError::Usage(format!("--out {}: {e}", out.display())))?;

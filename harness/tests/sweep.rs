@@ -10,21 +10,7 @@ use std::fs;
 use std::path::Path;
 use std::process::{Command, Output};
 
-fn harness(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_harness"))
-        .args(args)
-        .current_dir(common::repo())
-        .output()
-        .expect("the harness runs")
-}
-
-fn text(o: &Output) -> String {
-    format!(
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    )
-}
+use common::{harness, text};
 
 fn p(path: &Path) -> &str {
     path.to_str().unwrap()
