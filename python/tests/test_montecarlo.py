@@ -258,3 +258,23 @@ def test_past_the_horizon_a_constant_delay_starves_npc(tmp_path, fmu_dir):
     assert base_n > 2 * npc_n and base_past > base_n
     assert (starved[2] == spec.steps).all(), "every sample starved"
     assert npc_past > 3 * base_past
+
+
+def test_a_model_error_of_ten_percent_reverses_none_of_it(fmu_dir):
+    """The README's reading of the default study's model-error cells: NPC
+    stays below the baseline for every K >= 1 and grows by less than 0.1 %
+    from K = 0 to K = 40 with 30 % drops, at both gains."""
+    spec = replace(StudySpec(), bounds=(0, 1, 25, 40), drops=(0.0, 0.3), gains=(0.9, 1.1),
+                   seeds=10)
+    study = Study.of(spec, fmu_dir)
+    results = {k: np.asarray(v) for k, v in native(study, threads=2).items()}
+    assert (results["status"] == "ok").all()
+    cells = summarise(spec, results)
+    for m in spec.gains:
+        def mean(compensate, k, p):
+            return cell(cells, gain=m, compensate=compensate, bound=k, drop=p).mean
+
+        for p in spec.drops:
+            for k in spec.bounds[1:]:
+                assert mean(True, k, p) < mean(False, k, p), (m, k, p)
+        assert mean(True, 0, 0.0) <= mean(True, 40, 0.3) < 1.001 * mean(True, 0, 0.0), m
