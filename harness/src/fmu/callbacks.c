@@ -5,6 +5,11 @@
  * first member of the componentEnvironment (harness/src/fmu/ffi.rs,
  * `Environment`), so no symbol has to be resolved across the two languages.
  */
+/* MinGW's C library formats as C99 prescribes only when asked (msvcrt's
+ * vsnprintf reports truncation as -1 and lacks %zu, %lld, %Lf, ...). */
+#if defined(__MINGW32__)
+#define __USE_MINGW_ANSI_STDIO 1
+#endif
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdio.h>

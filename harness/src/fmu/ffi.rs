@@ -114,7 +114,7 @@ macro_rules! function_table {
         impl Functions {
             /// The table, or the names of the functions `library` lacks.
             #[allow(non_snake_case)]
-            fn resolve(library: &libloading::os::unix::Library) -> Result<Functions, Vec<&'static str>> {
+            fn resolve(library: &Library) -> Result<Functions, Vec<&'static str>> {
                 let missing: Vec<&'static str> = FUNCTION_NAMES
                     .into_iter()
                     .filter(|name| {
@@ -170,29 +170,62 @@ function_table! {
 /// Why a binary cannot be used.
 #[derive(Debug)]
 pub enum LoadError {
-    /// dlopen failed; its message.
+    /// dlopen (LoadLibraryExW on Windows) failed; its message.
     Open(String),
     /// The FMI functions the binary does not export.
     Missing(Vec<&'static str>),
+}
+
+#[cfg(unix)]
+use libloading::os::unix::Library;
+#[cfg(windows)]
+use libloading::os::windows::Library;
+
+/// Loads the shared library at `path`: dlopen with RTLD_NOW (unresolved
+/// symbols are reported now) and RTLD_LOCAL (two FMUs' equal names do not
+/// clash), or RTLD_GLOBAL when `global`.
+///
+/// # Safety
+/// Loading runs the library's initialisers: the caller trusts its code.
+#[cfg(unix)]
+unsafe fn open(path: &Path, global: bool) -> Result<Library, String> {
+    use libloading::os::unix::{RTLD_GLOBAL, RTLD_LOCAL, RTLD_NOW};
+    let scope = if global { RTLD_GLOBAL } else { RTLD_LOCAL };
+    // SAFETY: as the caller promises.
+    unsafe { Library::open(Some(path), RTLD_NOW | scope) }.map_err(|e| e.to_string())
+}
+
+/// Loads the DLL at `path` (absolute) with LoadLibraryExW, searching the
+/// DLL's own folder first for the DLLs it imports (an FMU may ship them
+/// beside its binary), then the default folders. Windows resolves every
+/// DLL's imports by name, so `global` changes nothing: a DLL loaded first
+/// is found by the ones loaded later.
+///
+/// # Safety
+/// Loading runs the library's initialisers: the caller trusts its code.
+#[cfg(windows)]
+unsafe fn open(path: &Path, _global: bool) -> Result<Library, String> {
+    use libloading::os::windows::{
+        LOAD_LIBRARY_SEARCH_DEFAULT_DIRS, LOAD_LIBRARY_SEARCH_DLL_LOAD_DIR,
+    };
+    let flags = LOAD_LIBRARY_SEARCH_DLL_LOAD_DIR | LOAD_LIBRARY_SEARCH_DEFAULT_DIRS;
+    // SAFETY: as the caller promises.
+    unsafe { Library::load_with_flags(path, flags) }.map_err(|e| e.to_string())
 }
 
 /// A loaded FMU binary and its function table.
 pub struct Binary {
     functions: Functions,
     /// Dropped after `functions`: unloading comes last.
-    _library: libloading::os::unix::Library,
+    _library: Library,
 }
 
 impl Binary {
-    /// Loads the shared library at `path` (RTLD_NOW | RTLD_LOCAL: unresolved
-    /// symbols are reported now, and two FMUs' equal names do not clash).
+    /// Loads the shared library at `path`, keeping its symbols to itself.
     pub fn load(path: &Path) -> Result<Binary, LoadError> {
-        use libloading::os::unix::{Library, RTLD_LOCAL, RTLD_NOW};
-        // SAFETY: loading runs the library's initialisers. The binary is the
-        // FMU the caller chose to import; trusting its code is what importing
-        // an FMU means, as with every FMI importer.
-        let library = unsafe { Library::open(Some(path), RTLD_NOW | RTLD_LOCAL) }
-            .map_err(|e| LoadError::Open(e.to_string()))?;
+        // SAFETY: the binary is the FMU the caller chose to import; trusting
+        // its code is what importing an FMU means, as with every FMI importer.
+        let library = unsafe { open(path, false) }.map_err(LoadError::Open)?;
         let functions = Functions::resolve(&library).map_err(LoadError::Missing)?;
         Ok(Binary {
             functions,
@@ -213,15 +246,13 @@ impl Binary {
     }
 }
 
-/// Loads the shared library at `path` into the global namespace
-/// (RTLD_NOW | RTLD_GLOBAL) and keeps it for the life of the process, so
-/// binaries loaded later resolve their undefined symbols against it.
+/// Loads the shared library at `path` into the global namespace and keeps
+/// it for the life of the process, so binaries loaded later resolve their
+/// undefined symbols against it.
 pub fn preload_global(path: &Path) -> Result<(), String> {
-    use libloading::os::unix::{Library, RTLD_GLOBAL, RTLD_NOW};
-    // SAFETY: loading runs the library's initialisers; the caller names a
-    // library meant to be shared by the process, such as libpython.
-    let library =
-        unsafe { Library::open(Some(path), RTLD_NOW | RTLD_GLOBAL) }.map_err(|e| e.to_string())?;
+    // SAFETY: the caller names a library meant to be shared by the process,
+    // such as libpython.
+    let library = unsafe { open(path, true) }?;
     // Never closed: FMUs bind to its symbols for as long as they are loaded.
     let _handle = library.into_raw();
     Ok(())

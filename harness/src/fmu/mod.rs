@@ -1,6 +1,7 @@
 //! Importing FMI 2.0 Co-Simulation FMUs from any exporter: unpack the
-//! archive, parse `modelDescription.xml`, load `binaries/linux64/<id>.so`
-//! and drive its instances through a safe, typed API.
+//! archive, parse `modelDescription.xml`, load the binary of the platform
+//! the harness runs on (`binaries/linux64/<id>.so`, `binaries/win64/<id>.dll`,
+//! see [`Platform`]) and drive its instances through a safe, typed API.
 //!
 //! ```no_run
 //! use harness::fmu::Fmu;
@@ -33,6 +34,7 @@ mod description;
 mod ffi;
 mod instance;
 mod log;
+mod platform;
 
 pub use description::{
     Causality, CoSimulation, DefaultExperiment, Dependencies, DescriptionError, Initial,
@@ -41,6 +43,7 @@ pub use description::{
 pub use fmi_abi::{Fmi2Error, Fmi2Res, LogStatus};
 pub use instance::{CallError, Failure, Instance, State};
 pub use log::{Echo, LogRecord, set_echo};
+pub use platform::{HOST, Platform};
 
 use archive::MODEL_DESCRIPTION;
 use ffi::{Binary, LoadError};
@@ -51,8 +54,9 @@ use std::sync::Arc;
 use std::sync::atomic::AtomicUsize;
 use tempfile::TempDir;
 
-/// The FMI platform folder of binaries this build can load.
-pub const PLATFORM: &str = "linux64";
+/// The FMI platform folder of binaries this build can load: `linux64` for
+/// the Linux build, `win64` for the Windows build ([`HOST`]).
+pub const PLATFORM: &str = HOST.folder();
 
 /// An opened FMU: its unpacked files, model description and loaded binary.
 /// Instances keep what they need alive, so an `Fmu` may be dropped before
@@ -93,24 +97,19 @@ impl Fmu {
         })?;
         let description = ModelDescription::parse_bytes(&bytes, &file)?;
 
-        let binary = PathBuf::from("binaries")
-            .join(PLATFORM)
-            .join(format!("{}.so", description.co_simulation.model_identifier));
+        let binary = PathBuf::from(HOST.binary_entry(&description.co_simulation.model_identifier));
         if !dir.path().join(&binary).is_file() {
+            let (platforms, found) = binaries(dir.path());
             return Err(ImportError::MissingBinary {
-                platforms: platforms(dir.path()),
+                platforms,
+                found,
                 fmu,
                 binary,
             });
         }
         let loaded = Binary::load(&dir.path().join(&binary)).map_err(|e| match e {
             LoadError::Open(problem) => {
-                let hint = if problem.contains("undefined symbol") {
-                    " (it expects a library in the process that is not loaded: load it \
-                     first with harness::fmu::preload_global, e.g. libpython for pythonfmu FMUs)"
-                } else {
-                    ""
-                };
+                let hint = load_hint(&problem);
                 ImportError::Binary {
                     fmu: fmu.clone(),
                     binary: binary.clone(),
@@ -197,25 +196,64 @@ impl fmt::Debug for Fmu {
     }
 }
 
-/// The platform folders under `binaries/`.
-fn platforms(dir: &Path) -> Vec<String> {
-    let mut found: Vec<String> = std::fs::read_dir(dir.join("binaries"))
-        .into_iter()
-        .flatten()
-        .flatten()
-        .filter(|e| e.path().is_dir())
-        .map(|e| e.file_name().to_string_lossy().into_owned())
+/// What a failed load's message suggests, if anything.
+fn load_hint(problem: &str) -> &'static str {
+    if cfg!(unix) && problem.contains("undefined symbol") {
+        " (it expects a library in the process that is not loaded: load it first with \
+         harness::fmu::preload_global, e.g. libpython for pythonfmu FMUs)"
+    } else if cfg!(windows) && problem.contains("(os error 126)") {
+        " (a DLL it imports is missing: put it next to the binary, next to the harness or \
+         on PATH)"
+    } else {
+        ""
+    }
+}
+
+/// At most this many files of `binaries/` are named in an error.
+const LISTED_BINARIES: usize = 12;
+
+/// The platform folders under `binaries/`, and the first
+/// [`LISTED_BINARIES`] files in them as `binaries/<folder>/<file>`.
+fn binaries(dir: &Path) -> (Vec<String>, Vec<String>) {
+    let names = |path: &Path, want_dirs: bool| -> Vec<String> {
+        let mut names: Vec<String> = std::fs::read_dir(path)
+            .into_iter()
+            .flatten()
+            .flatten()
+            .filter(|e| e.path().is_dir() == want_dirs)
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        names
+    };
+    let root = dir.join("binaries");
+    let platforms = names(&root, true);
+    let files = platforms
+        .iter()
+        .flat_map(|p| {
+            names(&root.join(p), false)
+                .into_iter()
+                .map(move |f| format!("binaries/{p}/{f}"))
+        })
+        .take(LISTED_BINARIES)
         .collect();
-    found.sort();
-    found
+    (platforms, files)
 }
 
 /// `file:///...` for an absolute path, with every byte outside the URI's
 /// unreserved characters and `/` percent-encoded (RFC 3986, RFC 8089).
 fn file_uri(path: &Path) -> String {
-    let mut uri = String::from("file://");
-    for &b in path.as_os_str().as_encoded_bytes() {
-        if b.is_ascii_alphanumeric() || b"-._~/".contains(&b) {
+    file_uri_of(path.as_os_str().as_encoded_bytes(), cfg!(windows))
+}
+
+/// [`file_uri`] of a path's bytes; on `windows`, backslashes are separators
+/// and a drive path `C:\a\b` becomes `file:///C:/a/b`.
+fn file_uri_of(path: &[u8], windows: bool) -> String {
+    let drive = windows && path.len() >= 2 && path[0].is_ascii_alphabetic() && path[1] == b':';
+    let mut uri = String::from(if drive { "file:///" } else { "file://" });
+    for (i, &b) in path.iter().enumerate() {
+        let b = if windows && b == b'\\' { b'/' } else { b };
+        if b.is_ascii_alphanumeric() || b"-._~/".contains(&b) || (drive && i == 1) {
             uri.push(char::from(b));
         } else {
             uri.push_str(&format!("%{b:02X}"));
@@ -254,12 +292,13 @@ pub enum ImportError {
         fmu: PathBuf,
     },
     Description(DescriptionError),
-    /// No `binaries/linux64/<modelIdentifier>.so`; `platforms` are the
-    /// folders the FMU has.
+    /// No binary for this platform ([`PLATFORM`]); `platforms` are the
+    /// folders the FMU has, `found` the first files in them.
     MissingBinary {
         fmu: PathBuf,
         binary: PathBuf,
         platforms: Vec<String>,
+        found: Vec<String>,
     },
     /// The binary cannot be loaded or is not FMI 2.0.
     Binary {
@@ -298,11 +337,16 @@ impl fmt::Display for ImportError {
                 fmu,
                 binary,
                 platforms,
+                found,
             } => {
-                let has = if platforms.is_empty() {
-                    "no binaries at all".to_string()
-                } else {
-                    format!("binaries for {} only", platforms.join(", "))
+                let has = match (platforms.is_empty(), found.is_empty()) {
+                    (true, _) => "no binaries at all".to_string(),
+                    (false, true) => format!("empty folders binaries/{{{}}}", platforms.join(",")),
+                    (false, false) => format!(
+                        "binaries for {} only ({})",
+                        platforms.join(", "),
+                        found.join(", ")
+                    ),
                 };
                 write!(
                     f,
@@ -348,6 +392,11 @@ mod tests {
             file_uri(Path::new("/tmp/a b/r%s/ü")),
             "file:///tmp/a%20b/r%25s/%C3%BC"
         );
+        assert_eq!(
+            file_uri_of(br"C:\users\a b\Temp\resources", true),
+            "file:///C:/users/a%20b/Temp/resources"
+        );
+        assert_eq!(file_uri_of(br"C:\x", false), "file://C%3A%5Cx");
     }
 
     #[test]
