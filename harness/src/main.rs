@@ -43,15 +43,20 @@ enum Command {
     /// NpcGenerator start values, with --set on top.
     #[cfg(feature = "npc")]
     Stability(StabilityArgs),
-    /// Write the .fmu file of every model of the NPC FMU binary.
+    /// Write the .fmu file of every model, with the binaries of every
+    /// shipped platform (linux64, win64).
     #[cfg(feature = "npc")]
     Pack {
         /// Folder for the .fmu files.
         #[arg(long, default_value = "out/fmus")]
         out: PathBuf,
-        /// The FMU binary (default: libfmu_npc.so built with this executable).
-        #[arg(long)]
-        binary: Option<PathBuf>,
+        /// The platforms to pack, comma separated (default: linux64,win64).
+        #[arg(long, value_delimiter = ',')]
+        platform: Option<Vec<String>>,
+        /// The binary of a platform, `PLATFORM=PATH` (repeatable; default: the
+        /// cdylib cross-built for it under target/<rust target>/release/).
+        #[arg(long, value_name = "PLATFORM=PATH")]
+        binary: Vec<String>,
     },
     /// Regenerate the committed modelDescription/*.xml from the variable tables.
     #[cfg(feature = "npc")]
@@ -429,6 +434,48 @@ fn run(args: RunArgs) -> Result<(), CliError> {
     Ok(())
 }
 
+/// The binaries `harness pack` packs: one per platform of `--platform`
+/// (default: every shipped one), from `--binary PLATFORM=PATH` or where
+/// cargo cross-builds it.
+#[cfg(feature = "npc")]
+fn pack_binaries(
+    platforms: Option<Vec<String>>,
+    binaries: &[String],
+) -> Result<Vec<pack::PlatformBinary>, CliError> {
+    let platforms = match platforms {
+        Some(names) => names
+            .iter()
+            .map(|n| pack::shipped_platform(n.trim()))
+            .collect::<Result<Vec<_>, _>>()?,
+        None => pack::SHIPPED.iter().map(|t| t.platform).collect(),
+    };
+    let mut given = Vec::new();
+    for item in binaries {
+        let (name, path) = item.split_once('=').ok_or_else(|| {
+            CliError::Usage(format!(
+                "--binary '{item}': expected PLATFORM=PATH, e.g. linux64=libfmu_npc.so"
+            ))
+        })?;
+        let platform = pack::shipped_platform(name.trim())?;
+        if !platforms.contains(&platform) {
+            return Err(CliError::Usage(format!(
+                "--binary '{item}': {platform} is not among the platforms packed (--platform)"
+            )));
+        }
+        given.push((platform, PathBuf::from(path)));
+    }
+    platforms
+        .into_iter()
+        .map(|platform| {
+            let path = match given.iter().rev().find(|(p, _)| *p == platform) {
+                Some((_, path)) => path.clone(),
+                None => pack::cross_built(pack::shipped(platform).expect("a shipped platform"))?,
+            };
+            Ok(pack::PlatformBinary { platform, path })
+        })
+        .collect()
+}
+
 fn execute(cli: Cli) -> Result<(), CliError> {
     match cli.command {
         Command::Run(args) => run(args),
@@ -440,12 +487,13 @@ fn execute(cli: Cli) -> Result<(), CliError> {
             std::fs::write(&out, text).map_err(|source| CliError::Write { path: out, source })
         }
         #[cfg(feature = "npc")]
-        Command::Pack { out, binary } => {
-            let binary = match binary {
-                Some(b) => b,
-                None => pack::default_binary()?,
-            };
-            for path in pack::pack(&out, &binary)? {
+        Command::Pack {
+            out,
+            platform,
+            binary,
+        } => {
+            let binaries = pack_binaries(platform, &binary)?;
+            for path in pack::pack(&out, &binaries)? {
                 println!("wrote {}", path.display());
             }
             Ok(())

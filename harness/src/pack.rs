@@ -1,7 +1,8 @@
-//! `harness pack`: writes the four .fmu archives from the cdylib and the
-//! documents generated from each model's variable table.
+//! `harness pack`: writes the .fmu archives of every model from the cdylib
+//! built for each shipped platform and the documents generated from each
+//! model's variable table.
 
-use crate::fmu::PLATFORM;
+use crate::fmu::Platform;
 use fmi_export::Documents;
 use fmu_npc::models::MODELS;
 use std::fmt;
@@ -11,13 +12,75 @@ use std::path::{Path, PathBuf};
 use zip::write::SimpleFileOptions;
 use zip::{CompressionMethod, DateTime, ZipWriter};
 
+/// A platform the FMUs ship a binary for, and where cargo puts it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Target {
+    pub platform: Platform,
+    /// The Rust target the cdylib is cross-built for.
+    pub triple: &'static str,
+    /// The cdylib's file name as cargo writes it.
+    pub library: &'static str,
+}
+
+/// The platforms every FMU ships, in the order they are packed. How each is
+/// built (glibc 2.17 for linux64, MinGW-w64 for win64) is
+/// `scripts/fmu-binaries.sh`; README.md says why darwin64 is not shipped.
+pub const SHIPPED: [Target; 2] = [
+    Target {
+        platform: Platform::Linux64,
+        triple: "x86_64-unknown-linux-gnu",
+        library: "libfmu_npc.so",
+    },
+    Target {
+        platform: Platform::Win64,
+        triple: "x86_64-pc-windows-gnu",
+        library: "fmu_npc.dll",
+    },
+];
+
+/// The shipped target of `platform`.
+pub fn shipped(platform: Platform) -> Option<&'static Target> {
+    SHIPPED.iter().find(|t| t.platform == platform)
+}
+
+/// The shipped platform named by `folder` (`linux64`, `win64`).
+pub fn shipped_platform(folder: &str) -> Result<Platform, PackError> {
+    Platform::from_folder(folder)
+        .filter(|p| shipped(*p).is_some())
+        .ok_or_else(|| PackError::Platform {
+            name: folder.to_string(),
+        })
+}
+
+/// One platform's FMU binary.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct PlatformBinary {
+    pub platform: Platform,
+    pub path: PathBuf,
+}
+
 /// Why the FMUs could not be packed.
 #[derive(Debug)]
 pub enum PackError {
     /// No FMU binary was found where cargo puts it.
     NoBinary { searched: PathBuf },
+    /// The cross-built binary of a platform is not where cargo puts it.
+    NoPlatformBinary {
+        platform: Platform,
+        searched: PathBuf,
+    },
+    /// A platform name that is not shipped.
+    Platform { name: String },
     /// The binary could not be read.
     ReadBinary { binary: PathBuf, source: io::Error },
+    /// The file given for a platform is a binary of another platform, or none.
+    WrongFormat {
+        platform: Platform,
+        binary: PathBuf,
+        found: String,
+    },
+    /// Nothing to pack, or two binaries for one platform.
+    Binaries(String),
     /// A file or folder could not be written.
     Write { path: PathBuf, problem: String },
 }
@@ -28,15 +91,41 @@ impl fmt::Display for PackError {
             PackError::NoBinary { searched } => write!(
                 f,
                 "no libfmu_npc.so next to {} or in its deps folder; build it with \
-                 `cargo build --release -p fmu-npc` or pass --binary",
+                 `cargo build --release -p fmu-npc`",
                 searched.display()
             ),
+            PackError::NoPlatformBinary { platform, searched } => write!(
+                f,
+                "no {platform} FMU binary: {} does not exist; build the binaries with \
+                 `bash scripts/fmu-binaries.sh`, give one with --binary {platform}=PATH, or \
+                 leave {platform} out with --platform",
+                searched.display()
+            ),
+            PackError::Platform { name } => {
+                let shipped: Vec<&str> = SHIPPED.iter().map(|t| t.platform.folder()).collect();
+                write!(
+                    f,
+                    "platform '{name}': the FMUs ship {} only (README.md, \"Platforms\", says \
+                     why not darwin64)",
+                    shipped.join(" and ")
+                )
+            }
             PackError::ReadBinary { binary, source } => write!(
                 f,
-                "cannot read the FMU binary {}: {source} (build it with `cargo build --release \
-                 -p fmu-npc`)",
+                "cannot read the FMU binary {}: {source}",
                 binary.display()
             ),
+            PackError::WrongFormat {
+                platform,
+                binary,
+                found,
+            } => write!(
+                f,
+                "{} is {found}, not a {platform} binary ({})",
+                binary.display(),
+                format_rule(*platform)
+            ),
+            PackError::Binaries(problem) => f.write_str(problem),
             PackError::Write { path, problem } => {
                 write!(f, "writing {}: {problem}", path.display())
             }
@@ -53,9 +142,11 @@ fn write_error(path: &Path) -> impl Fn(&dyn fmt::Display) -> PackError + '_ {
     }
 }
 
-/// The cdylib cargo builds with the harness: next to the executable, or in
-/// its `deps` folder when cargo built it as a dependency; the newer wins.
-pub fn default_binary() -> Result<PathBuf, PackError> {
+/// The cdylib cargo builds with the harness for the machine it runs on
+/// (linked against this machine's C library, so not portable: the tests
+/// pack it): next to the executable, or in its `deps` folder when cargo
+/// built it as a dependency; the newer wins.
+pub fn host_binary() -> Result<PlatformBinary, PackError> {
     let exe = std::env::current_exe().unwrap_or_default();
     let dir = exe.parent().unwrap_or(Path::new("."));
     let candidates = [
@@ -66,8 +157,66 @@ pub fn default_binary() -> Result<PathBuf, PackError> {
         .iter()
         .filter_map(|p| Some((fs::metadata(p).ok()?.modified().ok()?, p)))
         .max()
-        .map(|(_, p)| p.clone())
+        .map(|(_, p)| PlatformBinary {
+            platform: Platform::Linux64,
+            path: p.clone(),
+        })
         .ok_or(PackError::NoBinary { searched: exe })
+}
+
+/// The cdylib cross-built for `target`: `<dir>/../<triple>/release/<library>`
+/// where `<dir>` is the folder of this executable (cargo's `target/release`),
+/// so `target/<triple>/release/<library>`.
+pub fn cross_built(target: &Target) -> Result<PathBuf, PackError> {
+    let exe = std::env::current_exe().unwrap_or_default();
+    let target_dir = exe
+        .parent()
+        .and_then(Path::parent)
+        .unwrap_or(Path::new("."));
+    let path = target_dir
+        .join(target.triple)
+        .join("release")
+        .join(target.library);
+    if path.is_file() {
+        Ok(path)
+    } else {
+        Err(PackError::NoPlatformBinary {
+            platform: target.platform,
+            searched: path,
+        })
+    }
+}
+
+/// What the first bytes of a binary say it is: `Some(platform)` for a
+/// 64-bit x86 shared library of an FMI platform (ELF, PE32+, Mach-O),
+/// else `None`.
+fn binary_format(bytes: &[u8]) -> Option<Platform> {
+    let u16_le = |at: usize| Some(u16::from_le_bytes(bytes.get(at..at + 2)?.try_into().ok()?));
+    let u32_le = |at: usize| Some(u32::from_le_bytes(bytes.get(at..at + 4)?.try_into().ok()?));
+    const ELF_X86_64: u16 = 62;
+    const PE_AMD64: u16 = 0x8664;
+    const MACHO_64: u32 = 0xfeed_facf;
+    const MACHO_X86_64: u32 = 0x0100_0007;
+    if bytes.starts_with(b"\x7fELF") {
+        // ELFCLASS64, little-endian, e_machine x86-64.
+        return (bytes.get(4..6) == Some(&[2, 1]) && u16_le(18)? == ELF_X86_64)
+            .then_some(Platform::Linux64);
+    }
+    if bytes.starts_with(b"MZ") {
+        let pe = usize::try_from(u32_le(0x3c)?).ok()?;
+        return (bytes.get(pe..pe + 4) == Some(b"PE\0\0") && u16_le(pe + 4)? == PE_AMD64)
+            .then_some(Platform::Win64);
+    }
+    (u32_le(0)? == MACHO_64 && u32_le(4)? == MACHO_X86_64).then_some(Platform::Darwin64)
+}
+
+/// What a binary of `platform` must be, for messages.
+fn format_rule(platform: Platform) -> &'static str {
+    match platform {
+        Platform::Linux64 => "an x86-64 ELF shared library",
+        Platform::Win64 => "an x86-64 PE32+ DLL",
+        Platform::Darwin64 => "an x86-64 Mach-O library",
+    }
 }
 
 fn options() -> SimpleFileOptions {
@@ -77,27 +226,27 @@ fn options() -> SimpleFileOptions {
         .last_modified_time(DateTime::default())
 }
 
-fn write_fmu(path: &Path, model: &Documents, binary: &[u8]) -> Result<(), PackError> {
+fn write_fmu(
+    path: &Path,
+    model: &Documents,
+    libraries: &[(Platform, Vec<u8>)],
+) -> Result<(), PackError> {
     let fail = write_error(path);
     let file = File::create(path).map_err(|e| fail(&e))?;
     let mut zip = ZipWriter::new(file);
-    let entries: [(String, &[u8], u32); 3] = [
-        (
-            "modelDescription.xml".into(),
-            model.model_description.as_bytes(),
-            0o644,
-        ),
-        (
-            format!("binaries/{PLATFORM}/{}.so", model.identifier),
-            binary,
-            0o755,
-        ),
-        (
-            "documentation/index.html".into(),
-            model.html.as_bytes(),
-            0o644,
-        ),
-    ];
+    let mut entries: Vec<(String, &[u8], u32)> = vec![(
+        "modelDescription.xml".into(),
+        model.model_description.as_bytes(),
+        0o644,
+    )];
+    for (platform, library) in libraries {
+        entries.push((platform.binary_entry(model.identifier), library, 0o755));
+    }
+    entries.push((
+        "documentation/index.html".into(),
+        model.html.as_bytes(),
+        0o644,
+    ));
     for (name, bytes, mode) in entries {
         zip.start_file(name.as_str(), options().unix_permissions(mode))
             .map_err(|e| fail(&e))?;
@@ -107,17 +256,43 @@ fn write_fmu(path: &Path, model: &Documents, binary: &[u8]) -> Result<(), PackEr
     Ok(())
 }
 
-/// Writes `DIR/<modelIdentifier>.fmu` for every model; returns the paths.
-pub fn pack(out: &Path, binary: &Path) -> Result<Vec<PathBuf>, PackError> {
-    let library = fs::read(binary).map_err(|source| PackError::ReadBinary {
-        binary: binary.to_path_buf(),
-        source,
-    })?;
+/// Writes `DIR/<modelIdentifier>.fmu` for every model, holding the binary
+/// of each of `binaries` (at least one, one per platform); returns the paths.
+pub fn pack(out: &Path, binaries: &[PlatformBinary]) -> Result<Vec<PathBuf>, PackError> {
+    if binaries.is_empty() {
+        return Err(PackError::Binaries(
+            "no platform to pack: give at least one".into(),
+        ));
+    }
+    let mut libraries = Vec::new();
+    for (i, binary) in binaries.iter().enumerate() {
+        if binaries[..i].iter().any(|b| b.platform == binary.platform) {
+            return Err(PackError::Binaries(format!(
+                "two binaries for {}: an FMU holds one per platform",
+                binary.platform
+            )));
+        }
+        let library = fs::read(&binary.path).map_err(|source| PackError::ReadBinary {
+            binary: binary.path.clone(),
+            source,
+        })?;
+        let format = binary_format(&library);
+        if format != Some(binary.platform) {
+            return Err(PackError::WrongFormat {
+                platform: binary.platform,
+                binary: binary.path.clone(),
+                found: format.map_or("no x86-64 shared library".into(), |p| {
+                    format!("a {p} binary ({})", format_rule(p))
+                }),
+            });
+        }
+        libraries.push((binary.platform, library));
+    }
     fs::create_dir_all(out).map_err(|e| write_error(out)(&e))?;
     let mut written = Vec::new();
     for model in MODELS.iter().map(|m| (m.documents)()) {
         let path = out.join(format!("{}.fmu", model.identifier));
-        write_fmu(&path, &model, &library)?;
+        write_fmu(&path, &model, &libraries)?;
         written.push(path);
     }
     Ok(written)
@@ -133,4 +308,49 @@ pub fn write_model_descriptions(out: &Path) -> Result<Vec<PathBuf>, PackError> {
         written.push(path);
     }
     Ok(written)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn binary_formats_are_told_by_their_headers() {
+        let mut elf = b"\x7fELF\x02\x01\x01".to_vec();
+        elf.resize(20, 0);
+        elf[18] = 62;
+        assert_eq!(binary_format(&elf), Some(Platform::Linux64));
+        elf[18] = 183; // aarch64
+        assert_eq!(binary_format(&elf), None);
+        elf[4] = 1; // 32-bit
+        elf[18] = 62;
+        assert_eq!(binary_format(&elf), None);
+
+        let mut pe = b"MZ".to_vec();
+        pe.resize(0x80, 0);
+        pe[0x3c] = 0x40;
+        pe[0x40..0x44].copy_from_slice(b"PE\0\0");
+        pe[0x44..0x46].copy_from_slice(&0x8664u16.to_le_bytes());
+        assert_eq!(binary_format(&pe), Some(Platform::Win64));
+        pe[0x44..0x46].copy_from_slice(&0x014cu16.to_le_bytes()); // i386
+        assert_eq!(binary_format(&pe), None);
+        pe[0x3c] = 0xff; // header beyond the file
+        assert_eq!(binary_format(&pe), None);
+
+        let mut macho = 0xfeed_facfu32.to_le_bytes().to_vec();
+        macho.extend(0x0100_0007u32.to_le_bytes());
+        assert_eq!(binary_format(&macho), Some(Platform::Darwin64));
+        assert_eq!(binary_format(b"not a library"), None);
+        assert_eq!(binary_format(b""), None);
+    }
+
+    #[test]
+    fn only_shipped_platforms_are_named() {
+        assert_eq!(shipped_platform("win64").unwrap(), Platform::Win64);
+        assert_eq!(shipped_platform("linux64").unwrap(), Platform::Linux64);
+        for name in ["darwin64", "linux32", "x86_64-linux"] {
+            let e = shipped_platform(name).unwrap_err().to_string();
+            assert!(e.contains(name) && e.contains("linux64 and win64"), "{e}");
+        }
+    }
 }

@@ -29,9 +29,8 @@ fn mirror() -> &'static Path {
                 fs::copy(&path, systems.join(path.file_name().unwrap())).unwrap();
             }
         }
-        let binary =
-            harness::pack::default_binary().expect("the FMU binary is built with the tests");
-        harness::pack::pack(&root.join("out").join("fmus"), &binary).expect("packing the FMUs");
+        let binary = harness::pack::host_binary().expect("the FMU binary is built with the tests");
+        harness::pack::pack(&root.join("out").join("fmus"), &[binary]).expect("packing the FMUs");
         root
     })
 }

@@ -14,8 +14,8 @@ pub fn fmus() -> &'static Path {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
     DIR.get_or_init(|| {
         let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("import-fmus");
-        let binary = harness::pack::default_binary().unwrap_or_else(|e| panic!("{e}"));
-        harness::pack::pack(&dir, &binary).unwrap_or_else(|e| panic!("{e}"));
+        let binary = harness::pack::host_binary().unwrap_or_else(|e| panic!("{e}"));
+        harness::pack::pack(&dir, &[binary]).unwrap_or_else(|e| panic!("{e}"));
         dir
     })
 }
