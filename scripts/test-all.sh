@@ -14,9 +14,10 @@ step() { printf '\n== %s\n' "$*"; }
 step "Debian packages"
 # libclang-dev: bindgen in fmi-sys, the importer the harness's tests check against;
 # valgrind: the memory check of the harness on every scenario;
-# liblapack-dev, libblas-dev: Clarabel's SDP cones in harness stability.
+# liblapack-dev, libblas-dev: Clarabel's SDP cones in harness stability;
+# gcc-mingw-w64-x86-64: the win64 FMU binaries; wine64: running them.
 missing=()
-for package in libclang-dev valgrind liblapack-dev libblas-dev; do
+for package in libclang-dev valgrind liblapack-dev libblas-dev gcc-mingw-w64-x86-64 wine64; do
     dpkg -s "$package" >/dev/null 2>&1 || missing+=("$package")
 done
 if [ ${#missing[@]} -gt 0 ]; then
@@ -50,7 +51,8 @@ echo "cargo tree for harness --no-default-features lists none of fmu-npc, fmi-ex
 step "Rust: tests"
 cargo test --workspace --quiet
 
-step "FMUs"
+step "FMUs: linux64 (glibc 2.17) and win64 binaries, and the Windows harness"
+bash scripts/fmu-binaries.sh --win64-harness
 cargo run --release --quiet -p harness -- pack --out out/fmus
 
 step "Memory: the harness on every scenario under valgrind"

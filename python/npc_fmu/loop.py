@@ -73,7 +73,7 @@ def find_fmus(fmu_dir: str | Path | None = None, names: Sequence[str] = FMU_NAME
     if missing:
         raise FileNotFoundError(
             f"{', '.join(missing)} not found in {folder} ({source}): build the FMUs with "
-            f"`cargo run --release -p harness -- pack --out out/fmus` in {REPO}, or give "
+            f"`bash scripts/fmu-binaries.sh && cargo run --release -p harness -- pack --out out/fmus` in {REPO}, or give "
             "their folder as fmu_dir or in $NPC_FMU_DIR"
         )
     return paths
