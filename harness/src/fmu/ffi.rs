@@ -192,7 +192,17 @@ unsafe fn open(path: &Path, global: bool) -> Result<Library, String> {
     use libloading::os::unix::{RTLD_GLOBAL, RTLD_LOCAL, RTLD_NOW};
     let scope = if global { RTLD_GLOBAL } else { RTLD_LOCAL };
     // SAFETY: as the caller promises.
-    unsafe { Library::open(Some(path), RTLD_NOW | scope) }.map_err(|e| e.to_string())
+    unsafe { Library::open(Some(path), RTLD_NOW | scope) }.map_err(|e| dl_message(&e))
+}
+
+/// libloading's error with the system's reason it carries as its source
+/// (`dlerror`, or the Windows error): its own message is only "dlopen
+/// failed", the reason is in the source.
+fn dl_message(e: &libloading::Error) -> String {
+    match std::error::Error::source(e) {
+        Some(reason) => format!("{e}: {reason}"),
+        None => e.to_string(),
+    }
 }
 
 /// Loads the DLL at `path` (absolute) with LoadLibraryExW, searching the
@@ -210,7 +220,7 @@ unsafe fn open(path: &Path, _global: bool) -> Result<Library, String> {
     };
     let flags = LOAD_LIBRARY_SEARCH_DLL_LOAD_DIR | LOAD_LIBRARY_SEARCH_DEFAULT_DIRS;
     // SAFETY: as the caller promises.
-    unsafe { Library::load_with_flags(path, flags) }.map_err(|e| e.to_string())
+    unsafe { Library::load_with_flags(path, flags) }.map_err(|e| dl_message(&e))
 }
 
 /// A loaded FMU binary and its function table.

@@ -161,13 +161,19 @@ impl<M: Model> Instance<M> {
     }
 
     /// Runs a core operation for `f`, reporting its refusal as an error.
-    fn checked<T>(&mut self, f: Function, result: Result<T, String>) -> Result<T, Fmi2Error> {
-        result.map_err(|message| self.error(f, &message))
+    #[inline]
+    fn checked<T, E: fmt::Display>(
+        &mut self,
+        f: Function,
+        result: Result<T, E>,
+    ) -> Result<T, Fmi2Error> {
+        result.map_err(|refusal| self.error(f, &refusal.to_string()))
     }
 
-    /// What a get may do to the outputs in the current state.
-    fn outputs(&self) -> Outputs {
-        match self.state {
+    /// What a get may do to the outputs in `state`.
+    #[inline]
+    fn outputs(state: State) -> Outputs {
+        match state {
             State::InitializationMode => Outputs::Configure,
             State::StepComplete => Outputs::Evaluate,
             _ => Outputs::Keep,
@@ -175,10 +181,12 @@ impl<M: Model> Instance<M> {
     }
 
     /// Parameters may be set until initialization ends.
+    #[inline]
     fn parameters_open(&self) -> bool {
         matches!(self.state, State::Instantiated | State::InitializationMode)
     }
 
+    #[inline]
     fn get<T>(
         &mut self,
         f: Function,
@@ -188,12 +196,13 @@ impl<M: Model> Instance<M> {
         read: impl Fn(&crate::variables::Values, usize) -> T,
     ) -> Fmi2Result {
         self.enter(f)?;
-        let outputs = self.outputs();
-        let result = self.core.get(kind, vrs, out, outputs, read);
+        let state = self.state;
+        let result = self.core.get(kind, vrs, out, || Self::outputs(state), read);
         self.checked(f, result)?;
         Ok(Fmi2Res::Ok)
     }
 
+    #[inline]
     fn set<T: Copy + fmt::Display>(
         &mut self,
         f: Function,
@@ -422,17 +431,12 @@ impl<M: Model> Fmu for Instance<M> {
     fn do_step(&mut self, current_time: f64, step_size: f64) -> Fmi2Result {
         let f = Function::DoStep;
         self.enter(f)?;
-        let sample = self.core.data.sample;
         let mut notes = Vec::new();
         let collect = self.logging[EVENTS].then_some(&mut notes);
         let result = self.core.do_step(current_time, step_size, collect);
         self.checked(f, result)?;
         for note in notes {
-            self.log(
-                LogStatus::Ok,
-                "logEvents",
-                &format!("sample {sample}: {note}"),
-            );
+            self.log(LogStatus::Ok, "logEvents", &note);
         }
         Ok(Fmi2Res::Ok)
     }
@@ -537,7 +541,13 @@ mod tests {
             assert!(decode(&corrupt).is_err(), "flip at {at}");
         }
         let decoded = decode(&bytes);
-        assert_eq!(decoded.unwrap().data.model.unwrap(), Counter { total: 2.5 });
+        assert_eq!(
+            decoded.unwrap().data.model.unwrap(),
+            Counter {
+                total: 2.5,
+                samples: 1
+            }
+        );
     }
 
     #[test]
