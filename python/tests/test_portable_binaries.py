@@ -99,11 +99,14 @@ def test_win64_binaries_under_wine_give_the_linux_result(fmu_dir, tmp_path, scen
     assert HARNESS.is_file(), f"{HARNESS} is missing: cargo build --release -p harness"
     linux, windows = tmp_path / "linux.csv", tmp_path / "windows.csv"
     subprocess.run([str(HARNESS), *run_arguments(scenario, linux)], check=True, capture_output=True, cwd=REPO)
+    columns, expected = read_table(linux)
+    # harness.exe is the generic harness, without the NPC convention that
+    # the step is the FMUs' Ts: it is given the step the Linux run took.
+    step = ["--step", repr(float(expected[1, 0] - expected[0, 0]))]
     done = subprocess.run(
-        [*wine(), *run_arguments(scenario, windows)], capture_output=True, text=True, cwd=REPO, env=wine_env()
+        [*wine(), *run_arguments(scenario, windows), *step], capture_output=True, text=True, cwd=REPO, env=wine_env()
     )
     assert done.returncode == 0, done.stdout + done.stderr
-    columns, expected = read_table(linux)
     windows_columns, got = read_table(windows)
     assert windows_columns == columns
     assert got.shape == expected.shape
