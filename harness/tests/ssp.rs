@@ -62,6 +62,8 @@ fn without_lines(system: &System) -> System {
         c.parameters.iter_mut().for_each(|p| p.line = 0);
     }
     s.connections.iter_mut().for_each(|c| c.line = 0);
+    s.connectors.iter_mut().for_each(|k| k.line = 0);
+    s.boundary.iter_mut().for_each(|b| b.line = 0);
     s
 }
 
@@ -223,6 +225,8 @@ fn reads_components_connectors_parameters_and_the_experiment() {
             // turns the connection round.
             connection("plant", "y", "gen", "r", line("\"r\" endElement")),
         ],
+        connectors: vec![],
+        boundary: vec![],
         start_time: Some(0.0),
         stop_time: Some(12.5),
         archive: None,
@@ -543,7 +547,7 @@ fn constructs_outside_the_subset_are_rejected_with_their_line_and_element() {
             ),
             "resources/a.ssv",
             "ssd:ParameterBinding",
-            "parameter files",
+            "parameter file `resources/a.ssv` resolves to",
         ),
         reject(
             with(
@@ -570,7 +574,7 @@ fn constructs_outside_the_subset_are_rejected_with_their_line_and_element() {
             ),
             "\"in\"",
             "ssd:Connection",
-            "`startElement` is missing",
+            "the system declares no connector `in`",
         ),
         reject(
             with(
@@ -579,22 +583,42 @@ fn constructs_outside_the_subset_are_rejected_with_their_line_and_element() {
             ),
             "\"out\"",
             "ssd:Connection",
-            "`endElement` is missing",
+            "the system declares no connector `out`",
+        ),
+        reject(
+            with(
+                "@system@",
+                r#"<ssd:Connectors><ssd:Connector name="k" kind="parameter"/></ssd:Connectors>"#,
+            ),
+            "\"k\"",
+            "ssd:Connector",
+            "system connector `k` of kind parameter",
         ),
         reject(
             with(
                 "@system@",
                 r#"<ssd:Connectors><ssd:Connector name="in" kind="input"/></ssd:Connectors>"#,
+            )
+            .replace(
+                "@connections@",
+                "",
+            )
+            .replace(
+                r#"<ssd:Connection startElement="a" startConnector="y" endElement="b" endConnector="u"/>"#,
+                r#"<ssd:Connection startConnector="in" endElement="a" endConnector="y"/>"#,
             ),
-            "\"in\"",
-            "ssd:Connectors",
-            "connectors of the system itself",
+            "startConnector=\"in\"",
+            "ssd:Connection",
+            "the system's `in` to `a.y`: a system input feeds a component input",
         ),
         reject(
-            with("@system@", "<ssd:ParameterBindings/>"),
-            "<ssd:ParameterBindings/>",
+            with(
+                "@system@",
+                &binding(r#"<ssv:Parameter name="c.k"><ssv:Real value="1"/></ssv:Parameter>"#),
+            ),
+            "<ssd:ParameterBindings>",
             "ssd:ParameterBindings",
-            "parameter bindings of the system",
+            "system parameter `c.k` (line",
         ),
         reject(
             with("@system@", "<ssd:SignalDictionaries/>"),
@@ -1115,4 +1139,161 @@ fn ssp_archives_without_their_parts_are_rejected() {
     let error = load(&ssp).unwrap_err();
     assert_eq!(error.file, ssp.display().to_string());
     assert!(error.message.contains("no SystemStructure.ssd"), "{error}");
+}
+
+/// A system with its own input and output connectors (one connection
+/// written from end to start), and parameters in a `.ssv` file bound by the
+/// system, which win over the component's inline value.
+fn system_with_boundary(ssv: &str) -> String {
+    format!(
+        r#"{OPEN}
+  <ssd:System name="open">
+    <ssd:Connectors>
+      <ssd:Connector name="r" kind="input"><ssc:Real/></ssd:Connector>
+      <ssd:Connector name="y" kind="output"/>
+    </ssd:Connectors>
+    <ssd:ParameterBindings>
+      <ssd:ParameterBinding source="{ssv}"/>
+    </ssd:ParameterBindings>
+    <ssd:Elements>
+      <ssd:Component name="gen" source="gen.fmu">
+        <ssd:Connectors>
+          <ssd:Connector name="r" kind="input"/>
+          <ssd:Connector name="u" kind="output"/>
+        </ssd:Connectors>
+        <ssd:ParameterBindings>
+          <ssd:ParameterBinding>
+            <ssd:ParameterValues>
+              <ssv:ParameterSet version="1.0" name="own">
+                <ssv:Parameters>
+                  <ssv:Parameter name="Ts"><ssv:Real value="2"/></ssv:Parameter>
+                  <ssv:Parameter name="N"><ssv:Integer value="3"/></ssv:Parameter>
+                </ssv:Parameters>
+              </ssv:ParameterSet>
+            </ssd:ParameterValues>
+          </ssd:ParameterBinding>
+        </ssd:ParameterBindings>
+      </ssd:Component>
+      <ssd:Component name="gen.2" source="gen.fmu"/>
+    </ssd:Elements>
+    <ssd:Connections>
+      <ssd:Connection startConnector="r" endElement="gen" endConnector="r"/>
+      <ssd:Connection startConnector="y" endElement="gen" endConnector="u"/>
+    </ssd:Connections>
+  </ssd:System>
+{CLOSE}"#
+    )
+}
+
+const SYSTEM_PARAMETERS: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
+<ssv:ParameterSet xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues"
+    version="1.0" name="all">
+  <ssv:Parameters>
+    <ssv:Parameter name="gen.Ts"><ssv:Real value="0.5"/></ssv:Parameter>
+    <ssv:Parameter name="gen.2.Ts"><ssv:Real value="0.25"/></ssv:Parameter>
+  </ssv:Parameters>
+</ssv:ParameterSet>
+"#;
+
+#[test]
+fn system_connectors_and_parameter_files_are_read() {
+    use harness::ssp::{BoundaryConnection, parameter_file, write_with_parameter_file};
+    let folder = Folder::new(&["gen.fmu"]);
+    folder.write("resources/all.ssv", SYSTEM_PARAMETERS);
+    let text = system_with_boundary("resources/all.ssv");
+    let system = load(folder.write("open.ssd", &text)).unwrap();
+    let kinds: Vec<(&str, ConnectorKind)> = system
+        .connectors
+        .iter()
+        .map(|c| (c.name.as_str(), c.kind))
+        .collect();
+    assert_eq!(
+        kinds,
+        [("r", ConnectorKind::Input), ("y", ConnectorKind::Output)]
+    );
+    let boundary = |system_connector: &str, connector: &str, needle: &str| BoundaryConnection {
+        system_connector: system_connector.into(),
+        element: "gen".into(),
+        connector: connector.into(),
+        line: line_of(&text, needle),
+    };
+    assert_eq!(
+        system.boundary,
+        [
+            boundary("r", "r", "startConnector=\"r\""),
+            boundary("y", "u", "startConnector=\"y\"")
+        ]
+    );
+    assert!(system.connections.is_empty());
+    // The system's binding wins over the component's own; the longest
+    // component name that matches is the one meant.
+    let values = |i: usize| -> Vec<(String, Value)> {
+        system.components[i]
+            .parameters
+            .iter()
+            .map(|p| (p.name.clone(), p.value.clone()))
+            .collect()
+    };
+    assert_eq!(
+        values(0),
+        [
+            ("Ts".into(), Value::Real(0.5)),
+            ("N".into(), Value::Integer(3))
+        ]
+    );
+    assert_eq!(values(1), [("Ts".into(), Value::Real(0.25))]);
+
+    // Written with a parameter file, it reads back the same.
+    folder.write("resources/written.ssv", &parameter_file(&system));
+    let written = folder.write(
+        "written.ssd",
+        &write_with_parameter_file(&system, "resources/written.ssv"),
+    );
+    let reread = load(&written).unwrap();
+    let mut expected = without_lines(&system);
+    expected.source = written;
+    assert_eq!(without_lines(&reread), expected);
+}
+
+#[test]
+fn parameter_files_are_checked_and_named_in_errors() {
+    let folder = Folder::new(&["gen.fmu"]);
+    let text = system_with_boundary("resources/all.ssv");
+    let ssd = folder.write("open.ssd", &text);
+    let ssv = folder.write("resources/all.ssv", SYSTEM_PARAMETERS);
+    for (contents, line, message) in [
+        (
+            SYSTEM_PARAMETERS.replace("0.25", "fast"),
+            Some(6),
+            "value `fast` is not a number",
+        ),
+        (
+            SYSTEM_PARAMETERS.replace("ssv:ParameterSet", "ssv:Parameters"),
+            Some(2),
+            "the root element must be ParameterSet",
+        ),
+        (
+            SYSTEM_PARAMETERS.replace("gen.2.Ts", "plant.Ts"),
+            None,
+            "system parameter `plant.Ts` (line 6) names no component",
+        ),
+    ] {
+        fs::write(&ssv, &contents).unwrap();
+        let error = load(&ssd).unwrap_err();
+        match line {
+            Some(line) => {
+                assert_eq!(error.file, ssv.display().to_string(), "{error}");
+                assert_eq!(error.line, Some(line), "{error}");
+            }
+            None => assert_eq!(error.file, ssd.display().to_string(), "{error}"),
+        }
+        assert!(error.message.contains(message), "{error}");
+    }
+    // Too large a file is refused before it is parsed.
+    let big = fs::File::create(&ssv).unwrap();
+    big.set_len(harness::ssp::MAX_PARAMETER_FILE_BYTES + 1)
+        .unwrap();
+    let error = load(&ssd).unwrap_err();
+    assert!(error.message.contains("larger than"), "{error}");
+    assert_eq!(error.line, None);
 }

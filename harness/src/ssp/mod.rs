@@ -3,9 +3,10 @@
 //! it references — into a [`System`] of FMU components and plain scalar
 //! connections, and writes a system back as plain SSP 1.0 ([`write_plain`]).
 //!
-//! [`load`] reads a subset of SSP 1.0 (an `ssd:System` of FMU components
-//! with inline parameter values and connections between them) plus one
-//! shorthand: a connector name may carry one index range `[a..b]`. Anything
+//! [`load`] reads a subset of SSP 1.0 (an `ssd:System` of FMU components,
+//! its own input and output connectors, parameter values inline or in
+//! `.ssv` files, and connections) plus one shorthand: a connector name may
+//! carry one index range `[a..b]`. Anything
 //! outside the subset is an error naming the file, the line and the element.
 //! docs/ssp.md describes the subset, the shorthand and what is rejected.
 
@@ -21,7 +22,8 @@ pub const SSC: &str = "http://ssp-standard.org/SSP1/SystemStructureCommon";
 /// The namespace of SSP 1.0 parameter values (`ssv:`).
 pub const SSV: &str = "http://ssp-standard.org/SSP1/SystemStructureParameterValues";
 
-pub use write::write_plain;
+pub use read::MAX_PARAMETER_FILE_BYTES;
+pub use write::{parameter_file, write_plain, write_with_parameter_file};
 
 use crate::unpack::{self, Unpacked};
 use std::fmt;
@@ -44,9 +46,16 @@ pub struct System {
     pub source: PathBuf,
     /// The components, in document order.
     pub components: Vec<Component>,
-    /// The connections, expanded to one per scalar connector pair, in
-    /// document order (a range in increasing index order).
+    /// The connections between components, expanded to one per scalar
+    /// connector pair, in document order (a range in increasing index order).
     pub connections: Vec<Connection>,
+    /// The system's own connectors (`ssd:Connectors` of the `ssd:System`):
+    /// inputs, fed from outside the system, and outputs, fed by a component.
+    pub connectors: Vec<Connector>,
+    /// The connections between the system's connectors and its components'
+    /// (an `ssd:Connection` without `startElement` or `endElement`), one
+    /// per scalar, in document order.
+    pub boundary: Vec<BoundaryConnection>,
     /// `startTime` of the `ssd:DefaultExperiment`.
     pub start_time: Option<f64>,
     /// `stopTime` of the `ssd:DefaultExperiment`.
@@ -183,6 +192,20 @@ pub struct Connection {
     pub start_connector: String,
     pub end_element: String,
     pub end_connector: String,
+    /// The line of the `ssd:Connection` element it came from.
+    pub line: usize,
+}
+
+/// A connection across the system's boundary: from a system input to a
+/// component input, or from a component output to a system output, as the
+/// system connector's kind says.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BoundaryConnection {
+    /// The system connector's name.
+    pub system_connector: String,
+    /// The component and its connector at the other end.
+    pub element: String,
+    pub connector: String,
     /// The line of the `ssd:Connection` element it came from.
     pub line: usize,
 }

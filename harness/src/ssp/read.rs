@@ -6,13 +6,15 @@
 use super::lexical::{is_ssp1_version, parse_bool, parse_double, parse_int};
 use super::shorthand::{MAX_EXPANDED, count, expand, has_range};
 use super::{
-    Component, Connection, Connector, ConnectorKind, Parameter, ScalarType, SspError, System, Value,
+    BoundaryConnection, Component, Connection, Connector, ConnectorKind, Parameter, ScalarType,
+    SspError, System, Value,
 };
 use super::{SSC, SSD, SSV};
 use crate::text::excerpt;
 use crate::xml::{self, Element};
 use std::collections::HashMap;
 use std::collections::hash_map::Entry;
+use std::io::Read;
 use std::path::{Path, PathBuf};
 
 /// The only component type read: an FMU.
@@ -31,7 +33,12 @@ const TOP_LEVEL_METADATA: [&str; 6] = [
     "generationDateAndTime",
 ];
 
+/// The largest `.ssv` parameter file read: far beyond any parameter set
+/// (a million parameters take some 100 MB of XML).
+pub const MAX_PARAMETER_FILE_BYTES: u64 = 256 << 20;
+
 /// Where component sources are resolved.
+#[derive(Clone, Copy)]
 pub enum Base<'a> {
     /// The folder of a .ssd on disk; `..` may leave it.
     Folder(&'a Path),
@@ -218,13 +225,21 @@ impl Document<'_> {
             Some(e) => self.default_experiment(e)?,
             None => (None, None),
         };
-        let (name, components, connections) = self.system(system)?;
+        let SystemParts {
+            name,
+            components,
+            connections,
+            connectors,
+            boundary,
+        } = self.system(system)?;
         Ok(System {
             name,
             document_name,
             source: self.source.to_path_buf(),
             components,
             connections,
+            connectors,
+            boundary,
             start_time,
             stop_time,
             archive: None,
@@ -253,48 +268,119 @@ impl Document<'_> {
         Ok((start, stop))
     }
 
-    /// `ssd:System`: its name, components and connections.
-    fn system(&self, e: &Element) -> Result<(String, Vec<Component>, Vec<Connection>)> {
+    /// `ssd:System`: its name, connectors, components and connections.
+    /// Its parameter bindings name `component.variable` and are applied
+    /// after the components' own, so their values win.
+    fn system(&self, e: &Element) -> Result<SystemParts> {
         self.check(e, &["name"])?;
         let name = self.required(e, "name")?.to_owned();
-        let (mut elements, mut connections) = (None, None);
+        let (mut elements, mut connections, mut connectors, mut bindings) =
+            (None, None, None, None);
         for child in &e.children {
             match (child.ns.as_str(), child.local.as_str()) {
                 (SSD, "Elements") => self.once(&mut elements, child)?,
                 (SSD, "Connections") => self.once(&mut connections, child)?,
+                (SSD, "Connectors") => self.once(&mut connectors, child)?,
+                (SSD, "ParameterBindings") => self.once(&mut bindings, child)?,
                 (
                     SSD,
                     "Annotations" | "ElementGeometry" | "SystemGeometry" | "GraphicalElements",
                 ) => {}
-                (SSD, "Connectors") => {
-                    return Err(self.unsupported(
-                        child,
-                        "connectors of the system itself; connect the components' connectors \
-                         directly",
-                    ));
-                }
-                (SSD, "ParameterBindings") => {
-                    return Err(self.unsupported(
-                        child,
-                        "parameter bindings of the system; bind the parameters in each \
-                         ssd:Component",
-                    ));
-                }
                 (SSD, "SignalDictionaries") => {
                     return Err(self.unsupported(child, "signal dictionaries"));
                 }
                 _ => return Err(self.unexpected(child, e)),
             }
         }
-        let components = match elements {
+        let connectors = match connectors {
+            Some(c) => self.system_connectors(c)?,
+            None => Vec::new(),
+        };
+        let mut components = match elements {
             Some(elements) => self.elements(elements)?,
             None => Vec::new(),
         };
-        let connections = match connections {
-            Some(connections) => self.connections(connections, &components)?,
-            None => Vec::new(),
+        if let Some(bindings) = bindings {
+            self.bind_system_parameters(bindings, &mut components)?;
+        }
+        let (connections, boundary) = match connections {
+            Some(c) => self.connections(c, &components, &connectors)?,
+            None => (Vec::new(), Vec::new()),
         };
-        Ok((name, components, connections))
+        Ok(SystemParts {
+            name,
+            components,
+            connections,
+            connectors,
+            boundary,
+        })
+    }
+
+    /// `ssd:Connectors` of the system: inputs and outputs only.
+    fn system_connectors(&self, e: &Element) -> Result<Vec<Connector>> {
+        self.check_expansion(
+            e.children.iter().filter(|c| is(c, SSD, "Connector")),
+            "name",
+            "connectors",
+        )?;
+        let connectors = self.connectors(e)?;
+        if let Some(c) = connectors
+            .iter()
+            .find(|c| !matches!(c.kind, ConnectorKind::Input | ConnectorKind::Output))
+        {
+            let element = e.children.iter().find(|x| x.line == c.line).unwrap_or(e);
+            return Err(self.unsupported(
+                element,
+                &format!(
+                    "system connector `{}` of kind {}; a system's own connectors are inputs \
+                     and outputs",
+                    excerpt(&c.name),
+                    c.kind.as_str()
+                ),
+            ));
+        }
+        Ok(connectors)
+    }
+
+    /// The system's `ssd:ParameterBindings`: each parameter is named
+    /// `component.variable` (the longest component name that matches wins)
+    /// and replaces the component's own value of that variable.
+    fn bind_system_parameters(&self, e: &Element, components: &mut [Component]) -> Result<()> {
+        let mut names: Vec<(usize, usize)> = components
+            .iter()
+            .enumerate()
+            .map(|(i, c)| (c.name.len(), i))
+            .collect();
+        names.sort_unstable_by(|a, b| b.cmp(a));
+        for parameter in self.parameter_bindings(e)? {
+            let found = names.iter().find_map(|&(n, i)| {
+                let rest = parameter.name.strip_prefix(components[i].name.as_str())?;
+                let variable = rest.strip_prefix('.').filter(|v| !v.is_empty())?;
+                debug_assert_eq!(components[i].name.len(), n);
+                Some((i, variable.to_owned()))
+            });
+            let Some((i, variable)) = found else {
+                return Err(self.error(
+                    e,
+                    format!(
+                        "system parameter `{}` (line {}) names no component: the parameters of \
+                         a system are named component.variable",
+                        excerpt(&parameter.name),
+                        parameter.line
+                    ),
+                ));
+            };
+            let own = &mut components[i].parameters;
+            let parameter = Parameter {
+                name: variable,
+                ..parameter
+            };
+            match own.iter_mut().find(|p| p.name == parameter.name) {
+                Some(slot) => *slot = parameter,
+                None => own.push(parameter),
+            }
+        }
+        Ok(())
     }
 
     /// `ssd:Elements`: the components, with unique names.
@@ -558,15 +644,9 @@ impl Document<'_> {
         Ok(parameters)
     }
 
-    /// One `ssd:ParameterBinding` with inline values.
+    /// One `ssd:ParameterBinding`, with inline values or an `.ssv` file.
     fn parameter_binding(&self, e: &Element) -> Result<Vec<Parameter>> {
         self.check(e, &["type", "source", "sourceBase", "prefix"])?;
-        if e.attribute("source").is_some() {
-            return Err(self.unsupported(
-                e,
-                "parameter files (`source`); give the values inline in ssd:ParameterValues",
-            ));
-        }
         if let Some(kind) = e.attribute("type")
             && kind != PARAMETER_SET_TYPE
         {
@@ -587,6 +667,13 @@ impl Document<'_> {
                 format!("`sourceBase` is `{}`, not SSD or component", excerpt(base)),
             ));
         }
+        if e.attribute("sourceBase") == Some("component") && e.attribute("source").is_some() {
+            return Err(self.unsupported(
+                e,
+                "sourceBase=\"component\" (a parameter file inside the FMU); give the file's \
+                 path relative to the SSD",
+            ));
+        }
         let prefix = e.attribute("prefix").unwrap_or("");
         let mut values = None;
         for child in &e.children {
@@ -602,12 +689,20 @@ impl Document<'_> {
                 _ => return Err(self.unexpected(child, e)),
             }
         }
-        let values = values.ok_or_else(|| {
-            self.error(
-                e,
-                "has no ssd:ParameterValues (and parameter files are not supported)",
-            )
-        })?;
+        let values = match (e.attribute("source"), values) {
+            (Some(source), None) => return self.parameter_file(e, source, prefix),
+            (Some(_), Some(values)) => {
+                return Err(self.error(
+                    values,
+                    "a binding takes its values from `source` or from ssd:ParameterValues, not \
+                     both",
+                ));
+            }
+            (None, Some(values)) => values,
+            (None, None) => {
+                return Err(self.error(e, "has no ssd:ParameterValues and no `source`"));
+            }
+        };
         self.check(values, &[])?;
         let [set] = &values.children[..] else {
             return Err(self.error(values, "must hold exactly one ssv:ParameterSet"));
@@ -616,6 +711,58 @@ impl Document<'_> {
             return Err(self.unexpected(set, values));
         }
         self.parameter_set(set, prefix)
+    }
+
+    /// The parameter set of the `.ssv` file `uri` (resolved as component
+    /// sources are; at most [`MAX_PARAMETER_FILE_BYTES`]), its names
+    /// prefixed with `prefix`. Its errors name the file and its lines.
+    fn parameter_file(&self, e: &Element, uri: &str, prefix: &str) -> Result<Vec<Parameter>> {
+        let path = resolve_source(&self.base, uri).map_err(|message| {
+            self.error(e, format!("parameter file `{}` {message}", excerpt(uri)))
+        })?;
+        let file = match (self.base, self.file.split_once("!/")) {
+            (Base::Archive(root), Some((archive, _))) => {
+                let inside = path.strip_prefix(root).unwrap_or(&path);
+                format!("{archive}!/{}", inside.display())
+            }
+            _ => path.display().to_string(),
+        };
+        let whole = |message: String| SspError {
+            file: file.clone(),
+            line: None,
+            element: None,
+            message,
+        };
+        let mut bytes = Vec::new();
+        std::fs::File::open(&path)
+            .and_then(|f| f.take(MAX_PARAMETER_FILE_BYTES + 1).read_to_end(&mut bytes))
+            .map_err(|err| whole(format!("cannot read: {err}")))?;
+        if bytes.len() as u64 > MAX_PARAMETER_FILE_BYTES {
+            return Err(whole(format!(
+                "is larger than {MAX_PARAMETER_FILE_BYTES} bytes, more than a parameter file \
+                 may have"
+            )));
+        }
+        let text =
+            String::from_utf8(bytes).map_err(|err| whole(format!("not UTF-8 text: {err}")))?;
+        let root = xml::parse(&text).map_err(|err| SspError {
+            file: file.clone(),
+            line: Some(err.line),
+            element: err.element,
+            message: err.message,
+        })?;
+        let document = Document {
+            file: &file,
+            base: self.base,
+            source: self.source,
+        };
+        if !is(&root, SSV, "ParameterSet") {
+            return Err(document.error(
+                &root,
+                format!("the root element must be ParameterSet in namespace {SSV}"),
+            ));
+        }
+        document.parameter_set(&root, prefix)
     }
 
     /// `ssv:ParameterSet`, its names prefixed with `prefix`.
@@ -741,56 +888,92 @@ impl Document<'_> {
         })
     }
 
-    /// `ssd:Connections`, expanded and oriented, each input fed once.
-    fn connections(&self, e: &Element, components: &[Component]) -> Result<Vec<Connection>> {
+    /// `ssd:Connections`, expanded and oriented, each input (of a component
+    /// or a system output) fed once: the connections between components,
+    /// and those across the system's boundary.
+    fn connections(
+        &self,
+        e: &Element,
+        components: &[Component],
+        system_connectors: &[Connector],
+    ) -> Result<(Vec<Connection>, Vec<BoundaryConnection>)> {
         self.check(e, &[])?;
-        let by_name: HashMap<&str, &Component> =
-            components.iter().map(|c| (c.name.as_str(), c)).collect();
-        let kinds: HashMap<(&str, &str), ConnectorKind> = components
-            .iter()
-            .flat_map(|c| {
-                c.connectors
-                    .iter()
-                    .map(move |k| ((c.name.as_str(), k.name.as_str()), k.kind))
-            })
-            .collect();
+        let ends = Ends {
+            components: components.iter().map(|c| (c.name.as_str(), c)).collect(),
+            kinds: components
+                .iter()
+                .flat_map(|c| {
+                    c.connectors
+                        .iter()
+                        .map(move |k| ((c.name.as_str(), k.name.as_str()), k.kind))
+                })
+                .chain(
+                    system_connectors
+                        .iter()
+                        .map(|k| ((SYSTEM, k.name.as_str()), k.kind)),
+                )
+                .collect(),
+        };
         let mut fed: HashMap<(String, String), usize> = HashMap::new();
-        let mut connections = Vec::new();
+        let (mut connections, mut boundary) = (Vec::new(), Vec::new());
         let connections_elements = e.children.iter().filter(|c| is(c, SSD, "Connection"));
         self.check_expansion(connections_elements, "startConnector", "connections")?;
         for child in &e.children {
             if (child.ns.as_str(), child.local.as_str()) != (SSD, "Connection") {
                 return Err(self.unexpected(child, e));
             }
-            for connection in self.connection(child, &by_name, &kinds)? {
+            for connection in self.connection(child, &ends)? {
                 let input = (
                     connection.end_element.clone(),
                     connection.end_connector.clone(),
                 );
                 if let Some(first) = fed.insert(input, connection.line) {
+                    let input = if connection.end_element == SYSTEM {
+                        format!(
+                            "the system's output `{}`",
+                            excerpt(&connection.end_connector)
+                        )
+                    } else {
+                        format!(
+                            "`{}.{}`",
+                            excerpt(&connection.end_element),
+                            excerpt(&connection.end_connector)
+                        )
+                    };
                     return Err(self.error(
                         child,
                         format!(
-                            "`{}.{}` is already connected at line {first}; an input takes one \
-                             connection",
-                            excerpt(&connection.end_element),
-                            excerpt(&connection.end_connector)
+                            "{input} is already connected at line {first}; an input takes one \
+                             connection"
                         ),
                     ));
                 }
-                connections.push(connection);
+                if connection.start_element == SYSTEM {
+                    boundary.push(BoundaryConnection {
+                        system_connector: connection.start_connector,
+                        element: connection.end_element,
+                        connector: connection.end_connector,
+                        line: connection.line,
+                    });
+                } else if connection.end_element == SYSTEM {
+                    boundary.push(BoundaryConnection {
+                        system_connector: connection.end_connector,
+                        element: connection.start_element,
+                        connector: connection.start_connector,
+                        line: connection.line,
+                    });
+                } else {
+                    connections.push(connection);
+                }
             }
         }
-        Ok(connections)
+        Ok((connections, boundary))
     }
 
-    /// One `ssd:Connection`: one connection per index of its range.
-    fn connection(
-        &self,
-        e: &Element,
-        components: &HashMap<&str, &Component>,
-        kinds: &HashMap<(&str, &str), ConnectorKind>,
-    ) -> Result<Vec<Connection>> {
+    /// One `ssd:Connection`: one connection per index of its range. An end
+    /// without its element attribute is a connector of the system itself,
+    /// named [`SYSTEM`] here.
+    fn connection(&self, e: &Element, ends: &Ends) -> Result<Vec<Connection>> {
         self.check(
             e,
             &[
@@ -835,27 +1018,24 @@ impl Document<'_> {
             ("startElement", "startConnector"),
             ("endElement", "endConnector"),
         ] {
-            let Some(element) = e.attribute(element_attribute) else {
-                return Err(self.unsupported(
-                    e,
-                    &format!(
-                        "connections to the system's own connectors (`{element_attribute}` is \
-                         missing); connect two components"
-                    ),
-                ));
-            };
             let connector = self.required(e, connector_attribute)?;
-            let Some(component) = components.get(element) else {
-                return Err(self.error(
-                    e,
-                    format!(
-                        "`{element_attribute}`: no component is named `{}`",
-                        excerpt(element)
-                    ),
-                ));
+            let end = match e.attribute(element_attribute) {
+                None => End::System,
+                Some(element) => match ends.components.get(element) {
+                    Some(component) => End::Component(component),
+                    None => {
+                        return Err(self.error(
+                            e,
+                            format!(
+                                "`{element_attribute}`: no component is named `{}`",
+                                excerpt(element)
+                            ),
+                        ));
+                    }
+                },
             };
             let names = count(connector).map_err(|r| self.error(e, r.to_string()))?;
-            endpoints.push((component, connector_attribute, connector, names));
+            endpoints.push((end, connector_attribute, connector, names));
         }
         let [
             (start, start_attribute, start_text, start_count),
@@ -864,6 +1044,13 @@ impl Document<'_> {
         else {
             unreachable!("a connection has a start and an end");
         };
+        if matches!((start, end), (End::System, End::System)) {
+            return Err(self.unsupported(
+                e,
+                "a connection from the system's connector to another of its own (both \
+                 `startElement` and `endElement` are missing); connect a component",
+            ));
+        }
         if start_count != end_count {
             return Err(self.error(
                 e,
@@ -876,34 +1063,64 @@ impl Document<'_> {
             ));
         }
         let expanded = |text: &str| expand(text).map_err(|r| self.error(e, r.to_string()));
-        let (starts, ends) = (expanded(start_text)?, expanded(end_text)?);
-        let kind_of = |component: &Component, connector: &str| -> Result<Option<ConnectorKind>> {
-            if component.connectors.is_empty() {
-                return Ok(None);
-            }
-            match kinds.get(&(component.name.as_str(), connector)) {
-                Some(kind) => Ok(Some(*kind)),
-                None => Err(self.error(
-                    e,
-                    format!(
-                        "component `{}` declares no connector `{}` (a component that \
-                         declares connectors must declare every connected one)",
-                        excerpt(&component.name),
-                        excerpt(connector)
-                    ),
-                )),
+        let (starts, ends_names) = (expanded(start_text)?, expanded(end_text)?);
+        // The kind that sets the direction: a system input is a source
+        // inside the system, as an output of a component is; a system
+        // output is a destination.
+        let kind_of = |end: End, connector: &str| -> Result<Option<ConnectorKind>> {
+            match end {
+                End::System => match ends.kinds.get(&(SYSTEM, connector)) {
+                    Some(ConnectorKind::Input) => Ok(Some(ConnectorKind::Output)),
+                    Some(_) => Ok(Some(ConnectorKind::Input)),
+                    None => Err(self.error(
+                        e,
+                        format!(
+                            "the system declares no connector `{}` (a connection without an \
+                             element attribute names a connector of the system)",
+                            excerpt(connector)
+                        ),
+                    )),
+                },
+                End::Component(component) if component.connectors.is_empty() => Ok(None),
+                End::Component(component) => {
+                    match ends.kinds.get(&(component.name.as_str(), connector)) {
+                        Some(kind) => Ok(Some(*kind)),
+                        None => Err(self.error(
+                            e,
+                            format!(
+                                "component `{}` declares no connector `{}` (a component that \
+                                 declares connectors must declare every connected one)",
+                                excerpt(&component.name),
+                                excerpt(connector)
+                            ),
+                        )),
+                    }
+                }
             }
         };
         starts
             .iter()
-            .zip(&ends)
+            .zip(&ends_names)
             .map(|(s, t)| {
                 let (start_kind, end_kind) = (kind_of(start, s)?, kind_of(end, t)?);
-                let a = (start.name.as_str(), s.as_str());
-                let b = (end.name.as_str(), t.as_str());
+                let a = (start.name(), s.as_str());
+                let b = (end.name(), t.as_str());
                 let reversed = reversed(start_kind, end_kind).map_err(|why| {
-                    let [a0, a1, b0, b1] = [a.0, a.1, b.0, b.1].map(excerpt);
-                    self.error(e, format!("`{a0}.{a1}` to `{b0}.{b1}`: {why}"))
+                    let shown = |(element, connector): (&str, &str)| {
+                        if element == SYSTEM {
+                            format!("the system's `{}`", excerpt(connector))
+                        } else {
+                            format!("`{}.{}`", excerpt(element), excerpt(connector))
+                        }
+                    };
+                    let why = if start == End::System || end == End::System {
+                        "a system input feeds a component input, and a component output feeds \
+                         a system output"
+                            .to_owned()
+                    } else {
+                        why
+                    };
+                    self.error(e, format!("{} to {}: {why}", shown(a), shown(b)))
                 })?;
                 let ((start_element, start_connector), (end_element, end_connector)) =
                     if reversed { (b, a) } else { (a, b) };
@@ -917,6 +1134,54 @@ impl Document<'_> {
             })
             .collect()
     }
+}
+
+/// What [`Document::system`] reads.
+struct SystemParts {
+    name: String,
+    components: Vec<Component>,
+    connections: Vec<Connection>,
+    connectors: Vec<Connector>,
+    boundary: Vec<BoundaryConnection>,
+}
+
+/// The element name that stands for the system itself while connections
+/// are read: no component has it, as component names are not empty.
+const SYSTEM: &str = "";
+
+/// One end of a connection.
+#[derive(Clone, Copy)]
+enum End<'c> {
+    System,
+    Component(&'c Component),
+}
+
+impl<'c> End<'c> {
+    /// The element name: the component's, or [`SYSTEM`].
+    fn name(self) -> &'c str {
+        match self {
+            End::System => SYSTEM,
+            End::Component(c) => c.name.as_str(),
+        }
+    }
+}
+
+impl PartialEq for End<'_> {
+    fn eq(&self, other: &Self) -> bool {
+        match (self, other) {
+            (End::System, End::System) => true,
+            (End::Component(a), End::Component(b)) => std::ptr::eq(*a, *b),
+            _ => false,
+        }
+    }
+}
+
+/// What the ends of connections may name: the components by name, and
+/// the declared kind of each (element, connector), [`SYSTEM`] for the
+/// system's own.
+struct Ends<'c> {
+    components: HashMap<&'c str, &'c Component>,
+    kinds: HashMap<(&'c str, &'c str), ConnectorKind>,
 }
 
 /// Whether `e` is the element `local` of namespace `ns`.

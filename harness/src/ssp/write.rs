@@ -3,8 +3,8 @@
 
 use super::lexical::format_double;
 use super::read::FMU_TYPE;
+use super::{Connector, ConnectorKind, System, Value};
 use super::{SSC, SSD, SSV};
-use super::{System, Value};
 
 /// Indented XML text, escaped for attribute values.
 struct Xml {
@@ -60,6 +60,16 @@ fn escape(value: &str) -> String {
     escaped
 }
 
+/// Where [`write`] puts the parameter values.
+#[derive(Clone, Copy)]
+enum Parameters<'a> {
+    /// One inline binding per component.
+    Inline,
+    /// One binding of the system to the `.ssv` file at this URI, which
+    /// [`parameter_file`] writes.
+    File(&'a str),
+}
+
 /// The system as a plain SSP 1.0 `SystemStructure.ssd`: every connector
 /// and connection scalar, one parameter binding per component holding its
 /// parameters with their final values. Component sources are written as
@@ -67,6 +77,88 @@ fn escape(value: &str) -> String {
 /// the .ssp's root, so the text belongs there. Reading it back with
 /// [`load`](super::load) gives the same system, except for the lines.
 pub fn write_plain(system: &System) -> String {
+    write(system, Parameters::Inline)
+}
+
+/// [`write_plain`], but with every parameter value in the `.ssv` file at
+/// `uri` (relative to the SSD), bound by the system: the file is
+/// [`parameter_file`]`(system)`.
+pub fn write_with_parameter_file(system: &System, uri: &str) -> String {
+    write(system, Parameters::File(uri))
+}
+
+/// The SSP 1.0 parameter file (`.ssv`) of every component's parameter
+/// values, each named `component.variable`, as a binding of the system
+/// names them.
+pub fn parameter_file(system: &System) -> String {
+    let mut x = Xml {
+        text: String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"),
+        depth: 0,
+    };
+    let parameters = system.components.iter().flat_map(|c| {
+        c.parameters
+            .iter()
+            .map(move |p| (format!("{}.{}", c.name, p.name), &p.value))
+    });
+    parameter_set(
+        &mut x,
+        &[
+            ("xmlns:ssv", SSV),
+            ("version", "1.0"),
+            ("name", &system.name),
+        ],
+        parameters,
+    );
+    x.text
+}
+
+/// An `ssv:ParameterSet` with `attributes` and the named values.
+fn parameter_set<'v>(
+    x: &mut Xml,
+    attributes: &[(&str, &str)],
+    parameters: impl Iterator<Item = (String, &'v Value)>,
+) {
+    x.open("ssv:ParameterSet", attributes);
+    x.open("ssv:Parameters", &[]);
+    for (name, value) in parameters {
+        let (element, text) = match value {
+            Value::Real(v) => ("ssv:Real", format_double(*v)),
+            Value::Integer(v) => ("ssv:Integer", v.to_string()),
+            Value::Boolean(v) => ("ssv:Boolean", v.to_string()),
+            Value::String(v) => ("ssv:String", v.clone()),
+        };
+        x.open("ssv:Parameter", &[("name", &name)]);
+        x.empty(element, &[("value", &text)]);
+        x.close("ssv:Parameter");
+    }
+    x.close("ssv:Parameters");
+    x.close("ssv:ParameterSet");
+}
+
+/// `ssd:Connectors` holding `connectors`, if there are any.
+fn connectors(x: &mut Xml, connectors: &[Connector]) {
+    if connectors.is_empty() {
+        return;
+    }
+    x.open("ssd:Connectors", &[]);
+    for connector in connectors {
+        let attributes = [
+            ("name", connector.name.as_str()),
+            ("kind", connector.kind.as_str()),
+        ];
+        match connector.data_type {
+            Some(t) => {
+                x.open("ssd:Connector", &attributes);
+                x.empty(&format!("ssc:{}", t.as_str()), &[]);
+                x.close("ssd:Connector");
+            }
+            None => x.empty("ssd:Connector", &attributes),
+        }
+    }
+    x.close("ssd:Connectors");
+}
+
+fn write(system: &System, parameters: Parameters) -> String {
     let mut x = Xml {
         text: String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"),
         depth: 0,
@@ -82,6 +174,15 @@ pub fn write_plain(system: &System) -> String {
         ],
     );
     x.open("ssd:System", &[("name", &system.name)]);
+    // The order of SSP 1.0's schema: Connectors, ParameterBindings,
+    // Elements, Connections.
+    connectors(&mut x, &system.connectors);
+    let has_parameters = system.components.iter().any(|c| !c.parameters.is_empty());
+    if let (Parameters::File(uri), true) = (parameters, has_parameters) {
+        x.open("ssd:ParameterBindings", &[]);
+        x.empty("ssd:ParameterBinding", &[("source", uri)]);
+        x.close("ssd:ParameterBindings");
+    }
     if !system.components.is_empty() {
         x.open("ssd:Elements", &[]);
         for component in &system.components {
@@ -90,51 +191,26 @@ pub fn write_plain(system: &System) -> String {
                 ("type", FMU_TYPE),
                 ("source", &component.source_uri),
             ];
-            if component.connectors.is_empty() && component.parameters.is_empty() {
+            let inline =
+                matches!(parameters, Parameters::Inline) && !component.parameters.is_empty();
+            if component.connectors.is_empty() && !inline {
                 x.empty("ssd:Component", &attributes);
                 continue;
             }
             x.open("ssd:Component", &attributes);
-            if !component.connectors.is_empty() {
-                x.open("ssd:Connectors", &[]);
-                for connector in &component.connectors {
-                    let attributes = [
-                        ("name", connector.name.as_str()),
-                        ("kind", connector.kind.as_str()),
-                    ];
-                    match connector.data_type {
-                        Some(t) => {
-                            x.open("ssd:Connector", &attributes);
-                            x.empty(&format!("ssc:{}", t.as_str()), &[]);
-                            x.close("ssd:Connector");
-                        }
-                        None => x.empty("ssd:Connector", &attributes),
-                    }
-                }
-                x.close("ssd:Connectors");
-            }
-            if !component.parameters.is_empty() {
+            connectors(&mut x, &component.connectors);
+            if inline {
                 x.open("ssd:ParameterBindings", &[]);
                 x.open("ssd:ParameterBinding", &[]);
                 x.open("ssd:ParameterValues", &[]);
-                x.open(
-                    "ssv:ParameterSet",
+                parameter_set(
+                    &mut x,
                     &[("version", "1.0"), ("name", &component.name)],
+                    component
+                        .parameters
+                        .iter()
+                        .map(|p| (p.name.clone(), &p.value)),
                 );
-                x.open("ssv:Parameters", &[]);
-                for parameter in &component.parameters {
-                    let (element, text) = match &parameter.value {
-                        Value::Real(v) => ("ssv:Real", format_double(*v)),
-                        Value::Integer(v) => ("ssv:Integer", v.to_string()),
-                        Value::Boolean(v) => ("ssv:Boolean", v.to_string()),
-                        Value::String(v) => ("ssv:String", v.clone()),
-                    };
-                    x.open("ssv:Parameter", &[("name", &parameter.name)]);
-                    x.empty(element, &[("value", &text)]);
-                    x.close("ssv:Parameter");
-                }
-                x.close("ssv:Parameters");
-                x.close("ssv:ParameterSet");
                 x.close("ssd:ParameterValues");
                 x.close("ssd:ParameterBinding");
                 x.close("ssd:ParameterBindings");
@@ -143,7 +219,7 @@ pub fn write_plain(system: &System) -> String {
         }
         x.close("ssd:Elements");
     }
-    if !system.connections.is_empty() {
+    if !system.connections.is_empty() || !system.boundary.is_empty() {
         x.open("ssd:Connections", &[]);
         for c in &system.connections {
             x.empty(
@@ -155,6 +231,27 @@ pub fn write_plain(system: &System) -> String {
                     ("endConnector", &c.end_connector),
                 ],
             );
+        }
+        // The system's side names no element; data flows from start to end.
+        for b in &system.boundary {
+            let is_input = system
+                .connectors
+                .iter()
+                .any(|c| c.name == b.system_connector && c.kind == ConnectorKind::Input);
+            let attributes: [(&str, &str); 3] = if is_input {
+                [
+                    ("startConnector", &b.system_connector),
+                    ("endElement", &b.element),
+                    ("endConnector", &b.connector),
+                ]
+            } else {
+                [
+                    ("startElement", &b.element),
+                    ("startConnector", &b.connector),
+                    ("endConnector", &b.system_connector),
+                ]
+            };
+            x.empty("ssd:Connection", &attributes);
         }
         x.close("ssd:Connections");
     }
