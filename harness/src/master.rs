@@ -12,7 +12,7 @@ use crate::fmu::{
     CallError, Causality, Dependencies, Fmi2Error, Fmu, Instance, ModelDescription, VariableType,
 };
 use crate::schedule::{self, ComponentPorts, Direction, Kind, Mode, Port, PortRef, Role, Source};
-use crate::ssp::{System, Value};
+use crate::ssp::{ConnectorKind, System, Value};
 use crate::table::{Signals, Table};
 use crate::text::excerpt;
 use std::collections::{HashMap, HashSet};
@@ -26,11 +26,13 @@ pub struct RunOptions {
     pub stop_time: Option<f64>,
     /// Overrides the step size.
     pub step: Option<f64>,
-    /// A CSV file of values for inputs no connection feeds, by column
+    /// A CSV file of values for the system's input connectors, by their
+    /// names, and for component inputs no connection feeds, by column
     /// `component.variable` (read as the run reaches its rows: [`Signals`]).
     pub input: Option<PathBuf>,
-    /// Variables to record as `component.variable`; `None`: every output of
-    /// every component and every input fed from `input`.
+    /// Variables to record as `component.variable` or as the name of a
+    /// system connector; `None`: every output of every component, every
+    /// input fed from `input` and every output connector of the system.
     pub record: Option<Vec<String>>,
     pub mode: Mode,
     /// Lets the FMUs send their debug categories to the log.
@@ -292,6 +294,88 @@ impl<'s> Resolved<'s> {
             "{}.{}",
             self.components[c].name, self.components[c].ports[p].name
         )
+    }
+}
+
+/// The system's own connectors, resolved: each input with the component
+/// inputs it feeds, each output with the component output that feeds it.
+struct Boundary<'s> {
+    inputs: Vec<(&'s str, Vec<PortRef>)>,
+    outputs: Vec<(&'s str, PortRef)>,
+}
+
+impl<'s> Boundary<'s> {
+    fn resolve(r: &Resolved<'s>) -> Result<Boundary<'s>, RunError> {
+        let system = r.system;
+        let mut boundary = Boundary {
+            inputs: Vec::new(),
+            outputs: Vec::new(),
+        };
+        for connector in &system.connectors {
+            let name = connector.name.as_str();
+            let mut ports = Vec::new();
+            for b in system
+                .boundary
+                .iter()
+                .filter(|b| b.system_connector == name)
+            {
+                let Some(c) = r.component(&b.element) else {
+                    return fail(format!(
+                        "{}:{}: connection names an unknown component",
+                        system.source.display(),
+                        b.line
+                    ));
+                };
+                let port = r.port(c, &b.connector, b.line)?;
+                let role = &r.components[port.0].ports[port.1].role;
+                let (wanted, fits) = match connector.kind {
+                    ConnectorKind::Input => ("an input", *role == Role::Input),
+                    _ => ("an output", matches!(role, Role::Output { .. })),
+                };
+                if !fits {
+                    return fail(format!(
+                        "{}:{}: the system's {} '{}' is connected to {}, which is not {wanted} \
+                         of its component",
+                        system.source.display(),
+                        b.line,
+                        connector.kind.as_str(),
+                        excerpt(name),
+                        r.full_name(port)
+                    ));
+                }
+                ports.push(port);
+            }
+            match (connector.kind, &ports[..]) {
+                (ConnectorKind::Input, _) => boundary.inputs.push((name, ports)),
+                (_, [port]) => boundary.outputs.push((name, *port)),
+                _ => {
+                    return fail(format!(
+                        "{}:{}: the system's output '{}' is fed by no connection, so it has no \
+                         value to record",
+                        system.source.display(),
+                        connector.line,
+                        excerpt(name)
+                    ));
+                }
+            }
+        }
+        Ok(boundary)
+    }
+
+    /// The port whose value a system connector carries: an output's
+    /// source, or the first component input an input feeds.
+    fn port(&self, name: &str) -> Option<PortRef> {
+        let output = self
+            .outputs
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|(_, p)| *p);
+        output.or_else(|| {
+            self.inputs
+                .iter()
+                .find(|(n, _)| *n == name)
+                .and_then(|(_, targets)| targets.first().copied())
+        })
     }
 }
 
@@ -608,12 +692,27 @@ pub fn run(system: &System, options: &RunOptions) -> Result<RunReport, RunError>
         let to = r.port(to_c, &c.end_connector, c.line)?;
         inputs.push((to, Source::Port(from)));
     }
+    let boundary = Boundary::resolve(&r)?;
     let mut external_columns: Vec<(usize, PortRef)> = Vec::new();
     if let Some(signals) = &signals {
-        let connected: HashSet<PortRef> = inputs.iter().map(|(t, _)| *t).collect();
+        let mut connected: HashSet<PortRef> = inputs.iter().map(|(t, _)| *t).collect();
+        connected.extend(boundary.inputs.iter().flat_map(|(_, targets)| targets));
         let path = signals.file();
         for (column, name) in signals.columns().iter().enumerate() {
             let name = excerpt(name);
+            if let Some((_, targets)) = boundary.inputs.iter().find(|(n, _)| *n == name) {
+                for &port in targets {
+                    inputs.push((port, Source::External(external_columns.len())));
+                    external_columns.push((column, port));
+                }
+                continue;
+            }
+            if boundary.outputs.iter().any(|(n, _)| *n == name) {
+                return fail(format!(
+                    "{}: column '{name}' is an output connector of the system, not an input",
+                    path.display()
+                ));
+            }
             let Some(port) = r.port_by_full_name(&name) else {
                 return fail(format!(
                     "{}: column '{name}' names no variable of the system",
@@ -637,13 +736,13 @@ pub fn run(system: &System, options: &RunOptions) -> Result<RunReport, RunError>
         }
     }
 
-    // What to record.
-    let recorded: Vec<PortRef> = match &options.record {
+    // What to record, and the column names.
+    let (recorded, columns): (Vec<PortRef>, Vec<String>) = match &options.record {
         Some(names) => {
             let mut refs = Vec::new();
             for name in names {
-                match r.port_by_full_name(name) {
-                    Some(p) => refs.push(p),
+                match boundary.port(name).or_else(|| r.port_by_full_name(name)) {
+                    Some(p) => refs.push((p, name.clone())),
                     None => {
                         return fail(format!(
                             "--record: '{name}' names no Real, Integer or Boolean variable of the system"
@@ -651,7 +750,7 @@ pub fn run(system: &System, options: &RunOptions) -> Result<RunReport, RunError>
                     }
                 }
             }
-            refs
+            refs.into_iter().unzip()
         }
         None => {
             let mut refs: Vec<PortRef> = Vec::new();
@@ -663,9 +762,20 @@ pub fn run(system: &System, options: &RunOptions) -> Result<RunReport, RunError>
                 }
             }
             refs.extend(external_columns.iter().map(|(_, p)| *p));
-            refs
+            let named = refs.iter().map(|p| (*p, r.full_name(*p)));
+            let outputs = boundary.outputs.iter().map(|(n, p)| (*p, n.to_string()));
+            named.chain(outputs).unzip()
         }
     };
+    let mut seen = HashSet::new();
+    if let Some(twice) = columns.iter().find(|c| !seen.insert(c.as_str())) {
+        return fail(format!(
+            "{}: '{}' would be recorded twice: a system connector has the name of a \
+             component's variable, or --record names it twice",
+            system.source.display(),
+            excerpt(twice)
+        ));
+    }
 
     let schedule =
         schedule::build(&r.components, &inputs, &recorded, options.mode).map_err(|e| RunError {
@@ -759,7 +869,6 @@ pub fn run(system: &System, options: &RunOptions) -> Result<RunReport, RunError>
         }
     }
 
-    let columns: Vec<String> = recorded.iter().map(|p| r.full_name(*p)).collect();
     let record_slots: Vec<usize> = recorded.iter().map(|p| schedule.slot_of_port[p]).collect();
     let mut table = Table::new(columns);
     table.reserve(last + 1);
