@@ -8,6 +8,7 @@
 //! [`text`]) knows no model: what is NPC-specific sits in [`npc`],
 //! [`pack`] and [`stability`], behind the feature.
 
+pub mod bundle;
 pub mod cleanup;
 pub mod fmu;
 pub mod master;

@@ -9,7 +9,7 @@ use harness::plot::{Curve, PlotError, plot_curves};
 use harness::schedule::Mode;
 use harness::ssp;
 use harness::table::{Mismatch, Table, TableError};
-use harness::{cleanup, text, unpack};
+use harness::{bundle, cleanup, text, unpack};
 #[cfg(feature = "npc")]
 use harness::{npc, pack, stability};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -93,6 +93,20 @@ enum Command {
         system: PathBuf,
         #[arg(long)]
         out: PathBuf,
+    },
+    /// Write an SSP system as a self-contained SSP 1.0 archive: its FMUs in
+    /// resources/, its parameters in resources/parameters.ssv, plain
+    /// connections, its open inputs as input connectors of the system.
+    Bundle {
+        system: PathBuf,
+        /// The archive to write (NAME.ssp).
+        #[arg(long)]
+        out: PathBuf,
+        /// A component output to expose as an output connector of the
+        /// system, `[NAME=]component.variable` (repeatable; default: the
+        /// Real outputs that depend on no input, such as a plant's).
+        #[arg(long = "output", value_name = "[NAME=]COMPONENT.VARIABLE")]
+        outputs: Vec<String>,
     },
     /// Closed-loop stability criteria of Section 3 for a generator design:
     /// the parameter bindings of a generator component of SYSTEM, or the
@@ -235,6 +249,7 @@ enum CliError {
         path: PathBuf,
         source: std::io::Error,
     },
+    Bundle(bundle::BundleError),
     #[cfg(feature = "npc")]
     Pack(pack::PackError),
     #[cfg(feature = "npc")]
@@ -261,6 +276,7 @@ impl fmt::Display for CliError {
                 expected.display()
             ),
             CliError::Write { path, source } => write!(f, "writing {}: {source}", path.display()),
+            CliError::Bundle(e) => write!(f, "{e}"),
             #[cfg(feature = "npc")]
             CliError::Pack(e) => write!(f, "{e}"),
             #[cfg(feature = "npc")]
@@ -285,7 +301,17 @@ cli_error_from!(
     Import(ImportError),
     Table(TableError),
     Plot(PlotError),
+    Bundle(bundle::BundleError),
 );
+
+/// `a, b` or `none`.
+fn listed(names: &[String]) -> String {
+    if names.is_empty() {
+        "none".into()
+    } else {
+        names.join(", ")
+    }
+}
 #[cfg(feature = "npc")]
 cli_error_from!(Pack(pack::PackError), Stability(stability::StabilityError));
 
@@ -541,6 +567,21 @@ fn execute(cli: Cli) -> Result<(), CliError> {
         Command::Run(args) => run(args),
         #[cfg(feature = "npc")]
         Command::Stability(args) => stability(args),
+        Command::Bundle {
+            system,
+            out,
+            outputs,
+        } => {
+            let system = ssp::load(&system)?;
+            let exposed = bundle::bundle(&system, &out, &outputs)?;
+            println!(
+                "wrote {} (system inputs: {}; system outputs: {})",
+                out.display(),
+                listed(&exposed.inputs),
+                listed(&exposed.outputs)
+            );
+            Ok(())
+        }
         Command::Expand { system, out } => {
             let system = ssp::load(&system)?;
             let text = ssp::write_plain(&system);

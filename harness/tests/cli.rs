@@ -403,3 +403,88 @@ fn stability_lists_the_roots_of_a_polynomial_spanning_64_decades() {
         "{out}"
     );
 }
+
+#[test]
+fn a_bundle_runs_like_its_system_with_the_reference_at_a_system_input() {
+    let dir = scratch();
+    let ssp = dir.path().join("example1.ssp");
+    let o = harness(&["bundle", &random(), "--out", p(&ssp)]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(
+        text(&o).contains("(system inputs: r; system outputs: y)"),
+        "{}",
+        text(&o)
+    );
+    // The reference goes to the system input r, not to gen.r.
+    let input = dir.path().join("r.csv");
+    let reference = fs::read_to_string(reference()).unwrap();
+    fs::write(&input, reference.replacen("time,gen.r", "time,r", 1)).unwrap();
+    let out = dir.path().join("bundle.csv");
+    let run = harness(&["run", p(&ssp), "--input", p(&input), "--out", p(&out)]);
+    assert!(run.status.success(), "{}", text(&run));
+    // The system output y is recorded last and is plant.y; without it the
+    // result is the golden one, byte for byte.
+    let written = fs::read_to_string(&out).unwrap();
+    let header: Vec<&str> = written.lines().next().unwrap().split(',').collect();
+    assert_eq!(header.last(), Some(&"y"));
+    let plant = header.iter().position(|c| *c == "plant.y").unwrap();
+    let mut without_y = String::new();
+    for line in written.lines() {
+        let (rest, y) = line.rsplit_once(',').unwrap();
+        if y != "y" {
+            assert_eq!(rest.split(',').nth(plant), Some(y), "{line}");
+        }
+        without_y.push_str(rest);
+        without_y.push('\n');
+    }
+    let golden =
+        fs::read_to_string(common::repo().join("tests/golden/example1_random25.csv")).unwrap();
+    assert!(without_y == golden, "the bundle's run differs from the golden file");
+
+    for (column, message) in [
+        ("gen.r", "column 'gen.r': the input is already fed by a connection"),
+        ("y", "column 'y' is an output connector of the system, not an input"),
+    ] {
+        fs::write(&input, format!("time,{column}\n0,1\n")).unwrap();
+        let o = harness(&["run", p(&ssp), "--input", p(&input), "--stop-time", "2"]);
+        assert!(!o.status.success());
+        assert!(text(&o).contains(message), "{}", text(&o));
+    }
+}
+
+#[test]
+fn bundle_arguments_that_cannot_work_are_named() {
+    let dir = scratch();
+    for (args, message) in [
+        (vec!["--out", "x.zip"], "x.zip: an SSP archive's name ends in .ssp"),
+        (
+            vec!["--out", "x.ssp", "--output", "plant.u"],
+            "--output 'plant.u': component 'plant' has no Real, Integer or Boolean output 'u'",
+        ),
+        (
+            vec!["--out", "x.ssp", "--output", "pump.y"],
+            "--output 'pump.y': expected [NAME=]component.variable naming a component",
+        ),
+        (
+            vec!["--out", "x.ssp", "--output", "u=comp.u", "--output", "u=comp.age"],
+            "the system has a connector named 'u' already",
+        ),
+    ] {
+        let args: Vec<String> = args
+            .into_iter()
+            .map(|a| match a {
+                "x.zip" | "x.ssp" => p(&dir.path().join(a)).to_owned(),
+                other => other.to_owned(),
+            })
+            .collect();
+        let mut all = vec!["bundle".to_owned(), random()];
+        all.extend(args);
+        let all: Vec<&str> = all.iter().map(String::as_str).collect();
+        let o = harness(&all);
+        assert!(!o.status.success(), "{all:?}");
+        assert!(text(&o).contains(message), "{}", text(&o));
+        assert!(!dir.path().join("x.ssp").exists(), "nothing is left behind");
+        let left: Vec<_> = fs::read_dir(dir.path()).unwrap().collect();
+        assert!(left.is_empty(), "no temporary file is left: {left:?}");
+    }
+}

@@ -90,28 +90,7 @@ impl Fmu {
     pub fn open(path: impl AsRef<Path>) -> Result<Fmu, ImportError> {
         let path = path.as_ref();
         let fmu = path.to_path_buf();
-        let dir = unpack::unpack(path, MODEL_DESCRIPTION).map_err(|e| match e {
-            UnpackError::Archive(problem) => ImportError::Archive {
-                fmu: fmu.clone(),
-                problem,
-            },
-            UnpackError::Entry { entry, rule } => ImportError::UnsafeEntry {
-                fmu: fmu.clone(),
-                entry,
-                rule,
-            },
-            UnpackError::Missing { .. } => {
-                ImportError::MissingModelDescription { fmu: fmu.clone() }
-            }
-        })?;
-        let file = format!("{}:{MODEL_DESCRIPTION}", path.display());
-        let bytes = std::fs::read(dir.path().join(MODEL_DESCRIPTION)).map_err(|e| {
-            ImportError::Archive {
-                fmu: fmu.clone(),
-                problem: format!("cannot read the unpacked {MODEL_DESCRIPTION}: {e}"),
-            }
-        })?;
-        let description = ModelDescription::parse_bytes(&bytes, &file)?;
+        let (dir, description) = unpack_description(path)?;
 
         let binary = PathBuf::from(HOST.binary_entry(&description.co_simulation.model_identifier));
         if !dir.path().join(&binary).is_file() {
@@ -220,6 +199,37 @@ impl fmt::Debug for Fmu {
             .field("model", &self.unpacked.description.model_name)
             .finish_non_exhaustive()
     }
+}
+
+/// The model description of the FMU at `path`, without loading its binary
+/// (the archive is unpacked, checked and bounded as [`Fmu::open`] does).
+pub fn read_description(path: impl AsRef<Path>) -> Result<ModelDescription, ImportError> {
+    unpack_description(path.as_ref()).map(|(_, description)| description)
+}
+
+/// Unpacks the FMU at `path` and parses its model description.
+fn unpack_description(path: &Path) -> Result<(UnpackedArchive, ModelDescription), ImportError> {
+    let fmu = path.to_path_buf();
+    let dir = unpack::unpack(path, MODEL_DESCRIPTION).map_err(|e| match e {
+        UnpackError::Archive(problem) => ImportError::Archive {
+            fmu: fmu.clone(),
+            problem,
+        },
+        UnpackError::Entry { entry, rule } => ImportError::UnsafeEntry {
+            fmu: fmu.clone(),
+            entry,
+            rule,
+        },
+        UnpackError::Missing { .. } => ImportError::MissingModelDescription { fmu: fmu.clone() },
+    })?;
+    let file = format!("{}:{MODEL_DESCRIPTION}", path.display());
+    let bytes =
+        std::fs::read(dir.path().join(MODEL_DESCRIPTION)).map_err(|e| ImportError::Archive {
+            fmu: fmu.clone(),
+            problem: format!("cannot read the unpacked {MODEL_DESCRIPTION}: {e}"),
+        })?;
+    let description = ModelDescription::parse_bytes(&bytes, &file)?;
+    Ok((dir, description))
 }
 
 /// What a failed load's message suggests, if anything.
