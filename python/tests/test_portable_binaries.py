@@ -74,10 +74,12 @@ def wine() -> list[str]:
     return [loader, str(WIN64_HARNESS)]
 
 
-def wine_env() -> dict[str, str]:
-    prefix = REPO / "target" / "wine"
-    prefix.mkdir(parents=True, exist_ok=True)
-    return {**os.environ, "WINEPREFIX": str(prefix), "WINEDEBUG": "-all"}
+@pytest.fixture(scope="session")
+def wine_env(tmp_path_factory) -> dict[str, str]:
+    """Wine's environment: headless (no display variables), quiet, and a
+    prefix of its own in a temporary folder, made on first use."""
+    headless = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    return {**headless, "WINEPREFIX": str(tmp_path_factory.mktemp("wine")), "WINEDEBUG": "-all"}
 
 
 def run_arguments(scenario: str, out: Path) -> list[str]:
@@ -94,7 +96,7 @@ def read_table(path: Path) -> tuple[list[str], np.ndarray]:
 
 
 @pytest.mark.parametrize("scenario", SCENARIOS)
-def test_win64_binaries_under_wine_give_the_linux_result(fmu_dir, tmp_path, scenario):
+def test_win64_binaries_under_wine_give_the_linux_result(fmu_dir, tmp_path, wine_env, scenario):
     assert fmu_dir.resolve() == (REPO / "out" / "fmus").resolve(), "the scenarios use out/fmus"
     assert HARNESS.is_file(), f"{HARNESS} is missing: cargo build --release -p harness"
     linux, windows = tmp_path / "linux.csv", tmp_path / "windows.csv"
@@ -104,7 +106,7 @@ def test_win64_binaries_under_wine_give_the_linux_result(fmu_dir, tmp_path, scen
     # the step is the FMUs' Ts: it is given the step the Linux run took.
     step = ["--step", repr(float(expected[1, 0] - expected[0, 0]))]
     done = subprocess.run(
-        [*wine(), *run_arguments(scenario, windows), *step], capture_output=True, text=True, cwd=REPO, env=wine_env()
+        [*wine(), *run_arguments(scenario, windows), *step], capture_output=True, text=True, cwd=REPO, env=wine_env
     )
     assert done.returncode == 0, done.stdout + done.stderr
     windows_columns, got = read_table(windows)
@@ -115,7 +117,7 @@ def test_win64_binaries_under_wine_give_the_linux_result(fmu_dir, tmp_path, scen
     assert worst <= 1e-12, f"{scenario}: win64 differs from linux64 by {worst:.3e} (relative)"
 
 
-def test_an_fmu_error_under_wine_names_the_function_and_the_rule(tmp_path):
+def test_an_fmu_error_under_wine_names_the_function_and_the_rule(tmp_path, wine_env):
     """The FMU logs through the harness's C logger, compiled by MinGW here."""
     systems = tmp_path / "tests" / "systems"
     systems.mkdir(parents=True)
@@ -125,7 +127,7 @@ def test_an_fmu_error_under_wine_names_the_function_and_the_rule(tmp_path):
     assert bad != text
     (systems / "bad.ssd").write_text(bad)
     done = subprocess.run(
-        [*wine(), "run", str(systems / "bad.ssd"), "--stop-time", "3"], capture_output=True, text=True, env=wine_env()
+        [*wine(), "run", str(systems / "bad.ssd"), "--stop-time", "3"], capture_output=True, text=True, env=wine_env
     )
     assert done.returncode != 0
     assert "fmi2ExitInitializationMode: parameter N = 40 is outside its range [0, 32]" in done.stderr, done.stderr
