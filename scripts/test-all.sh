@@ -16,9 +16,10 @@ step "Debian packages"
 # valgrind: the memory check of the harness on every scenario;
 # liblapack-dev, libblas-dev: Clarabel's SDP cones in harness stability;
 # time: GNU time, the peak memory of the harness in its hostile-input tests;
-# gcc-mingw-w64-x86-64: the win64 FMU binaries; wine64: running them.
+# gcc-mingw-w64-x86-64: the win64 FMU binaries; wine64: running them;
+# binutils: objdump, which the glibc-version test of the linux64 binaries checks against.
 missing=()
-for package in libclang-dev valgrind liblapack-dev libblas-dev time gcc-mingw-w64-x86-64 wine64; do
+for package in libclang-dev valgrind liblapack-dev libblas-dev time gcc-mingw-w64-x86-64 wine64 binutils; do
     dpkg -s "$package" >/dev/null 2>&1 || missing+=("$package")
 done
 if [ ${#missing[@]} -gt 0 ]; then
