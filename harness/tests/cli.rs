@@ -439,11 +439,20 @@ fn a_bundle_runs_like_its_system_with_the_reference_at_a_system_input() {
     }
     let golden =
         fs::read_to_string(common::repo().join("tests/golden/example1_random25.csv")).unwrap();
-    assert!(without_y == golden, "the bundle's run differs from the golden file");
+    assert!(
+        without_y == golden,
+        "the bundle's run differs from the golden file"
+    );
 
     for (column, message) in [
-        ("gen.r", "column 'gen.r': the input is already fed by a connection"),
-        ("y", "column 'y' is an output connector of the system, not an input"),
+        (
+            "gen.r",
+            "column 'gen.r': the input is already fed by a connection",
+        ),
+        (
+            "y",
+            "column 'y' is an output connector of the system, not an input",
+        ),
     ] {
         fs::write(&input, format!("time,{column}\n0,1\n")).unwrap();
         let o = harness(&["run", p(&ssp), "--input", p(&input), "--stop-time", "2"]);
@@ -456,7 +465,10 @@ fn a_bundle_runs_like_its_system_with_the_reference_at_a_system_input() {
 fn bundle_arguments_that_cannot_work_are_named() {
     let dir = scratch();
     for (args, message) in [
-        (vec!["--out", "x.zip"], "x.zip: an SSP archive's name ends in .ssp"),
+        (
+            vec!["--out", "x.zip"],
+            "x.zip: an SSP archive's name ends in .ssp",
+        ),
         (
             vec!["--out", "x.ssp", "--output", "plant.u"],
             "--output 'plant.u': component 'plant' has no Real, Integer or Boolean output 'u'",
@@ -466,7 +478,14 @@ fn bundle_arguments_that_cannot_work_are_named() {
             "--output 'pump.y': expected [NAME=]component.variable naming a component",
         ),
         (
-            vec!["--out", "x.ssp", "--output", "u=comp.u", "--output", "u=comp.age"],
+            vec![
+                "--out",
+                "x.ssp",
+                "--output",
+                "u=comp.u",
+                "--output",
+                "u=comp.age",
+            ],
             "the system has a connector named 'u' already",
         ),
     ] {
@@ -486,5 +505,63 @@ fn bundle_arguments_that_cannot_work_are_named() {
         assert!(!dir.path().join("x.ssp").exists(), "nothing is left behind");
         let left: Vec<_> = fs::read_dir(dir.path()).unwrap().collect();
         assert!(left.is_empty(), "no temporary file is left: {left:?}");
+    }
+}
+
+#[test]
+fn pack_writes_the_platforms_chosen_and_checks_each_binary() {
+    let dir = scratch();
+    let so = harness::pack::host_binary().unwrap().path;
+    let linux = format!("linux64={}", p(&so));
+    let out = dir.path().join("fmus");
+    let o = harness(&[
+        "pack",
+        "--out",
+        p(&out),
+        "--platform",
+        "linux64",
+        "--binary",
+        &linux,
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let library = fs::read(&so).unwrap();
+    let fmu = fs::File::open(out.join("ArxPlant.fmu")).unwrap();
+    let mut archive = zip::ZipArchive::new(fmu).unwrap();
+    let binaries: Vec<String> = (0..archive.len())
+        .map(|i| archive.by_index(i).unwrap().name().unwrap().into_owned())
+        .filter(|n| n.starts_with("binaries/"))
+        .collect();
+    assert_eq!(binaries, ["binaries/linux64/ArxPlant.so"]);
+    let mut packed = Vec::new();
+    std::io::Read::read_to_end(
+        &mut archive.by_name("binaries/linux64/ArxPlant.so").unwrap(),
+        &mut packed,
+    )
+    .unwrap();
+    assert!(packed == library, "the .so is packed as given");
+
+    let win = format!("win64={}", p(&so));
+    for (args, message) in [
+        (
+            vec!["--platform", "darwin64"],
+            "platform 'darwin64': the FMUs ship linux64 and win64 only",
+        ),
+        (
+            vec!["--platform", "win64", "--binary", &win],
+            "is a linux64 binary (an x86-64 ELF shared library), not a win64 binary (an x86-64 PE32+ DLL)",
+        ),
+        (
+            vec!["--platform", "win64", "--binary", &linux],
+            "linux64 is not among the platforms packed (--platform)",
+        ),
+        (vec!["--binary", "linux64"], "expected PLATFORM=PATH"),
+    ] {
+        let other = dir.path().join("other");
+        let mut all = vec!["pack", "--out", p(&other)];
+        all.extend(args);
+        let o = harness(&all);
+        assert!(!o.status.success(), "{all:?}");
+        assert!(text(&o).contains(message), "{}", text(&o));
+        assert!(!other.exists(), "nothing is written");
     }
 }
