@@ -60,6 +60,7 @@ pub fn registered() -> Vec<PathBuf> {
     registry().paths.values().cloned().collect()
 }
 
+#[cfg(unix)]
 fn remove(path: &Path) {
     let _ = if path.is_dir() {
         std::fs::remove_dir_all(path)

@@ -14,7 +14,7 @@ use harness::schedule::Mode;
 use harness::ssp;
 use harness::sweep::{self, Sweep};
 use harness::table::{CsvWriter, Expectation, Mismatch, Table, TableError};
-use harness::{cleanup, text, unpack};
+use harness::{bundle, cleanup, text, unpack};
 #[cfg(feature = "npc")]
 use harness::{npc, pack, stability};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -103,20 +103,39 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Write an SSP system as a self-contained SSP 1.0 archive: its FMUs in
+    /// resources/, its parameters in resources/parameters.ssv, plain
+    /// connections, its open inputs as input connectors of the system.
+    Bundle {
+        system: PathBuf,
+        /// The archive to write (NAME.ssp).
+        #[arg(long)]
+        out: PathBuf,
+        /// A component output to expose as an output connector of the
+        /// system, `[NAME=]component.variable` (repeatable; default: the
+        /// Real outputs that depend on no input, such as a plant's).
+        #[arg(long = "output", value_name = "[NAME=]COMPONENT.VARIABLE")]
+        outputs: Vec<String>,
+    },
     /// Closed-loop stability criteria of Section 3 for a generator design:
     /// the parameter bindings of a generator component of SYSTEM, or the
     /// NpcGenerator start values, with --set on top.
     #[cfg(feature = "npc")]
     Stability(StabilityArgs),
-    /// Write the .fmu file of every model of the NPC FMU binary.
+    /// Write the .fmu file of every model, with the binaries of every
+    /// shipped platform (linux64, win64).
     #[cfg(feature = "npc")]
     Pack {
         /// Folder for the .fmu files.
         #[arg(long, default_value = "out/fmus")]
         out: PathBuf,
-        /// The FMU binary (default: libfmu_npc.so built with this executable).
-        #[arg(long)]
-        binary: Option<PathBuf>,
+        /// The platforms to pack, comma separated (default: linux64,win64).
+        #[arg(long, value_delimiter = ',')]
+        platform: Option<Vec<String>>,
+        /// The binary of a platform, `PLATFORM=PATH` (repeatable; default: the
+        /// cdylib cross-built for it under target/<rust target>/release/).
+        #[arg(long, value_name = "PLATFORM=PATH")]
+        binary: Vec<String>,
     },
     /// Regenerate the committed modelDescription/*.xml from the variable tables.
     #[cfg(feature = "npc")]
@@ -292,6 +311,7 @@ enum CliError {
         path: PathBuf,
         source: std::io::Error,
     },
+    Bundle(bundle::BundleError),
     #[cfg(feature = "npc")]
     Pack(pack::PackError),
     #[cfg(feature = "npc")]
@@ -320,6 +340,7 @@ impl fmt::Display for CliError {
                 expected.display()
             ),
             CliError::Write { path, source } => write!(f, "writing {}: {source}", path.display()),
+            CliError::Bundle(e) => write!(f, "{e}"),
             #[cfg(feature = "npc")]
             CliError::Pack(e) => write!(f, "{e}"),
             #[cfg(feature = "npc")]
@@ -347,7 +368,17 @@ cli_error_from!(
     Plot(PlotError),
     Output(OutputError),
     Sweep(sweep::SweepError),
+    Bundle(bundle::BundleError),
 );
+
+/// `a, b` or `none`.
+fn listed(names: &[String]) -> String {
+    if names.is_empty() {
+        "none".into()
+    } else {
+        names.join(", ")
+    }
+}
 #[cfg(feature = "npc")]
 cli_error_from!(Pack(pack::PackError), Stability(stability::StabilityError));
 
@@ -812,6 +843,48 @@ fn run_sweep(args: SweepArgs) -> Result<(), CliError> {
     Ok(())
 }
 
+/// The binaries `harness pack` packs: one per platform of `--platform`
+/// (default: every shipped one), from `--binary PLATFORM=PATH` or where
+/// cargo cross-builds it.
+#[cfg(feature = "npc")]
+fn pack_binaries(
+    platforms: Option<Vec<String>>,
+    binaries: &[String],
+) -> Result<Vec<pack::PlatformBinary>, CliError> {
+    let platforms = match platforms {
+        Some(names) => names
+            .iter()
+            .map(|n| pack::shipped_platform(n.trim()))
+            .collect::<Result<Vec<_>, _>>()?,
+        None => pack::SHIPPED.iter().map(|t| t.platform).collect(),
+    };
+    let mut given = Vec::new();
+    for item in binaries {
+        let (name, path) = item.split_once('=').ok_or_else(|| {
+            CliError::Usage(format!(
+                "--binary '{item}': expected PLATFORM=PATH, e.g. linux64=libfmu_npc.so"
+            ))
+        })?;
+        let platform = pack::shipped_platform(name.trim())?;
+        if !platforms.contains(&platform) {
+            return Err(CliError::Usage(format!(
+                "--binary '{item}': {platform} is not among the platforms packed (--platform)"
+            )));
+        }
+        given.push((platform, PathBuf::from(path)));
+    }
+    platforms
+        .into_iter()
+        .map(|platform| {
+            let path = match given.iter().rev().find(|(p, _)| *p == platform) {
+                Some((_, path)) => path.clone(),
+                None => pack::cross_built(pack::shipped(platform).expect("a shipped platform"))?,
+            };
+            Ok(pack::PlatformBinary { platform, path })
+        })
+        .collect()
+}
+
 fn execute(cli: Cli) -> Result<(), CliError> {
     unpack::set_limits(unpack::Limits {
         total: cli.unpack.max_unpacked.0,
@@ -822,6 +895,21 @@ fn execute(cli: Cli) -> Result<(), CliError> {
         Command::Sweep(args) => run_sweep(args),
         #[cfg(feature = "npc")]
         Command::Stability(args) => stability(args),
+        Command::Bundle {
+            system,
+            out,
+            outputs,
+        } => {
+            let system = ssp::load(&system)?;
+            let exposed = bundle::bundle(&system, &out, &outputs)?;
+            println!(
+                "wrote {} (system inputs: {}; system outputs: {})",
+                out.display(),
+                listed(&exposed.inputs),
+                listed(&exposed.outputs)
+            );
+            Ok(())
+        }
         Command::Expand { system, out } => {
             let system = ssp::load(&system)?;
             let mut inputs = vec![("the system", system.source.as_path())];
@@ -836,12 +924,13 @@ fn execute(cli: Cli) -> Result<(), CliError> {
             Ok(output::write_file(&out, text.as_bytes())?)
         }
         #[cfg(feature = "npc")]
-        Command::Pack { out, binary } => {
-            let binary = match binary {
-                Some(b) => b,
-                None => pack::default_binary()?,
-            };
-            for path in pack::pack(&out, &binary)? {
+        Command::Pack {
+            out,
+            platform,
+            binary,
+        } => {
+            let binaries = pack_binaries(platform, &binary)?;
+            for path in pack::pack(&out, &binaries)? {
                 println!("wrote {}", path.display());
             }
             Ok(())
