@@ -5,7 +5,8 @@ workers, and a sample of the same trials through the fmpy master
 (npc_fmu.loop.run_loop); then `harness run` writing 1,000,000 samples of the
 default recording. Wall time and peak resident memory of each process (GNU time).
 
-    cd <repo> && cargo build --release -p harness && ./target/release/harness pack
+    cd <repo> && bash scripts/fmu-binaries.sh && cargo build --release -p harness
+    ./target/release/harness pack --out out/fmus
     maturin develop --release -m python/native/Cargo.toml
     python/.venv/bin/python python/benchmarks/sweep_throughput.py
 """
