@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="NpcCompensator" guid="{a708622f-9b53-87d6-22ab-18dae92e2195}" description="Network delay compensator of networked predictive control (Liu et al., IFAC 2005): applies u(t|s) of the newest control packet s (eq. 23) and sends the measurement packet" version="0.1.0" generationTool="fmu-npc 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="NpcCompensator" guid="{79a0e62c-aa19-beda-32b4-7333cd401b3f}" description="Network delay compensator of networked predictive control (Liu et al., IFAC 2005): applies u(t|s) of the newest control packet s (eq. 23) and sends the measurement packet" version="0.1.0" generationTool="fmu-npc 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="NpcCompensator" needsExecutionTool="false" canHandleVariableCommunicationStepSize="false" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="s">
@@ -167,6 +167,9 @@
     <ScalarVariable name="meas.y[7]" valueReference="50" description="Measurement y(t-7) (0 before the start)" causality="output" variability="discrete" initial="calculated">
       <Real/>
     </ScalarVariable>
+    <ScalarVariable name="compensate" valueReference="51" description="true: apply the prediction u(t|s) for now (eq. 23); false: the newest packet&apos;s u(s|s) whatever its age (plain networked control)" causality="parameter" variability="fixed">
+      <Boolean start="true"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -184,18 +187,18 @@
       <Unknown index="51" dependencies="39"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="40" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38"/>
-      <Unknown index="41" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38"/>
-      <Unknown index="42" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38"/>
-      <Unknown index="43" dependencies="1 2 3 4 39"/>
-      <Unknown index="44" dependencies="1 2 3 4 39"/>
-      <Unknown index="45" dependencies="1 2 3 4 39"/>
-      <Unknown index="46" dependencies="1 2 3 4 39"/>
-      <Unknown index="47" dependencies="1 2 3 4 39"/>
-      <Unknown index="48" dependencies="1 2 3 4 39"/>
-      <Unknown index="49" dependencies="1 2 3 4 39"/>
-      <Unknown index="50" dependencies="1 2 3 4 39"/>
-      <Unknown index="51" dependencies="1 2 3 4 39"/>
+      <Unknown index="40" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 52"/>
+      <Unknown index="41" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 52"/>
+      <Unknown index="42" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 52"/>
+      <Unknown index="43" dependencies="1 2 3 4 39 52"/>
+      <Unknown index="44" dependencies="1 2 3 4 39 52"/>
+      <Unknown index="45" dependencies="1 2 3 4 39 52"/>
+      <Unknown index="46" dependencies="1 2 3 4 39 52"/>
+      <Unknown index="47" dependencies="1 2 3 4 39 52"/>
+      <Unknown index="48" dependencies="1 2 3 4 39 52"/>
+      <Unknown index="49" dependencies="1 2 3 4 39 52"/>
+      <Unknown index="50" dependencies="1 2 3 4 39 52"/>
+      <Unknown index="51" dependencies="1 2 3 4 39 52"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -4,8 +4,8 @@
 //! stability of its designs.
 //!
 //! The generic part ([`fmu`], [`ssp`], [`schedule`], [`master`], [`table`],
-//! [`plot`], and for files from elsewhere [`unpack`], [`cleanup`],
-//! [`text`]) knows no model: what is NPC-specific sits in [`npc`],
+//! [`plot`], [`output`], [`record`], and for files from elsewhere [`unpack`],
+//! [`cleanup`], [`text`]) knows no model: what is NPC-specific sits in [`npc`],
 //! [`pack`] and [`stability`], behind the feature.
 
 pub mod bundle;
@@ -14,13 +14,16 @@ pub mod fmu;
 pub mod master;
 #[cfg(feature = "npc")]
 pub mod npc;
+pub mod output;
 #[cfg(feature = "npc")]
 pub mod pack;
 pub mod plot;
+pub mod record;
 pub mod schedule;
 pub mod ssp;
 #[cfg(feature = "npc")]
 pub mod stability;
+pub mod sweep;
 pub mod table;
 pub mod text;
 pub mod unpack;

@@ -24,9 +24,9 @@ fn run_at(name: &str, input: Option<&str>, step: Option<f64>) -> Table {
         step,
         ..RunOptions::default()
     };
-    master::run(&system, &options)
+    master::record(&system, options)
         .unwrap_or_else(|e| panic!("{name}: {e}"))
-        .table
+        .0
 }
 
 fn column<'a>(t: &'a Table, name: &str) -> impl Iterator<Item = f64> + 'a {

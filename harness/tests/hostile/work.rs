@@ -157,7 +157,9 @@ fn default_step_sizes_from_a_model_description_are_checked() {
         "stopTime=\"10\"",
     );
     let system = ssp::load(&ssd).unwrap();
-    let e = master::run(&system, &RunOptions::default()).err().unwrap();
+    let e = master::Plan::new(&system, RunOptions::default())
+        .err()
+        .unwrap();
     assert!(
         e.message.contains(
             "the step size -1 from the components' default experiment stepSize in their model \
