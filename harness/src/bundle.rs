@@ -13,6 +13,7 @@
 //! outputs become output connectors of the system.
 
 use crate::fmu::{self, Causality, Dependencies, ImportError, ModelDescription, VariableType};
+use crate::output::{OutputError, OutputFile};
 use crate::ssp::{
     self, BoundaryConnection, Connector, ConnectorKind, DEFAULT_SSD, ScalarType, SspError, System,
 };
@@ -40,6 +41,8 @@ pub enum BundleError {
     Read { path: PathBuf, problem: String },
     /// The archive cannot be written.
     Write { path: PathBuf, problem: String },
+    /// The destination cannot take a result file.
+    Output(OutputError),
     /// The written archive does not read back (a bug of this module).
     ReadBack(SspError),
 }
@@ -55,6 +58,7 @@ impl fmt::Display for BundleError {
             BundleError::Write { path, problem } => {
                 write!(f, "writing {}: {problem}", path.display())
             }
+            BundleError::Output(e) => write!(f, "{e}"),
             BundleError::ReadBack(e) => write!(f, "the bundle does not read back: {e}"),
         }
     }
@@ -402,8 +406,8 @@ fn output_choice(
 /// Writes `system` as the SSP 1.0 archive `out` (a `.ssp` file), with
 /// `outputs` (`[NAME=]component.variable`; none: the Real outputs that
 /// depend on no input) as the system's output connectors. The archive is
-/// written to a temporary file beside `out`, read back, and only then
-/// renamed to `out`.
+/// written as an [`OutputFile`] (created exclusively beside `out`), read
+/// back, and only then renamed to `out`.
 pub fn bundle(system: &System, out: &Path, outputs: &[String]) -> Result<Bundled, BundleError> {
     if out.extension().and_then(|e| e.to_str()) != Some("ssp") {
         return Err(BundleError::Usage(format!(
@@ -411,20 +415,13 @@ pub fn bundle(system: &System, out: &Path, outputs: &[String]) -> Result<Bundled
             out.display()
         )));
     }
+    // Created first: an unwritable destination is refused before any work.
+    let mut archive = OutputFile::create(out).map_err(BundleError::Output)?;
     let (bundle, resources) = bundled_system(system, outputs)?;
     let write_fail = |problem: &dyn fmt::Display| BundleError::Write {
         path: out.to_path_buf(),
         problem: problem.to_string(),
     };
-    let folder = match out.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    let temporary = tempfile::Builder::new()
-        .prefix(".bundle-")
-        .suffix(".ssp")
-        .tempfile_in(folder)
-        .map_err(|e| write_fail(&e))?;
     let has_parameters = bundle.components.iter().any(|c| !c.parameters.is_empty());
     let mut entries: Vec<(String, Vec<u8>, CompressionMethod)> = vec![(
         DEFAULT_SSD.to_owned(),
@@ -442,7 +439,7 @@ pub fn bundle(system: &System, out: &Path, outputs: &[String]) -> Result<Bundled
         // An FMU is compressed already.
         entries.push((entry.clone(), read_fmu(source)?, CompressionMethod::Stored));
     }
-    let mut zip = ZipWriter::new(temporary.as_file());
+    let mut zip = ZipWriter::new(archive.file());
     for (name, bytes, method) in entries {
         let options = SimpleFileOptions::default()
             .compression_method(method)
@@ -453,14 +450,13 @@ pub fn bundle(system: &System, out: &Path, outputs: &[String]) -> Result<Bundled
         zip.write_all(&bytes).map_err(|e| write_fail(&e))?;
     }
     zip.finish().map_err(|e| write_fail(&e))?;
-    temporary.as_file().sync_all().map_err(|e| write_fail(&e))?;
-    let read_back = ssp::load(temporary.path()).map_err(BundleError::ReadBack)?;
+    let read_back = ssp::load(archive.temporary_path()).map_err(BundleError::ReadBack)?;
     let exposed = Bundled {
         inputs: connector_names(&read_back, ConnectorKind::Input),
         outputs: connector_names(&read_back, ConnectorKind::Output),
     };
     drop(read_back);
-    temporary.persist(out).map_err(|e| write_fail(&e.error))?;
+    archive.commit().map_err(BundleError::Output)?;
     Ok(exposed)
 }
 

@@ -885,6 +885,18 @@ fn pack_binaries(
         .collect()
 }
 
+/// The files a command reads from `system`: its SSD and its FMUs.
+fn system_files(system: &ssp::System) -> Vec<(&'static str, &Path)> {
+    let mut files = vec![("the system", system.source.as_path())];
+    files.extend(
+        system
+            .components
+            .iter()
+            .map(|c| ("an FMU", c.source.as_path())),
+    );
+    files
+}
+
 fn execute(cli: Cli) -> Result<(), CliError> {
     unpack::set_limits(unpack::Limits {
         total: cli.unpack.max_unpacked.0,
@@ -901,6 +913,7 @@ fn execute(cli: Cli) -> Result<(), CliError> {
             outputs,
         } => {
             let system = ssp::load(&system)?;
+            output::check_not_input("--out", &out, &system_files(&system))?;
             let exposed = bundle::bundle(&system, &out, &outputs)?;
             println!(
                 "wrote {} (system inputs: {}; system outputs: {})",
@@ -912,14 +925,7 @@ fn execute(cli: Cli) -> Result<(), CliError> {
         }
         Command::Expand { system, out } => {
             let system = ssp::load(&system)?;
-            let mut inputs = vec![("the system", system.source.as_path())];
-            inputs.extend(
-                system
-                    .components
-                    .iter()
-                    .map(|c| ("an FMU", c.source.as_path())),
-            );
-            output::check_not_input("--out", &out, &inputs)?;
+            output::check_not_input("--out", &out, &system_files(&system))?;
             let text = ssp::write_plain(&system);
             Ok(output::write_file(&out, text.as_bytes())?)
         }

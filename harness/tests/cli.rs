@@ -493,6 +493,39 @@ fn bundle_arguments_that_cannot_work_are_named() {
     }
 }
 
+/// A bundle is a result file like any other: it may not overwrite what it
+/// is made from, nor a folder, and its folder must exist.
+#[test]
+fn a_bundle_never_replaces_its_own_system_or_a_folder() {
+    let dir = scratch();
+    let ssp = dir.path().join("a.ssp");
+    assert!(
+        harness(&["bundle", &random(), "--out", p(&ssp)])
+            .status
+            .success()
+    );
+    let before = fs::read(&ssp).unwrap();
+    let folder = dir.path().join("d.ssp");
+    fs::create_dir(&folder).unwrap();
+    let missing = dir.path().join("nope").join("x.ssp");
+    for (out, message) in [
+        (&ssp, "--out names the system"),
+        (&folder, "is a folder; give a file name"),
+        (&missing, "its folder"),
+    ] {
+        let o = harness(&["bundle", p(&ssp), "--out", p(out)]);
+        assert!(!o.status.success(), "{}", out.display());
+        assert!(text(&o).contains(message), "{}", text(&o));
+    }
+    assert_eq!(fs::read(&ssp).unwrap(), before, "the bundle is untouched");
+    let mut left: Vec<_> = fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    left.sort();
+    assert_eq!(left, ["a.ssp", "d.ssp"], "no temporary file is left");
+}
+
 #[test]
 fn pack_writes_the_platforms_chosen_and_checks_each_binary() {
     let dir = scratch();
