@@ -147,18 +147,8 @@ enum Command {
 
 #[derive(Args)]
 struct RunArgs {
-    /// The system: SystemStructure.ssd, another .ssd file, or a .ssp archive.
-    system: PathBuf,
-    /// Stop time (default: the system's DefaultExperiment stopTime).
-    #[arg(long)]
-    stop_time: Option<f64>,
-    /// Step size (default: the components' common Ts, else their default step).
-    #[arg(long)]
-    step: Option<f64>,
-    /// Values for unconnected inputs: CSV with `time` then `component.variable`
-    /// columns; each sample takes the last row at or before its time.
-    #[arg(long)]
-    input: Option<PathBuf>,
+    #[command(flatten)]
+    system: SystemArgs,
     /// Write the recorded signals to this CSV file.
     #[arg(long)]
     out: Option<PathBuf>,
@@ -182,31 +172,22 @@ struct RunArgs {
     /// Absolute tolerance of --expect.
     #[arg(long, default_value_t = 1e-12)]
     atol: f64,
-    /// Jacobi stepping: every output read before any input is set.
-    #[arg(long)]
-    jacobi: bool,
     /// Let the FMUs log their debug categories.
     #[arg(long)]
     fmu_logging: bool,
     /// Record NaN and infinite values instead of stopping at the first.
     #[arg(long)]
     allow_non_finite: bool,
-    /// Shared libraries to load globally first (e.g. libpython for pythonfmu FMUs).
-    #[arg(long)]
-    preload: Vec<PathBuf>,
     /// A parameter value over the system's bindings, e.g. `--set fwd.seed=7`
     /// (repeatable; a sweep's row gives the values that reproduce its trial).
     #[arg(long = "set", value_name = "COMP.PARAM=VALUE")]
     set: Vec<String>,
-    /// The most communication points the run may have.
-    #[arg(long, default_value_t = DEFAULT_MAX_SAMPLES)]
-    max_samples: usize,
 }
 
 #[derive(Args)]
 struct SweepArgs {
-    /// The system: SystemStructure.ssd, another .ssd file, or a .ssp archive.
-    system: PathBuf,
+    #[command(flatten)]
+    system: SystemArgs,
     /// Trials per grid cell: seeds `A..B` (inclusive) or `A`; each
     /// component's `seed` parameter gets a value derived from the trial's
     /// seed and the component's name.
@@ -231,13 +212,22 @@ struct SweepArgs {
     /// The cost against each varied parameter, median and 5-95 % band (PNG).
     #[arg(long)]
     plot: Option<PathBuf>,
+}
+
+/// What `run` and `sweep` share: the system and how it is stepped.
+#[derive(Args)]
+struct SystemArgs {
+    /// The system: SystemStructure.ssd, another .ssd file, or a .ssp archive.
+    #[arg(value_name = "SYSTEM")]
+    path: PathBuf,
     /// Stop time (default: the system's DefaultExperiment stopTime).
     #[arg(long)]
     stop_time: Option<f64>,
     /// Step size (default: the components' common Ts, else their default step).
     #[arg(long)]
     step: Option<f64>,
-    /// Values for unconnected inputs (CSV), as for `run`.
+    /// Values for unconnected inputs: CSV with `time` then `component.variable`
+    /// columns; each sample takes the last row at or before its time.
     #[arg(long)]
     input: Option<PathBuf>,
     /// Jacobi stepping: every output read before any input is set.
@@ -246,9 +236,35 @@ struct SweepArgs {
     /// Shared libraries to load globally first (e.g. libpython for pythonfmu FMUs).
     #[arg(long)]
     preload: Vec<PathBuf>,
-    /// The most communication points a trial may have.
+    /// The most communication points a run (a sweep: each trial) may have.
     #[arg(long, default_value_t = DEFAULT_MAX_SAMPLES)]
     max_samples: usize,
+}
+
+impl SystemArgs {
+    /// Loads the libraries to preload, then the system.
+    fn load(&self) -> Result<ssp::System, CliError> {
+        for lib in &self.preload {
+            preload_global(lib)?;
+        }
+        Ok(ssp::load(&self.path)?)
+    }
+
+    /// The run options these arguments set.
+    fn options(&self) -> RunOptions {
+        RunOptions {
+            stop_time: self.stop_time,
+            step: self.step,
+            input: self.input.clone(),
+            max_samples: self.max_samples,
+            mode: if self.jacobi {
+                Mode::Jacobi
+            } else {
+                Mode::DependencyOrder
+            },
+            ..RunOptions::default()
+        }
+    }
 }
 
 #[cfg(feature = "npc")]
@@ -544,13 +560,14 @@ fn run_inputs<'a>(
 }
 
 fn run(args: RunArgs) -> Result<(), CliError> {
-    for lib in &args.preload {
-        preload_global(lib)?;
-    }
-    let system = ssp::load(&args.system)?;
+    let system = args.system.load()?;
     let sets = parse_sets(&args.set)?;
     // Every output is checked, and its file created, before anything runs.
-    let inputs = run_inputs(&system, args.input.as_deref(), args.expect.as_deref());
+    let inputs = run_inputs(
+        &system,
+        args.system.input.as_deref(),
+        args.expect.as_deref(),
+    );
     let out = args
         .out
         .as_deref()
@@ -567,19 +584,10 @@ fn run(args: RunArgs) -> Result<(), CliError> {
         .transpose()?;
     let golden = args.expect.as_deref().map(Table::read).transpose()?;
     let options = RunOptions {
-        stop_time: args.stop_time,
-        step: args.step,
-        input: args.input.clone(),
         record: args.record.clone(),
-        mode: if args.jacobi {
-            Mode::Jacobi
-        } else {
-            Mode::DependencyOrder
-        },
         fmu_logging: args.fmu_logging,
         allow_non_finite: args.allow_non_finite,
-        max_samples: args.max_samples,
-        ..RunOptions::default()
+        ..args.system.options()
     };
     #[cfg(feature = "npc")]
     let options = npc::with_conventions(options);
@@ -725,16 +733,13 @@ fn sweep_conventions(options: RunOptions) -> (RunOptions, sweep::Conventions) {
 }
 
 fn run_sweep(args: SweepArgs) -> Result<(), CliError> {
-    for lib in &args.preload {
-        preload_global(lib)?;
-    }
-    let system = ssp::load(&args.system)?;
+    let system = args.system.load()?;
     let threads = match args.threads {
         Some(0) => return Err(CliError::Usage("--threads 0: at least one thread".into())),
         Some(n) => n,
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
     };
-    let mut inputs = run_inputs(&system, args.input.as_deref(), None);
+    let mut inputs = run_inputs(&system, args.system.input.as_deref(), None);
     if let Some(out) = &args.out {
         sweep::results::check_results_path(out)
             .map_err(|e| CliError::Usage(format!("--out {}: {e}", out.display())))?;
@@ -752,19 +757,7 @@ fn run_sweep(args: SweepArgs) -> Result<(), CliError> {
         .as_deref()
         .map(|path| create_output("--plot", path, &inputs))
         .transpose()?;
-    let options = RunOptions {
-        stop_time: args.stop_time,
-        step: args.step,
-        input: args.input.clone(),
-        max_samples: args.max_samples,
-        mode: if args.jacobi {
-            Mode::Jacobi
-        } else {
-            Mode::DependencyOrder
-        },
-        ..RunOptions::default()
-    };
-    let (options, conventions) = sweep_conventions(options);
+    let (options, conventions) = sweep_conventions(args.system.options());
     let spec = sweep::SweepArgs {
         seeds: args.seeds.clone(),
         vary: args.vary.clone(),
