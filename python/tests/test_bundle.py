@@ -102,8 +102,11 @@ def start_at_initial_outputs(monkeypatch, inputs):
     monkeypatch.setattr(simulation, "do_step", step)
 
 
-@pytest.mark.parametrize("scenario", SCENARIOS)
-def test_fmpy_runs_the_bundle_as_the_harness_does(fmu_dir, tmp_path, monkeypatch, scenario):
+def both_masters(scenario: str, tmp_path: Path, before_fmpy):
+    """Bundles `scenario`, runs the bundle with `harness run --jacobi` and
+    with fmpy's simulate_ssp (after `before_fmpy(inputs)`), and returns the
+    harness's rows aligned with fmpy's (see the row convention above), fmpy's
+    rows and the columns both record."""
     assert HARNESS.is_file(), f"{HARNESS} is missing: cargo build --release -p harness"
     ssp = tmp_path / f"{scenario}.ssp"
     subprocess.run([str(HARNESS), "bundle", str(SYSTEMS / f"{scenario}.ssd"), "--out", str(ssp)], check=True, capture_output=True)
@@ -137,7 +140,7 @@ def test_fmpy_runs_the_bundle_as_the_harness_does(fmu_dir, tmp_path, monkeypatch
         capture_output=True,
     )
     harness = np.genfromtxt(out, delimiter=",", names=True, deletechars="")
-    start_at_initial_outputs(monkeypatch, inputs)
+    before_fmpy(inputs)
     fmpy = simulate_ssp(
         str(ssp),
         stop_time=stop,
@@ -153,7 +156,32 @@ def test_fmpy_runs_the_bundle_as_the_harness_does(fmu_dir, tmp_path, monkeypatch
 
     compared = [c for c in fmpy.dtype.names[1:] if c in harness.dtype.names]
     assert "y" in compared and "plant.y" in compared and len(compared) > 40, compared
+    return later, fmpy, compared
+
+
+def worst(got, expected) -> float:
+    """The largest difference, relative where |expected| > 1."""
+    return float(np.max(np.abs(got - expected) / np.maximum(np.abs(expected), 1.0)))
+
+
+@pytest.mark.parametrize("scenario", SCENARIOS)
+def test_fmpy_runs_the_bundle_as_the_harness_does(fmu_dir, tmp_path, monkeypatch, scenario):
+    later, fmpy, compared = both_masters(scenario, tmp_path, lambda inputs: start_at_initial_outputs(monkeypatch, inputs))
     for column in compared:
-        got, expected = later[column], fmpy[column].astype(float)
-        worst = np.max(np.abs(got - expected) / np.maximum(np.abs(expected), 1.0))
-        assert worst <= 1e-12, f"{scenario}: {column} differs between the harness and fmpy by {worst:.3e}"
+        difference = worst(later[column], fmpy[column].astype(float))
+        assert difference <= 1e-12, f"{scenario}: {column} differs between the harness and fmpy by {difference:.3e}"
+
+
+def test_unchanged_fmpy_differs_only_by_its_connectors_starting_at_zero(fmu_dir, tmp_path):
+    """Without the change above, fmpy's master hands Example 1's compensator a
+    packet stamped 0 at its first step: only the compensator's age and starved
+    flag differ, and only until the first real packet arrives; every other
+    column agrees. This is what the change corrects, and all it corrects."""
+    later, fmpy, compared = both_masters("example1_random25", tmp_path, lambda inputs: None)
+    differing = {c for c in compared if worst(later[c], fmpy[c].astype(float)) > 1e-12}
+    assert differing == {"comp.age", "comp.starved"}, differing
+    first_packet = int(np.argmax(later["comp.starved"] == 0))
+    assert first_packet > 0, "the harness's compensator starts without a packet"
+    for column in differing:
+        after = slice(first_packet, None)
+        assert worst(later[column][after], fmpy[column][after].astype(float)) == 0.0, column
