@@ -8,6 +8,7 @@
 //! to the destination when complete. Creating it first checks that the
 //! destination can be written, before any work is done for it.
 
+use crate::cleanup;
 use std::fmt;
 use std::fs::File;
 use std::io::{self, Write};
@@ -38,10 +39,12 @@ fn error(path: &Path, problem: impl fmt::Display) -> OutputError {
 
 /// A result file being written: its content goes to a temporary file in
 /// the destination's folder until [`OutputFile::commit`] puts it in place.
-/// Dropped without a commit, it is removed.
+/// Dropped without a commit, it is removed; so is it when a signal ends
+/// the process (see [`crate::cleanup`]).
 pub struct OutputFile {
     path: PathBuf,
     temporary: NamedTempFile,
+    _removed_on_signal: cleanup::Registration,
 }
 
 impl OutputFile {
@@ -83,9 +86,11 @@ impl OutputFile {
                 format!("cannot create a file in {}: {e}", folder.display()),
             )
         })?;
+        let _removed_on_signal = cleanup::register(temporary.path());
         Ok(OutputFile {
             path: path.to_path_buf(),
             temporary,
+            _removed_on_signal,
         })
     }
 

@@ -409,13 +409,16 @@ fn the_reason_dlopen_gives_reaches_the_message() {
 
 /// Runs the random-delay scenario for a long time, sends `signal` once its
 /// FMUs are unpacked, and checks that the process ends by that signal with
-/// its unpacked folders removed.
+/// its unpacked folders and its unfinished result file removed.
 fn interrupted_by(signal: i32) {
     let dir = Scratch::new();
+    let results = dir.path("results");
+    fs::create_dir(&results).unwrap();
     let mut child = Command::new(env!("CARGO_BIN_EXE_harness"))
         .args(["run"])
         .arg(crate::common::systems().join("example1_random25.ssd"))
-        .args(["--stop-time", "1e6"])
+        .args(["--stop-time", "1e6", "--out"])
+        .arg(results.join("run.csv"))
         .env("TMPDIR", dir.tmp())
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
@@ -441,10 +444,15 @@ fn interrupted_by(signal: i32) {
     assert_eq!(status.signal(), Some(signal), "{status:?}");
     let left: Vec<_> = fs::read_dir(dir.tmp()).unwrap().collect();
     assert!(left.is_empty(), "left behind: {left:?}");
+    let written: Vec<_> = fs::read_dir(&results).unwrap().collect();
+    assert!(
+        written.is_empty(),
+        "left in the results folder: {written:?}"
+    );
 }
 
 #[test]
-fn sigint_sigterm_and_sighup_remove_the_unpacked_folders() {
+fn sigint_sigterm_and_sighup_remove_the_unpacked_folders_and_unfinished_results() {
     for signal in [2, 15, 1] {
         interrupted_by(signal);
     }
