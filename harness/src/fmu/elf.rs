@@ -74,40 +74,29 @@ struct Fields<'b> {
 }
 
 impl Fields<'_> {
-    fn u16(&self, at: usize) -> u16 {
-        let b = [self.bytes[at], self.bytes[at + 1]];
+    /// The unsigned integer of `len` bytes (at most 8) at `at`, in the
+    /// file's byte order.
+    fn unsigned(&self, at: usize, len: usize) -> u64 {
+        let bytes = &self.bytes[at..at + len];
+        let push = |value: u64, &byte: &u8| (value << 8) | u64::from(byte);
         if self.little {
-            u16::from_le_bytes(b)
+            bytes.iter().rev().fold(0, push)
         } else {
-            u16::from_be_bytes(b)
+            bytes.iter().fold(0, push)
         }
+    }
+
+    fn u16(&self, at: usize) -> u16 {
+        u16::try_from(self.unsigned(at, 2)).expect("two bytes")
     }
 
     fn u32(&self, at: usize) -> u32 {
-        let b: [u8; 4] = self.bytes[at..at + 4].try_into().expect("four bytes");
-        if self.little {
-            u32::from_le_bytes(b)
-        } else {
-            u32::from_be_bytes(b)
-        }
-    }
-
-    fn u64(&self, at: usize) -> u64 {
-        let b: [u8; 8] = self.bytes[at..at + 8].try_into().expect("eight bytes");
-        if self.little {
-            u64::from_le_bytes(b)
-        } else {
-            u64::from_be_bytes(b)
-        }
+        u32::try_from(self.unsigned(at, 4)).expect("four bytes")
     }
 
     /// An address or offset: 8 bytes in ELF64, 4 in ELF32.
     fn word(&self, at: usize) -> u64 {
-        if self.wide {
-            self.u64(at)
-        } else {
-            u64::from(self.u32(at))
-        }
+        self.unsigned(at, if self.wide { 8 } else { 4 })
     }
 }
 
@@ -331,6 +320,32 @@ mod tests {
                 "not a complete ELF file"
             };
             assert!(e.contains(expected), "{keep} bytes: {e}");
+        }
+    }
+
+    #[test]
+    fn fields_read_in_either_byte_order_as_the_standard_library_does() {
+        let bytes: Vec<u8> = (1..=8).map(|b| b * 0x11).collect();
+        for little in [true, false] {
+            let f = Fields {
+                bytes: &bytes,
+                little,
+                wide: true,
+            };
+            let eight: [u8; 8] = bytes[..].try_into().unwrap();
+            let (two, four) = (
+                [bytes[1], bytes[2]],
+                [bytes[2], bytes[3], bytes[4], bytes[5]],
+            );
+            if little {
+                assert_eq!(f.u16(1), u16::from_le_bytes(two));
+                assert_eq!(f.u32(2), u32::from_le_bytes(four));
+                assert_eq!(f.word(0), u64::from_le_bytes(eight));
+            } else {
+                assert_eq!(f.u16(1), u16::from_be_bytes(two));
+                assert_eq!(f.u32(2), u32::from_be_bytes(four));
+                assert_eq!(f.word(0), u64::from_be_bytes(eight));
+            }
         }
     }
 
