@@ -211,9 +211,9 @@ mod parquet_results {
     use crate::output::OutputFile;
     use crate::ssp::Value;
     use parquet::basic::{Compression, LogicalType, Repetition, Type as Physical};
-    use parquet::data_type::{BoolType, ByteArray, ByteArrayType, DoubleType, Int64Type};
+    use parquet::data_type::{BoolType, ByteArray, ByteArrayType, DataType, DoubleType, Int64Type};
     use parquet::file::properties::WriterProperties;
-    use parquet::file::writer::SerializedFileWriter;
+    use parquet::file::writer::{SerializedColumnWriter, SerializedFileWriter};
     use parquet::schema::types::Type;
     use std::sync::Arc;
 
@@ -228,6 +228,20 @@ mod parquet_results {
 
     fn error(e: impl std::fmt::Display) -> String {
         format!("writing Parquet: {e}")
+    }
+
+    /// Writes one column's `values`; `levels` has a 1 for each row with a
+    /// value and a 0 for each null.
+    fn write_values<T: DataType>(
+        writer: &mut SerializedColumnWriter<'_>,
+        values: &[T::T],
+        levels: &[i16],
+    ) -> Result<(), String> {
+        writer
+            .typed::<T>()
+            .write_batch(values, Some(levels), None)
+            .map(drop)
+            .map_err(error)
     }
 
     impl ParquetResults {
@@ -280,9 +294,9 @@ mod parquet_results {
                     .next_column()
                     .map_err(error)?
                     .ok_or_else(|| error("fewer columns than the schema"))?;
-                let mut levels = Vec::with_capacity(self.rows.len());
                 match column.ty {
                     ColumnType::Integer => {
+                        let mut levels = Vec::with_capacity(self.rows.len());
                         let mut values = Vec::with_capacity(self.rows.len());
                         for r in &self.rows {
                             let cell = if k == 0 {
@@ -300,10 +314,7 @@ mod parquet_results {
                             levels.push(i16::from(cell.is_some()));
                             values.extend(cell);
                         }
-                        writer
-                            .typed::<Int64Type>()
-                            .write_batch(&values, Some(&levels), None)
-                            .map_err(error)?;
+                        write_values::<Int64Type>(&mut writer, &values, &levels)?;
                     }
                     ColumnType::Real => {
                         let values: Vec<f64> = self
@@ -319,11 +330,7 @@ mod parquet_results {
                                 },
                             })
                             .collect();
-                        levels.resize(values.len(), 1);
-                        writer
-                            .typed::<DoubleType>()
-                            .write_batch(&values, Some(&levels), None)
-                            .map_err(error)?;
+                        write_values::<DoubleType>(&mut writer, &values, &vec![1; values.len()])?;
                     }
                     ColumnType::Boolean => {
                         let values: Vec<bool> = self
@@ -331,11 +338,7 @@ mod parquet_results {
                             .iter()
                             .map(|r| matches!(r.parameters[k - parameters], Value::Boolean(true)))
                             .collect();
-                        levels.resize(values.len(), 1);
-                        writer
-                            .typed::<BoolType>()
-                            .write_batch(&values, Some(&levels), None)
-                            .map_err(error)?;
+                        write_values::<BoolType>(&mut writer, &values, &vec![1; values.len()])?;
                     }
                     ColumnType::Text => {
                         let values: Vec<ByteArray> = self
@@ -353,11 +356,11 @@ mod parquet_results {
                                 ByteArray::from(text.into_bytes())
                             })
                             .collect();
-                        levels.resize(values.len(), 1);
-                        writer
-                            .typed::<ByteArrayType>()
-                            .write_batch(&values, Some(&levels), None)
-                            .map_err(error)?;
+                        write_values::<ByteArrayType>(
+                            &mut writer,
+                            &values,
+                            &vec![1; values.len()],
+                        )?;
                     }
                 }
                 writer.close().map_err(error)?;
