@@ -4,9 +4,9 @@
 mod common;
 
 use std::fs;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-use common::{harness, text};
+use common::{harness, relative, text};
 
 fn scratch() -> tempfile::TempDir {
     tempfile::tempdir().unwrap()
@@ -148,26 +148,6 @@ fn a_non_finite_recorded_value_stops_the_run_unless_allowed() {
     );
     let allowed = harness(&["run", p(&system), "--allow-non-finite"]);
     assert!(allowed.status.success(), "{}", text(&allowed));
-}
-
-/// `to` relative to the folder `from`.
-fn relative(from: &Path, to: &Path) -> String {
-    let from = fs::canonicalize(from).unwrap();
-    let to = fs::canonicalize(to).unwrap();
-    let common = from
-        .components()
-        .zip(to.components())
-        .take_while(|(a, b)| a == b)
-        .count();
-    let ups = from.components().count() - common;
-    let mut path = PathBuf::new();
-    for _ in 0..ups {
-        path.push("..");
-    }
-    for c in to.components().skip(common) {
-        path.push(c);
-    }
-    path.to_string_lossy().into_owned()
 }
 
 #[test]

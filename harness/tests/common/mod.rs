@@ -56,6 +56,26 @@ fn mirror() -> &'static Path {
     })
 }
 
+/// `to` relative to the folder `from`: the SSP reader takes relative
+/// sources only.
+pub fn relative(from: &Path, to: &Path) -> String {
+    let from = fs::canonicalize(from).unwrap();
+    let to = fs::canonicalize(to).unwrap();
+    let common = from
+        .components()
+        .zip(to.components())
+        .take_while(|(a, b)| a == b)
+        .count();
+    let mut path = PathBuf::new();
+    for _ in common..from.components().count() {
+        path.push("..");
+    }
+    for c in to.components().skip(common) {
+        path.push(c);
+    }
+    path.to_string_lossy().into_owned()
+}
+
 /// The folder with the project's FMUs, packed for these tests.
 pub fn packed_fmus() -> PathBuf {
     mirror().join("out").join("fmus")

@@ -185,26 +185,6 @@ impl Outcome {
     }
 }
 
-/// `path` relative to the folder `from` (the SSP reader takes relative
-/// sources only).
-pub fn relative(from: &Path, path: &Path) -> String {
-    let from = fs::canonicalize(from).unwrap();
-    let to = fs::canonicalize(path).unwrap();
-    let common = from
-        .components()
-        .zip(to.components())
-        .take_while(|(a, b)| a == b)
-        .count();
-    let mut relative = PathBuf::new();
-    for _ in common..from.components().count() {
-        relative.push("..");
-    }
-    for c in to.components().skip(common) {
-        relative.push(c);
-    }
-    relative.to_string_lossy().into_owned()
-}
-
 /// A system of `components` (name, FMU file), with `inside` in its
 /// `ssd:System` after the elements and `experiment` as the attributes of
 /// its default experiment, written to `dir/name`.
@@ -221,7 +201,7 @@ pub fn system(
         .map(|(component, fmu, body)| {
             format!(
                 "<ssd:Component name=\"{component}\" source=\"{}\">{body}</ssd:Component>\n",
-                relative(path.parent().unwrap(), fmu)
+                common::relative(path.parent().unwrap(), fmu)
             )
         })
         .collect();
