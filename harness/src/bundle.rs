@@ -133,23 +133,37 @@ fn resource_name(source: &Path, taken: &mut HashSet<String>) -> String {
     name
 }
 
-/// The bytes of the FMU at `path`, at most an archive entry's limit.
-fn read_fmu(path: &Path) -> Result<Vec<u8>, BundleError> {
+/// Copies the FMU file at `path` into `to`, an entry of the archive `out`,
+/// in pieces, so that a bundle's memory does not grow with its FMUs;
+/// refuses one larger than an archive entry may unpack to.
+fn copy_fmu(path: &Path, to: &mut impl Write, out: &Path) -> Result<(), BundleError> {
     let limit = unpack::limits().entry;
     let fail = |problem: String| BundleError::Read {
         path: path.to_path_buf(),
         problem,
     };
-    let mut bytes = Vec::new();
-    File::open(path)
-        .and_then(|f| f.take(limit + 1).read_to_end(&mut bytes))
-        .map_err(|e| fail(e.to_string()))?;
-    if bytes.len() as u64 > limit {
-        return Err(fail(format!(
-            "it is larger than {limit} bytes, the most an archive entry may unpack to"
-        )));
+    let mut file = File::open(path).map_err(|e| fail(e.to_string()))?;
+    let mut buffer = vec![0; 1 << 16];
+    let mut copied = 0u64;
+    loop {
+        let n = match file.read(&mut buffer) {
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+            read => read.map_err(|e| fail(e.to_string()))?,
+        };
+        if n == 0 {
+            return Ok(());
+        }
+        copied += n as u64;
+        if copied > limit {
+            return Err(fail(format!(
+                "it is larger than {limit} bytes, the most an archive entry may unpack to"
+            )));
+        }
+        to.write_all(&buffer[..n]).map_err(|e| BundleError::Write {
+            path: out.to_path_buf(),
+            problem: e.to_string(),
+        })?;
     }
-    Ok(bytes)
 }
 
 /// The system as a bundle: sources under `resources/`, every output and
@@ -423,31 +437,30 @@ pub fn bundle(system: &System, out: &Path, outputs: &[String]) -> Result<Bundled
         problem: problem.to_string(),
     };
     let has_parameters = bundle.components.iter().any(|c| !c.parameters.is_empty());
-    let mut entries: Vec<(String, Vec<u8>, CompressionMethod)> = vec![(
-        DEFAULT_SSD.to_owned(),
-        ssp::write_with_parameter_file(&bundle, PARAMETER_FILE).into_bytes(),
-        CompressionMethod::Deflated,
+    let mut texts = vec![(
+        DEFAULT_SSD,
+        ssp::write_with_parameter_file(&bundle, PARAMETER_FILE),
     )];
     if has_parameters {
-        entries.push((
-            PARAMETER_FILE.to_owned(),
-            ssp::parameter_file(&bundle).into_bytes(),
-            CompressionMethod::Deflated,
-        ));
+        texts.push((PARAMETER_FILE, ssp::parameter_file(&bundle)));
+    }
+    let options = |method| {
+        SimpleFileOptions::default()
+            .compression_method(method)
+            .last_modified_time(DateTime::default())
+            .unix_permissions(0o644)
+    };
+    let mut zip = ZipWriter::new(archive.file());
+    for (name, text) in texts {
+        zip.start_file(name, options(CompressionMethod::Deflated))
+            .map_err(|e| write_fail(&e))?;
+        zip.write_all(text.as_bytes()).map_err(|e| write_fail(&e))?;
     }
     for (entry, source) in &resources {
         // An FMU is compressed already.
-        entries.push((entry.clone(), read_fmu(source)?, CompressionMethod::Stored));
-    }
-    let mut zip = ZipWriter::new(archive.file());
-    for (name, bytes, method) in entries {
-        let options = SimpleFileOptions::default()
-            .compression_method(method)
-            .last_modified_time(DateTime::default())
-            .unix_permissions(0o644);
-        zip.start_file(name.as_str(), options)
+        zip.start_file(entry.as_str(), options(CompressionMethod::Stored))
             .map_err(|e| write_fail(&e))?;
-        zip.write_all(&bytes).map_err(|e| write_fail(&e))?;
+        copy_fmu(source, &mut zip, out)?;
     }
     zip.finish().map_err(|e| write_fail(&e))?;
     let read_back = ssp::load(archive.temporary_path()).map_err(BundleError::ReadBack)?;
