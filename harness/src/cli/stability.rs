@@ -1,0 +1,82 @@
+//! `harness stability`: the paper's Section 3 criteria on a generator design.
+
+use super::CliError;
+use clap::Args;
+use harness::stability;
+use std::path::PathBuf;
+
+#[derive(Args)]
+pub struct StabilityArgs {
+    /// An SSP system holding the generator (default: none, the start values).
+    system: Option<PathBuf>,
+    /// The generator component of SYSTEM (default: its only NpcGenerator).
+    #[arg(long)]
+    generator: Option<String>,
+    /// NpcGenerator parameter, e.g. `--set A[1]=-1.088 --set N=25` (repeatable).
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    set: Vec<String>,
+    /// Forward delays k: `a`, `a..b` (inclusive) or `a..b:s` (default: N).
+    #[arg(long)]
+    fwd: Option<String>,
+    /// Backward delays f, the generator's f with them (default: feedbackDelay).
+    #[arg(long)]
+    bwd: Option<String>,
+    /// CSV of the grid: fwd,bwd,max_pole_modulus,stable.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// PNG heat map of the largest pole modulus over the grid.
+    #[arg(long)]
+    plot: Option<PathBuf>,
+    /// Binary file of the grid's polynomials (format: harness::stability).
+    #[arg(long)]
+    polys: Option<PathBuf>,
+    /// Verdicts for forward delays random in 0..=K (constant backward delay feedbackDelay).
+    #[arg(long, value_name = "K")]
+    random: Option<usize>,
+    /// Threads for the grid (default: the available cores).
+    #[arg(long)]
+    threads: Option<usize>,
+}
+
+/// `harness stability`.
+pub fn run(args: StabilityArgs) -> Result<(), CliError> {
+    let mut values = match &args.system {
+        Some(system) => stability::generator_bindings(system, args.generator.as_deref())?,
+        None if args.generator.is_some() => {
+            return Err(CliError::Usage(
+                "--generator names a component of a system: give the SYSTEM".into(),
+            ));
+        }
+        None => Default::default(),
+    };
+    let mut set = std::collections::HashMap::new();
+    for item in &args.set {
+        let (name, value) = item
+            .split_once('=')
+            .ok_or_else(|| CliError::Usage(format!("--set '{item}': expected NAME=VALUE")))?;
+        set.insert(name.trim().to_string(), value.to_string());
+    }
+    stability::design::check_parameter_names(set.keys().map(String::as_str))
+        .map_err(|e| CliError::Usage(format!("--set: {e}")))?;
+    values.extend(set);
+    let design = stability::design::generator_design(&|name| values.get(name).cloned())?;
+    let options = stability::Options {
+        design,
+        forward: args
+            .fwd
+            .map(|t| stability::design::parse_range("--fwd", &t))
+            .transpose()?,
+        backward: args
+            .bwd
+            .map(|t| stability::design::parse_range("--bwd", &t))
+            .transpose()?,
+        out: args.out,
+        plot: args.plot,
+        polys: args.polys,
+        random: args.random,
+        threads: args
+            .threads
+            .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
+    };
+    Ok(stability::run(&options, &mut std::io::stdout().lock())?)
+}

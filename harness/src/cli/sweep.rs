@@ -1,0 +1,158 @@
+//! `harness sweep`: many trials of a system in-process, one results row per
+//! trial, a summary per grid cell.
+
+use super::system::{SystemArgs, run_inputs};
+use super::{CliError, create_output, progress_bar};
+use clap::Args;
+use harness::master::RunOptions;
+#[cfg(feature = "npc")]
+use harness::npc;
+use harness::plot::PlotError;
+use harness::sweep::{self, Sweep};
+use std::path::PathBuf;
+
+#[derive(Args)]
+pub struct SweepArgs {
+    #[command(flatten)]
+    system: SystemArgs,
+    /// Trials per grid cell: seeds `A..B` (inclusive) or `A`; each
+    /// component's `seed` parameter gets a value derived from the trial's
+    /// seed and the component's name.
+    #[arg(long, default_value = "0")]
+    seeds: String,
+    /// `COMP.PARAM=v1,v2,...` (repeatable; the grid is their product);
+    /// `P1,P2=a,b:c` varies parameters together, each value one for all or
+    /// one per parameter separated by `:`.
+    #[arg(long, value_name = "COMP.PARAM=VALUES")]
+    vary: Vec<String>,
+    /// The error e = A - B whose sse, iae and max_abs each row reports:
+    /// variables `COMP.VAR`; B may be a number (omitted: 0) or a variable k
+    /// samples earlier, `COMP.VAR@k`.
+    #[arg(long, value_name = "A[:B]")]
+    error: String,
+    /// Threads (default: the available cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Results, one row per trial: FILE.csv or FILE.parquet, streamed.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// The cost against each varied parameter, median and 5-95 % band (PNG).
+    #[arg(long)]
+    plot: Option<PathBuf>,
+}
+
+/// The sweep's conventions: this project's with the `npc` feature.
+#[cfg(feature = "npc")]
+fn sweep_conventions(options: RunOptions) -> (RunOptions, sweep::Conventions) {
+    (npc::with_conventions(options), npc::sweep_conventions())
+}
+
+#[cfg(not(feature = "npc"))]
+fn sweep_conventions(options: RunOptions) -> (RunOptions, sweep::Conventions) {
+    (options, sweep::Conventions::default())
+}
+
+/// `harness sweep`.
+pub fn run(args: SweepArgs) -> Result<(), CliError> {
+    let system = args.system.load()?;
+    let threads = match args.threads {
+        Some(0) => return Err(CliError::Usage("--threads 0: at least one thread".into())),
+        Some(n) => n,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    let mut inputs = run_inputs(&system, args.system.input.as_deref(), None);
+    if let Some(out) = &args.out {
+        sweep::results::check_results_path(out)
+            .map_err(|e| CliError::Usage(format!("--out {}: {e}", out.display())))?;
+    }
+    let out = args
+        .out
+        .as_deref()
+        .map(|path| create_output("--out", path, &inputs))
+        .transpose()?;
+    if let Some(out) = &args.out {
+        inputs.push(("the --out file", out));
+    }
+    let png = args
+        .plot
+        .as_deref()
+        .map(|path| create_output("--plot", path, &inputs))
+        .transpose()?;
+    let (options, conventions) = sweep_conventions(args.system.options());
+    let spec = sweep::SweepArgs {
+        seeds: args.seeds.clone(),
+        vary: args.vary.clone(),
+        error: args.error.clone(),
+    };
+    let started = std::time::Instant::now();
+    let study = Sweep::new(&system, options, &spec, &conventions)?;
+    let trials = study.trials();
+    let mut writer = match out {
+        Some(file) => Some(sweep::results::writer(file, study.columns()).map_err(CliError::Usage)?),
+        None => None,
+    };
+    let bar = progress_bar(
+        &system.document_name,
+        "{msg} [{bar:40}] {pos}/{len} trials, {per_sec}, {eta} left",
+    );
+    if let Some(b) = &bar {
+        b.set_length(trials);
+    }
+    let mut gathered = sweep::summary::Gathered::new(&study);
+    let mut failures = 0u64;
+    let mut first_failure = None;
+    let outcome = study.run(
+        0..trials,
+        threads,
+        |result| {
+            gathered.add(&result);
+            if let Err(message) = &result.status {
+                failures += 1;
+                first_failure.get_or_insert_with(|| (result.trial, message.clone()));
+            }
+            match &mut writer {
+                Some(w) => w.write(&result),
+                None => Ok(()),
+            }
+        },
+        &|done| {
+            if let Some(b) = &bar {
+                b.inc(done);
+            }
+        },
+    );
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    let path = args.out.clone().unwrap_or_default();
+    outcome.map_err(|e| CliError::Usage(format!("writing {}: {e}", path.display())))?;
+    if let Some(w) = writer {
+        w.finish()
+            .map_err(|e| CliError::Usage(format!("writing {}: {e}", path.display())))?
+            .commit()?;
+    }
+    let statistics = gathered.statistics();
+    if let Some(png) = png {
+        sweep::summary::plot(
+            png.temporary_path(),
+            &system.document_name,
+            &study,
+            &statistics,
+        )
+        .map_err(|e| PlotError::at(png.path(), e.problem))?;
+        png.commit()?;
+    }
+    print!("{}", sweep::summary::table(&study, &statistics));
+    let wall = started.elapsed().as_secs_f64();
+    println!(
+        "{}: {trials} trials of {} samples in {wall:.2} s on {threads} thread(s) \
+         ({:.0} trials/s); {failures} failed.",
+        system.document_name,
+        study.plan().samples(),
+        trials as f64 / wall.max(1e-9),
+    );
+    if let Some((trial, message)) = first_failure {
+        println!("first failure, trial {trial}: {message}");
+    }
+    Ok(())
+}
