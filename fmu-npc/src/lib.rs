@@ -5,7 +5,8 @@
 //! [`plant`], [`continuous`], [`network`], and [`packet`], the packet format
 //! they share) know nothing of FMI; [`models`] holds the FMUs' variable
 //! tables and steps and their registry, which the generic `fmi-export` layer
-//! exports as C symbols in [`ffi`].
+//! exports as C symbols in [`ffi`]; [`timing`] says what the decoupled
+//! timing costs the loop and how a design pays for it.
 
 pub mod compensator;
 pub mod continuous;
@@ -19,3 +20,4 @@ pub mod poly;
 pub mod ring;
 pub mod rng;
 pub mod stability;
+pub mod timing;

@@ -4,10 +4,12 @@
 
 mod common;
 
-use common::{Channel, Example, LoopConfig, NpcLoop, pendulum};
+use common::{Channel, Example, LoopConfig, NpcLoop, Trace, pendulum, pendulum_loop};
+use fmi_export::Timing;
 use fmu_npc::generator::Design;
 use fmu_npc::generator::rollout::{Histories, rollout};
 use fmu_npc::poly::Poly;
+use fmu_npc::timing::{BACKWARD_SAMPLES, FORWARD_SAMPLES};
 
 const STEP_AT: i64 = 50;
 
@@ -39,8 +41,13 @@ fn nominal_step_response(ex: &Example, steps: usize) -> Vec<f64> {
 }
 
 fn assert_equal_to_delay_free(cfg: &LoopConfig, steps: usize) -> common::Trace {
+    assert_loop_equal_to_delay_free(NpcLoop::new(cfg), cfg, steps)
+}
+
+/// As [`assert_equal_to_delay_free`], for the loop `l` of `cfg`.
+fn assert_loop_equal_to_delay_free(mut l: NpcLoop, cfg: &LoopConfig, steps: usize) -> Trace {
     let preview = i64::from(cfg.preview);
-    let trace = NpcLoop::new(cfg).run(steps, |t| if t + preview >= STEP_AT { 1.0 } else { 0.0 });
+    let trace = l.run(steps, |t| if t + preview >= STEP_AT { 1.0 } else { 0.0 });
     let nominal = nominal_step_response(&cfg.plant, steps);
     for (t, (y, yn)) in trace.y.iter().zip(&nominal).enumerate() {
         assert!((y - yn).abs() <= 1e-9, "t={t}: y = {y}, delay-free {yn}");
@@ -159,6 +166,7 @@ fn example2_constant_delay_pairs_match_a_direct_simulation() {
                 preview: 1 + horizon as i32,
                 forward: Channel::constant(k as i32),
                 backward: Channel::constant(f as i32),
+                timing: Timing::SameSample,
             };
             let trace = NpcLoop::new(&cfg).run(steps, |_| 0.0);
             let direct = direct_simulation(&pendulum(), k, f, horizon, steps);
@@ -169,5 +177,78 @@ fn example2_constant_delay_pairs_match_a_direct_simulation() {
                 );
             }
         }
+    }
+}
+
+fn random(max: i32, seed: i32) -> Channel {
+    Channel { min: 0, max, seed }
+}
+
+/// The decoupled twin of Example 1 (N = 28, f = 27, preview 29 for delays
+/// up to 25 both ways) gives the delay-free response, whether the master
+/// reads and sets in dependency order or as a Jacobi master does.
+#[test]
+fn the_decoupled_loop_is_delay_free_under_a_jacobi_master_too() {
+    let cfg = LoopConfig::example1(random(25, 11), random(25, 12)).decoupled();
+    assert_eq!((cfg.horizon, cfg.feedback_delay, cfg.preview), (28, 27, 29));
+    let ordered = assert_loop_equal_to_delay_free(NpcLoop::new(&cfg), &cfg, 300);
+    let jacobi = assert_loop_equal_to_delay_free(NpcLoop::new(&cfg).jacobi(), &cfg, 300);
+    assert_eq!(ordered.y, jacobi.y);
+    assert_eq!(ordered.u, jacobi.u);
+    assert_eq!(ordered.age, jacobi.age);
+    // The packets really are older: no packet is applied younger than the
+    // three samples the decoupled timing adds.
+    let youngest = ordered.age.iter().filter(|&&a| a >= 0).min().unwrap();
+    assert_eq!(*youngest, FORWARD_SAMPLES);
+}
+
+/// The same-sample loop is not the paper's loop under a Jacobi master: every
+/// packet arrives one sample later per FMU, and with N = 0 (Example 1 without
+/// delays) none is young enough to be applied.
+#[test]
+fn a_jacobi_master_breaks_the_same_sample_loop() {
+    let cfg = LoopConfig {
+        horizon: 0,
+        feedback_delay: 0,
+        ..LoopConfig::example1(Channel::constant(0), Channel::constant(0))
+    };
+    let ordered = assert_equal_to_delay_free(&cfg, 200);
+    let jacobi = NpcLoop::new(&cfg)
+        .jacobi()
+        .run(200, |t| if t + 26 >= STEP_AT { 1.0 } else { 0.0 });
+    assert!(ordered.y[199] > 0.99);
+    assert!(jacobi.y.iter().all(|&y| y == 0.0), "{:?}", &jacobi.y[..60]);
+    assert!(jacobi.starved[1..].iter().all(|&s| s));
+}
+
+/// With channel delays k forward and f backward the decoupled loop is,
+/// sample for sample, the same-sample loop with delays k + 3 and f + 2: here
+/// for Example 2 with random delays, whose loop is not delay-free.
+#[test]
+fn the_decoupled_loop_is_the_same_sample_loop_with_older_packets() {
+    for (forward, backward) in [
+        (random(1, 3), random(2, 4)),
+        (Channel::constant(2), Channel::constant(2)),
+    ] {
+        let same = pendulum_loop(
+            2 + FORWARD_SAMPLES,
+            1 + BACKWARD_SAMPLES,
+            Channel {
+                min: forward.min + FORWARD_SAMPLES,
+                max: forward.max + FORWARD_SAMPLES,
+                ..forward
+            },
+            Channel {
+                min: backward.min + BACKWARD_SAMPLES,
+                max: backward.max + BACKWARD_SAMPLES,
+                ..backward
+            },
+        );
+        let decoupled = pendulum_loop(2, 1, forward, backward).decoupled();
+        let expected = NpcLoop::new(&same).run(300, |_| 0.0);
+        let got = NpcLoop::new(&decoupled).jacobi().run(300, |_| 0.0);
+        assert_eq!(got.y, expected.y, "{forward:?} {backward:?}");
+        assert_eq!(got.u, expected.u);
+        assert!(got.y.iter().any(|&y| y.abs() > 1e-3), "the loop moved");
     }
 }

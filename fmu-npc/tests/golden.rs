@@ -1,8 +1,9 @@
 //! The committed documents generated from the variable tables must not
-//! drift: modelDescription/*.xml and the README's variable tables.
+//! drift: modelDescription/*.xml (the same-sample FMUs) and
+//! modelDescription/decoupled/*.xml, and the README's variable tables.
 //! `UPDATE_GOLDEN=1 cargo test -p fmu-npc --test golden` regenerates them.
 
-use fmi_export::Documents;
+use fmi_export::{Documents, Timing, Variant};
 use fmu_npc::models::MODELS;
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -43,37 +44,67 @@ fn check(path: &Path, expected: &str) {
     }
 }
 
-fn documents() -> impl Iterator<Item = Documents> {
-    MODELS.iter().map(|m| (m.documents)())
+fn documents(timing: Timing) -> impl Iterator<Item = Documents> {
+    MODELS
+        .iter()
+        .map(move |m| (m.documents)(&Variant::with_timing(timing)).unwrap())
 }
 
-/// One committed model description per registry entry, and no other.
+/// The folder of the committed model descriptions of `timing`.
+fn folder(timing: Timing) -> PathBuf {
+    let root = repo().join("modelDescription");
+    match timing {
+        Timing::SameSample => root,
+        Timing::Decoupled => root.join("decoupled"),
+    }
+}
+
+/// One committed model description per registry entry and timing, and no
+/// other file.
 #[test]
 fn model_descriptions_match_the_variable_tables() {
-    let folder = repo().join("modelDescription");
-    let mut committed: Vec<String> = fs::read_dir(&folder)
+    for timing in Timing::ALL {
+        let folder = folder(timing);
+        if updating() {
+            fs::create_dir_all(&folder).unwrap();
+        }
+        let mut committed: Vec<String> = fs::read_dir(&folder)
+            .unwrap()
+            .map(|e| e.unwrap())
+            .filter(|e| e.file_type().unwrap().is_file())
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .collect();
+        committed.sort();
+        let mut expected: Vec<String> = MODELS
+            .iter()
+            .map(|m| format!("{}.xml", m.identifier))
+            .collect();
+        expected.sort();
+        if !updating() {
+            assert_eq!(
+                committed,
+                expected,
+                "{} holds one file per model",
+                folder.display()
+            );
+        }
+        for doc in documents(timing) {
+            let path = folder.join(format!("{}.xml", doc.identifier));
+            check(&path, &doc.model_description);
+            assert!(doc.model_description.contains(&doc.guid));
+        }
+    }
+    let subfolders: Vec<String> = fs::read_dir(repo().join("modelDescription"))
         .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .map(|e| e.unwrap())
+        .filter(|e| e.file_type().unwrap().is_dir())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
         .collect();
-    committed.sort();
-    let mut expected: Vec<String> = MODELS
-        .iter()
-        .map(|m| format!("{}.xml", m.identifier))
-        .collect();
-    expected.sort();
-    if !updating() {
-        assert_eq!(
-            committed, expected,
-            "modelDescription/ holds one file per model"
-        );
-    }
-    for doc in documents() {
-        let path = repo()
-            .join("modelDescription")
-            .join(format!("{}.xml", doc.identifier));
-        check(&path, &doc.model_description);
-        assert!(doc.model_description.contains(&doc.guid));
-    }
+    assert_eq!(
+        subfolders,
+        ["decoupled"],
+        "modelDescription/ holds one folder"
+    );
 }
 
 /// Replaces the text between `<!-- BEGIN variables -->` and
@@ -89,7 +120,9 @@ fn with_tables(readme: &str) -> String {
         + readme[start..]
             .find(end)
             .unwrap_or_else(|| panic!("README.md lacks the marker {end}"));
-    let tables: Vec<String> = documents().map(|doc| doc.markdown).collect();
+    let tables: Vec<String> = documents(Timing::SameSample)
+        .map(|doc| doc.markdown)
+        .collect();
     format!(
         "{}{}{}",
         &readme[..start],

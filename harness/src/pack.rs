@@ -3,7 +3,8 @@
 //! model's variable table.
 
 use crate::fmu::Platform;
-use fmi_export::Documents;
+use fmi_export::variant::VARIANT_FILE;
+use fmi_export::{Documents, ModelEntry, Timing, Variant};
 use fmu_npc::models::MODELS;
 use std::fmt;
 use std::fs::{self, File};
@@ -81,6 +82,8 @@ pub enum PackError {
     },
     /// Nothing to pack, or two binaries for one platform.
     Binaries(String),
+    /// A variant that does not fit its model.
+    Variant(String),
     /// A file or folder could not be written.
     Write { path: PathBuf, problem: String },
 }
@@ -125,7 +128,7 @@ impl fmt::Display for PackError {
                 binary.display(),
                 format_rule(*platform)
             ),
-            PackError::Binaries(problem) => f.write_str(problem),
+            PackError::Binaries(problem) | PackError::Variant(problem) => f.write_str(problem),
             PackError::Write { path, problem } => {
                 write!(f, "writing {}: {problem}", path.display())
             }
@@ -219,36 +222,73 @@ fn format_rule(platform: Platform) -> &'static str {
     }
 }
 
-fn options() -> SimpleFileOptions {
+/// The documents of `variant` of `model`.
+pub fn documents(model: &ModelEntry, variant: &Variant) -> Result<Documents, PackError> {
+    (model.documents)(variant).map_err(|e| PackError::Variant(format!("{}: {e}", model.identifier)))
+}
+
+/// The entries of an FMU that the variant gives (besides the binaries):
+/// name, bytes and Unix permissions.
+pub fn generated_entries(
+    documents: &Documents,
+    variant: &Variant,
+) -> Result<Vec<(String, Vec<u8>, u32)>, PackError> {
+    let mut entries = vec![
+        (
+            "modelDescription.xml".to_string(),
+            documents.model_description.clone().into_bytes(),
+            0o644,
+        ),
+        (
+            "documentation/index.html".to_string(),
+            documents.html.clone().into_bytes(),
+            0o644,
+        ),
+    ];
+    if !variant.is_default() {
+        let text = variant
+            .to_file(documents.identifier)
+            .map_err(|e| PackError::Variant(format!("{}: {e}", documents.identifier)))?;
+        entries.push((
+            format!("resources/{VARIANT_FILE}"),
+            text.into_bytes(),
+            0o644,
+        ));
+    }
+    Ok(entries)
+}
+
+/// The zip options of an FMU entry with Unix permissions `mode`.
+pub fn entry_options(mode: u32) -> SimpleFileOptions {
     // A fixed timestamp makes the archives reproducible.
     SimpleFileOptions::default()
         .compression_method(CompressionMethod::Deflated)
         .last_modified_time(DateTime::default())
+        .unix_permissions(mode)
 }
 
 fn write_fmu(
     path: &Path,
     model: &Documents,
+    variant: &Variant,
     libraries: &[(Platform, Vec<u8>)],
 ) -> Result<(), PackError> {
     let fail = write_error(path);
     let file = File::create(path).map_err(|e| fail(&e))?;
     let mut zip = ZipWriter::new(file);
-    let mut entries: Vec<(String, &[u8], u32)> = vec![(
-        "modelDescription.xml".into(),
-        model.model_description.as_bytes(),
-        0o644,
-    )];
-    for (platform, library) in libraries {
-        entries.push((platform.binary_entry(model.identifier), library, 0o755));
-    }
-    entries.push((
-        "documentation/index.html".into(),
-        model.html.as_bytes(),
-        0o644,
-    ));
+    let generated = generated_entries(model, variant)?;
+    let (description, rest) = generated.split_first().expect("a model description");
+    let binaries = libraries
+        .iter()
+        .map(|(platform, library)| (platform.binary_entry(model.identifier), library, 0o755));
+    let entries = std::iter::once((description.0.clone(), &description.1, description.2))
+        .chain(binaries)
+        .chain(
+            rest.iter()
+                .map(|(name, bytes, mode)| (name.clone(), bytes, *mode)),
+        );
     for (name, bytes, mode) in entries {
-        zip.start_file(name.as_str(), options().unix_permissions(mode))
+        zip.start_file(name.as_str(), entry_options(mode))
             .map_err(|e| fail(&e))?;
         zip.write_all(bytes).map_err(|e| fail(&e))?;
     }
@@ -256,9 +296,14 @@ fn write_fmu(
     Ok(())
 }
 
-/// Writes `DIR/<modelIdentifier>.fmu` for every model, holding the binary
-/// of each of `binaries` (at least one, one per platform); returns the paths.
-pub fn pack(out: &Path, binaries: &[PlatformBinary]) -> Result<Vec<PathBuf>, PackError> {
+/// Writes `DIR/<modelIdentifier>.fmu` for every model in `timing`, holding
+/// the binary of each of `binaries` (at least one, one per platform);
+/// returns the paths.
+pub fn pack(
+    out: &Path,
+    binaries: &[PlatformBinary],
+    timing: Timing,
+) -> Result<Vec<PathBuf>, PackError> {
     if binaries.is_empty() {
         return Err(PackError::Binaries(
             "no platform to pack: give at least one".into(),
@@ -289,23 +334,39 @@ pub fn pack(out: &Path, binaries: &[PlatformBinary]) -> Result<Vec<PathBuf>, Pac
         libraries.push((binary.platform, library));
     }
     fs::create_dir_all(out).map_err(|e| write_error(out)(&e))?;
+    let variant = Variant::with_timing(timing);
     let mut written = Vec::new();
-    for model in MODELS.iter().map(|m| (m.documents)()) {
+    for model in MODELS {
+        let documents = documents(model, &variant)?;
         let path = out.join(format!("{}.fmu", model.identifier));
-        write_fmu(&path, &model, &libraries)?;
+        write_fmu(&path, &documents, &variant, &libraries)?;
         written.push(path);
     }
     Ok(written)
 }
 
-/// Writes `DIR/<modelIdentifier>.xml` for every model.
+/// The folder under the model descriptions' folder that holds those of
+/// `timing` (the same-sample ones are at its root).
+pub fn timing_folder(timing: Timing) -> &'static str {
+    match timing {
+        Timing::SameSample => "",
+        Timing::Decoupled => "decoupled",
+    }
+}
+
+/// Writes `DIR/<modelIdentifier>.xml` for every model, and those of the
+/// decoupled timing under `DIR/decoupled/`.
 pub fn write_model_descriptions(out: &Path) -> Result<Vec<PathBuf>, PackError> {
-    fs::create_dir_all(out).map_err(|e| write_error(out)(&e))?;
     let mut written = Vec::new();
-    for model in MODELS.iter().map(|m| (m.documents)()) {
-        let path = out.join(format!("{}.xml", model.identifier));
-        fs::write(&path, &model.model_description).map_err(|e| write_error(&path)(&e))?;
-        written.push(path);
+    for timing in Timing::ALL {
+        let folder = out.join(timing_folder(timing));
+        fs::create_dir_all(&folder).map_err(|e| write_error(&folder)(&e))?;
+        for model in MODELS {
+            let documents = documents(model, &Variant::with_timing(timing))?;
+            let path = folder.join(format!("{}.xml", model.identifier));
+            fs::write(&path, &documents.model_description).map_err(|e| write_error(&path)(&e))?;
+            written.push(path);
+        }
     }
     Ok(written)
 }

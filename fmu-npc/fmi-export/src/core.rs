@@ -10,7 +10,8 @@
 
 use crate::clock::{Cadence, FixedStep};
 use crate::model::{Environment, Events, LayoutRef, Model};
-use crate::variables::{Causality, Kind, TimeBase, Values};
+use crate::variables::{Causality, Decoupled, Kind, Start, Table, TimeBase, Values};
+use crate::variant::{Timing, Variant, VariantError};
 use std::fmt;
 
 /// The instance's data that an FMU state saves.
@@ -62,15 +63,102 @@ pub struct Core<M: Model> {
     /// The model's tables, shared with its other live instances.
     pub layout: LayoutRef<M::Vars>,
     pub environment: Environment,
+    /// The variant's start values: what the instance begins and resets
+    /// with, and in the decoupled timing the inputs of its first step.
+    start: Values,
+    /// What the decoupled timing needs; `None` in the same-sample timing.
+    decoupled: Option<DecoupledOutputs>,
+}
+
+/// The slot of a variable in [`Values`].
+type Slot = (Kind, usize);
+
+/// How the outputs of a model move in the decoupled timing.
+struct DecoupledOutputs {
+    /// The outputs that show their previous sample's value, and their idle
+    /// values (before the first sample).
+    delayed: Vec<(Slot, Start)>,
+    /// Whether any output is computed anew after a commit (it depends on no
+    /// input, or is anticipated).
+    recomputed: bool,
+    inputs: Vec<Slot>,
+    /// Where the delayed outputs (or the inputs set) wait meanwhile.
+    kept: Values,
+}
+
+impl DecoupledOutputs {
+    fn of(table: &Table) -> Self {
+        let mut delayed = Vec::new();
+        let mut recomputed = false;
+        for v in table.variables() {
+            if v.causality != Causality::Output {
+                continue;
+            }
+            match &v.decoupled {
+                Decoupled::Delayed { idle } => delayed.push(((v.kind, v.slot()), idle.clone())),
+                Decoupled::Unchanged | Decoupled::Anticipated => recomputed = true,
+            }
+        }
+        DecoupledOutputs {
+            delayed,
+            recomputed,
+            inputs: table.inputs().map(|v| (v.kind, v.slot())).collect(),
+            kept: table.start_values(),
+        }
+    }
+}
+
+/// Copies the variables at `slots` from `from` to `to`.
+fn copy_slots(from: &Values, to: &mut Values, slots: impl Iterator<Item = Slot>) {
+    for (kind, i) in slots {
+        match kind {
+            Kind::Real => to.real[i] = from.real[i],
+            Kind::Integer => to.integer[i] = from.integer[i],
+            Kind::Boolean => to.boolean[i] = from.boolean[i],
+            Kind::String => to.string[i].clone_from(&from.string[i]),
+        }
+    }
+}
+
+/// Writes `value` into the variable at `slot`.
+fn write_start(values: &mut Values, (kind, i): Slot, value: &Start) {
+    match (kind, value) {
+        (Kind::Real, Start::Real(x)) => values.real[i] = *x,
+        (Kind::Integer, Start::Integer(x)) => values.integer[i] = *x,
+        (Kind::Boolean, Start::Boolean(x)) => values.boolean[i] = *x,
+        (Kind::String, Start::String(x)) => values.string[i].clone_from(x),
+        _ => unreachable!("an idle value has its variable's kind"),
+    }
 }
 
 impl<M: Model> Core<M> {
+    /// An instance of the model's default variant.
     pub fn new(environment: Environment) -> Self {
+        Self::varied(environment, &Variant::default()).expect("the default variant applies")
+    }
+
+    /// An instance of `variant`, refused when its start values do not fit
+    /// the model's parameters.
+    pub fn varied(environment: Environment, variant: &Variant) -> Result<Self, VariantError> {
         let layout = M::layout();
-        Core {
-            data: Self::fresh(&layout.table.start_values()),
+        let table = variant.apply(&layout.table)?;
+        let start = table.start_values();
+        let decoupled =
+            (variant.timing == Timing::Decoupled).then(|| DecoupledOutputs::of(&layout.table));
+        Ok(Core {
+            data: Self::fresh(&start),
             layout,
             environment,
+            start,
+            decoupled,
+        })
+    }
+
+    /// The instance's timing.
+    pub fn timing(&self) -> Timing {
+        match self.decoupled {
+            Some(_) => Timing::Decoupled,
+            None => Timing::SameSample,
         }
     }
 
@@ -89,7 +177,7 @@ impl<M: Model> Core<M> {
 
     /// Back to the start values, as instantiated.
     pub fn reset(&mut self) {
-        self.data = Self::fresh(&self.layout.table.start_values());
+        self.data = Self::fresh(&self.start);
     }
 
     /// The experiment's start and (optional) stop time.
@@ -179,6 +267,28 @@ impl<M: Model> Core<M> {
         }
     }
 
+    /// The outputs for a get: those of the inputs as set, or in the
+    /// decoupled timing (where, once a step is taken, every commit leaves
+    /// the outputs up to date) those of the start: from the start inputs,
+    /// the delayed outputs idle.
+    fn evaluate_for_get(&mut self) {
+        let Some(plan) = self.decoupled.as_mut() else {
+            return self.evaluate();
+        };
+        let Some(model) = self.data.model.as_mut() else {
+            return;
+        };
+        let values = &mut self.data.values;
+        copy_slots(values, &mut plan.kept, plan.inputs.iter().copied());
+        copy_slots(&self.start, values, plan.inputs.iter().copied());
+        model.evaluate(&self.layout.vars, values);
+        copy_slots(&plan.kept, values, plan.inputs.iter().copied());
+        for (slot, idle) in &plan.delayed {
+            write_start(values, *slot, idle);
+        }
+        self.data.outputs_fresh = true;
+    }
+
     /// Brings the outputs up to date if any of `vrs` is an output. Inlined:
     /// most gets find them fresh.
     #[inline]
@@ -214,7 +324,7 @@ impl<M: Model> Core<M> {
             Outputs::Evaluate if self.at_sample() => {}
             Outputs::Evaluate | Outputs::Keep => return Ok(()),
         }
-        self.evaluate();
+        self.evaluate_for_get();
         Ok(())
     }
 
@@ -297,7 +407,8 @@ impl<M: Model> Core<M> {
         if sets_parameter {
             self.data.parameters_changed = true;
         }
-        if !vrs.is_empty() {
+        // In the decoupled timing no output follows an input.
+        if sets_parameter || (self.decoupled.is_none() && !vrs.is_empty()) {
             self.data.outputs_fresh = false;
         }
         Ok(())
@@ -381,6 +492,17 @@ impl<M: Model> Core<M> {
             ));
         }
         let steps = self.data.steps;
+        if steps == 0
+            && let Some(plan) = &self.decoupled
+        {
+            // The decoupled timing does not use the inputs set before the
+            // first step, on which masters disagree.
+            copy_slots(
+                &self.start,
+                &mut self.data.values,
+                plan.inputs.iter().copied(),
+            );
+        }
         match fixed_step.map(|s| s.cadence) {
             None => self.advance(step_size, notes)?,
             Some(Cadence::StepsPerSample(k)) => {
@@ -399,7 +521,9 @@ impl<M: Model> Core<M> {
         self.data.fixed_step = fixed_step;
         self.data.steps += 1;
         self.data.time = current_time + step_size;
-        self.data.outputs_fresh = false;
+        // Decoupled outputs were brought up to date by the commit (and hold
+        // between samples).
+        self.data.outputs_fresh = self.decoupled.is_some();
         Ok(())
     }
 
@@ -423,22 +547,50 @@ impl<M: Model> Core<M> {
     /// it is most of a sample's fmi2DoStep.
     #[inline(always)]
     fn commit_sample(&mut self, sample: i64, notes: Option<&mut Vec<String>>) {
+        if self.decoupled.is_some() {
+            self.data.outputs_fresh = false;
+        }
         self.on_evaluated_model(
             notes,
             || format!("sample {sample}"),
             |model, vars, values, events| model.step(vars, values, events),
         );
         self.data.outputs_fresh = false;
+        self.decoupled_outputs();
     }
 
     /// Advances a continuous-time model by `step_size` with the inputs held.
     fn advance(&mut self, step_size: f64, notes: Option<&mut Vec<String>>) -> Result<(), String> {
         let time = self.data.time;
+        if self.decoupled.is_some() {
+            self.data.outputs_fresh = false;
+        }
         self.on_evaluated_model(
             notes,
             || format!("time {time}"),
             |model, vars, values, events| model.advance(vars, values, step_size, events),
-        )
+        )?;
+        self.decoupled_outputs();
+        Ok(())
+    }
+
+    /// In the decoupled timing, the outputs after a commit: the delayed ones
+    /// as the committed sample had them, the others computed anew from the
+    /// new state (and the inputs as they were).
+    #[inline(always)]
+    fn decoupled_outputs(&mut self) {
+        let Some(plan) = self.decoupled.as_mut() else {
+            return;
+        };
+        if plan.recomputed {
+            let model = self.data.model.as_mut().expect("a committed model");
+            let values = &mut self.data.values;
+            let delayed = || plan.delayed.iter().map(|(slot, _)| *slot);
+            copy_slots(values, &mut plan.kept, delayed());
+            model.evaluate(&self.layout.vars, values);
+            copy_slots(&plan.kept, values, delayed());
+        }
+        self.data.outputs_fresh = true;
     }
 
     /// Runs `f` on the model once its outputs are up to date with the inputs
@@ -496,6 +648,7 @@ mod tests {
     use crate::log::{LogStatus, Logger};
     use crate::model::{Environment, Model};
     use crate::test_model::{Counter, Integrator};
+    use crate::variant::{Timing, Variant};
     use std::sync::{Arc, Mutex};
 
     #[derive(Clone, Default)]
@@ -720,6 +873,142 @@ mod tests {
             "{:?}",
             log.errors()
         );
+    }
+
+    fn decoupled<M: Model>() -> (Instance<M>, Log) {
+        let log = Log::default();
+        let variant = Variant::with_timing(Timing::Decoupled);
+        let mut i = Instance::<M>::varied(
+            "i",
+            Box::new(log.clone()),
+            false,
+            Environment::default(),
+            &variant,
+        )
+        .unwrap();
+        i.setup_experiment(0.0, None).unwrap();
+        i.enter_initialization_mode().unwrap();
+        (i, log)
+    }
+
+    #[test]
+    fn decoupled_outputs_follow_no_input_of_their_communication_point() {
+        let (mut i, _) = decoupled::<Counter>();
+        // Initialization: the echo is idle, whatever the input.
+        i.set_real(&[1], &[5.0]).unwrap();
+        assert_eq!(counter_outputs(&mut i), (0.0, 0.0, 0));
+        i.exit_initialization_mode().unwrap();
+        let mut inputs = Vec::new();
+        for n in 0..6 {
+            let u = f64::from(n) + 1.0;
+            let before = counter_outputs(&mut i);
+            i.set_real(&[1], &[u]).unwrap();
+            assert_eq!(
+                counter_outputs(&mut i),
+                before,
+                "point {n}: the set changed nothing"
+            );
+            // The first step takes the input's start value, 0.
+            inputs.push(if n == 0 { 0.0 } else { u });
+            let (y, echo, samples) = before;
+            let committed = &inputs[..n as usize];
+            assert_eq!(samples as usize, committed.len(), "point {n}");
+            assert_eq!(y, committed.iter().sum::<f64>(), "point {n}");
+            assert_eq!(
+                echo,
+                committed.last().copied().unwrap_or(0.0),
+                "point {n}: delayed"
+            );
+            i.do_step(f64::from(n), 1.0).unwrap();
+        }
+    }
+
+    /// Two Counters in a loop (a.echo -> b.u, b.y -> a.u): in the decoupled
+    /// timing a Jacobi master and one that reads and sets in turn agree.
+    #[test]
+    fn decoupled_counters_give_one_answer_whatever_the_order() {
+        let run = |jacobi: bool| {
+            let (mut a, _) = decoupled::<Counter>();
+            let (mut b, _) = decoupled::<Counter>();
+            a.exit_initialization_mode().unwrap();
+            b.exit_initialization_mode().unwrap();
+            let mut trace = Vec::new();
+            for n in 0..8 {
+                let (_, echo, _) = counter_outputs(&mut a);
+                if jacobi {
+                    let (y, _, _) = counter_outputs(&mut b);
+                    b.set_real(&[1], &[echo + 1.0]).unwrap();
+                    a.set_real(&[1], &[y]).unwrap();
+                } else {
+                    b.set_real(&[1], &[echo + 1.0]).unwrap();
+                    let (y, _, _) = counter_outputs(&mut b);
+                    a.set_real(&[1], &[y]).unwrap();
+                }
+                trace.push((counter_outputs(&mut a), counter_outputs(&mut b)));
+                a.do_step(f64::from(n), 1.0).unwrap();
+                b.do_step(f64::from(n), 1.0).unwrap();
+            }
+            trace
+        };
+        let jacobi = run(true);
+        assert_eq!(jacobi, run(false));
+        assert!(
+            jacobi.last().unwrap().1.0 > 0.0,
+            "the loop moved: {jacobi:?}"
+        );
+    }
+
+    #[test]
+    fn decoupled_outputs_hold_between_samples_and_the_first_step_takes_the_start_inputs() {
+        let (mut i, _) = decoupled::<Counter>();
+        i.exit_initialization_mode().unwrap();
+        let h = 0.5;
+        let mut seen = Vec::new();
+        for n in 0..6 {
+            i.set_real(&[1], &[10.0 + f64::from(n)]).unwrap();
+            seen.push(counter_outputs(&mut i));
+            i.do_step(f64::from(n) * h, h).unwrap();
+        }
+        // Sample 0 (point 0) takes u = 0; sample 1 (point 2) u = 12; sample 2 (point 4) u = 14.
+        assert_eq!(
+            seen,
+            [
+                (0.0, 0.0, 0),
+                (0.0, 0.0, 1),
+                (0.0, 0.0, 1),
+                (12.0, 12.0, 2),
+                (12.0, 12.0, 2),
+                (26.0, 14.0, 3)
+            ]
+        );
+        // h = 3 Ts: the first step's three samples all take the start input,
+        // which replaces the value set.
+        let (mut i, _) = decoupled::<Counter>();
+        i.exit_initialization_mode().unwrap();
+        i.set_real(&[1], &[7.0]).unwrap();
+        i.do_step(0.0, 3.0).unwrap();
+        assert_eq!(counter_outputs(&mut i), (0.0, 0.0, 3));
+        let mut u = [f64::NAN];
+        i.get_real(&[1], &mut u).unwrap();
+        assert_eq!(u, [0.0]);
+        i.set_real(&[1], &[7.0]).unwrap();
+        i.do_step(3.0, 3.0).unwrap();
+        assert_eq!(counter_outputs(&mut i), (21.0, 7.0, 6));
+    }
+
+    #[test]
+    fn a_decoupled_state_restores_its_frozen_outputs() {
+        let (mut i, _) = decoupled::<Counter>();
+        i.exit_initialization_mode().unwrap();
+        run(&mut i, 1.0, 0, 3);
+        let state = i.get_state().unwrap();
+        let first = run(&mut i, 1.0, 3, 7);
+        i.set_state(state.as_ref()).unwrap();
+        assert_eq!(run(&mut i, 1.0, 3, 7), first);
+        i.reset().unwrap();
+        i.setup_experiment(0.0, None).unwrap();
+        i.enter_initialization_mode().unwrap();
+        assert_eq!(counter_outputs(&mut i), (0.0, 0.0, 0));
     }
 
     #[test]

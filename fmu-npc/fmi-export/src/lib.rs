@@ -7,6 +7,8 @@
 //! - [`core`]: the version-neutral instance (values, parameters, clock);
 //!   [`clock`]: how a constant communication step meets the samples.
 //! - [`snapshot`]: FMU states and their serialized form.
+//! - [`variant`]: one FMU's timing (same-sample or decoupled) and start
+//!   values, carried in its resources.
 //! - [`fmi2`]: FMI 2.0 for Co-Simulation: state machine, instance, model
 //!   description, and the C functions ([`fmi2::ffi`], the only `unsafe`
 //!   code, exported by [`export_fmi2!`] from the crate that lists the models).
@@ -25,9 +27,11 @@ mod test_exports;
 #[cfg(test)]
 mod test_model;
 pub mod variables;
+pub mod variant;
 
 pub use fmi_abi::fmi2 as abi;
 pub use log::Logger;
 pub use model::{Environment, Events, LayoutCell, Model, Package};
 pub use registry::{Documents, ModelEntry, entry};
 pub use variables::{Array, Dependency, TableBuilder, TimeBase, Values, Var};
+pub use variant::{Timing, Variant, VariantError};

@@ -19,6 +19,9 @@ pub struct Package {
     /// A sentence for the FMU's HTML documentation, e.g. where the models'
     /// exact behaviour is defined.
     pub documentation: &'static str,
+    /// A paragraph the HTML documentation of every model of the package
+    /// gives, e.g. the conventions its signals share (empty: none).
+    pub conventions: &'static str,
 }
 
 /// One FMU's own code. The generic layer handles the FMI state machine,

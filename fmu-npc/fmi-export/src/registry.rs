@@ -11,21 +11,30 @@ use crate::fmi2;
 use crate::log::Logger;
 use crate::model::{Environment, Model};
 use crate::variables::Table;
+use crate::variant::{VARIANT_FILE, Variant, VariantError};
+use std::path::Path;
 
-/// Makes an FMI 2.0 instance: instance name, logger, loggingOn, environment.
-pub type InstantiateFmi2 = fn(&str, Box<dyn Logger>, bool, Environment) -> Box<dyn fmi2::Fmu>;
+/// Makes an FMI 2.0 instance of a variant: instance name, logger,
+/// loggingOn, environment, variant.
+pub type InstantiateFmi2 = fn(
+    &str,
+    Box<dyn Logger>,
+    bool,
+    Environment,
+    &Variant,
+) -> Result<Box<dyn fmi2::Fmu>, VariantError>;
 
 /// What the generic layer needs of one model, without its type.
 #[derive(Clone, Copy)]
 pub struct ModelEntry {
     pub identifier: &'static str,
-    /// The GUID of its model description.
+    /// The GUID of its (default variant's) model description.
     pub guid: fn() -> &'static str,
     /// A copy of its variable table.
     pub table: fn() -> Table,
-    /// Everything generated from the table.
-    pub documents: fn() -> Documents,
-    /// A new FMI 2.0 co-simulation instance.
+    /// Everything generated from the table, for a variant.
+    pub documents: fn(&Variant) -> Result<Documents, VariantError>,
+    /// A new FMI 2.0 co-simulation instance of a variant.
     pub instantiate_fmi2: InstantiateFmi2,
 }
 
@@ -49,13 +58,16 @@ fn instantiate_fmi2<M: Model>(
     logger: Box<dyn Logger>,
     on: bool,
     environment: Environment,
-) -> Box<dyn fmi2::Fmu> {
-    Box::new(fmi2::Instance::<M>::new(name, logger, on, environment))
+    variant: &Variant,
+) -> Result<Box<dyn fmi2::Fmu>, VariantError> {
+    let instance = fmi2::Instance::<M>::varied(name, logger, on, environment, variant)?;
+    Ok(Box::new(instance))
 }
 
-/// What is generated from one model's table.
+/// What is generated from one model's table, for one variant.
 pub struct Documents {
     pub identifier: &'static str,
+    /// The GUID of its model description.
     pub guid: String,
     /// `modelDescription.xml` for FMI 2.0.
     pub model_description: String,
@@ -65,13 +77,80 @@ pub struct Documents {
     pub markdown: String,
 }
 
-fn documents<M: Model>() -> Documents {
-    Documents {
+fn documents<M: Model>(variant: &Variant) -> Result<Documents, VariantError> {
+    let (guid, model_description) = fmi2::description::varied_description::<M>(variant)?;
+    Ok(Documents {
         identifier: M::IDENTIFIER,
-        guid: M::guid().to_string(),
-        model_description: fmi2::model_description::<M>(),
-        html: html_documentation::<M>(),
+        html: html_documentation::<M>(variant, &guid)?,
+        guid,
+        model_description,
         markdown: markdown_table::<M>(),
+    })
+}
+
+/// The model and variant an FMU with `guid` is: a model's default, or the
+/// variant its resources folder's [`VARIANT_FILE`] gives, when that variant's
+/// GUID is `guid`. The error says why neither is.
+pub fn find<'r>(
+    models: &'r [ModelEntry],
+    guid: &str,
+    resources: Option<&Path>,
+) -> Result<(&'r ModelEntry, Variant), String> {
+    if let Some(model) = by_guid(models, guid) {
+        return Ok((model, Variant::default()));
+    }
+    let known = || {
+        let known: Vec<String> = models
+            .iter()
+            .map(|m| format!("{} {}", m.identifier, (m.guid)()))
+            .collect();
+        format!(
+            "fmuGUID {guid} is not one of this binary's models ({})",
+            known.join(", ")
+        )
+    };
+    let Some(folder) = resources else {
+        return Err(format!(
+            "{}, and without fmuResourceLocation there is no resources/{VARIANT_FILE} to name \
+             a variant",
+            known()
+        ));
+    };
+    let (identifier, variant) = match Variant::read(folder) {
+        Ok(Some(found)) => found,
+        Ok(None) => {
+            return Err(format!(
+                "{}, nor a variant (the FMU has no resources/{VARIANT_FILE}): the \
+                 modelDescription.xml does not belong to this binary",
+                known()
+            ));
+        }
+        Err(e) => return Err(e.to_string()),
+    };
+    let file = folder.join(VARIANT_FILE).display().to_string();
+    let model = by_identifier(models, &identifier).ok_or_else(|| {
+        let names: Vec<&str> = models.iter().map(|m| m.identifier).collect();
+        format!(
+            "{file} names model '{identifier}', which this binary does not hold (it holds {})",
+            names.join(", ")
+        )
+    })?;
+    let documents = (model.documents)(&variant).map_err(|e| format!("{file}: {e}"))?;
+    if documents.guid != guid {
+        return Err(format!(
+            "{file} gives the GUID {} and the model description {guid}: the two files do not \
+             belong together (was one of them changed?)",
+            documents.guid
+        ));
+    }
+    Ok((model, variant))
+}
+
+impl std::fmt::Debug for ModelEntry {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ModelEntry")
+            .field("identifier", &self.identifier)
+            .finish_non_exhaustive()
     }
 }
 
@@ -83,4 +162,65 @@ pub fn by_guid<'r>(models: &'r [ModelEntry], guid: &str) -> Option<&'r ModelEntr
 /// The entry of `models` named `identifier`.
 pub fn by_identifier<'r>(models: &'r [ModelEntry], identifier: &str) -> Option<&'r ModelEntry> {
     models.iter().find(|m| m.identifier == identifier)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::Model;
+    use crate::test_model::{Counter, MODELS};
+    use crate::variables::Start;
+    use crate::variant::Timing;
+
+    #[test]
+    fn an_fmu_is_a_default_or_the_variant_its_resources_name() {
+        let folder = std::env::temp_dir().join(format!("registry-{}", std::process::id()));
+        std::fs::create_dir_all(&folder).unwrap();
+        let (model, variant) = find(MODELS, Counter::guid(), None).unwrap();
+        assert_eq!((model.identifier, variant), ("Counter", Variant::default()));
+
+        let mut variant = Variant::with_timing(Timing::Decoupled);
+        variant.set_start("Ts", &Start::Real(0.5));
+        let documents = (by_identifier(MODELS, "Counter").unwrap().documents)(&variant).unwrap();
+        std::fs::write(
+            folder.join(VARIANT_FILE),
+            variant.to_file("Counter").unwrap(),
+        )
+        .unwrap();
+        let (model, found) = find(MODELS, &documents.guid, Some(&folder)).unwrap();
+        assert_eq!((model.identifier, &found), ("Counter", &variant));
+
+        let other = "{00000000-0000-0000-0000-000000000000}";
+        let errors = [
+            find(MODELS, other, None).unwrap_err(),
+            find(MODELS, other, Some(&folder)).unwrap_err(),
+        ];
+        std::fs::write(folder.join(VARIANT_FILE), "model Gauge\n").unwrap();
+        let unknown = find(MODELS, other, Some(&folder)).unwrap_err();
+        std::fs::remove_file(folder.join(VARIANT_FILE)).unwrap();
+        let absent = find(MODELS, other, Some(&folder)).unwrap_err();
+        std::fs::remove_dir_all(&folder).unwrap();
+        assert!(
+            errors[0].contains("without fmuResourceLocation"),
+            "{}",
+            errors[0]
+        );
+        assert!(
+            errors[1].contains("do not belong together"),
+            "{}",
+            errors[1]
+        );
+        assert!(
+            unknown.contains("names model 'Gauge', which this binary does not hold"),
+            "{unknown}"
+        );
+        assert!(
+            absent.contains("nor a variant (the FMU has no resources/variant.txt)"),
+            "{absent}"
+        );
+        assert!(
+            absent.contains(&format!("Counter {}", Counter::guid())),
+            "{absent}"
+        );
+    }
 }

@@ -13,6 +13,7 @@ const PACKAGE: Package = Package {
     name: "fmi-export",
     version: "0",
     documentation: "A test model.",
+    conventions: "",
 };
 
 pub struct CounterVars {

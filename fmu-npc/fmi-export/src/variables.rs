@@ -83,6 +83,21 @@ impl Variability {
     }
 }
 
+/// What an output shows in the decoupled timing ([`crate::Timing::Decoupled`]),
+/// where no output may depend on an input of the same communication point.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Decoupled {
+    /// It depends on no input (or is not an output): the same in either timing.
+    Unchanged,
+    /// Its value of the previous sample, and `idle` before the first.
+    Delayed { idle: Start },
+    /// Its value for the next sample, computed when the current one is
+    /// committed, from the new state and the inputs as they were: the model
+    /// makes sure that inputs already committed change nothing (a packet it
+    /// holds already, say).
+    Anticipated,
+}
+
 /// How a model's time advances; its table declares one, before anything else.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum TimeBase {
@@ -109,6 +124,8 @@ pub struct Variable {
     pub max: Option<f64>,
     /// For outputs: the inputs it depends on at the same sample.
     pub depends_on: Vec<u32>,
+    /// What it shows in the decoupled timing.
+    pub decoupled: Decoupled,
     /// For an element `name[i]` of an array: `i`.
     pub array_index: Option<usize>,
     /// The description of the whole array (`{i}` read as `i`), or of the scalar.
@@ -325,6 +342,27 @@ impl Table {
         }
     }
 
+    /// Makes `start` the start value of the variable `value_reference` (of
+    /// its kind), in the model description and the start values alike.
+    pub(crate) fn set_start(&mut self, value_reference: u32, start: Start) {
+        let v = &mut self.variables[value_reference as usize];
+        let slot = v.slot;
+        match &start {
+            Start::Real(x) => self.start.real[slot] = *x,
+            Start::Integer(x) => self.start.integer[slot] = *x,
+            Start::Boolean(x) => self.start.boolean[slot] = *x,
+            Start::String(x) => self.start.string[slot] = x.clone(),
+        }
+        v.start = Some(start);
+    }
+
+    /// The input variables, in value-reference order.
+    pub fn inputs(&self) -> impl Iterator<Item = &Variable> {
+        self.variables
+            .iter()
+            .filter(|v| v.causality == Causality::Input)
+    }
+
     /// The parameters, in value-reference order.
     pub fn parameters(&self) -> impl Iterator<Item = &Variable> {
         self.variables
@@ -383,6 +421,13 @@ impl TableBuilder {
             .flat_map(|d| d.value_references())
             .collect();
         deps.sort_unstable();
+        let decoupled = if causality == Causality::Output && !deps.is_empty() {
+            Decoupled::Delayed {
+                idle: T::unset().start(),
+            }
+        } else {
+            Decoupled::Unchanged
+        };
         let (array_index, summary, description) = match array {
             Some((i, summary)) => (Some(i), summary, description.replace("{i}", &i.to_string())),
             None => (None, description.to_string(), description.to_string()),
@@ -398,6 +443,7 @@ impl TableBuilder {
             min: None,
             max: None,
             depends_on: deps,
+            decoupled,
             array_index,
             summary,
             // Set by `build`, which knows the time base.
@@ -562,6 +608,34 @@ impl TableBuilder {
             let v = &mut self.variables[vr as usize];
             v.min = min;
             v.max = max;
+        }
+    }
+
+    /// In the decoupled timing `output` (which depends on inputs) shows its
+    /// value of the previous sample; before the first sample, `idle` (by
+    /// default 0, false or the empty string).
+    pub fn idle<T: Scalar>(&mut self, output: &Var<T>, idle: T) {
+        let v = &mut self.variables[output.vr as usize];
+        assert!(
+            matches!(v.decoupled, Decoupled::Delayed { .. }),
+            "{} is an output that depends on inputs",
+            v.name
+        );
+        v.decoupled = Decoupled::Delayed { idle: idle.start() };
+    }
+
+    /// In the decoupled timing `outputs` show their values for the next
+    /// sample, computed when the current one is committed, from the new
+    /// state and the inputs as they were ([`Decoupled::Anticipated`]).
+    pub fn anticipated(&mut self, outputs: &[&dyn Dependency]) {
+        for vr in outputs.iter().flat_map(|o| o.value_references()) {
+            let v = &mut self.variables[vr as usize];
+            assert!(
+                matches!(v.decoupled, Decoupled::Delayed { .. }),
+                "{} is an output that depends on inputs",
+                v.name
+            );
+            v.decoupled = Decoupled::Anticipated;
         }
     }
 

@@ -31,6 +31,11 @@ const PACKAGE: Package = Package {
     name: env!("CARGO_PKG_NAME"),
     version: env!("CARGO_PKG_VERSION"),
     documentation: "the sample-by-sample definition is docs/semantics.md of the project.",
+    conventions: "Packets are time-stamped: a stamp is the sample its values belong to, counted \
+                  from 0 at the start time. A stamp input starts at -1, which means that no \
+                  packet has been received yet; a stamp output is -1 until there is a packet to \
+                  send or deliver, and a master that starts a stamp connection at 0 (as fmpy's \
+                  does) offers a packet stamped 0, which the decoupled timing ignores.",
 };
 
 /// What the models report under `logEvents`.

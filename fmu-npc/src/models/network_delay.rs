@@ -98,6 +98,8 @@ impl Model for NetworkDelay {
             "Packets that arrived with a newer one and were not delivered",
             &inputs,
         );
+        // Decoupled: what the previous sample delivered; nothing before the first.
+        t.idle(&out_stamp, packet::NO_PACKET);
         Vars {
             delay_min,
             delay_max,

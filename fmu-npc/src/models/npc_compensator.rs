@@ -100,6 +100,11 @@ impl Model for NpcCompensator {
             "Measurement y(t-{i}) (0 before the start)",
             &[&y],
         );
+        // Decoupled: the measurement packet of the previous sample (none
+        // before the first), and the control for the coming sample from the
+        // packets received so far: a packet buffered already changes nothing.
+        t.idle(&meas_stamp, packet::NO_PACKET);
+        t.anticipated(&[&u, &age, &starved]);
         // Declared last, so that the other variables keep their value references.
         let compensate = t.parameter(
             "compensate",

@@ -113,6 +113,8 @@ impl Model for NpcGenerator {
             "Control prediction u(t+{i}|t) (0 beyond N)",
             &[&meas_stamp, &meas_y, &r],
         );
+        // Decoupled: the packet of the previous sample; none before the first.
+        t.idle(&ctrl_stamp, packet::NO_PACKET);
         Vars {
             a,
             b,

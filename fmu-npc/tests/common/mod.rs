@@ -5,7 +5,7 @@
 use fmi_abi::LogStatus;
 use fmi_export::fmi2::Fmu;
 use fmi_export::variables::Table;
-use fmi_export::{Environment, Logger, Model, ModelEntry, registry};
+use fmi_export::{Environment, Logger, Model, ModelEntry, Timing, Variant, registry};
 use fmu_npc::models::{ArxPlant, MODELS, NetworkDelay, NpcCompensator, NpcGenerator};
 use std::sync::{Arc, Mutex};
 
@@ -50,6 +50,11 @@ impl Unit {
 
     /// An instance of the registry's model `entry`.
     pub fn of(entry: &ModelEntry, name: &str) -> Self {
+        Self::varied(entry, name, &Variant::default())
+    }
+
+    /// An instance of `variant` of the registry's model `entry`.
+    pub fn varied(entry: &ModelEntry, name: &str, variant: &Variant) -> Self {
         let messages = Messages::default();
         Unit {
             fmu: (entry.instantiate_fmi2)(
@@ -57,7 +62,9 @@ impl Unit {
                 Box::new(messages.clone()),
                 false,
                 Environment::default(),
-            ),
+                variant,
+            )
+            .expect("the variant fits the model"),
             table: (entry.table)(),
             messages,
         }
@@ -190,9 +197,36 @@ pub struct LoopConfig {
     pub preview: i32,
     pub forward: Channel,
     pub backward: Channel,
+    /// The timing of all five FMUs.
+    pub timing: Timing,
 }
 
 impl LoopConfig {
+    /// The decoupled twin of this same-sample design (fmu_npc::timing):
+    /// horizon, backward delay and preview shifted by the samples the
+    /// decoupled timing adds.
+    pub fn decoupled(&self) -> Self {
+        let shifted = |model: &str| {
+            fmu_npc::timing::decoupled_design(model, |p| match p {
+                "N" => self.horizon,
+                "feedbackDelay" => self.feedback_delay,
+                "preview" => self.preview,
+                _ => unreachable!("{p}"),
+            })
+            .unwrap()
+        };
+        let generator = shifted(NpcGenerator::IDENTIFIER);
+        let value = |name: &str| generator.iter().find(|(p, _)| *p == name).unwrap().1;
+        assert_eq!(shifted(NpcCompensator::IDENTIFIER), [("N", value("N"))]);
+        LoopConfig {
+            horizon: value("N"),
+            feedback_delay: value("feedbackDelay"),
+            preview: value("preview"),
+            timing: Timing::Decoupled,
+            ..self.clone()
+        }
+    }
+
     /// Example 1 (DC motor, PID) with an exact model, N = 25 and the
     /// generator designed for a feedback delay of 25 samples.
     pub fn example1(forward: Channel, backward: Channel) -> Self {
@@ -204,6 +238,7 @@ impl LoopConfig {
             preview: 26,
             forward,
             backward,
+            timing: Timing::SameSample,
         }
     }
 }
@@ -224,6 +259,9 @@ pub struct NpcLoop {
     forward: Unit,
     backward: Unit,
     plant: Unit,
+    /// Every output read before any input is set, as a Jacobi master does
+    /// (else in dependency order).
+    jacobi: bool,
 }
 
 fn configure_network(u: &mut Unit, c: Channel) {
@@ -234,9 +272,18 @@ fn configure_network(u: &mut Unit, c: Channel) {
     u.start();
 }
 
+impl Unit {
+    /// An instance of model `M` in `timing`.
+    pub fn timed<M: Model>(name: &str, timing: Timing) -> Self {
+        let entry = registry::by_identifier(MODELS, M::IDENTIFIER).unwrap();
+        Self::varied(entry, name, &Variant::with_timing(timing))
+    }
+}
+
 impl NpcLoop {
     pub fn new(cfg: &LoopConfig) -> Self {
-        let mut plant = Unit::new::<ArxPlant>("plant");
+        let timing = cfg.timing;
+        let mut plant = Unit::timed::<ArxPlant>("plant", timing);
         plant.initialize();
         plant.set_reals("A", &cfg.plant.a);
         plant.set_reals("B", &cfg.plant.b);
@@ -244,7 +291,7 @@ impl NpcLoop {
         plant.set_reals("y0", &cfg.plant.y0);
         plant.start();
 
-        let mut generator = Unit::new::<NpcGenerator>("gen");
+        let mut generator = Unit::timed::<NpcGenerator>("gen", timing);
         generator.initialize();
         generator.set_reals("A", &cfg.model.a);
         generator.set_reals("B", &cfg.model.b);
@@ -256,14 +303,20 @@ impl NpcLoop {
         generator.set_integer("preview", cfg.preview);
         generator.start();
 
-        let mut compensator = Unit::new::<NpcCompensator>("comp");
+        // The decoupled timing's first step takes the inputs' start values:
+        // the compensator's is the plant's initial output, as harness bundle
+        // makes it.
+        let mut comp_variant = Variant::with_timing(timing);
+        comp_variant.set_start("y", &fmi_export::variables::Start::Real(cfg.plant.y0[0]));
+        let entry = registry::by_identifier(MODELS, NpcCompensator::IDENTIFIER).unwrap();
+        let mut compensator = Unit::varied(entry, "comp", &comp_variant);
         compensator.initialize();
         compensator.set_integer("N", cfg.horizon);
         compensator.start();
 
-        let mut forward = Unit::new::<NetworkDelay>("fwd");
+        let mut forward = Unit::timed::<NetworkDelay>("fwd", timing);
         configure_network(&mut forward, cfg.forward);
-        let mut backward = Unit::new::<NetworkDelay>("bwd");
+        let mut backward = Unit::timed::<NetworkDelay>("bwd", timing);
         configure_network(&mut backward, cfg.backward);
         NpcLoop {
             generator,
@@ -271,6 +324,15 @@ impl NpcLoop {
             forward,
             backward,
             plant,
+            jacobi: false,
+        }
+    }
+
+    /// The loop driven as a Jacobi master drives it.
+    pub fn jacobi(self) -> Self {
+        NpcLoop {
+            jacobi: true,
+            ..self
         }
     }
 
@@ -321,29 +383,62 @@ impl NpcLoop {
         let h = 1.0 / f64::from(k);
         for t in first..first + steps as i64 {
             for j in 0..k {
-                let y = self.plant.real("y");
-                self.compensator.set_real("y", y);
-                let stamp = self.compensator.integer("meas.stamp");
-                self.compensator.fmu.get_real(&meas_y, &mut buf8).unwrap();
-                self.backward.set_integer("in.stamp", stamp);
-                self.backward.fmu.set_real(&bwd_in, &buf8).unwrap();
-                let stamp = self.backward.integer("out.stamp");
-                self.backward.fmu.get_real(&bwd_out, &mut buf8).unwrap();
-                self.generator.set_integer("meas.stamp", stamp);
-                self.generator.fmu.set_real(&gen_meas, &buf8).unwrap();
-                self.generator.set_real("r", reference_input(t));
-                let stamp = self.generator.integer("ctrl.stamp");
-                self.generator.fmu.get_real(&ctrl_u, &mut buf33).unwrap();
-                self.forward.set_integer("in.stamp", stamp);
-                self.forward.fmu.set_real(&fwd_in, &buf33).unwrap();
-                let stamp = self.forward.integer("out.stamp");
-                self.forward.fmu.get_real(&fwd_out, &mut buf33).unwrap();
-                self.compensator.set_integer("ctrl.stamp", stamp);
-                self.compensator.fmu.set_real(&comp_ctrl, &buf33).unwrap();
-                let u = self.compensator.real("u");
+                let (y, u);
+                if self.jacobi {
+                    // Every output first, from the values of the last step.
+                    y = self.plant.real("y");
+                    let meas_stamp = self.compensator.integer("meas.stamp");
+                    self.compensator.fmu.get_real(&meas_y, &mut buf8).unwrap();
+                    let meas = buf8;
+                    let bwd_stamp = self.backward.integer("out.stamp");
+                    self.backward.fmu.get_real(&bwd_out, &mut buf8).unwrap();
+                    let ctrl_stamp = self.generator.integer("ctrl.stamp");
+                    self.generator.fmu.get_real(&ctrl_u, &mut buf33).unwrap();
+                    let ctrl = buf33;
+                    let fwd_stamp = self.forward.integer("out.stamp");
+                    self.forward.fmu.get_real(&fwd_out, &mut buf33).unwrap();
+                    u = self.compensator.real("u");
+                    if j == 0 {
+                        trace.age.push(self.compensator.integer("age"));
+                        trace.starved.push(self.compensator.boolean("starved"));
+                    }
+                    self.compensator.set_real("y", y);
+                    self.backward.set_integer("in.stamp", meas_stamp);
+                    self.backward.fmu.set_real(&bwd_in, &meas).unwrap();
+                    self.generator.set_integer("meas.stamp", bwd_stamp);
+                    self.generator.fmu.set_real(&gen_meas, &buf8).unwrap();
+                    self.generator.set_real("r", reference_input(t));
+                    self.forward.set_integer("in.stamp", ctrl_stamp);
+                    self.forward.fmu.set_real(&fwd_in, &ctrl).unwrap();
+                    self.compensator.set_integer("ctrl.stamp", fwd_stamp);
+                    self.compensator.fmu.set_real(&comp_ctrl, &buf33).unwrap();
+                } else {
+                    y = self.plant.real("y");
+                    self.compensator.set_real("y", y);
+                    let stamp = self.compensator.integer("meas.stamp");
+                    self.compensator.fmu.get_real(&meas_y, &mut buf8).unwrap();
+                    self.backward.set_integer("in.stamp", stamp);
+                    self.backward.fmu.set_real(&bwd_in, &buf8).unwrap();
+                    let stamp = self.backward.integer("out.stamp");
+                    self.backward.fmu.get_real(&bwd_out, &mut buf8).unwrap();
+                    self.generator.set_integer("meas.stamp", stamp);
+                    self.generator.fmu.set_real(&gen_meas, &buf8).unwrap();
+                    self.generator.set_real("r", reference_input(t));
+                    let stamp = self.generator.integer("ctrl.stamp");
+                    self.generator.fmu.get_real(&ctrl_u, &mut buf33).unwrap();
+                    self.forward.set_integer("in.stamp", stamp);
+                    self.forward.fmu.set_real(&fwd_in, &buf33).unwrap();
+                    let stamp = self.forward.integer("out.stamp");
+                    self.forward.fmu.get_real(&fwd_out, &mut buf33).unwrap();
+                    self.compensator.set_integer("ctrl.stamp", stamp);
+                    self.compensator.fmu.set_real(&comp_ctrl, &buf33).unwrap();
+                    u = self.compensator.real("u");
+                    if j == 0 {
+                        trace.age.push(self.compensator.integer("age"));
+                        trace.starved.push(self.compensator.boolean("starved"));
+                    }
+                }
                 if j == 0 {
-                    trace.age.push(self.compensator.integer("age"));
-                    trace.starved.push(self.compensator.boolean("starved"));
                     trace.y.push(y);
                     trace.u.push(u);
                 }
@@ -397,5 +492,6 @@ pub fn pendulum_loop(
         preview: 1 + horizon,
         forward,
         backward,
+        timing: Timing::SameSample,
     }
 }

@@ -2,6 +2,7 @@
 
 use super::CliError;
 use clap::Args;
+use fmi_export::Timing;
 use harness::pack;
 use std::path::PathBuf;
 
@@ -17,12 +18,29 @@ pub struct PackArgs {
     /// cdylib cross-built for it under target/<rust target>/release/).
     #[arg(long, value_name = "PLATFORM=PATH")]
     binary: Vec<String>,
+    /// The timing of the FMUs: `same-sample` (outputs follow the inputs of
+    /// their communication point: for masters that honour ModelStructure) or
+    /// `decoupled` (no output depends on an input of its communication
+    /// point: any master, Jacobi ones too; docs/semantics.md, "Timing").
+    #[arg(long, default_value = "same-sample", value_parser = parse_timing)]
+    timing: Timing,
+}
+
+/// A `--timing` argument.
+pub fn parse_timing(text: &str) -> Result<Timing, String> {
+    Timing::from_name(text).ok_or_else(|| {
+        format!(
+            "'{text}': expected {} or {}",
+            Timing::SameSample,
+            Timing::Decoupled
+        )
+    })
 }
 
 /// `harness pack`.
 pub fn run(args: PackArgs) -> Result<(), CliError> {
     let binaries = pack_binaries(args.platform, &args.binary)?;
-    for path in pack::pack(&args.out, &binaries)? {
+    for path in pack::pack(&args.out, &binaries, args.timing)? {
         println!("wrote {}", path.display());
     }
     Ok(())

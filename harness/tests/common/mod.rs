@@ -51,7 +51,12 @@ fn mirror() -> &'static Path {
             }
         }
         let binary = harness::pack::host_binary().expect("the FMU binary is built with the tests");
-        harness::pack::pack(&root.join("out").join("fmus"), &[binary]).expect("packing the FMUs");
+        harness::pack::pack(
+            &root.join("out").join("fmus"),
+            &[binary],
+            fmi_export::Timing::SameSample,
+        )
+        .expect("packing the FMUs");
         root
     })
 }

@@ -3,7 +3,8 @@
 
 use crate::log;
 use crate::model::{self, Model};
-use crate::variables::{Causality, TimeBase, Variable};
+use crate::variables::{Causality, Table, TimeBase, Variable};
+use crate::variant::{Timing, Variant, VariantError};
 use quick_xml::Writer;
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
 
@@ -37,14 +38,36 @@ impl Xml {
     }
 }
 
-/// modelDescription.xml for model `M`.
+/// modelDescription.xml for model `M` (its default variant).
 pub fn model_description<M: Model>() -> String {
-    write::<M>(M::guid())
+    write::<M>(&M::layout().table, Timing::SameSample, M::guid())
 }
 
 /// The GUID of model `M`: a hash of its model description with an empty GUID.
 pub fn fingerprint<M: Model>() -> String {
-    model::guid_of(write::<M>("").as_bytes())
+    model::guid_of(write::<M>(&M::layout().table, Timing::SameSample, "").as_bytes())
+}
+
+/// The GUID and modelDescription.xml of `variant` of model `M`: the GUID is
+/// a hash of the description with an empty GUID, as for the default.
+pub fn varied_description<M: Model>(variant: &Variant) -> Result<(String, String), VariantError> {
+    let table = variant.apply(&M::layout().table)?;
+    let guid = model::guid_of(write::<M>(&table, variant.timing, "").as_bytes());
+    let text = write::<M>(&table, variant.timing, &guid);
+    Ok((guid, text))
+}
+
+/// The model description's `description`: the model's sentence, and in the
+/// decoupled timing what that means for a master.
+pub fn description_text<M: Model>(timing: Timing) -> String {
+    match timing {
+        Timing::SameSample => M::DESCRIPTION.to_string(),
+        Timing::Decoupled => format!(
+            "{}. Decoupled timing: no output depends on an input of the same communication \
+             point, so any master computes the same",
+            M::DESCRIPTION
+        ),
+    }
 }
 
 /// The indices (1-based positions in ModelVariables: value reference + 1)
@@ -54,9 +77,8 @@ fn indices(value_references: impl Iterator<Item = u32>) -> String {
     indices.join(" ")
 }
 
-fn write<M: Model>(guid: &str) -> String {
-    let layout = M::layout();
-    let table = &layout.table;
+/// The description of model `M` with variables `table` in `timing`.
+fn write<M: Model>(table: &Table, timing: Timing, guid: &str) -> String {
     let version = M::PACKAGE.version;
     let tool = format!("{} {version}", M::PACKAGE.name);
     let step_size = table.default_step().to_string();
@@ -74,7 +96,7 @@ fn write<M: Model>(guid: &str) -> String {
             ("fmiVersion", "2.0"),
             ("modelName", M::IDENTIFIER),
             ("guid", guid),
-            ("description", M::DESCRIPTION),
+            ("description", &description_text::<M>(timing)),
             ("version", version),
             ("generationTool", &tool),
             ("variableNamingConvention", "structured"),
@@ -151,7 +173,12 @@ fn write<M: Model>(guid: &str) -> String {
     x.close("ModelVariables");
 
     // Indices in ModelStructure are 1-based positions in ModelVariables,
-    // which are the value references plus one.
+    // which are the value references plus one. In the decoupled timing no
+    // output depends on an input of the same communication point.
+    let same_sample = |v: &Variable| match timing {
+        Timing::SameSample => v.depends_on.clone(),
+        Timing::Decoupled => Vec::new(),
+    };
     let outputs: Vec<&Variable> = table
         .variables()
         .iter()
@@ -161,7 +188,7 @@ fn write<M: Model>(guid: &str) -> String {
     x.open("Outputs", &[]);
     for v in &outputs {
         let index = (v.value_reference + 1).to_string();
-        let deps = indices(v.depends_on.iter().copied());
+        let deps = indices(same_sample(v).into_iter());
         x.empty("Unknown", &[("index", &index), ("dependencies", &deps)]);
     }
     x.close("Outputs");
@@ -174,7 +201,7 @@ fn write<M: Model>(guid: &str) -> String {
         let mut knowns: Vec<u32> = table
             .parameters()
             .map(|p| p.value_reference)
-            .chain(v.depends_on.iter().copied())
+            .chain(same_sample(v))
             .collect();
         knowns.sort_unstable();
         let deps = indices(knowns.into_iter());
@@ -192,6 +219,7 @@ fn write<M: Model>(guid: &str) -> String {
 mod tests {
     use super::*;
     use crate::test_model::{Counter, Integrator};
+    use crate::variant::Variant;
 
     /// The attributes of the first element `<name ...>` after `after`.
     fn element<'t>(text: &'t str, after: &str, name: &str) -> &'t str {
@@ -258,15 +286,58 @@ mod tests {
     }
 
     #[test]
+    fn a_decoupled_description_declares_no_same_sample_dependency() {
+        let (guid, text) =
+            varied_description::<Counter>(&Variant::with_timing(Timing::Decoupled)).unwrap();
+        assert!(text.contains(&format!("guid=\"{guid}\"")));
+        assert_ne!(guid, Counter::guid());
+        assert!(text.contains("Sums its input. Decoupled timing: no output depends on an input"));
+        let outputs = &text[text.find("<Outputs>").unwrap()..text.find("</Outputs>").unwrap()];
+        assert!(
+            outputs.contains(r#"<Unknown index="4" dependencies=""/>"#),
+            "{outputs}"
+        );
+        let initial = &text[text.find("<InitialUnknowns>").unwrap()..];
+        assert!(
+            initial.contains(r#"<Unknown index="4" dependencies="1"/>"#),
+            "{initial}"
+        );
+        // The default variant is the model's own description.
+        let (default_guid, default_text) =
+            varied_description::<Counter>(&Variant::default()).unwrap();
+        assert_eq!(
+            (default_guid.as_str(), default_text),
+            (Counter::guid(), model_description::<Counter>())
+        );
+    }
+
+    #[test]
+    fn a_variant_description_shows_its_start_values_and_has_its_own_guid() {
+        let mut variant = Variant::default();
+        variant.set_start("Ts", &crate::variables::Start::Real(0.25));
+        let (guid, text) = varied_description::<Counter>(&variant).unwrap();
+        assert_ne!(guid, Counter::guid());
+        assert!(
+            text.contains(r#"<Real start="0.25" unit="s" min="0"/>"#),
+            "{text}"
+        );
+        assert!(element(&text, "", "DefaultExperiment").contains(r#"stepSize="0.25""#));
+        assert_eq!(
+            varied_description::<Counter>(&variant).unwrap().0,
+            guid,
+            "deterministic"
+        );
+    }
+
+    #[test]
     fn the_guid_is_a_hash_of_the_description() {
         let text = model_description::<Counter>();
         assert!(text.contains(&format!("guid=\"{}\"", Counter::guid())));
-        assert_eq!(
-            Counter::guid(),
-            model::guid_of(write::<Counter>("").as_bytes())
-        );
+        assert_eq!(Counter::guid(), fingerprint::<Counter>());
         assert_ne!(Counter::guid(), Integrator::guid());
-        let other = write::<Counter>("").replace("Sums its input", "Adds its input");
+        let table = &Counter::layout().table;
+        let other = write::<Counter>(table, Timing::SameSample, "")
+            .replace("Sums its input", "Adds its input");
         assert_ne!(model::guid_of(other.as_bytes()), Counter::guid());
         assert_eq!(Counter::guid().len(), model::GUID_LEN);
     }

@@ -34,6 +34,7 @@ fn c_text(text: &str) -> CString {
 }
 
 /// The host's logger callback, or standard error when the host gave none.
+#[derive(Clone)]
 struct HostLogger {
     callback: Option<fmi2CallbackLogger>,
     environment: fmi2ComponentEnvironment,
@@ -335,36 +336,24 @@ fn instantiate(
         Ok(None) => None,
         Err(()) => return refuse(&logger, "fmuResourceLocation is not valid UTF-8"),
     };
-    match registry::by_guid(models, guid) {
-        Some(model) => {
-            let environment = Environment { resources };
-            let fmu = (model.instantiate_fmi2)(
-                instance_name,
-                Box::new(logger),
-                logging_on != 0,
-                environment,
-            );
-            Box::into_raw(Box::new(Component {
-                fmu,
-                strings: Vec::new(),
-            })) as fmi2Component
-        }
-        None => {
-            let known: Vec<String> = models
-                .iter()
-                .map(|m| format!("{} {}", m.identifier, (m.guid)()))
-                .collect();
-            logger.log(
-                LogStatus::Error,
-                "logStatusError",
-                &format!(
-                    "fmi2Instantiate: fmuGUID {guid} is not one of this binary's models ({}); \
-                     the modelDescription.xml does not belong to this binary",
-                    known.join(", ")
-                ),
-            );
-            ptr::null_mut()
-        }
+    let (model, variant) = match registry::find(models, guid, resources.as_deref()) {
+        Ok(found) => found,
+        Err(message) => return refuse(&logger, &message),
+    };
+    let environment = Environment { resources };
+    let made = (model.instantiate_fmi2)(
+        instance_name,
+        Box::new(logger.clone()),
+        logging_on != 0,
+        environment,
+        &variant,
+    );
+    match made {
+        Ok(fmu) => Box::into_raw(Box::new(Component {
+            fmu,
+            strings: Vec::new(),
+        })) as fmi2Component,
+        Err(e) => refuse(&logger, &e.to_string()),
     }
 }
 

@@ -8,6 +8,7 @@ use crate::log::{self, CALLS, CATEGORIES, EVENTS, Logger};
 use crate::model::{Environment, Model};
 use crate::snapshot::{self, Snapshot};
 use crate::variables::Kind;
+use crate::variant::{Variant, VariantError};
 use fmi_abi::{Fmi2Error, Fmi2Res, Fmi2Result, LogStatus};
 use std::any::Any;
 use std::fmt;
@@ -67,18 +68,35 @@ pub struct Instance<M: Model> {
 }
 
 impl<M: Model> Instance<M> {
+    /// An instance of the model's default variant.
     pub fn new(
         name: &str,
         logger: Box<dyn Logger>,
         logging_on: bool,
         environment: Environment,
     ) -> Self {
+        Self::with_core(name, logger, logging_on, Core::new(environment))
+    }
+
+    /// An instance of `variant`.
+    pub fn varied(
+        name: &str,
+        logger: Box<dyn Logger>,
+        logging_on: bool,
+        environment: Environment,
+        variant: &Variant,
+    ) -> Result<Self, VariantError> {
+        let core = Core::varied(environment, variant)?;
+        Ok(Self::with_core(name, logger, logging_on, core))
+    }
+
+    fn with_core(name: &str, logger: Box<dyn Logger>, logging_on: bool, core: Core<M>) -> Self {
         Instance {
             name: name.to_string(),
             logger,
             logging: [logging_on; CATEGORIES],
             state: State::Instantiated,
-            core: Core::new(environment),
+            core,
         }
     }
 
