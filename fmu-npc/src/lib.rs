@@ -2,8 +2,8 @@
 //! co-simulation FMUs.
 //!
 //! The algorithm modules ([`poly`], [`generator`], [`compensator`], [`stability`],
-//! [`plant`], [`continuous`], [`network`], and [`packet`], the packet format
-//! they share) know nothing of FMI; [`models`] holds the FMUs' variable
+//! [`plant`], [`continuous`], [`network`], [`signal`], and [`packet`], the
+//! packet format they share) know nothing of FMI; [`models`] holds the FMUs' variable
 //! tables and steps and their registry, which the generic `fmi-export` layer
 //! exports as C symbols in [`ffi`]; [`timing`] says what the decoupled
 //! timing costs the loop and how a design pays for it.
@@ -11,6 +11,7 @@
 pub mod compensator;
 pub mod continuous;
 pub mod ffi;
+pub mod file;
 pub mod generator;
 pub mod models;
 pub mod network;
@@ -19,5 +20,6 @@ pub mod plant;
 pub mod poly;
 pub mod ring;
 pub mod rng;
+pub mod signal;
 pub mod stability;
 pub mod timing;

@@ -4,6 +4,7 @@
 //! The fate of a packet is a pure function of the seed and its stamp, so the
 //! realisation does not depend on how the channel is driven.
 
+use crate::file;
 use crate::generator::ParameterError;
 use crate::packet::WIDTH;
 use crate::rng::{Stream, keyed_bits, uniform_int, unit_interval};
@@ -20,9 +21,6 @@ pub const MAX_TRACE_BYTES: u64 = 64 << 20;
 /// The most entries a trace may have: 2^22, over an hour of a kilohertz
 /// loop's packets before the trace repeats.
 pub const MAX_TRACE_ENTRIES: usize = 1 << 22;
-
-/// The longest trace path taken: longer than any path a system accepts.
-const MAX_PATH_BYTES: usize = 4096;
 
 /// The delay of each packet, in samples, or `None` for a lost packet.
 #[derive(Clone, Debug, PartialEq)]
@@ -115,41 +113,7 @@ impl DelayLaw {
     /// most [`MAX_TRACE_BYTES`] (a device, a pipe or a folder is refused
     /// before it is read).
     pub fn read_trace(path: &Path) -> Result<Self, ParameterError> {
-        let length = path.as_os_str().len();
-        if length > MAX_PATH_BYTES {
-            return Err(ParameterError::new(
-                "trace",
-                format!("is {length} bytes long, longer than any path ({MAX_PATH_BYTES})"),
-            ));
-        }
-        let fail = |problem: String| {
-            ParameterError::new("trace", format!("file {}: {problem}", path.display()))
-        };
-        let read = || -> std::io::Result<Vec<u8>> {
-            use std::io::Read;
-            let mut bytes = Vec::new();
-            if std::fs::metadata(path)?.is_file() {
-                let file = std::fs::File::open(path)?;
-                if file.metadata()?.is_file() {
-                    file.take(MAX_TRACE_BYTES + 1).read_to_end(&mut bytes)?;
-                    return Ok(bytes);
-                }
-            }
-            Err(std::io::Error::other("not a regular file"))
-        };
-        let bytes = read().map_err(|e| fail(format!("cannot be read: {e}")))?;
-        if bytes.len() as u64 > MAX_TRACE_BYTES {
-            return Err(fail(format!(
-                "larger than {MAX_TRACE_BYTES} bytes, the most a trace may have"
-            )));
-        }
-        let text = String::from_utf8(bytes).map_err(|e| {
-            let line = 1 + e.as_bytes()[..e.utf8_error().valid_up_to()]
-                .iter()
-                .filter(|&&b| b == b'\n')
-                .count();
-            fail(format!("line {line} is not UTF-8 text"))
-        })?;
+        let text = file::read_text(path, MAX_TRACE_BYTES, "trace", "a trace")?;
         Self::parse_trace(&text, &path.display().to_string())
     }
 

@@ -131,7 +131,9 @@ fn in_state(model: &ModelEntry, state: State) -> Unit {
 /// and the step its model description proposes.
 struct Probe {
     step: f64,
-    real_input: u32,
+    /// A Real input, or none (a source such as SignalTable has none; the
+    /// set of no values still tests the state machine).
+    real_input: Vec<u32>,
     real_output: u32,
     integer_output: Option<u32>,
     boolean_output: Option<u32>,
@@ -147,7 +149,7 @@ fn probe(model: &ModelEntry) -> Probe {
     };
     Probe {
         step: table.default_step(),
-        real_input: find(Kind::Real, Causality::Input).unwrap(),
+        real_input: find(Kind::Real, Causality::Input).into_iter().collect(),
         real_output: find(Kind::Real, Causality::Output).unwrap(),
         integer_output: find(Kind::Integer, Causality::Output),
         boolean_output: find(Kind::Boolean, Causality::Output),
@@ -189,7 +191,7 @@ fn call(
             None => fmu.get_boolean(&[], &mut []),
         },
         Function::GetString => fmu.get_string(&[], &mut Vec::new()),
-        Function::SetReal => fmu.set_real(&[p.real_input], &[0.5]),
+        Function::SetReal => fmu.set_real(&p.real_input, &vec![0.5; p.real_input.len()]),
         Function::SetInteger => fmu.set_integer(&[], &[]),
         Function::SetBoolean => fmu.set_boolean(&[], &[]),
         Function::SetString => fmu.set_string(&[], &[]),

@@ -64,6 +64,7 @@ INTERFACE = {
         [("out.arrived", "Boolean", "output")],
         _COUNTERS,
     ),
+    "SignalTable": _table(_TS, [("table", "String", "parameter"), ("y", "Real", "output")]),
 }
 
 OUTPUT_DEPENDENCIES = {
@@ -72,4 +73,5 @@ OUTPUT_DEPENDENCIES = {
     "NpcGenerator": {"ctrl.": ("meas.", "r")},
     "NpcCompensator": {"meas.": ("y",), "u": ("ctrl.",), "age": ("ctrl.",), "starved": ("ctrl.",)},
     "NetworkDelay": {"": ("in.",)},
+    "SignalTable": {"y": ()},
 }

@@ -1,4 +1,4 @@
-//! The five FMUs and their registry. Each model is its variable table and
+//! The six FMUs and their registry. Each model is its variable table and
 //! its step; the FMI machinery is the generic `fmi-export` layer.
 
 pub mod arx_plant;
@@ -6,12 +6,14 @@ pub mod continuous_plant;
 pub mod network_delay;
 pub mod npc_compensator;
 pub mod npc_generator;
+pub mod signal_table;
 
 pub use arx_plant::ArxPlant;
 pub use continuous_plant::ContinuousPlant;
 pub use network_delay::NetworkDelay;
 pub use npc_compensator::NpcCompensator;
 pub use npc_generator::NpcGenerator;
+pub use signal_table::SignalTable;
 
 use crate::packet::Verdict;
 use fmi_export::{Events, ModelEntry, Package, entry};
@@ -24,6 +26,7 @@ pub static MODELS: &[ModelEntry] = &[
     entry::<NetworkDelay>(),
     entry::<ArxPlant>(),
     entry::<ContinuousPlant>(),
+    entry::<SignalTable>(),
 ];
 
 /// This crate, as every model description names it.
