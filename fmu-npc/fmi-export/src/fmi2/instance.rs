@@ -264,16 +264,11 @@ impl<M: Model> Fmu for Instance<M> {
         self.enter(Function::SetDebugLogging)?;
         let known = log::categories::<M>();
         let mut chosen = [categories.is_empty(); CATEGORIES];
+        let mut unknown: Vec<String> = Vec::new();
         for name in categories {
             match known.iter().position(|(c, _)| c == name) {
                 Some(i) => chosen[i] = true,
-                None => {
-                    let names: Vec<&str> = known.iter().map(|(c, _)| *c).collect();
-                    return Err(self.error(
-                        Function::SetDebugLogging,
-                        &format!("unknown log category '{name}'; known: {}", names.join(", ")),
-                    ));
-                }
+                None => unknown.push(format!("'{name}'")),
             }
         }
         for (flag, chosen) in self.logging.iter_mut().zip(chosen) {
@@ -281,7 +276,24 @@ impl<M: Model> Fmu for Instance<M> {
                 *flag = on;
             }
         }
-        Ok(Fmi2Res::Ok)
+        if unknown.is_empty() {
+            return Ok(Fmi2Res::Ok);
+        }
+        // Tools pass categories of their own (logAll, say): the known ones
+        // are set, the others named, and the instance goes on.
+        let names: Vec<&str> = known.iter().map(|(c, _)| *c).collect();
+        self.log(
+            LogStatus::Warning,
+            "logStatusWarning",
+            &format!(
+                "{}: unknown log categor{} {}, ignored; known: {}",
+                Function::SetDebugLogging.name(),
+                if unknown.len() == 1 { "y" } else { "ies" },
+                unknown.join(", "),
+                names.join(", ")
+            ),
+        );
+        Ok(Fmi2Res::Warning)
     }
 
     fn setup_experiment(&mut self, start_time: f64, stop_time: Option<f64>) -> Fmi2Result {
@@ -565,6 +577,44 @@ mod tests {
                 total: 2.5,
                 samples: 1
             }
+        );
+    }
+
+    #[derive(Clone, Default)]
+    struct Kept(std::sync::Arc<std::sync::Mutex<Vec<(LogStatus, String)>>>);
+    impl Logger for Kept {
+        fn log(&self, status: LogStatus, _: &str, message: &str) {
+            self.0.lock().unwrap().push((status, message.to_string()));
+        }
+    }
+
+    #[test]
+    fn an_unknown_log_category_is_a_warning_and_the_known_ones_are_set() {
+        let kept = Kept::default();
+        let mut i = Instance::<Counter>::new(
+            "counter",
+            Box::new(kept.clone()),
+            false,
+            Environment::default(),
+        );
+        assert_eq!(
+            i.set_debug_logging(true, &["logAll", "logCalls"]),
+            Ok(Fmi2Res::Warning)
+        );
+        assert_eq!(i.state(), State::Instantiated, "the instance goes on");
+        i.setup_experiment(0.0, None).unwrap();
+        let log = kept.0.lock().unwrap();
+        assert_eq!(log[0].0, LogStatus::Warning);
+        assert!(
+            log[0]
+                .1
+                .starts_with("fmi2SetDebugLogging: unknown log category 'logAll', ignored"),
+            "{log:?}"
+        );
+        assert_eq!(
+            log[1],
+            (LogStatus::Ok, "fmi2SetupExperiment".into()),
+            "logCalls is on"
         );
     }
 
