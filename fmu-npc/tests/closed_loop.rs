@@ -4,12 +4,11 @@
 
 mod common;
 
-use common::{Channel, Example, LoopConfig, NpcLoop, Trace, pendulum, pendulum_loop};
-use fmi_export::Timing;
+use common::{Channel, Example, LoopConfig, NpcLoop, pendulum, pendulum_loop};
+use fmi_export::Variant;
 use fmu_npc::generator::Design;
 use fmu_npc::generator::rollout::{Histories, rollout};
 use fmu_npc::poly::Poly;
-use fmu_npc::timing::{BACKWARD_SAMPLES, FORWARD_SAMPLES};
 
 const STEP_AT: i64 = 50;
 
@@ -41,13 +40,8 @@ fn nominal_step_response(ex: &Example, steps: usize) -> Vec<f64> {
 }
 
 fn assert_equal_to_delay_free(cfg: &LoopConfig, steps: usize) -> common::Trace {
-    assert_loop_equal_to_delay_free(NpcLoop::new(cfg), cfg, steps)
-}
-
-/// As [`assert_equal_to_delay_free`], for the loop `l` of `cfg`.
-fn assert_loop_equal_to_delay_free(mut l: NpcLoop, cfg: &LoopConfig, steps: usize) -> Trace {
     let preview = i64::from(cfg.preview);
-    let trace = l.run(steps, |t| if t + preview >= STEP_AT { 1.0 } else { 0.0 });
+    let trace = NpcLoop::new(cfg).run(steps, |t| if t + preview >= STEP_AT { 1.0 } else { 0.0 });
     let nominal = nominal_step_response(&cfg.plant, steps);
     for (t, (y, yn)) in trace.y.iter().zip(&nominal).enumerate() {
         assert!((y - yn).abs() <= 1e-9, "t={t}: y = {y}, delay-free {yn}");
@@ -166,7 +160,7 @@ fn example2_constant_delay_pairs_match_a_direct_simulation() {
                 preview: 1 + horizon as i32,
                 forward: Channel::constant(k as i32),
                 backward: Channel::constant(f as i32),
-                timing: Timing::SameSample,
+                variant: Variant::default(),
             };
             let trace = NpcLoop::new(&cfg).run(steps, |_| 0.0);
             let direct = direct_simulation(&pendulum(), k, f, horizon, steps);
@@ -184,22 +178,35 @@ fn random(max: i32, seed: i32) -> Channel {
     Channel { min: 0, max, seed }
 }
 
-/// The decoupled twin of Example 1 (N = 28, f = 27, preview 29 for delays
-/// up to 25 both ways) gives the delay-free response, whether the master
-/// reads and sets in dependency order or as a Jacobi master does.
+/// The decoupled twin of Example 1 gives the delay-free response, whether
+/// the master reads and sets in dependency order or as a Jacobi master does:
+/// at h = Ts with the control held (N = 28, f = 27, preview 29 for delays up
+/// to 25 both ways) and at h = Ts/6 (the design unchanged).
 #[test]
 fn the_decoupled_loop_is_delay_free_under_a_jacobi_master_too() {
-    let cfg = LoopConfig::example1(random(25, 11), random(25, 12)).decoupled();
-    assert_eq!((cfg.horizon, cfg.feedback_delay, cfg.preview), (28, 27, 29));
-    let ordered = assert_loop_equal_to_delay_free(NpcLoop::new(&cfg), &cfg, 300);
-    let jacobi = assert_loop_equal_to_delay_free(NpcLoop::new(&cfg).jacobi(), &cfg, 300);
-    assert_eq!(ordered.y, jacobi.y);
-    assert_eq!(ordered.u, jacobi.u);
-    assert_eq!(ordered.age, jacobi.age);
-    // The packets really are older: no packet is applied younger than the
-    // three samples the decoupled timing adds.
-    let youngest = ordered.age.iter().filter(|&&a| a >= 0).min().unwrap();
-    assert_eq!(*youngest, FORWARD_SAMPLES);
+    for (hold, steps, design, youngest) in [(true, 1, (28, 27, 29), 3), (false, 6, (25, 25, 26), 0)]
+    {
+        let cfg = LoopConfig::example1(random(25, 11), random(25, 12)).decoupled(hold, steps);
+        assert_eq!((cfg.horizon, cfg.feedback_delay, cfg.preview), design);
+        let preview = i64::from(cfg.preview);
+        let reference = |t: i64| if t + preview >= STEP_AT { 1.0 } else { 0.0 };
+        let nominal = nominal_step_response(&cfg.plant, 300);
+        let ordered = NpcLoop::new(&cfg).run_at(0, 300, steps, reference);
+        let jacobi = NpcLoop::new(&cfg).jacobi().run_at(0, 300, steps, reference);
+        for (t, (y, yn)) in ordered.y.iter().zip(&nominal).enumerate() {
+            assert!(
+                (y - yn).abs() <= 1e-9,
+                "h = Ts/{steps}, t={t}: y = {y}, delay-free {yn}"
+            );
+        }
+        assert!((ordered.y[299] - 1.0).abs() < 1e-3, "the step was tracked");
+        assert_eq!(ordered.y, jacobi.y, "h = Ts/{steps}");
+        assert_eq!(ordered.u, jacobi.u);
+        assert_eq!(ordered.age, jacobi.age);
+        // No packet is applied younger than the samples the timing adds.
+        let applied = ordered.age.iter().filter(|&&a| a >= 0);
+        assert_eq!(*applied.min().unwrap(), youngest, "h = Ts/{steps}");
+    }
 }
 
 /// The same-sample loop is not the paper's loop under a Jacobi master: every
@@ -221,34 +228,62 @@ fn a_jacobi_master_breaks_the_same_sample_loop() {
     assert!(jacobi.starved[1..].iter().all(|&s| s));
 }
 
-/// With channel delays k forward and f backward the decoupled loop is,
-/// sample for sample, the same-sample loop with delays k + 3 and f + 2: here
-/// for Example 2 with random delays, whose loop is not delay-free.
+/// With channel delays k forward and f backward the decoupled loop under a
+/// Jacobi master is, sample for sample, the same-sample loop with the delays
+/// the timing adds: none at h = Ts/6, k + 1 with the control held at
+/// h = Ts/5, k + 3 and f + 2 at h = Ts. Here for Example 2 (whose loop is not
+/// delay-free, and unstable with any added sample) with random and
+/// constant delays.
 #[test]
-fn the_decoupled_loop_is_the_same_sample_loop_with_older_packets() {
-    for (forward, backward) in [
-        (random(1, 3), random(2, 4)),
-        (Channel::constant(2), Channel::constant(2)),
-    ] {
-        let same = pendulum_loop(
-            2 + FORWARD_SAMPLES,
-            1 + BACKWARD_SAMPLES,
-            Channel {
-                min: forward.min + FORWARD_SAMPLES,
-                max: forward.max + FORWARD_SAMPLES,
-                ..forward
-            },
-            Channel {
-                min: backward.min + BACKWARD_SAMPLES,
-                max: backward.max + BACKWARD_SAMPLES,
-                ..backward
-            },
-        );
-        let decoupled = pendulum_loop(2, 1, forward, backward).decoupled();
-        let expected = NpcLoop::new(&same).run(300, |_| 0.0);
-        let got = NpcLoop::new(&decoupled).jacobi().run(300, |_| 0.0);
-        assert_eq!(got.y, expected.y, "{forward:?} {backward:?}");
-        assert_eq!(got.u, expected.u);
-        assert!(got.y.iter().any(|&y| y.abs() > 1e-3), "the loop moved");
+fn the_decoupled_loop_is_the_same_sample_loop_with_the_samples_it_adds() {
+    let shifted = |c: Channel, by: i32| Channel {
+        min: c.min + by,
+        max: c.max + by,
+        ..c
+    };
+    for (hold, steps) in [(false, 6), (false, 8), (true, 5), (true, 1)] {
+        let settling = fmu_npc::timing::settling_steps(hold);
+        let (a, b) = fmu_npc::timing::added_samples(hold, steps, settling).unwrap();
+        for (forward, backward) in [
+            (random(2, 3), random(1, 4)),
+            (Channel::constant(2), Channel::constant(2)),
+        ] {
+            let cfg = pendulum_loop(2, 1, forward, backward);
+            let same = LoopConfig {
+                horizon: 2 + a,
+                feedback_delay: 1 + b,
+                preview: 3 + a,
+                forward: shifted(forward, a),
+                backward: shifted(backward, b),
+                ..cfg.clone()
+            };
+            let expected = NpcLoop::new(&same).run(300, |_| 0.0);
+            let got =
+                NpcLoop::new(&cfg.decoupled(hold, steps))
+                    .jacobi()
+                    .run_at(0, 300, steps, |_| 0.0);
+            assert_eq!(
+                got.y, expected.y,
+                "h = Ts/{steps}, hold {hold}, {forward:?} {backward:?}"
+            );
+            assert_eq!(got.u, expected.u);
+            assert!(got.y.iter().any(|&y| y.abs() > 1e-3), "the loop moved");
+        }
     }
+}
+
+/// A decoupled FMU made for k steps per sample refuses fewer.
+#[test]
+fn a_decoupled_fmu_refuses_fewer_steps_than_its_variant_needs() {
+    let cfg = pendulum_loop(2, 1, Channel::constant(1), Channel::constant(1)).decoupled(false, 6);
+    let mut l = NpcLoop::new(&cfg);
+    let [plant, ..] = l.units();
+    let refused = plant.fmu.do_step(0.0, 0.25);
+    assert!(refused.is_err());
+    let errors = plant.messages.errors();
+    assert!(
+        errors[0].contains("needs at least 6 communication steps per sample (h <= Ts/6)")
+            && errors[0].ends_with("this step is Ts/4"),
+        "{errors:?}"
+    );
 }

@@ -47,7 +47,7 @@ fn check(path: &Path, expected: &str) {
 fn documents(timing: Timing) -> impl Iterator<Item = Documents> {
     MODELS
         .iter()
-        .map(move |m| (m.documents)(&Variant::with_timing(timing)).unwrap())
+        .map(move |m| (m.documents)(&Variant::any_step(timing, &(m.table)())).unwrap())
 }
 
 /// The folder of the committed model descriptions of `timing`.

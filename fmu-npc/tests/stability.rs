@@ -390,7 +390,7 @@ fn the_paper_model_and_the_exact_model_on_periodic_delay_sequences() {
             .common_split()
             .quotient;
         let polys = DelayPolynomials::new(&design, k_max);
-        let paper_full = paper_model(&polys, k_max, 2);
+        let paper_full = paper_model(&polys, &(0..=k_max), 2);
         let index: std::collections::HashMap<String, usize> = paper_full
             .labels()
             .iter()

@@ -3,14 +3,16 @@
 //! "Bundles").
 //!
 //! The archive holds `SystemStructure.ssd` (plain connectors and
-//! connections), the components' FMUs under `resources/`, and every
-//! parameter value in `resources/parameters.ssv`, bound by the system.
-//! Every output of every component is declared as a connector, and every
-//! connected input, so a master that exchanges only declared connectors
-//! (fmpy's) moves and records them all. Each input that the system
-//! declares but no connection feeds (the reference of a control loop)
-//! becomes an input connector of the system, and the chosen component
-//! outputs become output connectors of the system.
+//! connections), the components' FMUs under `resources/`, and the parameter
+//! values the components still have in `resources/parameters.ssv`, bound
+//! by the system (with the `npc` feature, [`crate::variants`] has the FMUs
+//! of this project carry theirs first). Every output of every component is
+//! declared as a connector, and every connected input, so a master that
+//! exchanges only declared connectors (fmpy's) moves and records them all.
+//! The chosen component outputs become output connectors of the system;
+//! with [`BundleOptions::system_connectors`], so do the Real outputs that
+//! depend on no input, and each input that the system declares but no
+//! connection feeds becomes an input connector of the system.
 
 use crate::fmu::{self, Causality, Dependencies, ImportError, ModelDescription, VariableType};
 use crate::output::{OutputError, OutputFile};
@@ -65,6 +67,19 @@ impl fmt::Display for BundleError {
 }
 
 impl std::error::Error for BundleError {}
+
+/// What a bundle exposes beyond its components.
+#[derive(Debug, Clone, Default)]
+pub struct BundleOptions {
+    /// Component outputs that become output connectors of the system,
+    /// `[NAME=]component.variable`.
+    pub outputs: Vec<String>,
+    /// Also make the open inputs the system declares its input connectors,
+    /// and (without `outputs`) the Real outputs that depend on no input
+    /// (a plant's) its output connectors. Some tools need them (fmucontainer
+    /// exposes only these), others refuse them (libcosim).
+    pub system_connectors: bool,
+}
 
 /// What a bundle exposes: the names of its system connectors.
 #[derive(Debug, Clone, PartialEq)]
@@ -167,13 +182,13 @@ fn copy_fmu(path: &Path, to: &mut impl Write, out: &Path) -> Result<(), BundleEr
 }
 
 /// The system as a bundle: sources under `resources/`, every output and
-/// connected input declared, declared open inputs and `outputs` as system
-/// connectors.
+/// connected input declared, the system connectors `options` asks for.
 /// Returns it with the FMU file of each resource.
 fn bundled_system(
     system: &System,
-    outputs: &[String],
+    options: &BundleOptions,
 ) -> Result<(System, Vec<(String, PathBuf)>), BundleError> {
+    let outputs = &options.outputs;
     let mut descriptions: HashMap<&Path, ModelDescription> = HashMap::new();
     let mut resources: Vec<(String, PathBuf)> = Vec::new();
     let mut uri_of: HashMap<&Path, String> = HashMap::new();
@@ -236,7 +251,7 @@ fn bundled_system(
                 Causality::Input if fed.contains(&(c.name.as_str(), v.name.as_str())) => {
                     ConnectorKind::Input
                 }
-                Causality::Input if declared.contains(&v.name) => {
+                Causality::Input if options.system_connectors && declared.contains(&v.name) => {
                     open_inputs.push((c.name.clone(), v.name.clone()));
                     ConnectorKind::Input
                 }
@@ -263,22 +278,23 @@ fn bundled_system(
         );
     }
 
-    let chosen: Vec<(Option<String>, String, String)> = if outputs.is_empty() {
-        system
-            .components
-            .iter()
-            .flat_map(|c| {
-                outputs_without_feedthrough(&descriptions[c.source.as_path()])
-                    .into_iter()
-                    .map(|v| (None, c.name.clone(), v))
-            })
-            .collect()
-    } else {
-        outputs
-            .iter()
-            .map(|o| output_choice(o, &bundle, &descriptions))
-            .collect::<Result<_, _>>()?
-    };
+    let chosen: Vec<(Option<String>, String, String)> =
+        if outputs.is_empty() && options.system_connectors {
+            system
+                .components
+                .iter()
+                .flat_map(|c| {
+                    outputs_without_feedthrough(&descriptions[c.source.as_path()])
+                        .into_iter()
+                        .map(|v| (None, c.name.clone(), v))
+                })
+                .collect()
+        } else {
+            outputs
+                .iter()
+                .map(|o| output_choice(o, &bundle, &descriptions))
+                .collect::<Result<_, _>>()?
+        };
     let unique = variables_named_once(chosen.iter().map(|(_, _, v)| v.as_str()));
     for (given, component, variable) in &chosen {
         let name = match given {
@@ -417,12 +433,15 @@ fn output_choice(
     )))
 }
 
-/// Writes `system` as the SSP 1.0 archive `out` (a `.ssp` file), with
-/// `outputs` (`[NAME=]component.variable`; none: the Real outputs that
-/// depend on no input) as the system's output connectors. The archive is
-/// written as an [`OutputFile`] (created exclusively beside `out`), read
-/// back, and only then renamed to `out`.
-pub fn bundle(system: &System, out: &Path, outputs: &[String]) -> Result<Bundled, BundleError> {
+/// Writes `system` as the SSP 1.0 archive `out` (a `.ssp` file), with the
+/// system connectors `options` asks for. The archive is written as an
+/// [`OutputFile`] (created exclusively beside `out`), read back, and only
+/// then renamed to `out`.
+pub fn bundle(
+    system: &System,
+    out: &Path,
+    options: &BundleOptions,
+) -> Result<Bundled, BundleError> {
     if out.extension().and_then(|e| e.to_str()) != Some("ssp") {
         return Err(BundleError::Usage(format!(
             "--out {}: an SSP archive's name ends in .ssp",
@@ -431,7 +450,7 @@ pub fn bundle(system: &System, out: &Path, outputs: &[String]) -> Result<Bundled
     }
     // Created first: an unwritable destination is refused before any work.
     let mut archive = OutputFile::create(out).map_err(BundleError::Output)?;
-    let (bundle, resources) = bundled_system(system, outputs)?;
+    let (bundle, resources) = bundled_system(system, options)?;
     let write_fail = |problem: &dyn fmt::Display| BundleError::Write {
         path: out.to_path_buf(),
         problem: problem.to_string(),

@@ -27,4 +27,6 @@ pub mod sweep;
 pub mod table;
 pub mod text;
 pub mod unpack;
+#[cfg(feature = "npc")]
+pub mod variants;
 pub mod xml;

@@ -381,9 +381,11 @@ impl<'s> Boundary<'s> {
     }
 }
 
-/// The step size: `--step`, else the components' common step parameter,
-/// else their common default-experiment step; finite and positive whichever
-/// gives it.
+/// The step size: `--step`, else the components' common step parameter
+/// divided by the most steps per period any of them asks for (a component
+/// whose default experiment's stepSize is `P/k` of its parameter's start
+/// value `P` asks for `k`), else their common default-experiment step;
+/// finite and positive whichever gives it.
 fn step_size(
     r: &Resolved,
     step: Option<f64>,
@@ -413,10 +415,18 @@ fn step_size(
     };
     if let Some(name) = step_parameter {
         let mut bound_values = Vec::new();
+        let mut steps_per_period = 1.0f64;
         for (ci, c) in r.system.components.iter().enumerate() {
-            let Some(v) = r.fmus[ci].description().variable(name) else {
+            let description = r.fmus[ci].description();
+            let Some(v) = description.variable(name) else {
                 continue;
             };
+            if let Some(h) = description.default_experiment.step_size {
+                let k = (start_value(&v.ty) / h).round();
+                if k > 1.0 && k <= 1e6 && (k * h - start_value(&v.ty)).abs() <= 1e-9 * h * k {
+                    steps_per_period = steps_per_period.max(k);
+                }
+            }
             let bound = c.parameters.iter().rev().find(|p| p.name == name);
             let value = match bound.map(|p| &p.value) {
                 Some(Value::Real(x)) => *x,
@@ -426,7 +436,12 @@ fn step_size(
             bound_values.push((format!("{}.{name}", c.name), value));
         }
         if let Some(h) = common(bound_values, &format!("step parameter {name}"))? {
-            return positive_step(h, &format!("the components' step parameter {name}"));
+            let source = if steps_per_period > 1.0 {
+                format!("the components' step parameter {name} over {steps_per_period} steps")
+            } else {
+                format!("the components' step parameter {name}")
+            };
+            return positive_step(h / steps_per_period, &source);
         }
     }
     let defaults: Vec<(String, f64)> = r

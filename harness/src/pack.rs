@@ -334,9 +334,9 @@ pub fn pack(
         libraries.push((binary.platform, library));
     }
     fs::create_dir_all(out).map_err(|e| write_error(out)(&e))?;
-    let variant = Variant::with_timing(timing);
     let mut written = Vec::new();
     for model in MODELS {
+        let variant = Variant::any_step(timing, &(model.table)());
         let documents = documents(model, &variant)?;
         let path = out.join(format!("{}.fmu", model.identifier));
         write_fmu(&path, &documents, &variant, &libraries)?;
@@ -362,7 +362,7 @@ pub fn write_model_descriptions(out: &Path) -> Result<Vec<PathBuf>, PackError> {
         let folder = out.join(timing_folder(timing));
         fs::create_dir_all(&folder).map_err(|e| write_error(&folder)(&e))?;
         for model in MODELS {
-            let documents = documents(model, &Variant::with_timing(timing))?;
+            let documents = documents(model, &Variant::any_step(timing, &(model.table)()))?;
             let path = folder.join(format!("{}.xml", model.identifier));
             fs::write(&path, &documents.model_description).map_err(|e| write_error(&path)(&e))?;
             written.push(path);

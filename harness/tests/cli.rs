@@ -369,11 +369,29 @@ fn stability_lists_the_roots_of_a_polynomial_spanning_64_decades() {
     );
 }
 
+/// The column `name` of a run's CSV.
+fn column(csv: &str, name: &str) -> Vec<f64> {
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let j = header.iter().position(|c| *c == name).unwrap();
+    lines
+        .map(|l| l.split(',').nth(j).unwrap().parse().unwrap())
+        .collect()
+}
+
 #[test]
-fn a_bundle_runs_like_its_system_with_the_reference_at_a_system_input() {
+fn a_same_sample_bundle_with_system_connectors_runs_like_its_system() {
     let dir = scratch();
     let ssp = dir.path().join("example1.ssp");
-    let o = harness(&["bundle", &random(), "--out", p(&ssp)]);
+    let o = harness(&[
+        "bundle",
+        &random(),
+        "--timing",
+        "same-sample",
+        "--system-connectors",
+        "--out",
+        p(&ssp),
+    ]);
     assert!(o.status.success(), "{}", text(&o));
     assert!(
         text(&o).contains("(system inputs: r; system outputs: y)"),
@@ -424,6 +442,106 @@ fn a_bundle_runs_like_its_system_with_the_reference_at_a_system_input() {
         assert!(!o.status.success());
         assert!(text(&o).contains(message), "{}", text(&o));
     }
+}
+
+/// The default bundle: the FMUs carry their parameters in the decoupled
+/// timing, the reference is a SignalTable, and the system has no connector
+/// of its own. Run in dependency order or Jacobi-style it gives the same
+/// bytes, at h = Ts/6 (the step its FMUs ask for), and plant.y is the
+/// golden one at the sample instants; its stability analysis is the
+/// system's.
+#[test]
+fn a_decoupled_bundle_gives_one_result_whatever_the_order() {
+    let dir = scratch();
+    let ssp = dir.path().join("example1.ssp");
+    let o = harness(&[
+        "bundle",
+        &random(),
+        "--input",
+        &reference(),
+        "--out",
+        p(&ssp),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    for expected in [
+        "decoupled timing at 6 or more communication steps per sample",
+        "(system inputs: none; system outputs: none)",
+    ] {
+        assert!(text(&o).contains(expected), "{}", text(&o));
+    }
+    let run = |jacobi: bool| {
+        let out = dir.path().join(format!("run-{jacobi}.csv"));
+        let mut args = vec!["run", p(&ssp), "--out", p(&out)];
+        if jacobi {
+            args.push("--jacobi");
+        }
+        let o = harness(&args);
+        assert!(o.status.success(), "{}", text(&o));
+        assert!(
+            text(&o).contains("1201 samples of 0.16666666666666666 s"),
+            "{}",
+            text(&o)
+        );
+        fs::read_to_string(&out).unwrap()
+    };
+    let ordered = run(false);
+    assert!(ordered == run(true), "Jacobi stepping changed the result");
+    let golden =
+        fs::read_to_string(common::repo().join("tests/golden/example1_random25.csv")).unwrap();
+    let (y, expected) = (column(&ordered, "plant.y"), column(&golden, "plant.y"));
+    let sampled: Vec<f64> = y.iter().step_by(6).copied().collect();
+    assert_eq!(sampled, expected, "plant.y at the sample instants");
+    assert!(
+        (expected[expected.len() - 1] - 1.0).abs() < 1e-3,
+        "the step was tracked"
+    );
+
+    let analysis = |system: &str| {
+        let o = harness(&["stability", system]);
+        assert!(o.status.success(), "{}", text(&o));
+        text(&o)
+    };
+    let last = |t: String| t.lines().last().unwrap().to_string();
+    assert_eq!(last(analysis(p(&ssp))), last(analysis(&random())));
+}
+
+/// With a continuous plant the compensator holds its control for the
+/// whole sample, which ages every control packet by a sample: the bundle
+/// shifts the design, and the stability tool analyses the older packets.
+#[test]
+fn a_decoupled_bundle_of_a_continuous_plant_holds_the_control() {
+    let dir = scratch();
+    let ssp = dir.path().join("continuous.ssp");
+    let system = p(&common::systems().join("example1_continuous.ssd")).to_owned();
+    let input = p(&common::systems().join("example1_continuous_reference.csv")).to_owned();
+    let o = harness(&["bundle", &system, "--input", &input, "--out", p(&ssp)]);
+    assert!(o.status.success(), "{}", text(&o));
+    for expected in [
+        "decoupled timing at 5 or more communication steps per sample (h <= Ts/5)",
+        "the control is held for the whole sample",
+        "comp: N 25 -> 26",
+        "gen: N 25 -> 26, preview 26 -> 27",
+    ] {
+        assert!(text(&o).contains(expected), "{}", text(&o));
+    }
+    let report = harness(&["stability", p(&ssp), "--fwd", "3"]);
+    assert!(report.status.success(), "{}", text(&report));
+    let bundled = text(&report);
+    assert!(
+        bundled.contains("a network delay k is a packet age of k + 1")
+            && bundled.contains("forward delay k = 4, backward delay f = 25"),
+        "{bundled}"
+    );
+    let same = text(&harness(&[
+        "stability",
+        &system,
+        "--fwd",
+        "4",
+        "--set",
+        "N=26",
+    ]));
+    let last = |t: &str| t.lines().last().unwrap().to_string();
+    assert_eq!(last(&bundled), last(&same), "the age k + 1 is analysed");
 }
 
 #[test]

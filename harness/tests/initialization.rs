@@ -149,13 +149,16 @@ fn no_scenario_has_a_cycle_in_its_initialization_graph() {
         }
         models.extend((0..system.components.len()).map(|c| model_of(system, c)));
     }
+    // SignalTable reads its table from its own resources, which only a
+    // bundle gives it (harness bundle --input; harness/tests/cli.rs).
     let registry: BTreeSet<String> = fmu_npc::models::MODELS
         .iter()
         .map(|m| m.identifier.to_string())
+        .filter(|m| m != <fmu_npc::models::SignalTable as fmi_export::Model>::IDENTIFIER)
         .collect();
     assert_eq!(
         models, registry,
-        "the scenarios use every model of the registry"
+        "the scenarios use every model of the registry but SignalTable"
     );
 }
 

@@ -75,36 +75,64 @@ type Slot = (Kind, usize);
 
 /// How the outputs of a model move in the decoupled timing.
 struct DecoupledOutputs {
-    /// The outputs that show their previous sample's value, and their idle
-    /// values (before the first sample).
+    /// The outputs one communication step late, and their idle values
+    /// (before the first step).
     delayed: Vec<(Slot, Start)>,
-    /// Whether any output is computed anew after a commit (it depends on no
-    /// input, or is anticipated).
+    /// The anticipated outputs, when the variant holds them for the sample.
+    held: Vec<Slot>,
+    /// Whether a commit evaluates again: an output depends on no input, or
+    /// is held.
     recomputed: bool,
     inputs: Vec<Slot>,
-    /// Where the delayed outputs (or the inputs set) wait meanwhile.
+    /// The inputs taken at each sample's instant, and their values then.
+    at_instant: Vec<Slot>,
+    instant: Values,
+    /// The fewest communication steps per sample the variant takes.
+    steps_per_sample: Option<u32>,
+    /// Where outputs (or the inputs set) wait meanwhile.
     kept: Values,
 }
 
 impl DecoupledOutputs {
-    fn of(table: &Table) -> Self {
+    fn of(table: &Table, variant: &Variant) -> Self {
         let mut delayed = Vec::new();
+        let mut held = Vec::new();
         let mut recomputed = false;
         for v in table.variables() {
             if v.causality != Causality::Output {
                 continue;
             }
+            let slot = (v.kind, v.slot());
             match &v.decoupled {
-                Decoupled::Delayed { idle } => delayed.push(((v.kind, v.slot()), idle.clone())),
-                Decoupled::Unchanged | Decoupled::Anticipated => recomputed = true,
+                Decoupled::Anticipated { .. } if variant.hold => {
+                    held.push(slot);
+                    recomputed = true;
+                }
+                Decoupled::Delayed { idle } | Decoupled::Anticipated { idle } => {
+                    delayed.push((slot, idle.clone()));
+                }
+                Decoupled::Unchanged | Decoupled::AtInstant => recomputed = true,
             }
         }
+        let at_instant = table
+            .inputs()
+            .filter(|v| v.decoupled == Decoupled::AtInstant)
+            .map(|v| (v.kind, v.slot()))
+            .collect();
         DecoupledOutputs {
             delayed,
+            held,
             recomputed,
             inputs: table.inputs().map(|v| (v.kind, v.slot())).collect(),
+            at_instant,
+            instant: table.start_values(),
+            steps_per_sample: variant.steps_per_sample,
             kept: table.start_values(),
         }
+    }
+
+    fn delayed_slots(delayed: &[(Slot, Start)]) -> impl Iterator<Item = Slot> + '_ {
+        delayed.iter().map(|(slot, _)| *slot)
     }
 }
 
@@ -143,8 +171,8 @@ impl<M: Model> Core<M> {
         let layout = M::layout();
         let table = variant.apply(&layout.table)?;
         let start = table.start_values();
-        let decoupled =
-            (variant.timing == Timing::Decoupled).then(|| DecoupledOutputs::of(&layout.table));
+        let decoupled = (variant.timing == Timing::Decoupled)
+            .then(|| DecoupledOutputs::of(&layout.table, variant));
         Ok(Core {
             data: Self::fresh(&start),
             layout,
@@ -492,29 +520,23 @@ impl<M: Model> Core<M> {
             ));
         }
         let steps = self.data.steps;
-        if steps == 0
-            && let Some(plan) = &self.decoupled
-        {
-            // The decoupled timing does not use the inputs set before the
-            // first step, on which masters disagree.
-            copy_slots(
-                &self.start,
-                &mut self.data.values,
-                plan.inputs.iter().copied(),
-            );
-        }
-        match fixed_step.map(|s| s.cadence) {
-            None => self.advance(step_size, notes)?,
-            Some(Cadence::StepsPerSample(k)) => {
-                let k = i64::from(k);
-                if k == 1 || steps % k == 0 {
-                    self.commit_sample(steps / k, notes);
+        let cadence = fixed_step.map(|s| s.cadence);
+        if self.decoupled.is_some() {
+            self.decoupled_step(cadence, step_size, notes)?;
+        } else {
+            match cadence {
+                None => self.advance(step_size, notes)?,
+                Some(Cadence::StepsPerSample(k)) => {
+                    let k = i64::from(k);
+                    if k == 1 || steps % k == 0 {
+                        self.commit_sample(steps / k, notes);
+                    }
                 }
-            }
-            Some(Cadence::SamplesPerStep(k)) => {
-                let k = i64::from(k);
-                for j in 0..k {
-                    self.commit_sample(steps * k + j, notes.as_deref_mut());
+                Some(Cadence::SamplesPerStep(k)) => {
+                    let k = i64::from(k);
+                    for j in 0..k {
+                        self.commit_sample(steps * k + j, notes.as_deref_mut());
+                    }
                 }
             }
         }
@@ -547,50 +569,154 @@ impl<M: Model> Core<M> {
     /// it is most of a sample's fmi2DoStep.
     #[inline(always)]
     fn commit_sample(&mut self, sample: i64, notes: Option<&mut Vec<String>>) {
-        if self.decoupled.is_some() {
-            self.data.outputs_fresh = false;
-        }
         self.on_evaluated_model(
             notes,
             || format!("sample {sample}"),
             |model, vars, values, events| model.step(vars, values, events),
         );
         self.data.outputs_fresh = false;
-        self.decoupled_outputs();
     }
 
     /// Advances a continuous-time model by `step_size` with the inputs held.
     fn advance(&mut self, step_size: f64, notes: Option<&mut Vec<String>>) -> Result<(), String> {
         let time = self.data.time;
-        if self.decoupled.is_some() {
-            self.data.outputs_fresh = false;
-        }
         self.on_evaluated_model(
             notes,
             || format!("time {time}"),
             |model, vars, values, events| model.advance(vars, values, step_size, events),
-        )?;
-        self.decoupled_outputs();
-        Ok(())
+        )
     }
 
-    /// In the decoupled timing, the outputs after a commit: the delayed ones
-    /// as the committed sample had them, the others computed anew from the
-    /// new state (and the inputs as they were).
-    #[inline(always)]
-    fn decoupled_outputs(&mut self) {
-        let Some(plan) = self.decoupled.as_mut() else {
-            return;
-        };
+    /// One communication step in the decoupled timing: a sampled model
+    /// commits a sample at the last point of its span (every point for
+    /// h >= Ts), a continuous-time model advances; the outputs for the next
+    /// point are then those of the inputs as set at this one. The first step
+    /// takes the inputs' start values, whatever a master set before it.
+    fn decoupled_step(
+        &mut self,
+        cadence: Option<Cadence>,
+        step_size: f64,
+        mut notes: Option<&mut Vec<String>>,
+    ) -> Result<(), String> {
+        let steps = self.data.steps;
+        let plan = self.decoupled.as_ref().expect("the decoupled timing");
+        if steps == 0 {
+            copy_slots(
+                &self.start,
+                &mut self.data.values,
+                plan.inputs.iter().copied(),
+            );
+            let given = match cadence {
+                Some(Cadence::StepsPerSample(k)) => Some((k, format!("Ts/{k}"))),
+                Some(Cadence::SamplesPerStep(k)) => Some((0, format!("{k}·Ts"))),
+                None => None,
+            };
+            if let (Some(least), Some((k, step))) = (plan.steps_per_sample, given)
+                && k < least
+            {
+                return Err(format!(
+                    "communicationStepSize = {step_size}: this FMU's decoupled timing needs at \
+                     least {least} communication steps per sample (h <= Ts/{least}), so that a \
+                     sample's values cross the FMUs between the plant's output and its input \
+                     before the sample is committed; this step is {step}"
+                ));
+            }
+        }
+        match cadence {
+            None => {
+                let time = self.data.time;
+                self.decoupled_point(
+                    true,
+                    notes,
+                    || format!("time {time}"),
+                    |m, v, x, e| m.advance(v, x, step_size, e),
+                )
+            }
+            Some(Cadence::StepsPerSample(k)) => {
+                let k = i64::from(k);
+                let sample = steps / k;
+                let last = (steps + 1) % k == 0;
+                self.take_instant_inputs(steps % k == 0);
+                self.decoupled_point(
+                    last,
+                    notes,
+                    || format!("sample {sample}"),
+                    |m, v, x, e| {
+                        m.step(v, x, e);
+                        Ok(())
+                    },
+                )
+            }
+            Some(Cadence::SamplesPerStep(k)) => {
+                let k = i64::from(k);
+                for j in 0..k {
+                    let sample = steps * k + j;
+                    self.decoupled_point(
+                        true,
+                        notes.as_deref_mut(),
+                        || format!("sample {sample}"),
+                        |m, v, x, e| {
+                            m.step(v, x, e);
+                            Ok(())
+                        },
+                    )?;
+                }
+                Ok(())
+            }
+        }
+    }
+
+    /// The inputs taken at the sample's instant: kept as set at the first
+    /// point of a span, and given back at its later points.
+    fn take_instant_inputs(&mut self, first_of_span: bool) {
+        let plan = self.decoupled.as_mut().expect("the decoupled timing");
+        let slots = plan.at_instant.iter().copied();
+        if first_of_span {
+            copy_slots(&self.data.values, &mut plan.instant, slots);
+        } else {
+            copy_slots(&plan.instant, &mut self.data.values, slots);
+        }
+    }
+
+    /// One point of the decoupled timing: the outputs of the inputs as set
+    /// now become the next point's, and when `commit`, `f` commits the
+    /// sample (or advances) and the outputs that do not follow the inputs
+    /// are computed anew from the new state; held outputs otherwise keep
+    /// their value.
+    fn decoupled_point(
+        &mut self,
+        commit: bool,
+        notes: Option<&mut Vec<String>>,
+        label: impl Fn() -> String,
+        f: impl FnOnce(&mut M, &M::Vars, &Values, &mut Events) -> Result<(), String>,
+    ) -> Result<(), String> {
+        let plan = self.decoupled.as_mut().expect("the decoupled timing");
+        let model = self
+            .data
+            .model
+            .as_mut()
+            .expect("initialization built the model before stepping");
+        let (vars, values) = (&self.layout.vars, &mut self.data.values);
+        copy_slots(values, &mut plan.kept, plan.held.iter().copied());
+        model.evaluate(vars, values);
+        if !commit {
+            copy_slots(&plan.kept, values, plan.held.iter().copied());
+            self.data.outputs_fresh = true;
+            return Ok(());
+        }
+        labelled(notes, label, |events| f(model, vars, values, events))?;
         if plan.recomputed {
-            let model = self.data.model.as_mut().expect("a committed model");
-            let values = &mut self.data.values;
-            let delayed = || plan.delayed.iter().map(|(slot, _)| *slot);
-            copy_slots(values, &mut plan.kept, delayed());
-            model.evaluate(&self.layout.vars, values);
-            copy_slots(&plan.kept, values, delayed());
+            let delayed = &plan.delayed;
+            copy_slots(
+                values,
+                &mut plan.kept,
+                DecoupledOutputs::delayed_slots(delayed),
+            );
+            model.evaluate(vars, values);
+            copy_slots(&plan.kept, values, DecoupledOutputs::delayed_slots(delayed));
         }
         self.data.outputs_fresh = true;
+        Ok(())
     }
 
     /// Runs `f` on the model once its outputs are up to date with the inputs
@@ -959,26 +1085,28 @@ mod tests {
     }
 
     #[test]
-    fn decoupled_outputs_hold_between_samples_and_the_first_step_takes_the_start_inputs() {
+    fn decoupled_samples_are_committed_at_the_last_point_of_their_span() {
         let (mut i, _) = decoupled::<Counter>();
         i.exit_initialization_mode().unwrap();
         let h = 0.5;
         let mut seen = Vec::new();
         for n in 0..6 {
-            i.set_real(&[1], &[10.0 + f64::from(n)]).unwrap();
             seen.push(counter_outputs(&mut i));
+            i.set_real(&[1], &[10.0 + f64::from(n)]).unwrap();
             i.do_step(f64::from(n) * h, h).unwrap();
         }
-        // Sample 0 (point 0) takes u = 0; sample 1 (point 2) u = 12; sample 2 (point 4) u = 14.
+        // Points 0, 1 are sample 0, committed from point 1 with u = 11 (the
+        // value set at point 0 gives way to the start value, 0); the echo is
+        // the input of the point before.
         assert_eq!(
             seen,
             [
                 (0.0, 0.0, 0),
-                (0.0, 0.0, 1),
-                (0.0, 0.0, 1),
-                (12.0, 12.0, 2),
-                (12.0, 12.0, 2),
-                (26.0, 14.0, 3)
+                (0.0, 0.0, 0),
+                (11.0, 11.0, 1),
+                (11.0, 12.0, 1),
+                (24.0, 13.0, 2),
+                (24.0, 14.0, 2)
             ]
         );
         // h = 3 Ts: the first step's three samples all take the start input,

@@ -114,10 +114,15 @@ fn timing_rule(timing: Timing) -> &'static str {
         }
         Timing::Decoupled => {
             "Timing: decoupled. No output depends on an input of the same communication \
-             point (ModelStructure/Outputs declares none): each is computed from what the FMU \
-             committed before, and the inputs set before the first fmi2DoStep are not used \
-             (the first step takes the inputs' start values). Any master, Jacobi or in \
-             dependency order, computes the same."
+             point (ModelStructure/Outputs declares none): each output is what the same-sample \
+             FMU showed one communication step before, a sample is committed at its last \
+             communication point with the inputs set there, and the inputs set before the \
+             first fmi2DoStep are not used (it takes the inputs' start values). Any master, \
+             Jacobi or in dependency order, computes the same. With h = Ts/k, a value crosses \
+             one FMU per step, so k at least one more than the FMUs a sample's values cross \
+             (6 in the loop of eq. (27)) gives the same-sample loop; each FMU beyond that costs \
+             a sample, stamped packets absorbing it in the horizon N and the backward delay f \
+             (docs/semantics.md, \"Timing\")."
         }
     }
 }
@@ -136,7 +141,7 @@ pub fn html_documentation<M: Model>(variant: &Variant, guid: &str) -> Result<Str
          <h1>{id}</h1>\n<p>{desc}</p>\n<p>Version {ver} of {tool}; GUID {guid}; {note}</p>\n\
          <p>{step}</p>\n<p>{timing}</p>\n",
         id = M::IDENTIFIER,
-        desc = escape(&description_text::<M>(variant.timing)),
+        desc = escape(&description_text::<M>(variant)),
         tool = M::PACKAGE.name,
         ver = M::PACKAGE.version,
         note = escape(M::PACKAGE.documentation),

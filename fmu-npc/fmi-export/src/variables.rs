@@ -83,19 +83,27 @@ impl Variability {
     }
 }
 
-/// What an output shows in the decoupled timing ([`crate::Timing::Decoupled`]),
-/// where no output may depend on an input of the same communication point.
+/// How a variable moves in the decoupled timing ([`crate::Timing::Decoupled`]),
+/// where no output may depend on an input of the same communication point
+/// and a sample is committed at the last communication point of its span.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Decoupled {
-    /// It depends on no input (or is not an output): the same in either timing.
+    /// An output that depends on no input, a parameter, or an input taken
+    /// as last set: the same in either timing.
     Unchanged,
-    /// Its value of the previous sample, and `idle` before the first.
+    /// An input a sampler takes at the sample's instant: the value set at
+    /// the first communication point of the sample's span serves the whole
+    /// sample (a continuous plant's output moves on meanwhile).
+    AtInstant,
+    /// What the same-sample FMU showed one communication step before, and
+    /// `idle` before the first step.
     Delayed { idle: Start },
-    /// Its value for the next sample, computed when the current one is
-    /// committed, from the new state and the inputs as they were: the model
-    /// makes sure that inputs already committed change nothing (a packet it
-    /// holds already, say).
-    Anticipated,
+    /// When the variant holds it: its value for the next sample, computed
+    /// when the current one is committed, from the new state and the inputs
+    /// as they were (the model makes sure that inputs already committed
+    /// change nothing: a packet it holds already, say), held for the whole
+    /// sample. Otherwise as [`Decoupled::Delayed`].
+    Anticipated { idle: Start },
 }
 
 /// How a model's time advances; its table declares one, before anything else.
@@ -356,6 +364,13 @@ impl Table {
         v.start = Some(start);
     }
 
+    /// Whether some output is anticipated in the decoupled timing.
+    pub fn has_anticipated(&self) -> bool {
+        self.variables
+            .iter()
+            .any(|v| matches!(v.decoupled, Decoupled::Anticipated { .. }))
+    }
+
     /// The input variables, in value-reference order.
     pub fn inputs(&self) -> impl Iterator<Item = &Variable> {
         self.variables
@@ -611,31 +626,38 @@ impl TableBuilder {
         }
     }
 
-    /// In the decoupled timing `output` (which depends on inputs) shows its
-    /// value of the previous sample; before the first sample, `idle` (by
-    /// default 0, false or the empty string).
+    /// In the decoupled timing `output` (which depends on inputs) shows
+    /// what the same-sample FMU showed one communication step before; before
+    /// the first step, `idle` (by default 0, false or the empty string).
     pub fn idle<T: Scalar>(&mut self, output: &Var<T>, idle: T) {
         let v = &mut self.variables[output.vr as usize];
-        assert!(
-            matches!(v.decoupled, Decoupled::Delayed { .. }),
-            "{} is an output that depends on inputs",
-            v.name
-        );
-        v.decoupled = Decoupled::Delayed { idle: idle.start() };
+        v.decoupled = match v.decoupled {
+            Decoupled::Delayed { .. } => Decoupled::Delayed { idle: idle.start() },
+            Decoupled::Anticipated { .. } => Decoupled::Anticipated { idle: idle.start() },
+            Decoupled::Unchanged | Decoupled::AtInstant => {
+                panic!("{} is not an output that depends on inputs", v.name)
+            }
+        };
     }
 
-    /// In the decoupled timing `outputs` show their values for the next
-    /// sample, computed when the current one is committed, from the new
-    /// state and the inputs as they were ([`Decoupled::Anticipated`]).
+    /// In the decoupled timing `input` is taken at each sample's instant
+    /// ([`Decoupled::AtInstant`]).
+    pub fn at_instant<T: Scalar>(&mut self, input: &Var<T>) {
+        let v = &mut self.variables[input.vr as usize];
+        assert!(v.causality == Causality::Input, "{} is an input", v.name);
+        v.decoupled = Decoupled::AtInstant;
+    }
+
+    /// In the decoupled timing, when the variant holds them, `outputs` show
+    /// their values for the next sample, computed when the current one is
+    /// committed, for the whole sample ([`Decoupled::Anticipated`]).
     pub fn anticipated(&mut self, outputs: &[&dyn Dependency]) {
         for vr in outputs.iter().flat_map(|o| o.value_references()) {
             let v = &mut self.variables[vr as usize];
-            assert!(
-                matches!(v.decoupled, Decoupled::Delayed { .. }),
-                "{} is an output that depends on inputs",
-                v.name
-            );
-            v.decoupled = Decoupled::Anticipated;
+            let Decoupled::Delayed { idle } = &v.decoupled else {
+                panic!("{} is an output that depends on inputs", v.name);
+            };
+            v.decoupled = Decoupled::Anticipated { idle: idle.clone() };
         }
     }
 

@@ -8,14 +8,19 @@
 //! ignored):
 //!
 //! ```text
-//! model NpcGenerator
+//! model NpcCompensator
 //! timing decoupled
-//! start N = 28
-//! start trace = delays.txt
+//! steps-per-sample 6
+//! hold
+//! start N = 25
+//! start y = 0.1
 //! ```
 //!
 //! `model` comes first; `timing` is `same-sample` (the default) or
-//! `decoupled`; each `start` names a parameter or an input once and gives
+//! `decoupled`, and in the decoupled timing `steps-per-sample K` (the
+//! fewest communication steps per sample the FMU takes) and `hold` (the
+//! outputs the model declares anticipated are held for the whole sample)
+//! may follow; each `start` names a parameter or an input once and gives
 //! its value after ` = `, as the model description writes it. (An input's
 //! start value is what the decoupled timing's first step takes.)
 
@@ -34,12 +39,15 @@ pub const MAX_VARIANT_BYTES: u64 = 1 << 20;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Timing {
     /// The outputs at a communication point follow the inputs set at that
-    /// point, as `<ModelStructure><Outputs>` declares: for masters that
+    /// point, as `<ModelStructure><Outputs>` declares, and a sample is
+    /// committed at its first communication point: for masters that
     /// evaluate outputs in dependency order.
     #[default]
     SameSample,
-    /// No output depends on an input of the same communication point, and
-    /// the inputs set before the first step are not used: every master
+    /// No output depends on an input of the same communication point: each
+    /// is what the same-sample FMU showed one communication step before,
+    /// and a sample is committed at its last communication point; the
+    /// inputs set before the first step are not used. Every master
     /// (Jacobi, Gauss-Seidel in any order) computes the same.
     Decoupled,
 }
@@ -70,6 +78,15 @@ impl fmt::Display for Timing {
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Variant {
     pub timing: Timing,
+    /// In the decoupled timing: hold each output the model declares
+    /// anticipated for the whole sample, at the value computed when the
+    /// sample before was committed (for a consumer that integrates it over
+    /// the sample, such as a continuous-time plant); else it follows the
+    /// inputs one step late, as the other outputs do.
+    pub hold: bool,
+    /// In the decoupled timing: the fewest communication steps per sample
+    /// the FMU takes (it refuses a coarser step).
+    pub steps_per_sample: Option<u32>,
     /// Parameter or input name and start value, as the model description
     /// writes it.
     starts: Vec<(String, String)>,
@@ -93,7 +110,19 @@ impl Variant {
     pub fn with_timing(timing: Timing) -> Self {
         Variant {
             timing,
+            hold: false,
+            steps_per_sample: None,
             starts: Vec::new(),
+        }
+    }
+
+    /// The variant of model `table` with `timing` that runs right at any
+    /// step and with any consumer: in the decoupled timing it holds its
+    /// anticipated outputs, if it has any.
+    pub fn any_step(timing: Timing, table: &Table) -> Self {
+        Variant {
+            hold: timing == Timing::Decoupled && table.has_anticipated(),
+            ..Variant::with_timing(timing)
         }
     }
 
@@ -173,6 +202,12 @@ impl Variant {
              to instantiate.\nmodel {identifier}\ntiming {}\n",
             self.timing
         );
+        if let Some(k) = self.steps_per_sample {
+            text.push_str(&format!("steps-per-sample {k}\n"));
+        }
+        if self.hold {
+            text.push_str("hold\n");
+        }
         for (name, value) in &self.starts {
             if value.contains(['\n', '\r']) || value.trim() != value {
                 return Err(VariantError(format!(
@@ -216,6 +251,26 @@ impl Variant {
                             Timing::Decoupled
                         ))
                     })?);
+                }
+                ("steps-per-sample", _) if variant.steps_per_sample.is_some() => {
+                    return Err(fail("a second 'steps-per-sample' line".into()));
+                }
+                ("steps-per-sample", _) => {
+                    let k = rest
+                        .parse::<u32>()
+                        .ok()
+                        .filter(|&k| (1..=crate::clock::MAX_RATIO).contains(&k))
+                        .ok_or_else(|| {
+                            fail(format!(
+                                "steps-per-sample '{rest}': expected a whole number from 1 to {}",
+                                crate::clock::MAX_RATIO
+                            ))
+                        })?;
+                    variant.steps_per_sample = Some(k);
+                }
+                ("hold", _) if rest.is_empty() && !variant.hold => variant.hold = true,
+                ("hold", _) => {
+                    return Err(fail("'hold' takes no value and is given once".into()));
                 }
                 ("start", _) => {
                     let (name, value) = rest
@@ -278,6 +333,7 @@ mod tests {
     #[test]
     fn a_variant_file_reads_back_as_written() {
         let mut v = Variant::with_timing(Timing::Decoupled);
+        v.steps_per_sample = Some(6);
         v.set_start("gain", &Start::Real(-0.1));
         v.set_start("limit", &Start::Real(1e300));
         v.set_start("gain", &Start::Real(2.5));

@@ -100,11 +100,16 @@ impl Model for NpcCompensator {
             "Measurement y(t-{i}) (0 before the start)",
             &[&y],
         );
-        // Decoupled: the measurement packet of the previous sample (none
-        // before the first), and the control for the coming sample from the
-        // packets received so far: a packet buffered already changes nothing.
+        // Decoupled: the measurement packet (none before the first step);
+        // held, the control for the coming sample from the packets received
+        // so far (a packet buffered already changes nothing), else the
+        // control as any output, one step late (none before the first).
         t.idle(&meas_stamp, packet::NO_PACKET);
         t.anticipated(&[&u, &age, &starved]);
+        t.idle(&age, -1);
+        t.idle(&starved, true);
+        // The plant's output is measured at the sample's instant.
+        t.at_instant(&y);
         // Declared last, so that the other variables keep their value references.
         let compensate = t.parameter(
             "compensate",

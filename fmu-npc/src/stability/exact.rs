@@ -281,11 +281,24 @@ impl LoopModel {
     /// The switched system of ages `0..=max_age` with the transitions
     /// `a -> a'` for `a' <= a + 1` (eq. (31)'s constraint on the ages).
     pub fn switched_system(&self) -> SwitchedSystem {
+        self.switched_system_from(0)
+    }
+
+    /// The switched system of ages `min_age..=max_age` (from 3 in the
+    /// decoupled timing, whose packets are never younger), transitions as
+    /// in [`Self::switched_system`].
+    ///
+    /// # Panics
+    /// If `min_age` exceeds the largest age modelled.
+    pub fn switched_system_from(&self, min_age: usize) -> SwitchedSystem {
         let k = self.max_age();
+        assert!(min_age <= k, "no age from {min_age} to {k}");
         SwitchedSystem::new(
-            self.ages.clone(),
-            (0..=k).map(|a| format!("age {a}")).collect(),
-            (0..=k).map(|a| (0..=(a + 1).min(k)).collect()).collect(),
+            self.ages[min_age..].to_vec(),
+            (min_age..=k).map(|a| format!("age {a}")).collect(),
+            (min_age..=k)
+                .map(|a| (0..=(a + 1).min(k) - min_age).collect())
+                .collect(),
         )
     }
 }

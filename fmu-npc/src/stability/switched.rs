@@ -14,6 +14,7 @@ use super::polynomials::DelayPolynomials;
 use crate::rng::SplitMix64;
 use nalgebra::DMatrix;
 use std::collections::VecDeque;
+use std::ops::RangeInclusive;
 
 /// Modes, their names and the admissible transitions between them.
 #[derive(Clone, Debug)]
@@ -445,11 +446,12 @@ impl Scaled {
     }
 }
 
-/// Every delay tuple `(k_0, ..., k_m)` of eq. (31) with ages in `0..=max_age`
+/// Every delay tuple `(k_0, ..., k_m)` of eq. (31) with ages in `ages`
 /// and `k_i <= k_(i+1) + 1`, in lexicographic order.
-pub fn delay_tuples(max_age: usize, len: usize) -> Vec<Vec<usize>> {
+pub fn delay_tuples(ages: &RangeInclusive<usize>, len: usize) -> Vec<Vec<usize>> {
+    let (min_age, max_age) = (*ages.start(), *ages.end());
     let mut out = Vec::new();
-    let mut tuple = vec![0usize; len];
+    let mut tuple = vec![min_age; len];
     loop {
         if tuple.windows(2).all(|w| w[0] <= w[1] + 1) {
             out.push(tuple.clone());
@@ -464,7 +466,7 @@ pub fn delay_tuples(max_age: usize, len: usize) -> Vec<Vec<usize>> {
             if tuple[i] < max_age {
                 tuple[i] += 1;
                 for t in &mut tuple[i + 1..] {
-                    *t = 0;
+                    *t = min_age;
                 }
                 break;
             }
@@ -496,16 +498,21 @@ pub fn companion(p: &[f64], dim: usize) -> DMatrix<f64> {
     t
 }
 
-/// The paper's switched model (35) for forward delays in `0..=max_age`:
+/// The paper's switched model (35) for forward delays in `ages` (`0..=K`;
+/// from 3 on in the decoupled timing, whose packets are never younger):
 /// one mode per delay tuple (eq. (31)), whose matrix is the companion of its
 /// polynomial (34), all padded to the largest degree. Tuple
 /// `(k_0, ..., k_m)` at t may be followed by `(k', k_0, ..., k_(m-1))` with
 /// `k' <= k_0 + 1`: the ages slide by one sample.
 ///
 /// # Panics
-/// If `max_age > polys.max_forward()`.
-pub fn paper_model(polys: &DelayPolynomials, max_age: usize, len: usize) -> SwitchedSystem {
-    let tuples = delay_tuples(max_age, len);
+/// If the largest age exceeds `polys.max_forward()`.
+pub fn paper_model(
+    polys: &DelayPolynomials,
+    ages: &RangeInclusive<usize>,
+    len: usize,
+) -> SwitchedSystem {
+    let tuples = delay_tuples(ages, len);
     let polynomials: Vec<_> = tuples.iter().map(|t| polys.tuple(t)).collect();
     let dim = polynomials.iter().map(|p| p.degree()).max().unwrap_or(0);
     let modes = polynomials
@@ -603,7 +610,7 @@ mod tests {
 
     #[test]
     fn tuples_follow_the_constraint_and_are_all_there() {
-        let tuples = delay_tuples(2, 2);
+        let tuples = delay_tuples(&(0..=2), 2);
         // (k0, k1) with k0 <= k1 + 1 over 0..=2: all 9 pairs but (2, 0).
         assert_eq!(tuples.len(), 8);
         assert!(!tuples.contains(&vec![2, 0]));
@@ -619,7 +626,13 @@ mod tests {
                 }
             }
         }
-        assert_eq!(delay_tuples(3, 3).len(), count);
+        assert_eq!(delay_tuples(&(0..=3), 3).len(), count);
+        // Ages from 3 on (the decoupled timing): the same words, shifted.
+        let shifted: Vec<Vec<usize>> = delay_tuples(&(0..=3), 3)
+            .into_iter()
+            .map(|t| t.iter().map(|a| a + 3).collect())
+            .collect();
+        assert_eq!(delay_tuples(&(3..=6), 3), shifted);
     }
 
     #[test]
@@ -662,7 +675,7 @@ mod tests {
     fn the_paper_model_repeats_only_constant_tuples() {
         let design = crate::generator::examples::pendulum(2, 1);
         let polys = DelayPolynomials::new(&design, 2);
-        let model = paper_model(&polys, 2, 2);
+        let model = paper_model(&polys, &(0..=2), 2);
         assert_eq!(model.modes().len(), 8);
         for (i, succ) in model.successors().iter().enumerate() {
             let self_loop = succ.contains(&i);

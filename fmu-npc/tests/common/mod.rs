@@ -197,34 +197,46 @@ pub struct LoopConfig {
     pub preview: i32,
     pub forward: Channel,
     pub backward: Channel,
-    /// The timing of all five FMUs.
-    pub timing: Timing,
+    /// The variant of all five FMUs (its timing; in the decoupled timing
+    /// the compensator's hold).
+    pub variant: Variant,
 }
 
 impl LoopConfig {
-    /// The decoupled twin of this same-sample design (fmu_npc::timing):
-    /// horizon, backward delay and preview shifted by the samples the
-    /// decoupled timing adds.
-    pub fn decoupled(&self) -> Self {
-        let shifted = |model: &str| {
-            fmu_npc::timing::decoupled_design(model, |p| match p {
-                "N" => self.horizon,
-                "feedbackDelay" => self.feedback_delay,
-                "preview" => self.preview,
-                _ => unreachable!("{p}"),
-            })
-            .unwrap()
+    /// The decoupled twin of this same-sample design (fmu_npc::timing) for
+    /// `steps` communication steps per sample and the compensator holding
+    /// its control or not: horizon, backward delay and preview shifted by
+    /// the samples the timing adds.
+    pub fn decoupled(&self, hold: bool, steps: u32) -> Self {
+        let settling = fmu_npc::timing::settling_steps(hold);
+        let added = fmu_npc::timing::added_samples(hold, steps, settling).expect("a settling step");
+        let value = |p: &str| match p {
+            "N" => self.horizon,
+            "feedbackDelay" => self.feedback_delay,
+            "preview" => self.preview,
+            _ => unreachable!("{p}"),
         };
-        let generator = shifted(NpcGenerator::IDENTIFIER);
-        let value = |name: &str| generator.iter().find(|(p, _)| *p == name).unwrap().1;
-        assert_eq!(shifted(NpcCompensator::IDENTIFIER), [("N", value("N"))]);
-        LoopConfig {
-            horizon: value("N"),
-            feedback_delay: value("feedbackDelay"),
-            preview: value("preview"),
-            timing: Timing::Decoupled,
+        let mut variant = Variant::with_timing(Timing::Decoupled);
+        variant.hold = hold;
+        variant.steps_per_sample = (steps > 1).then_some(steps);
+        let mut shifted = LoopConfig {
+            variant,
             ..self.clone()
+        };
+        for (p, new) in
+            fmu_npc::timing::decoupled_design(NpcGenerator::IDENTIFIER, added, value).unwrap()
+        {
+            match p {
+                "N" => shifted.horizon = new,
+                "feedbackDelay" => shifted.feedback_delay = new,
+                "preview" => shifted.preview = new,
+                _ => unreachable!("{p}"),
+            }
         }
+        let compensator =
+            fmu_npc::timing::decoupled_design(NpcCompensator::IDENTIFIER, added, value).unwrap();
+        assert!(compensator.iter().all(|&(_, n)| n == shifted.horizon));
+        shifted
     }
 
     /// Example 1 (DC motor, PID) with an exact model, N = 25 and the
@@ -238,7 +250,7 @@ impl LoopConfig {
             preview: 26,
             forward,
             backward,
-            timing: Timing::SameSample,
+            variant: Variant::default(),
         }
     }
 }
@@ -262,6 +274,8 @@ pub struct NpcLoop {
     /// Every output read before any input is set, as a Jacobi master does
     /// (else in dependency order).
     jacobi: bool,
+    /// Whether the FMUs are in the decoupled timing.
+    decoupled: bool,
 }
 
 fn configure_network(u: &mut Unit, c: Channel) {
@@ -273,17 +287,17 @@ fn configure_network(u: &mut Unit, c: Channel) {
 }
 
 impl Unit {
-    /// An instance of model `M` in `timing`.
-    pub fn timed<M: Model>(name: &str, timing: Timing) -> Self {
+    /// An instance of `variant` of model `M`.
+    pub fn of_variant<M: Model>(name: &str, variant: &Variant) -> Self {
         let entry = registry::by_identifier(MODELS, M::IDENTIFIER).unwrap();
-        Self::varied(entry, name, &Variant::with_timing(timing))
+        Self::varied(entry, name, variant)
     }
 }
 
 impl NpcLoop {
     pub fn new(cfg: &LoopConfig) -> Self {
-        let timing = cfg.timing;
-        let mut plant = Unit::timed::<ArxPlant>("plant", timing);
+        let variant = &cfg.variant;
+        let mut plant = Unit::of_variant::<ArxPlant>("plant", variant);
         plant.initialize();
         plant.set_reals("A", &cfg.plant.a);
         plant.set_reals("B", &cfg.plant.b);
@@ -291,7 +305,7 @@ impl NpcLoop {
         plant.set_reals("y0", &cfg.plant.y0);
         plant.start();
 
-        let mut generator = Unit::timed::<NpcGenerator>("gen", timing);
+        let mut generator = Unit::of_variant::<NpcGenerator>("gen", variant);
         generator.initialize();
         generator.set_reals("A", &cfg.model.a);
         generator.set_reals("B", &cfg.model.b);
@@ -306,17 +320,16 @@ impl NpcLoop {
         // The decoupled timing's first step takes the inputs' start values:
         // the compensator's is the plant's initial output, as harness bundle
         // makes it.
-        let mut comp_variant = Variant::with_timing(timing);
+        let mut comp_variant = variant.clone();
         comp_variant.set_start("y", &fmi_export::variables::Start::Real(cfg.plant.y0[0]));
-        let entry = registry::by_identifier(MODELS, NpcCompensator::IDENTIFIER).unwrap();
-        let mut compensator = Unit::varied(entry, "comp", &comp_variant);
+        let mut compensator = Unit::of_variant::<NpcCompensator>("comp", &comp_variant);
         compensator.initialize();
         compensator.set_integer("N", cfg.horizon);
         compensator.start();
 
-        let mut forward = Unit::timed::<NetworkDelay>("fwd", timing);
+        let mut forward = Unit::of_variant::<NetworkDelay>("fwd", variant);
         configure_network(&mut forward, cfg.forward);
-        let mut backward = Unit::timed::<NetworkDelay>("bwd", timing);
+        let mut backward = Unit::of_variant::<NetworkDelay>("bwd", variant);
         configure_network(&mut backward, cfg.backward);
         NpcLoop {
             generator,
@@ -325,6 +338,7 @@ impl NpcLoop {
             backward,
             plant,
             jacobi: false,
+            decoupled: variant.timing == Timing::Decoupled,
         }
     }
 
@@ -381,6 +395,9 @@ impl NpcLoop {
         let mut buf8 = [0.0; 8];
         let mut buf33 = [0.0; 33];
         let h = 1.0 / f64::from(k);
+        // A sample's values: at its first point, or in the decoupled timing
+        // (where they settle over the sample) at its last.
+        let recorded = if self.decoupled { k - 1 } else { 0 };
         for t in first..first + steps as i64 {
             for j in 0..k {
                 let (y, u);
@@ -398,7 +415,7 @@ impl NpcLoop {
                     let fwd_stamp = self.forward.integer("out.stamp");
                     self.forward.fmu.get_real(&fwd_out, &mut buf33).unwrap();
                     u = self.compensator.real("u");
-                    if j == 0 {
+                    if j == recorded {
                         trace.age.push(self.compensator.integer("age"));
                         trace.starved.push(self.compensator.boolean("starved"));
                     }
@@ -433,12 +450,12 @@ impl NpcLoop {
                     self.compensator.set_integer("ctrl.stamp", stamp);
                     self.compensator.fmu.set_real(&comp_ctrl, &buf33).unwrap();
                     u = self.compensator.real("u");
-                    if j == 0 {
+                    if j == recorded {
                         trace.age.push(self.compensator.integer("age"));
                         trace.starved.push(self.compensator.boolean("starved"));
                     }
                 }
-                if j == 0 {
+                if j == recorded {
                     trace.y.push(y);
                     trace.u.push(u);
                 }
@@ -492,6 +509,6 @@ pub fn pendulum_loop(
         preview: 1 + horizon,
         forward,
         backward,
-        timing: Timing::SameSample,
+        variant: Variant::default(),
     }
 }

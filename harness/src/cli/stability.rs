@@ -40,8 +40,8 @@ pub struct StabilityArgs {
 
 /// `harness stability`.
 pub fn run(args: StabilityArgs) -> Result<(), CliError> {
-    let mut values = match &args.system {
-        Some(system) => stability::generator_bindings(system, args.generator.as_deref())?,
+    let setup = match &args.system {
+        Some(system) => stability::generator_setup(system, args.generator.as_deref())?,
         None if args.generator.is_some() => {
             return Err(CliError::Usage(
                 "--generator names a component of a system: give the SYSTEM".into(),
@@ -49,6 +49,7 @@ pub fn run(args: StabilityArgs) -> Result<(), CliError> {
         }
         None => Default::default(),
     };
+    let mut values = setup.values;
     let mut set = std::collections::HashMap::new();
     for item in &args.set {
         let (name, value) = item
@@ -62,6 +63,7 @@ pub fn run(args: StabilityArgs) -> Result<(), CliError> {
     let design = stability::design::generator_design(&|name| values.get(name).cloned())?;
     let options = stability::Options {
         design,
+        added: setup.added,
         forward: args
             .fwd
             .map(|t| stability::design::parse_range("--fwd", &t))

@@ -90,7 +90,7 @@ impl Fmu {
     pub fn open(path: impl AsRef<Path>) -> Result<Fmu, ImportError> {
         let path = path.as_ref();
         let fmu = path.to_path_buf();
-        let (dir, description) = unpack_description(path)?;
+        let (dir, description) = unpacked(path)?;
 
         let binary = PathBuf::from(HOST.binary_entry(&description.co_simulation.model_identifier));
         if !dir.path().join(&binary).is_file() {
@@ -204,11 +204,13 @@ impl fmt::Debug for Fmu {
 /// The model description of the FMU at `path`, without loading its binary
 /// (the archive is unpacked, checked and bounded as [`Fmu::open`] does).
 pub fn read_description(path: impl AsRef<Path>) -> Result<ModelDescription, ImportError> {
-    unpack_description(path.as_ref()).map(|(_, description)| description)
+    unpacked(path.as_ref()).map(|(_, description)| description)
 }
 
-/// Unpacks the FMU at `path` and parses its model description.
-fn unpack_description(path: &Path) -> Result<(UnpackedArchive, ModelDescription), ImportError> {
+/// Unpacks the FMU at `path` (checked and bounded as [`Fmu::open`] does)
+/// and parses its model description, without loading its binary; the
+/// folder is removed when the first of the two is dropped.
+pub fn unpacked(path: &Path) -> Result<(UnpackedArchive, ModelDescription), ImportError> {
     let fmu = path.to_path_buf();
     let dir = unpack::unpack(path, MODEL_DESCRIPTION).map_err(|e| match e {
         UnpackError::Archive(problem) => ImportError::Archive {

@@ -26,8 +26,9 @@ pub mod sdp;
 use crate::fmu::ImportError;
 use crate::plot::PlotError;
 use crate::ssp;
-use fmi_export::Model;
+use fmi_export::{Model, Timing, Variant};
 use fmu_npc::generator::Design;
+use fmu_npc::models::NpcCompensator;
 use fmu_npc::models::NpcGenerator;
 use fmu_npc::stability::exact::LoopModel;
 use fmu_npc::stability::grid::polynomial_roots;
@@ -45,9 +46,17 @@ use std::path::{Path, PathBuf};
 #[derive(Clone, Debug)]
 pub struct Options {
     pub design: Design,
-    /// Forward delays k of the grid (default: the design's N).
+    /// The samples the loop's timing adds to the ages of the control packets
+    /// and the measurements, `(forward, backward)`: nothing in the
+    /// same-sample timing, what [`fmu_npc::timing::added_samples`] says in
+    /// the decoupled one. The analysis takes them; the delays it reports are
+    /// the networks'.
+    pub added: (usize, usize),
+    /// Network forward delays k of the grid (default: the largest the
+    /// design compensates, N less what the timing adds).
     pub forward: Option<Vec<usize>>,
-    /// Backward delays f of the grid (default: the design's f).
+    /// Network backward delays f of the grid, the generator's f with them
+    /// (plus what the timing adds; default: the design's).
     pub backward: Option<Vec<usize>>,
     pub out: Option<PathBuf>,
     pub plot: Option<PathBuf>,
@@ -106,8 +115,9 @@ impl fmt::Display for StabilityError {
             } => write!(f, "{argument} '{text}': {rule}"),
             StabilityError::Random { k, horizon } => write!(
                 f,
-                "--random {k} exceeds the horizon N = {horizon}: older packets are not \
-                 compensated (set N >= K)"
+                "--random {k} exceeds {horizon}, the largest network delay the horizon \
+                 compensates: older packets are not compensated (set N >= K, plus 3 in the \
+                 decoupled timing)"
             ),
             StabilityError::Write { path, problem } => {
                 write!(f, "writing {}: {problem}", path.display())
@@ -132,56 +142,106 @@ fn write_error(path: &Path, e: impl fmt::Display) -> StabilityError {
     }
 }
 
-/// The parameter values bound to the generator component of `system`.
-pub fn generator_bindings(
+/// The generator component of a system: its parameter values (the FMU's
+/// start values, which an FMU variant makes the component's, then the
+/// system's bindings), and the samples the loop's timing adds to the ages
+/// of the packets, `(forward, backward)`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct GeneratorSetup {
+    pub values: HashMap<String, String>,
+    pub added: (usize, usize),
+}
+
+/// The generator component of `system` (the one named `generator`, else its
+/// only NpcGenerator), read from its model description and variant file,
+/// and the timing of the loop from the variants of the generator and the
+/// compensator: no FMU's code is loaded.
+pub fn generator_setup(
     system: &Path,
     generator: Option<&str>,
-) -> Result<HashMap<String, String>, StabilityError> {
+) -> Result<GeneratorSetup, StabilityError> {
     let system = ssp::load(system).map_err(StabilityError::System)?;
     let no_generator = |problem: String| StabilityError::Generator {
         system: system.source.clone(),
         problem,
     };
-    let component = match generator {
-        Some(name) => system
-            .components
-            .iter()
-            .find(|c| c.name == name)
-            .ok_or_else(|| no_generator(format!("no component '{name}'")))?,
-        None => {
-            let mut generators = Vec::new();
-            for c in &system.components {
-                let fmu = crate::fmu::Fmu::open(&c.source).map_err(StabilityError::Import)?;
-                if fmu.description().co_simulation.model_identifier == NpcGenerator::IDENTIFIER {
-                    generators.push(c);
-                }
-            }
-            match generators[..] {
-                [only] => only,
-                _ => {
-                    let names: Vec<&str> = generators.iter().map(|c| c.name.as_str()).collect();
-                    return Err(no_generator(format!(
-                        "{} NpcGenerator components ({}); name one with --generator",
-                        names.len(),
-                        names.join(", ")
-                    )));
-                }
-            }
+    let mut generators = Vec::new();
+    let mut compensator_hold = None;
+    for c in &system.components {
+        let (dir, description) = crate::fmu::unpacked(&c.source).map_err(StabilityError::Import)?;
+        let identifier = description.co_simulation.model_identifier.as_str();
+        let variant = Variant::read(&dir.path().join("resources"))
+            .map_err(|e| no_generator(format!("component {}: {e}", c.name)))?
+            .map(|(_, v)| v)
+            .unwrap_or_default();
+        if identifier == NpcCompensator::IDENTIFIER {
+            compensator_hold = Some(variant.hold);
+        }
+        let named = generator.is_some_and(|name| name == c.name);
+        if named || (generator.is_none() && identifier == NpcGenerator::IDENTIFIER) {
+            generators.push((c, description, variant));
+        }
+    }
+    let (component, description, variant) = match generators.len() {
+        1 => generators.pop().expect("one"),
+        _ if generator.is_some() => {
+            return Err(no_generator(format!(
+                "no component '{}'",
+                generator.unwrap_or_default()
+            )));
+        }
+        n => {
+            let names: Vec<&str> = generators.iter().map(|(c, _, _)| c.name.as_str()).collect();
+            return Err(no_generator(format!(
+                "{n} NpcGenerator components ({}); name one with --generator",
+                names.join(", ")
+            )));
         }
     };
-    Ok(component
-        .parameters
+    let added = match variant.timing {
+        Timing::SameSample => (0, 0),
+        Timing::Decoupled => {
+            let hold = compensator_hold.unwrap_or(true);
+            let steps = variant.steps_per_sample.unwrap_or(1);
+            let settling = fmu_npc::timing::settling_steps(hold);
+            let (forward, backward) = fmu_npc::timing::added_samples(hold, steps, settling)
+                .ok_or_else(|| {
+                    no_generator(format!(
+                        "component {}: its decoupled timing at {steps} step(s) per sample does \
+                         not settle within a sample (it needs 1 with the control held, or at \
+                         least {settling}): no fixed delays describe the loop",
+                        component.name
+                    ))
+                })?;
+            (forward as usize, backward as usize)
+        }
+    };
+    let text = |value: &ssp::Value| match value {
+        ssp::Value::Real(x) => x.to_string(),
+        ssp::Value::Integer(x) => x.to_string(),
+        ssp::Value::Boolean(x) => x.to_string(),
+        ssp::Value::String(x) => x.clone(),
+    };
+    let mut values: HashMap<String, String> = description
+        .variables
         .iter()
-        .map(|p| {
-            let text = match &p.value {
-                ssp::Value::Real(x) => x.to_string(),
-                ssp::Value::Integer(x) => x.to_string(),
-                ssp::Value::Boolean(x) => x.to_string(),
-                ssp::Value::String(x) => x.clone(),
+        .filter(|v| v.causality == crate::fmu::Causality::Parameter)
+        .filter_map(|v| {
+            let start = match &v.ty {
+                crate::fmu::VariableType::Real { start } => start.map(ssp::Value::Real),
+                crate::fmu::VariableType::Integer { start } => start.map(ssp::Value::Integer),
+                _ => None,
             };
-            (p.name.clone(), text)
+            start.map(|s| (v.name.clone(), text(&s)))
         })
-        .collect())
+        .collect();
+    values.extend(
+        component
+            .parameters
+            .iter()
+            .map(|p| (p.name.clone(), text(&p.value))),
+    );
+    Ok(GeneratorSetup { values, added })
 }
 
 /// Largest KKT dimension ([`sdp::kkt_dimension`]) an SDP is attempted
@@ -198,17 +258,29 @@ pub fn run(options: &Options, report: &mut dyn Write) -> Result<(), StabilityErr
         || options.plot.is_some()
         || options.polys.is_some()
         || options.random.is_none();
+    let (added_forward, added_backward) = options.added;
+    if options.added != (0, 0) {
+        let note = format!(
+            "the timing of the loop's FMUs adds samples: a network delay k is a packet age of \
+             k + {added_forward} at the compensator, a backward delay f a measurement age of \
+             f + {added_backward} at the generator; the delays below are the networks'\n"
+        );
+        report.write_all(note.as_bytes()).map_err(write_fail)?;
+    }
     if want_grid {
-        let forward = options.forward.clone().unwrap_or(vec![design.horizon()]);
+        let forward = options
+            .forward
+            .clone()
+            .unwrap_or(vec![design.horizon().saturating_sub(added_forward)]);
         let backward = options
             .backward
             .clone()
-            .unwrap_or(vec![design.feedback_delay()]);
+            .unwrap_or(vec![design.feedback_delay().saturating_sub(added_backward)]);
         let text = fixed_delays(options, &forward, &backward)?;
         report.write_all(text.as_bytes()).map_err(write_fail)?;
     }
     if let Some(k) = options.random {
-        let text = random_delays(design, k)?;
+        let text = random_delays(design, k, options.added)?;
         report.write_all(text.as_bytes()).map_err(write_fail)?;
     }
     Ok(())
@@ -234,13 +306,33 @@ fn fixed_delays(
             bar.set_position(n as u64);
         }
     };
-    let points = fixed_delay_grid(design, forward, backward, options.threads, &progress);
+    let (added_forward, added_backward) = options.added;
+    let ages = |delays: &[usize], added: usize| -> Vec<usize> {
+        delays.iter().map(|k| k + added).collect()
+    };
+    let mut points = fixed_delay_grid(
+        design,
+        &ages(forward, added_forward),
+        &ages(backward, added_backward),
+        options.threads,
+        &progress,
+    );
     if let Some(bar) = bar {
         bar.finish_and_clear();
     }
+    // Reported in the networks' delays.
+    for p in &mut points {
+        p.forward -= added_forward;
+        p.backward -= added_backward;
+    }
     let mut text = String::new();
     if total == 1 {
-        text += &point_details(design, forward[0], backward[0], &points[0]);
+        text += &point_details(
+            design,
+            forward[0] + added_forward,
+            backward[0] + added_backward,
+            &points[0],
+        );
     } else {
         let stable = points.iter().filter(|p| p.stable()).count();
         let worst = points
@@ -281,7 +373,7 @@ fn fixed_delays(
         let _ = writeln!(text, "wrote {}", path.display());
     }
     if let Some(path) = &options.polys {
-        write_polynomials(path, design, forward, backward)?;
+        write_polynomials(path, design, forward, backward, options.added)?;
         let _ = writeln!(text, "wrote {}", path.display());
     }
     Ok(text)
@@ -392,22 +484,26 @@ fn write_csv(path: &Path, points: &[GridPoint]) -> Result<(), StabilityError> {
     std::fs::write(path, csv).map_err(|e| write_error(path, e))
 }
 
+/// The polynomials of the grid, labelled with the networks' delays.
 fn write_polynomials(
     path: &Path,
     design: &Design,
     forward: &[usize],
     backward: &[usize],
+    (added_forward, added_backward): (usize, usize),
 ) -> Result<(), StabilityError> {
-    let max_forward = forward.iter().copied().max().unwrap_or(0);
+    let max_forward = forward.iter().copied().max().unwrap_or(0) + added_forward;
     let rows: Vec<DelayPolynomials> = backward
         .iter()
-        .map(|&f| DelayPolynomials::new(&design.with_feedback_delay(f), max_forward))
+        .map(|&f| {
+            DelayPolynomials::new(&design.with_feedback_delay(f + added_backward), max_forward)
+        })
         .collect();
     let mut bytes = b"NPCPOLY1".to_vec();
     bytes.extend((forward.len() as u64 * backward.len() as u64).to_le_bytes());
     for &k in forward {
         for (polys, &f) in rows.iter().zip(backward) {
-            let p = polys.fixed(k);
+            let p = polys.fixed(k + added_forward);
             for v in [k as u64, f as u64, p.coeffs().len() as u64] {
                 bytes.extend(v.to_le_bytes());
             }
@@ -603,21 +699,25 @@ pub fn analyse(name: &str, system: &SwitchedSystem) -> ModelVerdict {
     }
 }
 
-/// Both switched models of forward delays random in `0..=k_max`, with the
-/// design's f as the constant backward delay.
+/// Both switched models of network forward delays random in `0..=k_max`,
+/// with the design's f as the constant backward delay (the measurements'
+/// age; in the decoupled timing the packets' ages are those delays + 3).
 pub fn random_verdicts(
     design: &Design,
     k_max: usize,
+    (added, _): (usize, usize),
 ) -> Result<Vec<(ModelVerdict, SwitchedSystem)>, StabilityError> {
-    if k_max > design.horizon() {
+    if k_max + added > design.horizon() {
         return Err(StabilityError::Random {
             k: k_max,
-            horizon: design.horizon(),
+            horizon: design.horizon().saturating_sub(added),
         });
     }
-    let polys = DelayPolynomials::new(design, k_max);
-    let paper = paper_model(&polys, k_max, design.b().degree() + 1);
-    let exact = LoopModel::new(design, design.feedback_delay(), k_max).switched_system();
+    let ages = added..=k_max + added;
+    let polys = DelayPolynomials::new(design, *ages.end());
+    let paper = paper_model(&polys, &ages, design.b().degree() + 1);
+    let exact =
+        LoopModel::new(design, design.feedback_delay(), *ages.end()).switched_system_from(added);
     Ok(vec![
         (
             analyse(
@@ -636,15 +736,19 @@ pub fn random_verdicts(
     ])
 }
 
-fn random_delays(design: &Design, k_max: usize) -> Result<String, StabilityError> {
+fn random_delays(
+    design: &Design,
+    k_max: usize,
+    added: (usize, usize),
+) -> Result<String, StabilityError> {
     let mut text = String::new();
     let _ = writeln!(
         text,
         "random forward delays in 0..={k_max}, constant backward delay f = {}, N = {}",
-        design.feedback_delay(),
+        design.feedback_delay().saturating_sub(added.1),
         design.horizon()
     );
-    for (v, system) in random_verdicts(design, k_max)? {
+    for (v, system) in random_verdicts(design, k_max, added)? {
         let _ = writeln!(text, "\n{}", v.name);
         let _ = writeln!(
             text,
@@ -725,6 +829,7 @@ mod tests {
     fn options(design: Design) -> Options {
         Options {
             design,
+            added: (0, 0),
             forward: None,
             backward: None,
             out: None,
@@ -851,7 +956,7 @@ mod tests {
 
     #[test]
     fn random_delays_of_example_2_case_c_are_certified_stable() {
-        let verdicts = random_verdicts(&pendulum(2, 1), 2).unwrap();
+        let verdicts = random_verdicts(&pendulum(2, 1), 2, (0, 0)).unwrap();
         for (v, _) in &verdicts {
             // The joint spectral radius is the nominal loop's 0.994435:
             // the lower bound meets the upper one.
@@ -860,14 +965,15 @@ mod tests {
             assert!(upper < 1.0 && upper >= v.lower() - 1e-9, "{v:?}");
             assert!(v.verdict().starts_with("STABLE"), "{}", v.verdict());
         }
-        let e = random_verdicts(&pendulum(2, 1), 3).unwrap_err();
+        let e = random_verdicts(&pendulum(2, 1), 3, (0, 0)).unwrap_err();
         assert!(
             matches!(e, StabilityError::Random { k: 3, horizon: 2 }),
             "{e}"
         );
         assert!(
-            e.to_string()
-                .contains("--random 3 exceeds the horizon N = 2"),
+            e.to_string().contains(
+                "--random 3 exceeds 2, the largest network delay the horizon compensates"
+            ),
             "{e}"
         );
     }

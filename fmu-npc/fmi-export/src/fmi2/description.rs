@@ -40,34 +40,43 @@ impl Xml {
 
 /// modelDescription.xml for model `M` (its default variant).
 pub fn model_description<M: Model>() -> String {
-    write::<M>(&M::layout().table, Timing::SameSample, M::guid())
+    write::<M>(&M::layout().table, &Variant::default(), M::guid())
 }
 
 /// The GUID of model `M`: a hash of its model description with an empty GUID.
 pub fn fingerprint<M: Model>() -> String {
-    model::guid_of(write::<M>(&M::layout().table, Timing::SameSample, "").as_bytes())
+    model::guid_of(write::<M>(&M::layout().table, &Variant::default(), "").as_bytes())
 }
 
 /// The GUID and modelDescription.xml of `variant` of model `M`: the GUID is
 /// a hash of the description with an empty GUID, as for the default.
 pub fn varied_description<M: Model>(variant: &Variant) -> Result<(String, String), VariantError> {
     let table = variant.apply(&M::layout().table)?;
-    let guid = model::guid_of(write::<M>(&table, variant.timing, "").as_bytes());
-    let text = write::<M>(&table, variant.timing, &guid);
+    let guid = model::guid_of(write::<M>(&table, variant, "").as_bytes());
+    let text = write::<M>(&table, variant, &guid);
     Ok((guid, text))
 }
 
 /// The model description's `description`: the model's sentence, and in the
-/// decoupled timing what that means for a master.
-pub fn description_text<M: Model>(timing: Timing) -> String {
-    match timing {
-        Timing::SameSample => M::DESCRIPTION.to_string(),
-        Timing::Decoupled => format!(
-            "{}. Decoupled timing: no output depends on an input of the same communication \
-             point, so any master computes the same",
-            M::DESCRIPTION
-        ),
+/// decoupled timing what that means for a master and how the variant runs.
+pub fn description_text<M: Model>(variant: &Variant) -> String {
+    if variant.timing == Timing::SameSample {
+        return M::DESCRIPTION.to_string();
     }
+    let mut text = format!(
+        "{}. Decoupled timing: no output depends on an input of the same communication point, \
+         so any master computes the same",
+        M::DESCRIPTION
+    );
+    if let Some(k) = variant.steps_per_sample {
+        text.push_str(&format!(
+            "; at least {k} communication steps per sample (h <= Ts/{k})"
+        ));
+    }
+    if variant.hold {
+        text.push_str("; anticipated outputs held for the whole sample");
+    }
+    text
 }
 
 /// The indices (1-based positions in ModelVariables: value reference + 1)
@@ -77,11 +86,14 @@ fn indices(value_references: impl Iterator<Item = u32>) -> String {
     indices.join(" ")
 }
 
-/// The description of model `M` with variables `table` in `timing`.
-fn write<M: Model>(table: &Table, timing: Timing, guid: &str) -> String {
+/// The description of model `M` with variables `table` in `variant`'s timing.
+fn write<M: Model>(table: &Table, variant: &Variant, guid: &str) -> String {
+    let timing = variant.timing;
     let version = M::PACKAGE.version;
     let tool = format!("{} {version}", M::PACKAGE.name);
-    let step_size = table.default_step().to_string();
+    // The default step is one the variant takes.
+    let steps = variant.steps_per_sample.map_or(1.0, f64::from);
+    let step_size = (table.default_step() / steps).to_string();
     let stop_time = M::DEFAULT_STOP_TIME.to_string();
     let variable_step = match table.time_base() {
         TimeBase::Sampled(_) => "false",
@@ -96,7 +108,7 @@ fn write<M: Model>(table: &Table, timing: Timing, guid: &str) -> String {
             ("fmiVersion", "2.0"),
             ("modelName", M::IDENTIFIER),
             ("guid", guid),
-            ("description", &description_text::<M>(timing)),
+            ("description", &description_text::<M>(variant)),
             ("version", version),
             ("generationTool", &tool),
             ("variableNamingConvention", "structured"),
@@ -287,11 +299,24 @@ mod tests {
 
     #[test]
     fn a_decoupled_description_declares_no_same_sample_dependency() {
-        let (guid, text) =
-            varied_description::<Counter>(&Variant::with_timing(Timing::Decoupled)).unwrap();
+        let mut variant = Variant::with_timing(Timing::Decoupled);
+        variant.steps_per_sample = Some(4);
+        variant.hold = true;
+        let (guid, text) = varied_description::<Counter>(&variant).unwrap();
         assert!(text.contains(&format!("guid=\"{guid}\"")));
         assert_ne!(guid, Counter::guid());
-        assert!(text.contains("Sums its input. Decoupled timing: no output depends on an input"));
+        assert!(
+            text.contains(
+                "Sums its input. Decoupled timing: no output depends on an input of the same \
+             communication point, so any master computes the same; at least 4 communication \
+             steps per sample (h &lt;= Ts/4); anticipated outputs held for the whole sample"
+            ),
+            "{text}"
+        );
+        assert!(element(&text, "", "DefaultExperiment").contains(r#"stepSize="0.25""#));
+        // What the variant file says is in the description, so in the GUID.
+        variant.hold = false;
+        assert_ne!(varied_description::<Counter>(&variant).unwrap().0, guid);
         let outputs = &text[text.find("<Outputs>").unwrap()..text.find("</Outputs>").unwrap()];
         assert!(
             outputs.contains(r#"<Unknown index="4" dependencies=""/>"#),
@@ -336,7 +361,7 @@ mod tests {
         assert_eq!(Counter::guid(), fingerprint::<Counter>());
         assert_ne!(Counter::guid(), Integrator::guid());
         let table = &Counter::layout().table;
-        let other = write::<Counter>(table, Timing::SameSample, "")
+        let other = write::<Counter>(table, &Variant::default(), "")
             .replace("Sums its input", "Adds its input");
         assert_ne!(model::guid_of(other.as_bytes()), Counter::guid());
         assert_eq!(Counter::guid().len(), model::GUID_LEN);
