@@ -287,3 +287,24 @@ fn a_decoupled_fmu_refuses_fewer_steps_than_its_variant_needs() {
         "{errors:?}"
     );
 }
+
+/// Held outputs keep, over the first sample, the values of the start, also
+/// when no master read them before the first step (fmpy's does not).
+#[test]
+fn held_outputs_of_the_first_sample_are_those_of_the_start() {
+    let cfg = pendulum_loop(2, 1, Channel::constant(0), Channel::constant(0)).decoupled(true, 5);
+    let entry =
+        fmi_export::registry::by_identifier(fmu_npc::models::MODELS, "NpcCompensator").unwrap();
+    let mut read_first = common::Unit::varied(entry, "comp", &cfg.variant);
+    let mut unread = common::Unit::varied(entry, "comp", &cfg.variant);
+    for unit in [&mut read_first, &mut unread] {
+        unit.initialize();
+        unit.start();
+    }
+    let start = (read_first.integer("age"), read_first.boolean("starved"));
+    assert_eq!(start, (-1, true));
+    for unit in [&mut read_first, &mut unread] {
+        unit.fmu.do_step(0.0, 0.2).unwrap();
+        assert_eq!((unit.integer("age"), unit.boolean("starved")), start);
+    }
+}

@@ -129,8 +129,7 @@ fn example2_constant_delays_decay_or_grow_at_the_rate_of_eq_29() {
 }
 
 /// Runs the FMU loop of `cfg` for `steps` samples at reference 0 and checks
-/// that its output is the exact model's, started from y(0) = 0.1 and driven
-/// by the modes the compensator reported, to 1e-9 of the largest |y|.
+/// that its output is the exact model's ([`assert_follows_the_exact_model`]).
 fn assert_fmus_follow_the_exact_model(
     cfg: &LoopConfig,
     model: &LoopModel,
@@ -138,6 +137,14 @@ fn assert_fmus_follow_the_exact_model(
     what: &str,
 ) -> Trace {
     let trace = NpcLoop::new(cfg).run(steps, |_| 0.0);
+    assert_follows_the_exact_model(&trace, model, what);
+    trace
+}
+
+/// Checks that the output of an FMU loop's `trace` is the exact model's,
+/// started from y(0) = 0.1 and driven by the modes the compensator
+/// reported, to 1e-9 of the largest |y|.
+fn assert_follows_the_exact_model(trace: &Trace, model: &LoopModel, what: &str) {
     let modes: Vec<Mode> = trace
         .age
         .iter()
@@ -152,7 +159,45 @@ fn assert_fmus_follow_the_exact_model(
             "{what}, t = {t}: FMUs {a}, exact model {b}"
         );
     }
-    trace
+}
+
+/// In the decoupled timing under a Jacobi master the exact model of the
+/// design the timing asks for is the FMUs' loop: case c with the control
+/// not held at h = Ts/6 (the same-sample loop) and held at h = Ts/5 (each
+/// packet a sample older, the horizon 3), and at h = Ts (three samples
+/// older, f two more).
+#[test]
+fn the_exact_model_is_the_loop_of_decoupled_fmus_under_a_jacobi_master() {
+    for (hold, steps) in [(false, 6), (true, 5), (true, 1)] {
+        let settling = fmu_npc::timing::settling_steps(hold);
+        let (_, b) = fmu_npc::timing::added_samples(hold, steps, settling).unwrap();
+        for seed in 1..=2 {
+            let cfg = pendulum_loop(
+                2,
+                1,
+                Channel {
+                    min: 0,
+                    max: 2,
+                    seed,
+                },
+                Channel {
+                    min: 0,
+                    max: 1,
+                    seed: seed + 100,
+                },
+            )
+            .decoupled(hold, steps);
+            let design = pendulum_design(cfg.horizon as usize, cfg.feedback_delay as usize);
+            let model = LoopModel::new(&design, 1 + b as usize, cfg.horizon as usize);
+            let trace = NpcLoop::new(&cfg).jacobi().run_at(0, 300, steps, |_| 0.0);
+            let what = format!("h = Ts/{steps}, hold {hold}, seed {seed}");
+            assert_follows_the_exact_model(&trace, &model, &what);
+            assert!(
+                trace.y.iter().any(|&y| y.abs() > 1e-3),
+                "{what}: the loop moved"
+            );
+        }
+    }
 }
 
 #[test]

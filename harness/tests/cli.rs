@@ -544,6 +544,99 @@ fn a_decoupled_bundle_of_a_continuous_plant_holds_the_control() {
     assert_eq!(last(&bundled), last(&same), "the age k + 1 is analysed");
 }
 
+/// `text` with every `source` of the systems in tests/systems (relative to
+/// that folder) made relative to `folder` instead.
+fn moved_system(text: &str, folder: &Path) -> String {
+    let fmus = relative(folder, &common::packed_fmus());
+    text.replace("../../out/fmus", &fmus)
+}
+
+/// What a decoupled bundle cannot carry is refused with the reason, and
+/// nothing is written.
+#[test]
+fn decoupled_bundles_refuse_what_would_depend_on_the_master() {
+    let dir = scratch();
+    let continuous = fs::read_to_string(common::systems().join("example1_continuous.ssd")).unwrap();
+    let random25 = fs::read_to_string(common::systems().join("example1_random25.ssd")).unwrap();
+    let n = r#"<ssv:Parameter name="N"><ssv:Integer value="25"/></ssv:Parameter>"#;
+    let longest = r#"<ssv:Parameter name="N"><ssv:Integer value="32"/></ssv:Parameter>"#;
+    // FMUs the project did not write (another tool's name in them), and one
+    // of another build (another GUID).
+    let fmus = common::packed_fmus();
+    let plant = dir.path().join("OtherPlant.fmu");
+    common::archive::repack(&fmus.join("ArxPlant.fmu"), &plant, |name, bytes| {
+        if name == "modelDescription.xml" {
+            let text = String::from_utf8(bytes.to_vec()).unwrap();
+            let generator = text
+                .split("generationTool=\"")
+                .nth(1)
+                .unwrap()
+                .split('"')
+                .next()
+                .unwrap();
+            common::archive::Entry::Replace(
+                text.replace(generator, "another tool 1.0").into_bytes(),
+            )
+        } else {
+            common::archive::Entry::Keep
+        }
+    });
+    let generator = dir.path().join("OldGenerator.fmu");
+    common::archive::repack(&fmus.join("NpcGenerator.fmu"), &generator, |name, bytes| {
+        if name == "modelDescription.xml" {
+            let text = String::from_utf8(bytes.to_vec()).unwrap();
+            let guid = text
+                .split("guid=\"")
+                .nth(1)
+                .unwrap()
+                .split('"')
+                .next()
+                .unwrap();
+            common::archive::Entry::Replace(
+                text.replace(guid, "{00000000-0000-0000-0000-000000000000}")
+                    .into_bytes(),
+            )
+        } else {
+            common::archive::Entry::Keep
+        }
+    });
+    let sources = moved_system(&random25, dir.path());
+    let fmu_uri = relative(dir.path(), &common::packed_fmus());
+    for (name, system, message) in [
+        (
+            "long.ssd",
+            moved_system(&continuous, dir.path()).replace(n, longest),
+            "component comp: NpcCompensator parameter N = 32: the decoupled timing needs N + 1 \
+             = 33, beyond 32",
+        ),
+        (
+            "foreign.ssd",
+            sources.replace(&format!("{fmu_uri}/ArxPlant.fmu"), "OtherPlant.fmu"),
+            "component plant (",
+        ),
+        (
+            "old.ssd",
+            sources.replace(&format!("{fmu_uri}/NpcGenerator.fmu"), "OldGenerator.fmu"),
+            "OldGenerator.fmu is a NpcGenerator FMU of another build",
+        ),
+    ] {
+        let path = dir.path().join(name);
+        fs::write(&path, system).unwrap();
+        let out = dir.path().join("x.ssp");
+        let o = harness(&["bundle", p(&path), "--out", p(&out)]);
+        assert!(!o.status.success(), "{name}: {}", text(&o));
+        assert!(text(&o).contains(message), "{name}: {}", text(&o));
+        if name == "foreign.ssd" {
+            assert!(
+                text(&o).contains("is not an FMU of this project, and it has parameter values"),
+                "{}",
+                text(&o)
+            );
+        }
+        assert!(!out.exists(), "{name}: nothing is written");
+    }
+}
+
 #[test]
 fn bundle_arguments_that_cannot_work_are_named() {
     let dir = scratch();

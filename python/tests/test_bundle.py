@@ -1,162 +1,79 @@
 """`harness bundle` writes every scenario in tests/systems as a self-contained
-SSP 1.0 archive that fmpy opens: it validates against the SSP 1.0 schemas
-(read_ssd(validate=True)), and fmpy's SSP master, handed the bundle's .ssv as
-read by read_ssv, computes what `harness run --jacobi` computes on the same
-bundle, sample for sample.
+SSP 1.0 archive in the decoupled timing (docs/semantics.md, "Timing"), and
+every master that installs here runs it, unchanged and given only a stop time
+and a step, to the same plant output: `harness run` in dependency order and
+`--jacobi`, fmpy's `simulate_ssp`, libcosim (libcosimpy), and fmpy on the
+container fmucontainer builds from it.
 
-Row convention: both masters step Jacobi-style, but fmpy's simulate_ssp
-records after each step and labels the row with the step's start, so its row
-n (time t_n) holds the values at t_{n+1}, which is the harness's row n + 1
-(the harness records at each communication point before stepping, from t_0).
-fmpy also copies values along connections after the step, so a system input
-reaches its component one step late: fmpy is handed r(t + h) for r(t).
-
-One change is made to fmpy's master, because there it departs from FMI 2.0:
-it starts every connector at 0.0 instead of at the outputs the FMUs have
-after initialization, so at its first step a compensator would be handed a
-packet stamped 0 (a NetworkDelay's out.stamp is -1 until a packet arrives)
-and Example 2's compensator a measurement y = 0 instead of the plant's y0.
-The test sets fmpy's connectors to the initial outputs (and r(t_0)) before
-its first step; everything else is fmpy's own. A system input without a
-reference keeps 0.0 in fmpy and the input's start value (0) in the harness.
+Row conventions (docs/ssp.md): the harness, and fmpy's `simulate_fmu` on a
+container, record at every communication point from t_0; `simulate_ssp` and
+libcosim's observer read after each step hold the values at t_{n+1}, the
+harness's row n + 1. The step is Ts/8: at least the 6 steps per sample the
+decoupled loop of eq. (27) settles in, and a whole number of nanoseconds
+(libcosim counts time in them; the FMUs' step rule allows 1e-9 relative).
 """
 
 import csv
 import subprocess
+import sys
 import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path
 
 import numpy as np
 import pytest
-import fmpy.ssp.simulation as simulation
+from fmpy import simulate_fmu
 from fmpy.ssp.simulation import simulate_ssp
-from fmpy.ssp.ssd import System, read_ssd, read_ssv
+from fmpy.ssp.ssd import read_ssd
+from libcosimpy.CosimExecution import CosimExecution
+from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+from libcosimpy.CosimObserver import CosimObserver
 
-from npc_fmu.descriptions import REPO
+from npc_fmu.config import PlantConfig
+from npc_fmu.figures import nominal_response
+from scenarios import HARNESS, SCENARIOS, SSD, SYSTEMS, bindings, reference_file
 
-SSD = "{http://ssp-standard.org/SSP1/SystemStructureDescription}"
-SYSTEMS = REPO / "tests" / "systems"
-HARNESS = REPO / "target" / "release" / "harness"
-SCENARIOS = sorted(p.stem for p in SYSTEMS.glob("*.ssd"))
-
-
-def boundary(ssp: Path) -> tuple[str, dict[str, str], list[str], float]:
-    """The bundle's parameter file, each system input's component input
-    (component.variable -> system connector), the system outputs and the
-    stop time (fmpy's read_ssd does not read ssd:DefaultExperiment)."""
-    with zipfile.ZipFile(ssp) as archive:
-        root = ET.fromstring(archive.read("SystemStructure.ssd"))
-    system = root.find(f"{SSD}System")
-    (binding,) = system.findall(f"{SSD}ParameterBindings/{SSD}ParameterBinding")
-    kinds = {c.get("name"): c.get("kind") for c in system.findall(f"{SSD}Connectors/{SSD}Connector")}
-    fed = {}
-    for c in system.findall(f"{SSD}Connections/{SSD}Connection"):
-        if c.get("startElement") is None:
-            assert kinds[c.get("startConnector")] == "input"
-            fed[f"{c.get('endElement')}.{c.get('endConnector')}"] = c.get("startConnector")
-    outputs = [name for name, kind in kinds.items() if kind == "output"]
-    stop = float(root.find(f"{SSD}DefaultExperiment").get("stopTime"))
-    return binding.get("source"), fed, outputs, stop
+STEPS_PER_SAMPLE = 8
+EXAMPLE1 = [s for s in SCENARIOS if s.startswith("example1")]
+log_output_level(CosimLogLevel.ERROR)
 
 
-def reference(scenario: str) -> Path | None:
-    """The reference file the scenario is run with (as in test_two_masters.py)."""
-    for name in (f"{scenario}_reference.csv", f"{scenario.split('_')[0]}_reference.csv"):
-        if (SYSTEMS / name).is_file():
-            return SYSTEMS / name
-    return None
+def sample_period(scenario: str) -> float:
+    values, _ = bindings(SYSTEMS / f"{scenario}.ssd")
+    return float(values["gen"].get("Ts", 1.0))
 
 
-def held(rows: list[tuple[float, float]]):
-    """The value of the last row at or before t, as the harness reads --input."""
-    times = np.array([t for t, _ in rows])
-    values = [v for _, v in rows]
-    return lambda t: values[max(int(np.searchsorted(times, t + 1e-9, side="right")) - 1, 0)]
-
-
-def start_at_initial_outputs(monkeypatch, inputs):
-    """Makes fmpy's simulate_ssp start its connectors as FMI 2.0 has it: at
-    the FMUs' outputs after initialization, carried along the connections,
-    and the system inputs at their values at the first step (`inputs`,
-    unshifted)."""
-    seen = {}
-    for name in ("find_components", "get_connections"):
-        original = getattr(simulation, name)
-        monkeypatch.setattr(simulation, name, lambda system, _f=original, _n=name: seen.setdefault(_n, _f(system)))
-    do_step = simulation.do_step
-
-    def step(component, time, step_size):
-        if not seen.get("started"):
-            seen["started"] = True
-            for c in seen["find_components"]:
-                for connector in c.connectors:
-                    if connector.kind == "output":
-                        connector.value = simulation.get_value(c, connector.name)
-            for start, end in seen["get_connections"]:
-                outside = isinstance(start.parent, System) and start.parent.parent is None
-                fed = outside and start.name in inputs
-                end.value = inputs[start.name](time) if fed else start.value
-        do_step(component, time, step_size)
-
-    monkeypatch.setattr(simulation, "do_step", step)
-
-
-def both_masters(scenario: str, tmp_path: Path, before_fmpy):
-    """Bundles `scenario`, runs the bundle with `harness run --jacobi` and
-    with fmpy's simulate_ssp (after `before_fmpy(inputs)`), and returns the
-    harness's rows aligned with fmpy's (see the row convention above), fmpy's
-    rows and the columns both record."""
+def bundle(scenario: str, folder: Path, *options: str) -> Path:
+    """The bundle of `scenario`, its reference (if any) as a SignalTable."""
     assert HARNESS.is_file(), f"{HARNESS} is missing: cargo build --release -p harness"
-    ssp = tmp_path / f"{scenario}.ssp"
-    subprocess.run([str(HARNESS), "bundle", str(SYSTEMS / f"{scenario}.ssd"), "--out", str(ssp)], check=True, capture_output=True)
+    ssp = folder / f"{scenario}.ssp"
+    reference = reference_file(scenario)
+    inputs = ["--input", str(reference)] if reference else []
+    subprocess.run([str(HARNESS), "bundle", str(SYSTEMS / f"{scenario}.ssd"), *inputs, *options, "--out", str(ssp)],
+                   check=True, capture_output=True)
     read_ssd(str(ssp), validate=True)
-    parameter_file, fed, outputs, stop = boundary(ssp)
-    assert parameter_file.startswith("resources/") and parameter_file.endswith(".ssv")
-    assert outputs == ["y"], "the plant's output is the system's output"
-    parameters = read_ssv(str(ssp), resource=parameter_file)
-    values = {p.name: p.value for p in parameters.parameters}
+    return ssp
 
-    # The reference, renamed to the system inputs that feed its columns.
-    inputs, harness_input = {}, []
-    if (path := reference(scenario)) is not None:
-        with open(path) as f:
-            header, *rows = list(csv.reader(f))
-        names = [fed[column] for column in header[1:]]
-        table = [(float(row[0]), [float(x) for x in row[1:]]) for row in rows]
-        for j, name in enumerate(names):
-            inputs[name] = held([(t, x[j]) for t, x in table])
-        renamed = tmp_path / "reference.csv"
-        renamed.write_text("\n".join([",".join(["time", *names]), *(",".join(row) for row in rows)]) + "\n")
-        harness_input = ["--input", str(renamed)]
-    assert scenario.startswith("example2") or list(inputs) == ["r"], "Example 1 takes its reference at r"
 
-    # A continuous plant runs at h = Ts/10, as in test_two_masters.py.
-    h = float(values.get("gen.Ts", 1.0)) / (10 if "plant.num[0]" in values else 1)
-    out = tmp_path / "harness.csv"
-    subprocess.run(
-        [str(HARNESS), "run", str(ssp), "--jacobi", "--step", repr(h), *harness_input, "--out", str(out)],
-        check=True,
-        capture_output=True,
-    )
-    harness = np.genfromtxt(out, delimiter=",", names=True, deletechars="")
-    before_fmpy(inputs)
-    fmpy = simulate_ssp(
-        str(ssp),
-        stop_time=stop,
-        step_size=h,
-        parameter_set=parameters,
-        input={name: (lambda f: lambda t: f(t + h))(f) for name, f in inputs.items()},
-    )
-    samples = len(harness) - 1
-    assert len(fmpy) in (samples, samples + 1), "fmpy steps while time < stop"
-    n = min(len(fmpy), samples)
-    fmpy, later = fmpy[:n], harness[1 : n + 1]
-    np.testing.assert_allclose(later["time"] - fmpy["time"], h, rtol=0, atol=1e-9)
+def harness_run(ssp: Path, h: float, *options: str) -> np.ndarray:
+    out = ssp.with_suffix(f".{len(options)}.csv")
+    subprocess.run([str(HARNESS), "run", str(ssp), "--step", repr(h), *options, "--out", str(out)],
+                   check=True, capture_output=True)
+    return np.genfromtxt(out, delimiter=",", names=True, deletechars="")
 
-    compared = [c for c in fmpy.dtype.names[1:] if c in harness.dtype.names]
-    assert "y" in compared and "plant.y" in compared and len(compared) > 40, compared
-    return later, fmpy, compared
+
+def libcosim_plant_output(ssp: Path, h: float, steps: int) -> np.ndarray:
+    """plant.y after each of `steps` steps of libcosim's fixed-step master."""
+    execution = CosimExecution.from_ssp_file(str(ssp), step_size=round(h * 1e9))
+    plant = {s.name.decode(): s.index for s in execution.slave_infos()}["plant"]
+    (y,) = [v.reference for v in execution.slave_variables(plant) if v.name.decode() == "y"]
+    observer = CosimObserver.create_last_value()
+    execution.add_observer(observer)
+    values = []
+    for _ in range(steps):
+        execution.step(1)
+        values.append(observer.last_real_values(plant, [y])[0])
+    return np.array(values)
 
 
 def worst(got, expected) -> float:
@@ -165,23 +82,103 @@ def worst(got, expected) -> float:
 
 
 @pytest.mark.parametrize("scenario", SCENARIOS)
-def test_fmpy_runs_the_bundle_as_the_harness_does(fmu_dir, tmp_path, monkeypatch, scenario):
-    later, fmpy, compared = both_masters(scenario, tmp_path, lambda inputs: start_at_initial_outputs(monkeypatch, inputs))
+def test_every_master_runs_the_bundle_to_the_same_plant_output(fmu_dir, tmp_path, scenario):
+    ssp = bundle(scenario, tmp_path)
+    with zipfile.ZipFile(ssp) as archive:
+        root = ET.fromstring(archive.read("SystemStructure.ssd"))
+    assert root.find(f".//{SSD}ParameterBinding") is None, "the FMUs carry the parameters"
+    assert root.find(f"./{SSD}System/{SSD}Connectors") is None, "no connector of the system"
+    _, stop = bindings(SYSTEMS / f"{scenario}.ssd")
+    h = sample_period(scenario) / STEPS_PER_SAMPLE
+    ordered = harness_run(ssp, h)
+    jacobi = harness_run(ssp, h, "--jacobi")
+    steps = len(ordered) - 1
+    assert steps == round(stop / h)
+    for column in ordered.dtype.names:
+        assert np.array_equal(ordered[column], jacobi[column]), f"{scenario}: {column} differs under --jacobi"
+
+    # fmpy's master, unchanged: every connector it records, one step on.
+    fmpy = simulate_ssp(str(ssp), stop_time=stop, step_size=h)
+    n = min(len(fmpy), steps)
+    later = ordered[1 : n + 1]
+    compared = [c for c in fmpy.dtype.names[1:] if c in ordered.dtype.names]
+    assert "plant.y" in compared and len(compared) > 40, compared
     for column in compared:
-        difference = worst(later[column], fmpy[column].astype(float))
+        difference = worst(later[column], fmpy[column][:n].astype(float))
         assert difference <= 1e-12, f"{scenario}: {column} differs between the harness and fmpy by {difference:.3e}"
 
+    libcosim = libcosim_plant_output(ssp, h, steps)
+    difference = worst(ordered["plant.y"][1:], libcosim)
+    assert difference <= 1e-12, f"{scenario}: plant.y differs between the harness and libcosim by {difference:.3e}"
+    assert np.max(np.abs(ordered["plant.y"])) > 0.01, "the loop moved"
 
-def test_unchanged_fmpy_differs_only_by_its_connectors_starting_at_zero(fmu_dir, tmp_path):
-    """Without the change above, fmpy's master hands Example 1's compensator a
-    packet stamped 0 at its first step: only the compensator's age and starved
-    flag differ, and only until the first real packet arrives; every other
-    column agrees. This is what the change corrects, and all it corrects."""
-    later, fmpy, compared = both_masters("example1_random25", tmp_path, lambda inputs: None)
-    differing = {c for c in compared if worst(later[c], fmpy[c].astype(float)) > 1e-12}
-    assert differing == {"comp.age", "comp.starved"}, differing
-    first_packet = int(np.argmax(later["comp.starved"] == 0))
-    assert first_packet > 0, "the harness's compensator starts without a packet"
-    for column in differing:
-        after = slice(first_packet, None)
-        assert worst(later[column][after], fmpy[column][after].astype(float)) == 0.0, column
+
+def the_design(scenario: str) -> tuple[PlantConfig, tuple, tuple]:
+    """The generator's model (exact in every Example 1 system) and controller."""
+    values, _ = bindings(SYSTEMS / f"{scenario}.ssd")
+    g = values["gen"]
+    coefficients = lambda name: tuple(g.get(f"{name}[{i}]", 0.0) for i in range(9))
+    model = PlantConfig(A=coefficients("A"), B=coefficients("B"), delay=g.get("delay", 1))
+    return model, coefficients("C"), coefficients("D")
+
+
+@pytest.mark.parametrize("scenario", EXAMPLE1)
+def test_example1_bundles_are_the_delay_free_response(fmu_dir, tmp_path, scenario):
+    """With an exact model and delays within the design the plant output is the
+    delay-free loop's (numpy, npc_fmu.figures.nominal_response), a sample
+    later for the continuous plant, whose compensator holds its control (the
+    bundle shifts N and the preview by the sample: docs/semantics.md)."""
+    ssp = bundle(scenario, tmp_path)
+    values, _ = bindings(SYSTEMS / f"{scenario}.ssd")
+    continuous = "num[0]" in values["plant"]
+    shift = 1 if continuous else 0
+    variant = lambda component: zipfile.ZipFile(zipfile.ZipFile(ssp).open(f"resources/{component}.fmu")).read(
+        "resources/variant.txt").decode()
+    assert f"start N = {values['gen']['N'] + shift}\n" in variant("gen")
+    assert ("\nhold\n" in variant("comp")) == continuous, "the control is held for a continuous plant"
+    Ts = sample_period(scenario)
+    h = Ts / STEPS_PER_SAMPLE
+    y = harness_run(ssp, h)["plant.y"][::STEPS_PER_SAMPLE]
+    model, C, D = the_design(scenario)
+    # The reference input steps at time T for the sample T/Ts + preview.
+    with open(reference_file(scenario)) as f:
+        (_, (step_time, _)) = [(float(t), float(r)) for t, r in list(csv.reader(f))[1:]]
+    step_at = round(step_time / Ts) + values["gen"]["preview"]
+    expected, _ = nominal_response(model, C, D, len(y), lambda t: 1.0 if t >= step_at else 0.0)
+    np.testing.assert_allclose(y[shift:], expected[: len(y) - shift], rtol=0, atol=1e-9)
+    assert np.all(y[:shift] == 0.0)
+    assert abs(y[-1] - 1.0) < 1e-3, "the step was tracked"
+
+
+@pytest.mark.parametrize("case,decays", [("a", True), ("b", False), ("c", True)])
+def test_example2_bundles_decay_or_grow_as_the_paper_says(fmu_dir, tmp_path, case, decays):
+    """Cases a and c decay, case b (the f = 1 design with a backward delay of 2)
+    grows, under every master (the test above: they give one plant output)."""
+    scenario = f"example2_case_{case}"
+    ssp = bundle(scenario, tmp_path)
+    _, stop = bindings(SYSTEMS / f"{scenario}.ssd")
+    h = sample_period(scenario) / STEPS_PER_SAMPLE
+    y = simulate_ssp(str(ssp), stop_time=stop, step_size=h)["plant.y"]
+    third = len(y) // 3
+    early, late = np.max(np.abs(y[:third])), np.max(np.abs(y[-third:]))
+    assert (late < early) == decays, f"case {case}: largest |y| {early} in the first third, {late} in the last"
+
+
+@pytest.mark.parametrize("scenario", ["example1_random25", "example1_continuous", "example2_case_c"])
+def test_fmucontainer_builds_a_container_that_fmpy_runs_to_the_same_plant_output(fmu_dir, tmp_path, scenario):
+    """fmucontainer exposes the system's output connectors only: the bundle
+    names plant.y one (--output), and the container's y is its plant.y."""
+    ssp = bundle(scenario, tmp_path, "--output", "plant.y")
+    _, stop = bindings(SYSTEMS / f"{scenario}.ssd")
+    h = sample_period(scenario) / STEPS_PER_SAMPLE
+    tool = Path(sys.executable).parent / "fmucontainer"
+    assert tool.is_file(), f"{tool} is missing: pip install -r python/requirements.txt"
+    command = [str(tool), "-container", f"{ssp.name}:{h!r}"]
+    made = subprocess.run(command, cwd=tmp_path, capture_output=True, text=True)
+    container = ssp.with_suffix(".fmu")
+    assert container.is_file(), made.stdout + made.stderr
+    result = simulate_fmu(str(container), stop_time=stop, step_size=h, output_interval=h, output=["y"])
+    expected = harness_run(ssp, h)["plant.y"]
+    assert len(result) == len(expected)
+    difference = worst(result["y"], expected)
+    assert difference <= 1e-12, f"{scenario}: the container's y differs by {difference:.3e}"

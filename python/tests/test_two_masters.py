@@ -9,7 +9,6 @@ FMUs' start values), so the comparison cannot drift from the scenario files.
 
 import csv
 import subprocess
-import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import numpy as np
@@ -24,30 +23,8 @@ from npc_fmu.config import (
     PlantConfig,
     step_reference,
 )
-from npc_fmu.descriptions import REPO
 from npc_fmu.loop import run_loop
-
-SSD = "{http://ssp-standard.org/SSP1/SystemStructureDescription}"
-SSV = "{http://ssp-standard.org/SSP1/SystemStructureParameterValues}"
-SYSTEMS = REPO / "tests" / "systems"
-HARNESS = REPO / "target" / "release" / "harness"
-SCENARIOS = sorted(p.stem for p in SYSTEMS.glob("*.ssd"))
-
-
-def bindings(path: Path) -> tuple[dict[str, dict[str, object]], float]:
-    """The parameter values bound to each component, and the stop time."""
-    root = ET.parse(path).getroot()
-    values: dict[str, dict[str, object]] = {}
-    for component in root.iter(f"{SSD}Component"):
-        bound = values.setdefault(component.get("name"), {})
-        for parameter in component.iter(f"{SSV}Parameter"):
-            (typed,) = list(parameter)
-            kind = typed.tag.removeprefix(SSV)
-            text = typed.get("value")
-            bound[parameter.get("name")] = {"Real": float, "Integer": int}.get(kind, str)(text)
-    stop = float(root.find(f"{SSD}DefaultExperiment").get("stopTime"))
-    return values, stop
-
+from scenarios import HARNESS, SCENARIOS, SYSTEMS, bindings, reference_file
 
 def coefficients(bound: dict[str, object], name: str, lead: float) -> tuple[float, ...]:
     start = [lead] + [0.0] * (POLY_LEN - 1)
@@ -87,10 +64,9 @@ def reference_of(scenario: str, preview: int, Ts: float):
     """The reference the scenario feeds: Example 1 reads r(t + preview) from
     its own SCENARIO_reference.csv or example1_reference.csv (held from each
     row's time on, in seconds); Example 2 has none."""
-    if not scenario.startswith("example1"):
+    path = reference_file(scenario)
+    if path is None:
         return 0.0, []
-    own = SYSTEMS / f"{scenario}_reference.csv"
-    path = own if own.exists() else SYSTEMS / "example1_reference.csv"
     with open(path) as f:
         rows = [(float(t), float(r)) for t, r in list(csv.reader(f))[1:]]
     ((t0, r0), (t1, r1)) = rows

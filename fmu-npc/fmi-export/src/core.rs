@@ -599,6 +599,11 @@ impl<M: Model> Core<M> {
         mut notes: Option<&mut Vec<String>>,
     ) -> Result<(), String> {
         let steps = self.data.steps;
+        if steps == 0 && !self.data.outputs_fresh {
+            // The outputs at the start, which held outputs keep over the
+            // first sample, whether or not a master read them.
+            self.evaluate_for_get();
+        }
         let plan = self.decoupled.as_ref().expect("the decoupled timing");
         if steps == 0 {
             copy_slots(
