@@ -47,6 +47,34 @@ fn a_restored_state_continues_bit_identically_from_any_point() {
     }
 }
 
+/// In the decoupled timing (h = Ts/6, Jacobi-style) a state saves the
+/// outputs a step late, the held ones and those taken at the instant too.
+#[test]
+fn a_restored_decoupled_state_continues_bit_identically() {
+    for hold in [false, true] {
+        let cfg = LoopConfig::example1(Channel::uniform(25, 3), Channel::uniform(25, 4))
+            .decoupled(hold, 6);
+        for at in [0usize, 19, 41] {
+            let mut npc = NpcLoop::new(&cfg).jacobi();
+            npc.run_at(0, at, 6, reference);
+            let states = saved(&mut npc);
+            let first = npc.run_at(at as i64, 60, 6, reference);
+            for (unit, state) in npc.units().into_iter().zip(&states) {
+                unit.fmu.set_state(state.as_ref()).unwrap();
+            }
+            let again = npc.run_at(at as i64, 60, 6, reference);
+            assert_eq!(
+                (&first.y, &first.u, &first.age),
+                (&again.y, &again.u, &again.age)
+            );
+            assert!(
+                first.y.iter().any(|&y| y > 0.1),
+                "hold {hold}, restored at {at}"
+            );
+        }
+    }
+}
+
 #[test]
 fn a_deserialized_state_continues_bit_identically_in_a_fresh_loop() {
     let mut npc = random_loop();
@@ -180,4 +208,48 @@ fn every_model_continues_bit_identically_from_a_deserialized_state() {
             assert_eq!(first, again, "{} at h = {h}", model.identifier);
         }
     }
+}
+
+/// A decoupled compensator's state taken within a sample keeps the plant
+/// output taken at the sample's instant: a fresh instance that deserializes
+/// it measures the same.
+#[test]
+fn a_decoupled_state_within_a_sample_keeps_what_was_taken_at_its_instant() {
+    use fmi_export::{Timing, Variant};
+    let mut variant = Variant::with_timing(Timing::Decoupled);
+    variant.steps_per_sample = Some(4);
+    let entry = fmi_export::registry::by_identifier(MODELS, "NpcCompensator").unwrap();
+    let started = || {
+        let mut u = Unit::varied(entry, "comp", &variant);
+        u.initialize();
+        u.start();
+        u
+    };
+    let h = 0.25;
+    // y at each point: the instant of sample 1 is point 4, where y = 4.
+    let run = |u: &mut Unit, from: usize, to: usize| -> Vec<f64> {
+        (from..to)
+            .map(|n| {
+                u.set_real("y", n as f64);
+                let seen = u.real("meas.y[0]");
+                u.fmu.do_step(n as f64 * h, h).unwrap();
+                seen
+            })
+            .collect()
+    };
+    let mut original = started();
+    run(&mut original, 0, 6);
+    let state = original.fmu.get_state().unwrap();
+    let bytes = original
+        .fmu
+        .serialize_state(Function::SerializeFMUstate, state.as_ref())
+        .unwrap();
+    let first = run(&mut original, 6, 12);
+    let mut fresh = started();
+    let restored = fresh.fmu.deserialize_state(&bytes).unwrap();
+    fresh.fmu.set_state(restored.as_ref()).unwrap();
+    assert_eq!(run(&mut fresh, 6, 12), first);
+    // Sample 1's measurement is y at point 4, shown from point 5 on; sample 2's
+    // is y at point 8.
+    assert_eq!(first, [4.0, 4.0, 4.0, 8.0, 8.0, 8.0]);
 }

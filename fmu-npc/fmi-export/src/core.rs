@@ -25,6 +25,9 @@ pub struct Data<M> {
     /// A sampled model's communication step, fixed by the first fmi2DoStep.
     pub fixed_step: Option<FixedStep>,
     pub values: Values,
+    /// In the decoupled timing: the inputs taken at a sample's instant, as
+    /// set at the first point of the sample's span.
+    pub instant: Values,
     /// Built from the parameters when initialization ends.
     pub model: Option<M>,
     pub parameters_changed: bool,
@@ -40,6 +43,7 @@ impl<M: Clone> Clone for Data<M> {
             steps: self.steps,
             fixed_step: self.fixed_step,
             values: self.values.clone(),
+            instant: self.instant.clone(),
             model: self.model.clone(),
             parameters_changed: self.parameters_changed,
             outputs_fresh: self.outputs_fresh,
@@ -84,9 +88,8 @@ struct DecoupledOutputs {
     /// is held.
     recomputed: bool,
     inputs: Vec<Slot>,
-    /// The inputs taken at each sample's instant, and their values then.
+    /// The inputs taken at each sample's instant.
     at_instant: Vec<Slot>,
-    instant: Values,
     /// The fewest communication steps per sample the variant takes.
     steps_per_sample: Option<u32>,
     /// Where outputs (or the inputs set) wait meanwhile.
@@ -125,7 +128,6 @@ impl DecoupledOutputs {
             recomputed,
             inputs: table.inputs().map(|v| (v.kind, v.slot())).collect(),
             at_instant,
-            instant: table.start_values(),
             steps_per_sample: variant.steps_per_sample,
             kept: table.start_values(),
         }
@@ -197,6 +199,7 @@ impl<M: Model> Core<M> {
             steps: 0,
             fixed_step: None,
             values: start.clone(),
+            instant: start.clone(),
             model: None,
             parameters_changed: true,
             outputs_fresh: false,
@@ -674,12 +677,13 @@ impl<M: Model> Core<M> {
     /// The inputs taken at the sample's instant: kept as set at the first
     /// point of a span, and given back at its later points.
     fn take_instant_inputs(&mut self, first_of_span: bool) {
-        let plan = self.decoupled.as_mut().expect("the decoupled timing");
+        let plan = self.decoupled.as_ref().expect("the decoupled timing");
         let slots = plan.at_instant.iter().copied();
+        let data = &mut self.data;
         if first_of_span {
-            copy_slots(&self.data.values, &mut plan.instant, slots);
+            copy_slots(&data.values, &mut data.instant, slots);
         } else {
-            copy_slots(&plan.instant, &mut self.data.values, slots);
+            copy_slots(&data.instant, &mut data.values, slots);
         }
     }
 

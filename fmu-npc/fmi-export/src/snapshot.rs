@@ -8,7 +8,7 @@
 use crate::clock::FixedStep;
 use crate::core::Data;
 use crate::model::{Environment, Model};
-use crate::variables::Table;
+use crate::variables::{Table, Values};
 use state_codec::{DecodeError, Decoder, Encoder};
 use std::fmt;
 
@@ -58,14 +58,8 @@ pub fn encode<M: Model, P: Phase>(s: &Snapshot<M, P>) -> Vec<u8> {
     e.i64(d.steps);
     e.bool(d.fixed_step.is_some());
     e.f64(d.fixed_step.map_or(0.0, |s| s.size));
-    e.f64s(&d.values.real);
-    let integers: Vec<i64> = d.values.integer.iter().map(|&v| i64::from(v)).collect();
-    e.i64s(&integers);
-    e.bools(&d.values.boolean);
-    e.u64(d.values.string.len() as u64);
-    for v in &d.values.string {
-        e.bytes(v.as_bytes());
-    }
+    encode_values(&mut e, &d.values);
+    encode_values(&mut e, &d.instant);
     e.bool(d.parameters_changed);
     e.bool(d.outputs_fresh);
     e.bool(d.model.is_some());
@@ -118,26 +112,8 @@ pub fn decode<M: Model, P: Phase>(
     }
     let has_fixed_step = d.bool().map_err(bad)?;
     let step_size = d.f64().map_err(bad)?;
-    let mut values = table.start_values();
-    d.f64s_into("real values", &mut values.real).map_err(bad)?;
-    let mut ints = vec![0i64; values.integer.len()];
-    d.i64s_into("integer values", &mut ints).map_err(bad)?;
-    for (dst, src) in values.integer.iter_mut().zip(ints) {
-        *dst = i32::try_from(src).map_err(|_| format!("corrupt state: integer {src}"))?;
-    }
-    d.bools_into("boolean values", &mut values.boolean)
-        .map_err(bad)?;
-    let strings = d.u64().map_err(bad)?;
-    if strings != values.string.len() as u64 {
-        return Err(format!(
-            "corrupt state: {strings} strings, expected {}",
-            values.string.len()
-        ));
-    }
-    for v in values.string.iter_mut() {
-        *v = String::from_utf8(d.bytes().map_err(bad)?.to_vec())
-            .map_err(|_| "corrupt state: a string is not UTF-8".to_string())?;
-    }
+    let values = decode_values(&mut d, table)?;
+    let instant = decode_values(&mut d, table)?;
     let parameters_changed = d.bool().map_err(bad)?;
     let outputs_fresh = d.bool().map_err(bad)?;
     let model = if d.bool().map_err(bad)? {
@@ -171,9 +147,47 @@ pub fn decode<M: Model, P: Phase>(
             steps,
             fixed_step,
             values,
+            instant,
             model,
             parameters_changed,
             outputs_fresh,
         },
     })
+}
+
+fn encode_values(e: &mut Encoder, values: &Values) {
+    e.f64s(&values.real);
+    let integers: Vec<i64> = values.integer.iter().map(|&v| i64::from(v)).collect();
+    e.i64s(&integers);
+    e.bools(&values.boolean);
+    e.u64(values.string.len() as u64);
+    for v in &values.string {
+        e.bytes(v.as_bytes());
+    }
+}
+
+/// Values of the shape of `table`'s, as [`encode_values`] wrote them.
+fn decode_values(d: &mut Decoder, table: &Table) -> Result<Values, String> {
+    let bad = |e: DecodeError| e.to_string();
+    let mut values = table.start_values();
+    d.f64s_into("real values", &mut values.real).map_err(bad)?;
+    let mut ints = vec![0i64; values.integer.len()];
+    d.i64s_into("integer values", &mut ints).map_err(bad)?;
+    for (dst, src) in values.integer.iter_mut().zip(ints) {
+        *dst = i32::try_from(src).map_err(|_| format!("corrupt state: integer {src}"))?;
+    }
+    d.bools_into("boolean values", &mut values.boolean)
+        .map_err(bad)?;
+    let strings = d.u64().map_err(bad)?;
+    if strings != values.string.len() as u64 {
+        return Err(format!(
+            "corrupt state: {strings} strings, expected {}",
+            values.string.len()
+        ));
+    }
+    for v in values.string.iter_mut() {
+        *v = String::from_utf8(d.bytes().map_err(bad)?.to_vec())
+            .map_err(|_| "corrupt state: a string is not UTF-8".to_string())?;
+    }
+    Ok(values)
 }
