@@ -137,3 +137,47 @@ fn readme_variable_tables_match_the_variable_tables() {
     let readme = fs::read_to_string(&path).unwrap();
     check(&path, &with_tables(&readme));
 }
+
+/// Each FMU's documentation/index.html says what a tool user needs: the
+/// step rule and its tolerance, that a set Ts does not change the default
+/// experiment's step, what each timing asks of a master, what the -1 of
+/// the stamps means, and the version.
+#[test]
+fn each_fmus_documentation_states_the_step_rule_the_timing_and_the_stamps() {
+    for timing in Timing::ALL {
+        for m in MODELS {
+            let doc = (m.documents)(&Variant::any_step(timing, &(m.table)())).unwrap();
+            let sampled = (m.table)().sample_period().is_some();
+            let mut expected = vec![
+                format!("Version {} of fmu-npc", env!("CARGO_PKG_VERSION")),
+                "A stamp input starts at -1, which means that no packet has been received yet"
+                    .to_string(),
+            ];
+            if sampled {
+                expected.extend([
+                    "must be Ts/k".to_string(),
+                    "or k·Ts (k samples per step)".to_string(),
+                    "to 1e-9 relative".to_string(),
+                    "a Ts set to another value does not change it".to_string(),
+                ]);
+            } else {
+                expected.push("takes any communication step h &gt; 0".to_string());
+            }
+            expected.push(match timing {
+                Timing::SameSample => "Timing: same-sample. An output at a communication point \
+                                       follows the inputs set at that point"
+                    .to_string(),
+                Timing::Decoupled => "Timing: decoupled. No output depends on an input of the \
+                                      same communication point"
+                    .to_string(),
+            });
+            for text in expected {
+                assert!(
+                    doc.html.contains(&text),
+                    "{} ({timing}): '{text}' missing",
+                    m.identifier
+                );
+            }
+        }
+    }
+}

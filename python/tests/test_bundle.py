@@ -182,3 +182,24 @@ def test_fmucontainer_builds_a_container_that_fmpy_runs_to_the_same_plant_output
     assert len(result) == len(expected)
     difference = worst(result["y"], expected)
     assert difference <= 1e-12, f"{scenario}: the container's y differs by {difference:.3e}"
+
+
+def test_the_readme_runs_a_bundle_in_fmpy_as_it_shows(fmu_dir, tmp_path):
+    """README "Using the FMUs": the bundle command and the fmpy lines, run as
+    written (the paths made this test's), give the golden plant output."""
+    text = (SYSTEMS.parent.parent / "README.md").read_text()
+    block = text.split("given only a stop time and a step:\n\n", 1)[1].split("\n\n", 1)[0]
+    lines = [line.removeprefix("    ") for line in block.splitlines()]
+    command = " ".join(line.removesuffix("\\").strip() for line in lines[:2])
+    code = "\n".join(lines[2:]).removeprefix('python -c "').removesuffix('"')
+    root = SYSTEMS.parent.parent
+    command = command.replace("./target/release/harness", str(HARNESS)).replace("out/", f"{tmp_path}/")
+    subprocess.run(command, shell=True, cwd=root, check=True, capture_output=True)
+    namespace = {}
+    exec(compile(code.replace("out/", f"{tmp_path}/"), "README.md", "exec"), namespace)
+    golden = np.genfromtxt(root / "tests" / "golden" / "example1_random25.csv", delimiter=",", names=True,
+                           deletechars="")
+    y = namespace["r"]["plant.y"]
+    # fmpy's row n holds the values after its step n: the sample instants are rows 7, 15, ...
+    assert len(y) == 8 * (len(golden) - 1)
+    np.testing.assert_array_equal(y[7::8], golden["plant.y"][1:])
