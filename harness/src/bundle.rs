@@ -401,16 +401,8 @@ fn output_choice(
         }
         None => (None, text),
     };
-    // The longest component name that matches wins, as in --record.
-    let mut components: Vec<_> = system.components.iter().collect();
-    components.sort_by_key(|c| std::cmp::Reverse(c.name.len()));
-    for c in components {
-        let Some(variable) = full
-            .strip_prefix(c.name.as_str())
-            .and_then(|r| r.strip_prefix('.'))
-        else {
-            continue;
-        };
+    if let Some((i, variable)) = ssp::component_variable(&system.components, full) {
+        let c = &system.components[i];
         let found = descriptions[c.source.as_path()]
             .variables
             .iter()

@@ -1,7 +1,8 @@
 //! Systems whose parameters reach every master: each component made of one
 //! of this project's FMUs becomes an FMU variant of its own (fmi-export's
 //! `variant`), carrying the component's parameter values as its start
-//! values, in the timing asked for (docs/ssp.md, "Bundles").
+//! values, in the timing asked for (docs/ssp.md, "Which files are
+//! portable").
 //!
 //! In the decoupled timing a same-sample design is shifted by what that
 //! timing costs the loop ([`fmu_npc::timing`]), and each input that one of
@@ -15,7 +16,7 @@
 use crate::bundle::BundleError;
 use crate::cleanup::{self, Registration};
 use crate::fmu::{self, Causality, Dependencies, ModelDescription, VariableType};
-use crate::ssp::{Component, Connection, System, Value};
+use crate::ssp::{self, Component, Connection, System, Value};
 use crate::table::{CsvRows, push_number};
 use crate::text::excerpt;
 use crate::unpack::Unpacked;
@@ -78,7 +79,7 @@ fn recognise(
     if !description
         .generation_tool
         .as_deref()
-        .is_some_and(|t| t.starts_with(fmu_npc_tool()))
+        .is_some_and(|t| t.starts_with(fmu_npc::models::PACKAGE.name))
     {
         return Ok(None);
     }
@@ -107,11 +108,6 @@ fn recognise(
     Ok(Some((entry, variant)))
 }
 
-/// The generation tool this project writes into its model descriptions.
-fn fmu_npc_tool() -> &'static str {
-    SignalTable::PACKAGE.name
-}
-
 /// `value` as the start value of `variable` (a parameter or input of
 /// `table`) of component `component`, or why it cannot be one.
 fn start_of(table: &Table, component: &str, name: &str, value: &Value) -> Result<Start, String> {
@@ -131,7 +127,7 @@ fn start_of(table: &Table, component: &str, name: &str, value: &Value) -> Result
     }
 }
 
-/// The current start value of Integer parameter `name` of `variant`.
+/// The start value of Integer parameter `name` in `table`.
 fn integer_start(table: &Table, name: &str) -> i32 {
     match table.by_name(name).and_then(|v| v.start.clone()) {
         Some(Start::Integer(x)) => x,
@@ -139,7 +135,8 @@ fn integer_start(table: &Table, name: &str) -> i32 {
     }
 }
 
-/// `names` made into a component name that is not in `taken`.
+/// `base` made into a component name (letters, digits and `_`) that is
+/// not in `taken`, and added to it.
 fn unique_name(base: &str, taken: &mut HashSet<String>) -> String {
     let base: String = base
         .chars()
@@ -263,8 +260,27 @@ pub fn carry(
     })
 }
 
-/// Whether `ours` integrates its inputs between samples: a model of this
-/// project without a sample period (a continuous-time plant).
+/// The connections between components of `system`, with the indices of
+/// their start and end components.
+fn component_connections(system: &System) -> impl Iterator<Item = (usize, usize, &Connection)> {
+    let index: HashMap<&str, usize> = system
+        .components
+        .iter()
+        .enumerate()
+        .map(|(i, c)| (c.name.as_str(), i))
+        .collect();
+    system.connections.iter().filter_map(move |c| {
+        Some((
+            *index.get(c.start_element.as_str())?,
+            *index.get(c.end_element.as_str())?,
+            c,
+        ))
+    })
+}
+
+/// Whether the FMU of a component may integrate its inputs between
+/// samples: one of this project's without a sample period (a
+/// continuous-time plant), or one of others.
 fn integrates(ours: &Option<Ours>) -> bool {
     ours.as_ref()
         .is_none_or(|o| (o.entry.table)().sample_period().is_none())
@@ -278,15 +294,8 @@ fn integrates(ours: &Option<Ours>) -> bool {
 /// carried component starts at that component's initial output. Returns
 /// what it changed, for the user.
 fn decouple(system: &System, ours: &mut [Option<Ours>]) -> Result<Vec<String>, BundleError> {
-    let index = |name: &str| system.components.iter().position(|c| c.name == name);
     let mut holds = vec![false; ours.len()];
-    for connection in &system.connections {
-        let (Some(from), Some(to)) = (
-            index(&connection.start_element),
-            index(&connection.end_element),
-        ) else {
-            continue;
-        };
+    for (from, to, connection) in component_connections(system) {
         let Some(source) = &ours[from] else {
             continue;
         };
@@ -453,22 +462,6 @@ impl Chains<'_> {
     }
 }
 
-/// The component and variable a column `component.variable` of `--input`
-/// names: the longest component name that matches, as `--record` reads it.
-fn column_target<'s>(system: &'s System, column: &'s str) -> Option<(usize, &'s str)> {
-    let mut found: Option<(usize, &str)> = None;
-    for (i, c) in system.components.iter().enumerate() {
-        if let Some(variable) = column
-            .strip_prefix(c.name.as_str())
-            .and_then(|r| r.strip_prefix('.'))
-            && found.is_none_or(|(j, _)| system.components[j].name.len() < c.name.len())
-        {
-            found = Some((i, variable));
-        }
-    }
-    found
-}
-
 /// Adds, for every column of the CSV at `path`, a SignalTable component
 /// holding it, connected to the input the column names.
 fn add_signal_tables(
@@ -485,13 +478,14 @@ fn add_signal_tables(
         .collect();
     let mut targets = Vec::new();
     for column in &columns {
-        let (index, variable) = column_target(system, column).ok_or_else(|| {
-            usage(format!(
-                "--input {}: column '{}' names no component.variable of the system",
-                path.display(),
-                excerpt(column)
-            ))
-        })?;
+        let (index, variable) =
+            ssp::component_variable(&system.components, column).ok_or_else(|| {
+                usage(format!(
+                    "--input {}: column '{}' names no component.variable of the system",
+                    path.display(),
+                    excerpt(column)
+                ))
+            })?;
         let component = &system.components[index];
         let description = fmu::read_description(&component.source).map_err(BundleError::Import)?;
         let Some(v) = description.variable(variable) else {
@@ -643,14 +637,7 @@ fn start_inputs_at_initial_outputs(
 ) -> Result<(), BundleError> {
     let start_time = system.start_time.unwrap_or(0.0);
     let mut initial: Vec<Option<Vec<(String, Start)>>> = vec![None; ours.len()];
-    for connection in &system.connections {
-        let index = |name: &str| system.components.iter().position(|c| c.name == name);
-        let (Some(from), Some(to)) = (
-            index(&connection.start_element),
-            index(&connection.end_element),
-        ) else {
-            continue;
-        };
+    for (from, to, connection) in component_connections(system) {
         if ours[to].is_none() {
             continue;
         }

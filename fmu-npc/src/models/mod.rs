@@ -30,7 +30,7 @@ pub static MODELS: &[ModelEntry] = &[
 ];
 
 /// This crate, as every model description names it.
-const PACKAGE: Package = Package {
+pub const PACKAGE: Package = Package {
     name: env!("CARGO_PKG_NAME"),
     version: env!("CARGO_PKG_VERSION"),
     documentation: "the sample-by-sample definition is docs/semantics.md of the project.",

@@ -228,6 +228,21 @@ impl PartialEq for ExtractedArchive {
     }
 }
 
+/// The component of `components` and the variable that `full`,
+/// `component.variable`, names: the longest component name that matches
+/// wins (a component name may itself hold dots), and the variable is not
+/// empty.
+pub fn component_variable<'a>(components: &[Component], full: &'a str) -> Option<(usize, &'a str)> {
+    components
+        .iter()
+        .enumerate()
+        .filter_map(|(i, c)| {
+            let variable = full.strip_prefix(c.name.as_str())?.strip_prefix('.')?;
+            (!variable.is_empty()).then_some((i, variable))
+        })
+        .max_by_key(|&(i, _)| components[i].name.len())
+}
+
 /// Why a system could not be loaded. Displays as
 /// `<file>:<line>: <element>: <message>`, leaving out the line and the
 /// element when the error has none (a file that cannot be read). A file

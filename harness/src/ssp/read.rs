@@ -346,15 +346,9 @@ impl Document<'_> {
     /// `component.variable` (the longest component name that matches wins)
     /// and replaces the component's own value of that variable.
     fn bind_system_parameters(&self, e: &Element, components: &mut [Component]) -> Result<()> {
-        // Component indices, longest name first.
-        let mut longest_first: Vec<usize> = (0..components.len()).collect();
-        longest_first.sort_by_key(|&i| std::cmp::Reverse(components[i].name.len()));
         for parameter in self.parameter_bindings(e)? {
-            let found = longest_first.iter().find_map(|&i| {
-                let rest = parameter.name.strip_prefix(components[i].name.as_str())?;
-                let variable = rest.strip_prefix('.').filter(|v| !v.is_empty())?;
-                Some((i, variable.to_owned()))
-            });
+            let found = super::component_variable(components, &parameter.name)
+                .map(|(i, variable)| (i, variable.to_owned()));
             let Some((i, variable)) = found else {
                 return Err(self.error(
                     e,
