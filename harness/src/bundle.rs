@@ -441,7 +441,7 @@ pub fn bundle(
         )));
     }
     // Created first: an unwritable destination is refused before any work.
-    let mut archive = OutputFile::create(out).map_err(BundleError::Output)?;
+    let mut archive = OutputFile::create_regular(out).map_err(BundleError::Output)?;
     let (bundle, resources) = bundled_system(system, options)?;
     let write_fail = |problem: &dyn fmt::Display| BundleError::Write {
         path: out.to_path_buf(),

@@ -1,16 +1,24 @@
 //! Output files written so that a reader sees the old file or the complete
 //! new one, never a part, and that no other file is touched.
 //!
-//! An [`OutputFile`] is a new file created exclusively (`O_EXCL`) under an
-//! unpredictable name in the destination's folder, so that nothing planted
-//! at a predictable name (a symbolic link in a shared folder) is followed
-//! and two runs writing one destination never share a file; it is renamed
-//! to the destination when complete. Creating it first checks that the
-//! destination can be written, before any work is done for it.
+//! What an [`OutputFile`] does depends on what is at the destination:
+//!
+//! - nothing, or a regular file: a new file created exclusively (`O_EXCL`)
+//!   under an unpredictable name in the destination's folder, so that
+//!   nothing planted at a predictable name is followed and two runs writing
+//!   one destination never share a file, renamed to the destination when
+//!   complete;
+//! - a character device or a FIFO (`/dev/null`, a pipe): written through,
+//!   never replaced; a write that fails (`/dev/full`) is an error;
+//! - a symbolic link: refused (it would be replaced, or followed to a file
+//!   the run was not given), as are a folder, a block device and a socket.
+//!
+//! Creating it first checks that the destination can be written, before any
+//! work is done for it.
 
 use crate::cleanup;
 use std::fmt;
-use std::fs::File;
+use std::fs::{File, Metadata, OpenOptions};
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 use tempfile::NamedTempFile;
@@ -38,25 +46,117 @@ fn error(path: &Path, problem: impl fmt::Display) -> OutputError {
 }
 
 /// A result file being written: its content goes to a temporary file in
-/// the destination's folder until [`OutputFile::commit`] puts it in place.
-/// Dropped without a commit, it is removed; so is it when a signal ends
-/// the process (see [`crate::cleanup`]).
+/// the destination's folder until [`OutputFile::commit`] puts it in place
+/// (or, for a device or a FIFO, straight to it). Dropped without a commit,
+/// the temporary file is removed; so is it when a signal ends the process
+/// (see [`crate::cleanup`]).
 pub struct OutputFile {
     path: PathBuf,
-    temporary: NamedTempFile,
-    _removed_on_signal: cleanup::Registration,
+    target: Target,
+}
+
+enum Target {
+    /// A new file beside the destination, renamed to it when complete.
+    Temporary {
+        file: NamedTempFile,
+        _removed_on_signal: cleanup::Registration,
+    },
+    /// The destination itself, a character device or a FIFO.
+    Through(File),
+}
+
+/// What is at a destination, as [`OutputFile::create`] treats it.
+enum Existing {
+    /// Nothing, or a regular file: written beside it and renamed.
+    Replaceable,
+    /// A character device or a FIFO, opened as it is (`metadata`).
+    Stream(Metadata),
+}
+
+/// What is at `path`, or why no result may be written there.
+fn existing(path: &Path) -> Result<Existing, OutputError> {
+    let metadata = match std::fs::symlink_metadata(path) {
+        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(Existing::Replaceable),
+        Err(e) => return Err(error(path, format!("cannot be examined: {e}"))),
+        Ok(m) => m,
+    };
+    let kind = metadata.file_type();
+    if kind.is_file() {
+        return Ok(Existing::Replaceable);
+    }
+    if kind.is_dir() {
+        return Err(error(path, "is a folder; give a file name"));
+    }
+    if kind.is_symlink() {
+        let target = std::fs::read_link(path).map_or(String::new(), |t| {
+            format!(" to {}", crate::text::excerpt(&t.display().to_string()))
+        });
+        return Err(error(
+            path,
+            format!(
+                "is a symbolic link{target}: a result would replace it, not the file it names; \
+                 give that file's own path, or another name"
+            ),
+        ));
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if kind.is_char_device() || kind.is_fifo() {
+            return Ok(Existing::Stream(metadata));
+        }
+        let what = if kind.is_block_device() {
+            "a block device"
+        } else if kind.is_socket() {
+            "a socket"
+        } else {
+            "neither a file nor a folder"
+        };
+        Err(error(
+            path,
+            format!("is {what}: a result goes to a file, a character device or a FIFO"),
+        ))
+    }
+    #[cfg(not(unix))]
+    Err(error(path, "is neither a file nor a folder"))
+}
+
+/// Whether `a` and `b` describe one file.
+#[cfg(unix)]
+fn same_inode(a: &Metadata, b: &Metadata) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    a.dev() == b.dev() && a.ino() == b.ino()
 }
 
 impl OutputFile {
-    /// Checks that `path` can be a result file (a file name in an existing
-    /// folder, not itself a folder) and creates its temporary file, which
-    /// also proves that the folder can be written.
+    /// Checks that `path` can be a result file (see the module's
+    /// documentation) and creates its temporary file, which also proves
+    /// that the folder can be written, or opens the device or FIFO.
     pub fn create(path: &Path) -> Result<OutputFile, OutputError> {
+        Self::open(path, true)
+    }
+
+    /// As [`Self::create`] for a result that must be a regular file, such
+    /// as an archive that is read back before it is put in place: a device
+    /// or a FIFO is refused.
+    pub fn create_regular(path: &Path) -> Result<OutputFile, OutputError> {
+        Self::open(path, false)
+    }
+
+    fn open(path: &Path, streams: bool) -> Result<OutputFile, OutputError> {
         let Some(name) = path.file_name() else {
             return Err(error(path, "names no file"));
         };
-        if path.is_dir() {
-            return Err(error(path, "is a folder; give a file name"));
+        match existing(path)? {
+            Existing::Replaceable => {}
+            Existing::Stream(_) if !streams => {
+                return Err(error(
+                    path,
+                    "is a device or a FIFO: this result is a file that is read back before it \
+                     is put in place; give a file name",
+                ));
+            }
+            Existing::Stream(before) => return Self::through(path, &before),
         }
         let folder = match path.parent() {
             Some(p) if !p.as_os_str().is_empty() => p,
@@ -80,17 +180,43 @@ impl OutputFile {
             // the temporary file's owner-only default.
             builder.permissions(std::fs::Permissions::from_mode(0o644));
         }
-        let temporary = builder.tempfile_in(folder).map_err(|e| {
+        let file = builder.tempfile_in(folder).map_err(|e| {
             error(
                 path,
                 format!("cannot create a file in {}: {e}", folder.display()),
             )
         })?;
-        let _removed_on_signal = cleanup::register(temporary.path());
+        let _removed_on_signal = cleanup::register(file.path());
         Ok(OutputFile {
             path: path.to_path_buf(),
-            temporary,
-            _removed_on_signal,
+            target: Target::Temporary {
+                file,
+                _removed_on_signal,
+            },
+        })
+    }
+
+    /// Opens the device or FIFO at `path` for writing (a FIFO waits for its
+    /// reader), without creating or truncating anything, and checks that
+    /// what was opened is what `before` described, so that nothing swapped
+    /// in meanwhile is written.
+    fn through(path: &Path, before: &Metadata) -> Result<OutputFile, OutputError> {
+        let file = OpenOptions::new()
+            .write(true)
+            .open(path)
+            .map_err(|e| error(path, format!("cannot be opened for writing: {e}")))?;
+        let opened = file
+            .metadata()
+            .map_err(|e| error(path, format!("cannot be examined: {e}")))?;
+        #[cfg(unix)]
+        if !same_inode(before, &opened) {
+            return Err(error(path, "was replaced while it was opened"));
+        }
+        #[cfg(not(unix))]
+        let _ = (before, opened);
+        Ok(OutputFile {
+            path: path.to_path_buf(),
+            target: Target::Through(file),
         })
     }
 
@@ -99,44 +225,66 @@ impl OutputFile {
         &self.path
     }
 
-    /// The temporary file, for writers that take a path.
+    /// Where the content goes until the commit, for writers that take a
+    /// path: the temporary file, or the device or FIFO itself.
     pub fn temporary_path(&self) -> &Path {
-        self.temporary.path()
+        match &self.target {
+            Target::Temporary { file, .. } => file.path(),
+            Target::Through(_) => &self.path,
+        }
     }
 
-    /// The temporary file, to write to.
+    /// The file to write to.
     pub fn file(&mut self) -> &mut File {
-        self.temporary.as_file_mut()
+        match &mut self.target {
+            Target::Temporary { file, .. } => file.as_file_mut(),
+            Target::Through(file) => file,
+        }
     }
 
     /// Flushes the content to disk and renames it to the destination,
-    /// replacing what was there (a symbolic link is replaced, not followed).
+    /// replacing the file there (a symbolic link put there meanwhile is
+    /// refused, not replaced); a device or a FIFO has had it already.
     pub fn commit(self) -> Result<(), OutputError> {
         let destination = self.path.clone();
-        self.commit_as(&destination)
+        self.commit_as(&destination).map(|_| ())
     }
 
     /// As [`Self::commit`], to `path` instead of the destination (a
     /// different name for an incomplete result; in the same folder).
-    pub fn commit_as(self, path: &Path) -> Result<(), OutputError> {
-        self.temporary
-            .as_file()
+    /// Returns where the content is: `path`, or the device or FIFO it went
+    /// to already.
+    pub fn commit_as(self, path: &Path) -> Result<PathBuf, OutputError> {
+        let file = match self.target {
+            Target::Through(mut file) => {
+                file.flush()
+                    .map_err(|e| error(&self.path, format!("cannot be written: {e}")))?;
+                return Ok(self.path);
+            }
+            Target::Temporary { file, .. } => file,
+        };
+        file.as_file()
             .sync_all()
             .map_err(|e| error(path, format!("cannot be written: {e}")))?;
-        self.temporary
-            .persist(path)
-            .map(|_| ())
+        match existing(path)? {
+            Existing::Replaceable => {}
+            Existing::Stream(_) => {
+                return Err(error(path, "is a device or a FIFO now: it is not replaced"));
+            }
+        }
+        file.persist(path)
+            .map(|_| path.to_path_buf())
             .map_err(|e| error(path, format!("cannot be put in place: {}", e.error)))
     }
 }
 
 impl Write for OutputFile {
     fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
-        self.temporary.write(buf)
+        self.file().write(buf)
     }
 
     fn flush(&mut self) -> io::Result<()> {
-        self.temporary.flush()
+        self.file().flush()
     }
 }
 
@@ -170,11 +318,19 @@ pub fn check_not_input(
     Ok(())
 }
 
-/// Whether `a` and `b` are one existing file, whatever the paths say
-/// (links, `..`, relative and absolute).
+/// Whether `a` and `b` are one file, whatever the paths say (links, `..`,
+/// relative and absolute): one existing file, or the same name in the same
+/// folder for one that does not exist yet.
 fn same_file(a: &Path, b: &Path) -> bool {
     let (Ok(ma), Ok(mb)) = (std::fs::metadata(a), std::fs::metadata(b)) else {
-        return false;
+        let named = |p: &Path| {
+            let folder = match p.parent() {
+                Some(f) if !f.as_os_str().is_empty() => f,
+                _ => Path::new("."),
+            };
+            Some((folder.canonicalize().ok()?, p.file_name()?.to_owned()))
+        };
+        return named(a).is_some_and(|x| Some(x) == named(b));
     };
     #[cfg(unix)]
     {
@@ -219,16 +375,94 @@ mod tests {
 
     #[test]
     #[cfg(unix)]
-    fn a_symbolic_link_at_the_destination_is_replaced_not_followed() {
+    fn a_symbolic_link_at_the_destination_is_refused_and_left_alone() {
         let dir = tempfile::tempdir().unwrap();
         let victim = dir.path().join("victim");
         std::fs::write(&victim, "keep").unwrap();
         let path = dir.path().join("out.csv");
         std::os::unix::fs::symlink(&victim, &path).unwrap();
-        write_file(&path, b"result").unwrap();
+        let err = write_file(&path, b"result").unwrap_err().to_string();
+        assert!(err.contains("is a symbolic link to"), "{err}");
         assert_eq!(std::fs::read_to_string(&victim).unwrap(), "keep");
-        assert_eq!(std::fs::read_to_string(&path).unwrap(), "result");
-        assert!(!std::fs::symlink_metadata(&path).unwrap().is_symlink());
+        assert!(std::fs::symlink_metadata(&path).unwrap().is_symlink());
+        assert_eq!(
+            std::fs::read_dir(dir.path()).unwrap().count(),
+            2,
+            "nothing else"
+        );
+    }
+
+    /// A character device made in the test's own folder (the machine's
+    /// /dev is never touched): `/dev/null`'s (1, 3) or `/dev/full`'s (1, 7).
+    #[cfg(target_os = "linux")]
+    fn device(dir: &Path, name: &str, minor: u32) -> PathBuf {
+        let path = dir.join(name);
+        let made = std::process::Command::new("mknod")
+            .arg(&path)
+            .args(["c", "1", &minor.to_string()])
+            .status()
+            .unwrap();
+        assert!(made.success(), "mknod needs root, as the test command runs");
+        path
+    }
+
+    #[test]
+    #[cfg(target_os = "linux")]
+    fn a_device_is_written_through_and_stays_a_device() {
+        use std::os::unix::fs::FileTypeExt;
+        let dir = tempfile::tempdir().unwrap();
+        let null = device(dir.path(), "null", 3);
+        write_file(&null, b"result").unwrap();
+        assert!(
+            std::fs::symlink_metadata(&null)
+                .unwrap()
+                .file_type()
+                .is_char_device()
+        );
+        let full = device(dir.path(), "full", 7);
+        let err = write_file(&full, b"result").unwrap_err().to_string();
+        assert!(
+            err.contains("cannot be written") && err.contains("No space left"),
+            "{err}"
+        );
+        assert!(
+            std::fs::symlink_metadata(&full)
+                .unwrap()
+                .file_type()
+                .is_char_device()
+        );
+        let err = OutputFile::create_regular(&null).err().unwrap().to_string();
+        assert!(err.contains("is a device or a FIFO"), "{err}");
+        assert_eq!(
+            std::fs::read_dir(dir.path()).unwrap().count(),
+            2,
+            "nothing else"
+        );
+    }
+
+    #[test]
+    #[cfg(unix)]
+    fn a_fifo_is_written_through_to_its_reader() {
+        use std::os::unix::fs::FileTypeExt;
+        let dir = tempfile::tempdir().unwrap();
+        let fifo = dir.path().join("pipe");
+        let made = std::process::Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .unwrap();
+        assert!(made.success());
+        let reader = {
+            let fifo = fifo.clone();
+            std::thread::spawn(move || std::fs::read(&fifo).unwrap())
+        };
+        write_file(&fifo, b"result").unwrap();
+        assert_eq!(reader.join().unwrap(), b"result");
+        assert!(
+            std::fs::symlink_metadata(&fifo)
+                .unwrap()
+                .file_type()
+                .is_fifo()
+        );
     }
 
     #[test]
@@ -251,6 +485,13 @@ mod tests {
         assert!(err.contains("--out names the input CSV"), "{err}");
         let other = dir.path().join("out.csv");
         assert!(check_not_input("--out", &other, &[("the input CSV", &input)]).is_ok());
+        // Two names of one file that does not exist yet.
+        let again = dir.path().join("sub").join("..").join("out.csv");
+        std::fs::create_dir(dir.path().join("sub")).unwrap();
+        let err = check_not_input("--plot", &again, &[("the --out file", &other)])
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("--plot names the --out file"), "{err}");
     }
 
     #[test]

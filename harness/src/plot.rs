@@ -1,5 +1,7 @@
 //! PNG plots of recorded signals.
 
+use crate::output::OutputFile;
+use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 
@@ -28,6 +30,32 @@ impl PlotError {
     }
 }
 
+/// Draws a picture of `size` pixels with `draw` and writes it to `out` as
+/// a PNG (whatever the destination's name: a device too).
+pub fn write_png(
+    out: &mut OutputFile,
+    size: (u32, u32),
+    draw: impl FnOnce(&DrawingArea<BitMapBackend<'_>, Shift>) -> Result<(), PlotError>,
+) -> Result<(), PlotError> {
+    let path = out.path().to_path_buf();
+    let fail = |e: &dyn std::fmt::Display| PlotError::at(&path, e);
+    let mut pixels = vec![0u8; size.0 as usize * size.1 as usize * 3];
+    {
+        let root = BitMapBackend::with_buffer(&mut pixels, size).into_drawing_area();
+        draw(&root)?;
+        root.present().map_err(|e| fail(&e))?;
+    }
+    let mut buffered = std::io::BufWriter::new(out);
+    let mut encoder = png::Encoder::new(&mut buffered, size.0, size.1);
+    encoder.set_color(png::ColorType::Rgb);
+    encoder.set_depth(png::BitDepth::Eight);
+    let mut writer = encoder.write_header().map_err(|e| fail(&e))?;
+    writer.write_image_data(&pixels).map_err(|e| fail(&e))?;
+    writer.finish().map_err(|e| fail(&e))?;
+    // Dropping a BufWriter would swallow the error of its last write.
+    std::io::Write::flush(&mut buffered).map_err(|e| fail(&e))
+}
+
 /// One curve: a name and its values at the common times.
 pub struct Curve<'a> {
     pub name: &'a str,
@@ -47,14 +75,16 @@ fn x_axis(times: &[f64], step: Option<f64>) -> (Vec<f64>, String) {
 }
 
 /// Plots `curves` over `times` (of a run with this fixed `step`, if any)
-/// into a PNG at `path`.
+/// as a PNG into `out`.
 pub fn plot_curves(
-    path: &Path,
+    out: &mut OutputFile,
     title: &str,
     times: &[f64],
     step: Option<f64>,
     curves: &[Curve],
 ) -> Result<(), PlotError> {
+    let path = out.path().to_path_buf();
+    let path = path.as_path();
     let fail = |e: &dyn std::fmt::Display| PlotError::at(path, e);
     if times.is_empty() || curves.is_empty() {
         return Err(PlotError::at(path, "nothing to plot"));
@@ -74,39 +104,40 @@ pub fn plot_curves(
     let margin = ((hi - lo) * 0.05).max(1e-9);
     let (xs, x_label) = x_axis(times, step);
     let (t0, t1) = (xs[0], *xs.last().expect("not empty"));
-    let root = BitMapBackend::new(path, (1000, 600)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| fail(&e))?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 24))
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(60)
-        .build_cartesian_2d(t0..t1.max(t0 + 1e-9), (lo - margin)..(hi + margin))
-        .map_err(|e| fail(&e))?;
-    chart
-        .configure_mesh()
-        .x_desc(x_label)
-        .x_label_formatter(&|x| format!("{}", (x * 1e6).round() / 1e6))
-        .draw()
-        .map_err(|e| fail(&e))?;
-    for (i, curve) in curves.iter().enumerate() {
-        let color = Palette99::pick(i).to_rgba();
-        let points = xs.iter().copied().zip(curve.values.iter().copied());
+    write_png(out, (1000, 600), |root| {
+        root.fill(&WHITE).map_err(|e| fail(&e))?;
+        let mut chart = ChartBuilder::on(root)
+            .caption(title, ("sans-serif", 24))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(60)
+            .build_cartesian_2d(t0..t1.max(t0 + 1e-9), (lo - margin)..(hi + margin))
+            .map_err(|e| fail(&e))?;
         chart
-            .draw_series(LineSeries::new(points, color.stroke_width(2)))
-            .map_err(|e| fail(&e))?
-            .label(curve.name)
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-            });
-    }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()
-        .map_err(|e| fail(&e))?;
-    root.present().map_err(|e| fail(&e))
+            .configure_mesh()
+            .x_desc(x_label)
+            .x_label_formatter(&|x| format!("{}", (x * 1e6).round() / 1e6))
+            .draw()
+            .map_err(|e| fail(&e))?;
+        for (i, curve) in curves.iter().enumerate() {
+            let color = Palette99::pick(i).to_rgba();
+            let points = xs.iter().copied().zip(curve.values.iter().copied());
+            chart
+                .draw_series(LineSeries::new(points, color.stroke_width(2)))
+                .map_err(|e| fail(&e))?
+                .label(curve.name)
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                });
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()
+            .map_err(|e| fail(&e))?;
+        Ok(())
+    })
 }
 
 /// A median curve with a band from a low to a high quantile, over x.
@@ -138,15 +169,20 @@ pub struct BandPanel {
 /// Bands at most a plot's legend lists.
 const LEGEND: usize = 12;
 
-/// Plots `panels` side by side into a PNG at `path`, each band's median as
+/// The width in pixels of one panel of a band plot.
+const PANEL_WIDTH: u32 = 560;
+
+/// Plots `panels` side by side as a PNG into `out`, each band's median as
 /// a line with its quantile band shaded; the y axis (`y_label`) is
 /// logarithmic when the values are positive and span more than two decades.
 pub fn plot_bands(
-    path: &Path,
+    out: &mut OutputFile,
     title: &str,
     y_label: &str,
     panels: &[BandPanel],
 ) -> Result<(), PlotError> {
+    let path = out.path().to_path_buf();
+    let path = path.as_path();
     let fail = |e: &dyn std::fmt::Display| PlotError::at(path, e);
     let values = || {
         panels
@@ -166,80 +202,82 @@ pub fn plot_bands(
         ));
     }
     let logarithmic = lo > 0.0 && hi / lo > 100.0;
-    let width = 560 * panels.len().max(1) as u32;
-    let root = BitMapBackend::new(path, (width, 520)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| fail(&e))?;
-    let root = root
-        .titled(title, ("sans-serif", 22))
-        .map_err(|e| fail(&e))?;
-    for (panel, area) in panels.iter().zip(root.split_evenly((1, panels.len()))) {
-        let xs = || panel.bands.iter().flat_map(|b| &b.points).map(|p| p.0);
-        let x0 = xs().fold(f64::INFINITY, f64::min);
-        let x1 = xs().fold(f64::NEG_INFINITY, f64::max);
-        let pad = ((x1 - x0) * 0.03).max(0.5);
-        let mut builder = ChartBuilder::on(&area);
-        builder
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(70);
-        let legend = panel.bands.len() <= LEGEND && panel.bands.iter().any(|b| !b.name.is_empty());
-        macro_rules! draw {
-            ($chart:expr) => {{
-                let mut chart = $chart;
-                chart
-                    .configure_mesh()
-                    .x_desc(panel.x_label.as_str())
-                    .y_desc(y_label)
-                    .draw()
-                    .map_err(|e| fail(&e))?;
-                for (i, band) in panel.bands.iter().enumerate() {
-                    let color = Palette99::pick(i).to_rgba();
-                    let mut outline: Vec<(f64, f64)> =
-                        band.points.iter().map(|p| (p.0, p.3)).collect();
-                    outline.extend(band.points.iter().rev().map(|p| (p.0, p.1)));
+    let width = PANEL_WIDTH * panels.len().max(1) as u32;
+    write_png(out, (width, 520), |root| {
+        root.fill(&WHITE).map_err(|e| fail(&e))?;
+        let root = root
+            .titled(title, ("sans-serif", 22))
+            .map_err(|e| fail(&e))?;
+        for (panel, area) in panels.iter().zip(root.split_evenly((1, panels.len()))) {
+            let xs = || panel.bands.iter().flat_map(|b| &b.points).map(|p| p.0);
+            let x0 = xs().fold(f64::INFINITY, f64::min);
+            let x1 = xs().fold(f64::NEG_INFINITY, f64::max);
+            let pad = ((x1 - x0) * 0.03).max(0.5);
+            let mut builder = ChartBuilder::on(&area);
+            builder
+                .margin(12)
+                .x_label_area_size(40)
+                .y_label_area_size(70);
+            let legend =
+                panel.bands.len() <= LEGEND && panel.bands.iter().any(|b| !b.name.is_empty());
+            macro_rules! draw {
+                ($chart:expr) => {{
+                    let mut chart = $chart;
                     chart
-                        .draw_series(std::iter::once(Polygon::new(outline, color.mix(0.15))))
-                        .map_err(|e| fail(&e))?;
-                    let series = chart
-                        .draw_series(LineSeries::new(
-                            band.points.iter().map(|p| (p.0, p.2)),
-                            color.stroke_width(2),
-                        ))
-                        .map_err(|e| fail(&e))?;
-                    if legend {
-                        series.label(band.name.as_str()).legend(move |(x, y)| {
-                            PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-                        });
-                    }
-                }
-                if legend {
-                    chart
-                        .configure_series_labels()
-                        .background_style(WHITE.mix(0.8))
-                        .border_style(BLACK)
-                        .label_font(("sans-serif", 11))
+                        .configure_mesh()
+                        .x_desc(panel.x_label.as_str())
+                        .y_desc(y_label)
                         .draw()
                         .map_err(|e| fail(&e))?;
-                }
-            }};
+                    for (i, band) in panel.bands.iter().enumerate() {
+                        let color = Palette99::pick(i).to_rgba();
+                        let mut outline: Vec<(f64, f64)> =
+                            band.points.iter().map(|p| (p.0, p.3)).collect();
+                        outline.extend(band.points.iter().rev().map(|p| (p.0, p.1)));
+                        chart
+                            .draw_series(std::iter::once(Polygon::new(outline, color.mix(0.15))))
+                            .map_err(|e| fail(&e))?;
+                        let series = chart
+                            .draw_series(LineSeries::new(
+                                band.points.iter().map(|p| (p.0, p.2)),
+                                color.stroke_width(2),
+                            ))
+                            .map_err(|e| fail(&e))?;
+                        if legend {
+                            series.label(band.name.as_str()).legend(move |(x, y)| {
+                                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                            });
+                        }
+                    }
+                    if legend {
+                        chart
+                            .configure_series_labels()
+                            .background_style(WHITE.mix(0.8))
+                            .border_style(BLACK)
+                            .label_font(("sans-serif", 11))
+                            .draw()
+                            .map_err(|e| fail(&e))?;
+                    }
+                }};
+            }
+            let x_range = (x0 - pad)..(x1 + pad);
+            if logarithmic {
+                draw!(
+                    builder
+                        .build_cartesian_2d(x_range, (lo * 0.8..hi * 1.25).log_scale())
+                        .map_err(|e| fail(&e))?
+                );
+            } else {
+                let margin = ((hi - lo) * 0.05).max(1e-9);
+                draw!(
+                    builder
+                        .build_cartesian_2d(x_range, (lo - margin)..(hi + margin))
+                        .map_err(|e| fail(&e))?
+                );
+            }
         }
-        let x_range = (x0 - pad)..(x1 + pad);
-        if logarithmic {
-            draw!(
-                builder
-                    .build_cartesian_2d(x_range, (lo * 0.8..hi * 1.25).log_scale())
-                    .map_err(|e| fail(&e))?
-            );
-        } else {
-            let margin = ((hi - lo) * 0.05).max(1e-9);
-            draw!(
-                builder
-                    .build_cartesian_2d(x_range, (lo - margin)..(hi + margin))
-                    .map_err(|e| fail(&e))?
-            );
-        }
-    }
-    root.present().map_err(|e| fail(&e))
+        Ok(())
+    })
 }
 
 #[cfg(test)]
@@ -257,9 +295,18 @@ mod tests {
         assert_eq!((xs, label.as_str()), (vec![0.0, 1.0, 3.0], "time [s]"));
     }
 
+    /// Decodes the PNG at `path` to its size, whatever the name ends with.
+    fn png_size(path: &Path) -> (u32, u32) {
+        let decoder = png::Decoder::new(std::fs::File::open(path).unwrap());
+        let reader = decoder.read_info().unwrap();
+        let info = reader.info();
+        (info.width, info.height)
+    }
+
     #[test]
     fn writes_a_png_of_bands() {
-        let path = std::env::temp_dir().join(format!("harness-bands-{}.png", std::process::id()));
+        let folder = tempfile::tempdir().unwrap();
+        let path = folder.path().join("bands.out");
         let mut band = Band::new("b".into());
         for x in 0..5 {
             let m = f64::from(x + 1);
@@ -269,19 +316,21 @@ mod tests {
             x_label: "x".into(),
             bands: vec![band],
         };
-        plot_bands(&path, "test", "cost", &[panel]).unwrap();
-        let bytes = std::fs::read(&path).unwrap();
-        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
-        std::fs::remove_file(&path).unwrap();
+        let mut out = OutputFile::create(&path).unwrap();
+        plot_bands(&mut out, "test", "cost", &[panel]).unwrap();
+        out.commit().unwrap();
+        assert_eq!(png_size(&path), (PANEL_WIDTH, 520));
     }
 
     #[test]
-    fn writes_a_png() {
-        let path = std::env::temp_dir().join(format!("harness-plot-{}.png", std::process::id()));
+    fn writes_a_png_whatever_its_name() {
+        let folder = tempfile::tempdir().unwrap();
+        let path = folder.path().join("curves.data");
         let times: Vec<f64> = (0..50).map(f64::from).collect();
         let y: Vec<f64> = times.iter().map(|t| (t / 5.0).sin()).collect();
+        let mut out = OutputFile::create(&path).unwrap();
         plot_curves(
-            &path,
+            &mut out,
             "test",
             &times,
             Some(1.0),
@@ -291,8 +340,7 @@ mod tests {
             }],
         )
         .unwrap();
-        let bytes = std::fs::read(&path).unwrap();
-        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
-        std::fs::remove_file(&path).unwrap();
+        out.commit().unwrap();
+        assert_eq!(png_size(&path), (1000, 600));
     }
 }

@@ -229,6 +229,7 @@ fn reads_components_connectors_parameters_and_the_experiment() {
         boundary: vec![],
         start_time: Some(0.0),
         stop_time: Some(12.5),
+        parameter_files: Vec::new(),
         archive: None,
     };
     assert_eq!(system, expected);
@@ -1202,6 +1203,11 @@ fn system_connectors_and_parameter_files_are_read() {
     folder.write("resources/all.ssv", SYSTEM_PARAMETERS);
     let text = system_with_boundary("resources/all.ssv");
     let system = load(folder.write("open.ssd", &text)).unwrap();
+    assert_eq!(
+        system.parameter_files,
+        [folder.path("resources/all.ssv")],
+        "the files a system reads are known, so no result may overwrite them"
+    );
     let kinds: Vec<(&str, ConnectorKind)> = system
         .connectors
         .iter()
@@ -1251,6 +1257,7 @@ fn system_connectors_and_parameter_files_are_read() {
     );
     let reread = load(&written).unwrap();
     let mut expected = without_lines(&system);
+    expected.parameter_files = vec![folder.path("resources/written.ssv")];
     expected.source = written;
     assert_eq!(without_lines(&reread), expected);
 }

@@ -253,8 +253,7 @@ fn symbolic_links_planted_at_predictable_names_are_not_followed() {
     for name in names {
         std::os::unix::fs::symlink(&victim, dir.path().join(name)).unwrap();
     }
-    // The destination itself a link: replaced, its target untouched.
-    std::os::unix::fs::symlink(&victim, dir.path().join("r.csv")).unwrap();
+    // (A link at the destination itself is refused: tests/hostile/outputs.rs.)
     let out = dir.path().join("r.csv");
     let png = dir.path().join("r.png");
     let o = harness(&[

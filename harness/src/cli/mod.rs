@@ -254,7 +254,8 @@ pub fn create_output(
 }
 
 /// The files a command reads from `system`, which no output may name: its
-/// SSD or SSP and its FMUs.
+/// SSD or SSP, its FMUs, its parameter files, and the existing files its
+/// String parameters name (a channel's trace, say).
 pub fn system_files(system: &ssp::System) -> Vec<(&'static str, &Path)> {
     let mut files = vec![("the system", system.source.as_path())];
     files.extend(
@@ -262,6 +263,23 @@ pub fn system_files(system: &ssp::System) -> Vec<(&'static str, &Path)> {
             .components
             .iter()
             .map(|c| ("an FMU of the system", c.source.as_path())),
+    );
+    files.extend(
+        system
+            .parameter_files
+            .iter()
+            .map(|p| ("a parameter file of the system", p.as_path())),
+    );
+    files.extend(
+        system
+            .components
+            .iter()
+            .flat_map(|c| &c.parameters)
+            .filter_map(|p| match &p.value {
+                ssp::Value::String(name) if Path::new(name).is_file() => Some(Path::new(name)),
+                _ => None,
+            })
+            .map(|p| ("a file a parameter of the system names", p)),
     );
     files
 }

@@ -7,7 +7,7 @@ use clap::Args;
 use harness::master::{Instances, Plan, Recorder, RunOptions, RunReport};
 #[cfg(feature = "npc")]
 use harness::npc;
-use harness::output::OutputFile;
+use harness::output::{self, OutputFile};
 use harness::plot::{Curve, PlotError, plot_curves};
 use harness::record::Decimated;
 use harness::ssp;
@@ -138,6 +138,18 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
         args.system.input.as_deref(),
         args.expect.as_deref(),
     );
+    if let Some(out) = &args.out {
+        // Where a failed run's samples go must not be an input either.
+        let incomplete = incomplete_path(out);
+        output::check_not_input(
+            &format!(
+                "--out (whose incomplete result is {})",
+                incomplete.display()
+            ),
+            &incomplete,
+            &inputs,
+        )?;
+    }
     let out = args
         .out
         .as_deref()
@@ -239,9 +251,13 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
                     .map_err(|e| e.to_string())
                     .and_then(|file| file.commit_as(&path).map_err(|e| e.to_string()));
                 note = match kept {
-                    Ok(()) => format!(
+                    Ok(written) if written == out => format!(
+                        "\nthe {samples} samples recorded before the fault went to {}",
+                        out.display()
+                    ),
+                    Ok(written) => format!(
                         "\nthe {samples} samples recorded before the fault are in {} (not in {})",
-                        path.display(),
+                        written.display(),
                         out.display()
                     ),
                     Err(e) => format!("\nand writing the recorded samples failed: {e}"),
@@ -254,7 +270,7 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
     if let Some(csv) = recorder.csv {
         finished_csv(csv)?.commit()?;
     }
-    if let (Some(png), Some(plot)) = (png, &mut recorder.plot) {
+    if let (Some(mut png), Some(plot)) = (png, &mut recorder.plot) {
         let values = plot.values().to_vec();
         let curves: Vec<Curve> = plot_names
             .iter()
@@ -262,7 +278,7 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
             .map(|(name, values)| Curve { name, values })
             .collect();
         plot_curves(
-            png.temporary_path(),
+            &mut png,
             &system.document_name,
             plot.times(),
             Some(report.step),

@@ -1,8 +1,8 @@
 //! `harness stability`: the paper's Section 3 criteria on a generator design.
 
-use super::CliError;
+use super::{CliError, create_output, system_files};
 use clap::Args;
-use harness::stability;
+use harness::{ssp, stability};
 use std::path::PathBuf;
 
 #[derive(Args)]
@@ -40,7 +40,21 @@ pub struct StabilityArgs {
 
 /// `harness stability`.
 pub fn run(args: StabilityArgs) -> Result<(), CliError> {
-    let setup = match &args.system {
+    // Every result file is checked (not an input, not another result, its
+    // folder writable) before any work.
+    let system = args.system.as_deref().map(ssp::load).transpose()?;
+    let mut taken = system.as_ref().map(system_files).unwrap_or_default();
+    for (flag, path) in [
+        ("--out", &args.out),
+        ("--plot", &args.plot),
+        ("--polys", &args.polys),
+    ] {
+        if let Some(path) = path {
+            drop(create_output(flag, path, &taken)?);
+            taken.push((flag_file(flag), path));
+        }
+    }
+    let setup = match &system {
         Some(system) => stability::generator_setup(system, args.generator.as_deref())?,
         None if args.generator.is_some() => {
             return Err(CliError::Usage(
@@ -81,4 +95,13 @@ pub fn run(args: StabilityArgs) -> Result<(), CliError> {
             .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
     };
     Ok(stability::run(&options, &mut std::io::stdout().lock())?)
+}
+
+/// What a result file of `flag` is, for the message of another that names it.
+fn flag_file(flag: &str) -> &'static str {
+    match flag {
+        "--out" => "the --out file",
+        "--plot" => "the --plot file",
+        _ => "the --polys file",
+    }
 }

@@ -132,14 +132,9 @@ pub fn run(args: SweepArgs) -> Result<(), CliError> {
             .commit()?;
     }
     let statistics = gathered.statistics();
-    if let Some(png) = png {
-        sweep::summary::plot(
-            png.temporary_path(),
-            &system.document_name,
-            &study,
-            &statistics,
-        )
-        .map_err(|e| PlotError::at(png.path(), e.problem))?;
+    if let Some(mut png) = png {
+        sweep::summary::plot(&mut png, &system.document_name, &study, &statistics)
+            .map_err(|e| PlotError::at(png.path(), e.problem))?;
         png.commit()?;
     }
     print!("{}", sweep::summary::table(&study, &statistics));

@@ -44,6 +44,8 @@ pub struct System {
     pub document_name: String,
     /// The file it was loaded from: the .ssd or .ssp, as an absolute path.
     pub source: PathBuf,
+    /// The parameter files (`.ssv`) its bindings read, as absolute paths.
+    pub parameter_files: Vec<PathBuf>,
     /// The components, in document order.
     pub components: Vec<Component>,
     /// The connections between components, expanded to one per scalar
@@ -308,6 +310,7 @@ pub fn load(path: impl AsRef<Path>) -> Result<System, SspError> {
                     file: &path.display().to_string(),
                     base: read::Base::Folder(folder),
                     source: &absolute,
+                    parameter_files: &Default::default(),
                 },
             )
         }
@@ -341,6 +344,7 @@ fn load_archive(path: &Path, absolute: &Path) -> Result<System, SspError> {
             file: &display,
             base: read::Base::Archive(folder.path()),
             source: absolute,
+            parameter_files: &Default::default(),
         },
     )?;
     system.archive = Some(ExtractedArchive(Arc::new(folder)));

@@ -12,6 +12,7 @@ use super::{
 use super::{SSC, SSD, SSV};
 use crate::text::excerpt;
 use crate::xml::{self, Element};
+use std::cell::RefCell;
 use std::collections::HashMap;
 use std::collections::hash_map::Entry;
 use std::io::Read;
@@ -53,6 +54,8 @@ pub struct Document<'a> {
     pub base: Base<'a>,
     /// [`System::source`].
     pub source: &'a Path,
+    /// The parameter files read so far ([`System::parameter_files`]).
+    pub parameter_files: &'a RefCell<Vec<PathBuf>>,
 }
 
 type Result<T> = std::result::Result<T, SspError>;
@@ -236,6 +239,7 @@ impl Document<'_> {
             name,
             document_name,
             source: self.source.to_path_buf(),
+            parameter_files: self.parameter_files.borrow().clone(),
             components,
             connections,
             connectors,
@@ -724,6 +728,7 @@ impl Document<'_> {
             message,
         };
         let mut bytes = Vec::new();
+        self.parameter_files.borrow_mut().push(path.clone());
         std::fs::File::open(&path)
             .and_then(|f| f.take(MAX_PARAMETER_FILE_BYTES + 1).read_to_end(&mut bytes))
             .map_err(|err| whole(format!("cannot read: {err}")))?;
@@ -745,6 +750,7 @@ impl Document<'_> {
             file: &file,
             base: self.base,
             source: self.source,
+            parameter_files: self.parameter_files,
         };
         if !is(&root, SSV, "ParameterSet") {
             return Err(document.error(

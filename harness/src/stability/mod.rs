@@ -24,6 +24,7 @@ pub mod plot;
 pub mod sdp;
 
 use crate::fmu::ImportError;
+use crate::output::{self, OutputFile};
 use crate::plot::PlotError;
 use crate::ssp;
 use fmi_export::{Model, Timing, Variant};
@@ -69,8 +70,6 @@ pub struct Options {
 /// Why the stability command could not give its verdicts.
 #[derive(Debug)]
 pub enum StabilityError {
-    /// The system holding the generator could not be read.
-    System(ssp::SspError),
     /// One of the system's FMUs could not be opened.
     Import(ImportError),
     /// The system has no single generator component to take the design from.
@@ -102,7 +101,6 @@ pub enum StabilityError {
 impl fmt::Display for StabilityError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            StabilityError::System(e) => write!(f, "{e}"),
             StabilityError::Import(e) => write!(f, "{e}"),
             StabilityError::Generator { system, problem } => {
                 write!(f, "{}: {problem}", system.display())
@@ -157,10 +155,9 @@ pub struct GeneratorSetup {
 /// and the timing of the loop from the variants of the generator and the
 /// compensator: no FMU's code is loaded.
 pub fn generator_setup(
-    system: &Path,
+    system: &ssp::System,
     generator: Option<&str>,
 ) -> Result<GeneratorSetup, StabilityError> {
-    let system = ssp::load(system).map_err(StabilityError::System)?;
     let no_generator = |problem: String| StabilityError::Generator {
         system: system.source.clone(),
         problem,
@@ -369,7 +366,9 @@ fn fixed_delays(
     }
     if let Some(path) = &options.plot {
         let title = "Largest closed-loop pole modulus, eq. (29) (red: modulus 1)";
-        plot::heat_map(path, forward, backward, &points, title)?;
+        let mut png = OutputFile::create(path).map_err(|e| write_error(path, e.problem))?;
+        plot::heat_map(&mut png, forward, backward, &points, title)?;
+        png.commit().map_err(|e| write_error(path, e.problem))?;
         let _ = writeln!(text, "wrote {}", path.display());
     }
     if let Some(path) = &options.polys {
@@ -481,7 +480,7 @@ fn write_csv(path: &Path, points: &[GridPoint]) -> Result<(), StabilityError> {
             p.stable()
         );
     }
-    std::fs::write(path, csv).map_err(|e| write_error(path, e))
+    output::write_file(path, csv.as_bytes()).map_err(|e| write_error(path, e.problem))
 }
 
 /// The polynomials of the grid, labelled with the networks' delays.
@@ -512,7 +511,7 @@ fn write_polynomials(
             }
         }
     }
-    std::fs::write(path, bytes).map_err(|e| write_error(path, e))
+    output::write_file(path, &bytes).map_err(|e| write_error(path, e.problem))
 }
 
 /// Why an SDP was not attempted: its KKT system would exceed [`SDP_LIMIT`].

@@ -2,10 +2,10 @@
 //! (the paper's Fig. 5), with the unit contour drawn where the grid crosses
 //! modulus 1.
 
-use crate::plot::PlotError;
+use crate::output::OutputFile;
+use crate::plot::{PlotError, write_png};
 use fmu_npc::stability::GridPoint;
 use plotters::prelude::*;
-use std::path::Path;
 
 /// A perceptually ordered colour ramp (dark blue, teal, yellow) at t in [0, 1].
 fn ramp(t: f64) -> RGBColor {
@@ -62,12 +62,14 @@ fn unit_contour(
 /// Writes the heat map of `points` (a full `forward x backward` grid, as
 /// [`fmu_npc::stability::fixed_delay_grid`] returns it) to a PNG file.
 pub fn heat_map(
-    path: &Path,
+    out: &mut OutputFile,
     forward: &[usize],
     backward: &[usize],
     points: &[GridPoint],
     title: &str,
 ) -> Result<(), PlotError> {
+    let path = out.path().to_path_buf();
+    let path = path.as_path();
     let fail = |e: &dyn std::fmt::Display| PlotError::at(path, e);
     let value = |i: usize, j: usize| points[i * backward.len() + j].max_modulus;
     let lo = points
@@ -79,109 +81,109 @@ pub fn heat_map(
         .map(|p| p.max_modulus)
         .fold(f64::NEG_INFINITY, f64::max);
     let span = (hi - lo).max(1e-12);
-    let root = BitMapBackend::new(path, (1000, 760)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| fail(&e))?;
-    let (plot_area, bar_area) = root.split_horizontally(860);
-    let half = |v: &[usize], k: usize| -> (f64, f64) {
-        // Cell k reaches halfway to its neighbours; the end cells as far out.
-        let x = v[k] as f64;
-        let gap = |a: usize, b: usize| (v[b] as f64 - v[a] as f64) * 0.5;
-        let (below, above) = match v.len() {
-            1 => (0.5, 0.5),
-            len => (
-                gap(
-                    k.saturating_sub(1).min(len - 2),
-                    k.saturating_sub(1).min(len - 2) + 1,
+    write_png(out, (1000, 760), |root| {
+        root.fill(&WHITE).map_err(|e| fail(&e))?;
+        let (plot_area, bar_area) = root.split_horizontally(860);
+        let half = |v: &[usize], k: usize| -> (f64, f64) {
+            // Cell k reaches halfway to its neighbours; the end cells as far out.
+            let x = v[k] as f64;
+            let gap = |a: usize, b: usize| (v[b] as f64 - v[a] as f64) * 0.5;
+            let (below, above) = match v.len() {
+                1 => (0.5, 0.5),
+                len => (
+                    gap(
+                        k.saturating_sub(1).min(len - 2),
+                        k.saturating_sub(1).min(len - 2) + 1,
+                    ),
+                    gap(k.min(len - 2), k.min(len - 2) + 1),
                 ),
-                gap(k.min(len - 2), k.min(len - 2) + 1),
-            ),
+            };
+            (x - below, x + above)
         };
-        (x - below, x + above)
-    };
-    let x_range = half(forward, 0).0..half(forward, forward.len() - 1).1;
-    let y_range = half(backward, 0).0..half(backward, backward.len() - 1).1;
-    let mut chart = ChartBuilder::on(&plot_area)
-        .caption(title, ("sans-serif", 22))
-        .margin(12)
-        .x_label_area_size(48)
-        .y_label_area_size(60)
-        .build_cartesian_2d(x_range, y_range)
-        .map_err(|e| fail(&e))?;
-    chart
-        .configure_mesh()
-        .disable_mesh()
-        .x_label_formatter(&|v| format!("{v:.0}"))
-        .y_label_formatter(&|v| format!("{v:.0}"))
-        .x_desc("forward delay k (samples)")
-        .y_desc("backward delay f (samples)")
-        .label_style(("sans-serif", 16))
-        .draw()
-        .map_err(|e| fail(&e))?;
-    let cells = (0..forward.len()).flat_map(|i| (0..backward.len()).map(move |j| (i, j)));
-    chart
-        .draw_series(cells.map(|(i, j)| {
-            let (x0, x1) = half(forward, i);
-            let (y0, y1) = half(backward, j);
-            let colour = ramp((value(i, j) - lo) / span);
-            Rectangle::new([(x0, y0), (x1, y1)], colour.filled())
+        let x_range = half(forward, 0).0..half(forward, forward.len() - 1).1;
+        let y_range = half(backward, 0).0..half(backward, backward.len() - 1).1;
+        let mut chart = ChartBuilder::on(&plot_area)
+            .caption(title, ("sans-serif", 22))
+            .margin(12)
+            .x_label_area_size(48)
+            .y_label_area_size(60)
+            .build_cartesian_2d(x_range, y_range)
+            .map_err(|e| fail(&e))?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_label_formatter(&|v| format!("{v:.0}"))
+            .y_label_formatter(&|v| format!("{v:.0}"))
+            .x_desc("forward delay k (samples)")
+            .y_desc("backward delay f (samples)")
+            .label_style(("sans-serif", 16))
+            .draw()
+            .map_err(|e| fail(&e))?;
+        let cells = (0..forward.len()).flat_map(|i| (0..backward.len()).map(move |j| (i, j)));
+        chart
+            .draw_series(cells.map(|(i, j)| {
+                let (x0, x1) = half(forward, i);
+                let (y0, y1) = half(backward, j);
+                let colour = ramp((value(i, j) - lo) / span);
+                Rectangle::new([(x0, y0), (x1, y1)], colour.filled())
+            }))
+            .map_err(|e| fail(&e))?;
+        let contour = unit_contour(forward, backward, &value);
+        chart
+            .draw_series(
+                contour
+                    .iter()
+                    .map(|s| PathElement::new(s.to_vec(), ShapeStyle::from(&RED).stroke_width(3))),
+            )
+            .map_err(|e| fail(&e))?;
+        // Cells at or above modulus 1 are outlined, so that the unstable region
+        // shows even where the contour has no interior crossing.
+        chart
+            .draw_series(
+                (0..forward.len())
+                    .flat_map(|i| (0..backward.len()).map(move |j| (i, j)))
+                    .filter(|&(i, j)| value(i, j) >= 1.0)
+                    .map(|(i, j)| {
+                        let (x0, x1) = half(forward, i);
+                        let (y0, y1) = half(backward, j);
+                        Rectangle::new([(x0, y0), (x1, y1)], ShapeStyle::from(&RED).stroke_width(1))
+                    }),
+            )
+            .map_err(|e| fail(&e))?;
+        // Colour bar with the unit level marked.
+        let mut bar = ChartBuilder::on(&bar_area)
+            .margin_top(50)
+            .margin_bottom(60)
+            .margin_right(10)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0.0..1.0, lo..lo + span)
+            .map_err(|e| fail(&e))?;
+        bar.configure_mesh()
+            .disable_mesh()
+            .disable_x_axis()
+            .y_desc("max |pole|")
+            .label_style(("sans-serif", 14))
+            .draw()
+            .map_err(|e| fail(&e))?;
+        let steps = 200;
+        bar.draw_series((0..steps).map(|s| {
+            let v0 = lo + span * s as f64 / steps as f64;
+            let v1 = lo + span * (s + 1) as f64 / steps as f64;
+            Rectangle::new(
+                [(0.0, v0), (1.0, v1)],
+                ramp(s as f64 / steps as f64).filled(),
+            )
         }))
         .map_err(|e| fail(&e))?;
-    let contour = unit_contour(forward, backward, &value);
-    chart
-        .draw_series(
-            contour
-                .iter()
-                .map(|s| PathElement::new(s.to_vec(), ShapeStyle::from(&RED).stroke_width(3))),
-        )
-        .map_err(|e| fail(&e))?;
-    // Cells at or above modulus 1 are outlined, so that the unstable region
-    // shows even where the contour has no interior crossing.
-    chart
-        .draw_series(
-            (0..forward.len())
-                .flat_map(|i| (0..backward.len()).map(move |j| (i, j)))
-                .filter(|&(i, j)| value(i, j) >= 1.0)
-                .map(|(i, j)| {
-                    let (x0, x1) = half(forward, i);
-                    let (y0, y1) = half(backward, j);
-                    Rectangle::new([(x0, y0), (x1, y1)], ShapeStyle::from(&RED).stroke_width(1))
-                }),
-        )
-        .map_err(|e| fail(&e))?;
-    // Colour bar with the unit level marked.
-    let mut bar = ChartBuilder::on(&bar_area)
-        .margin_top(50)
-        .margin_bottom(60)
-        .margin_right(10)
-        .y_label_area_size(60)
-        .build_cartesian_2d(0.0..1.0, lo..lo + span)
-        .map_err(|e| fail(&e))?;
-    bar.configure_mesh()
-        .disable_mesh()
-        .disable_x_axis()
-        .y_desc("max |pole|")
-        .label_style(("sans-serif", 14))
-        .draw()
-        .map_err(|e| fail(&e))?;
-    let steps = 200;
-    bar.draw_series((0..steps).map(|s| {
-        let v0 = lo + span * s as f64 / steps as f64;
-        let v1 = lo + span * (s + 1) as f64 / steps as f64;
-        Rectangle::new(
-            [(0.0, v0), (1.0, v1)],
-            ramp(s as f64 / steps as f64).filled(),
-        )
-    }))
-    .map_err(|e| fail(&e))?;
-    if (lo..=lo + span).contains(&1.0) {
-        bar.draw_series(std::iter::once(PathElement::new(
-            vec![(0.0, 1.0), (1.0, 1.0)],
-            ShapeStyle::from(&RED).stroke_width(3),
-        )))
-        .map_err(|e| fail(&e))?;
-    }
-    root.present().map_err(|e| fail(&e))?;
-    Ok(())
+        if (lo..=lo + span).contains(&1.0) {
+            bar.draw_series(std::iter::once(PathElement::new(
+                vec![(0.0, 1.0), (1.0, 1.0)],
+                ShapeStyle::from(&RED).stroke_width(3),
+            )))
+            .map_err(|e| fail(&e))?;
+        }
+        Ok(())
+    })
 }
 
 #[cfg(test)]

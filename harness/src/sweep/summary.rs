@@ -6,8 +6,8 @@
 //! population's (divided by n).
 
 use super::{Sweep, TrialResult};
+use crate::output::OutputFile;
 use crate::plot::{Band, BandPanel, PlotError, plot_bands};
-use std::path::Path;
 
 /// The statistics of `sse` over the trials of one cell that ran to the end.
 #[derive(Clone, Debug, PartialEq)]
@@ -141,7 +141,7 @@ pub fn table(sweep: &Sweep, statistics: &[CellStatistics]) -> String {
 /// combination of the other axes' values (the 5-95 % quantiles around the
 /// median); without axes, one panel of the seeds' quantiles.
 pub fn plot(
-    path: &Path,
+    out: &mut OutputFile,
     title: &str,
     sweep: &Sweep,
     statistics: &[CellStatistics],
@@ -194,7 +194,7 @@ pub fn plot(
             bands: vec![band],
         });
     }
-    plot_bands(path, title, "sse (median, 5-95 %)", &panels)
+    plot_bands(out, title, "sse (median, 5-95 %)", &panels)
 }
 
 #[cfg(test)]

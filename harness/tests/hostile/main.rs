@@ -17,6 +17,7 @@ mod common;
 
 mod archives;
 mod files;
+mod outputs;
 mod work;
 
 use std::fs;
