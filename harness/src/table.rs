@@ -269,6 +269,68 @@ fn write_error(path: &Path, e: &std::io::Error) -> TableError {
     }
 }
 
+/// Appends `text` as one CSV field (RFC 4180): quoted, its quotes doubled,
+/// when it holds a comma, a quote or a line break.
+pub fn push_field(out: &mut Vec<u8>, text: &str) {
+    if text.contains([',', '"', '\n', '\r']) {
+        out.push(b'"');
+        out.extend_from_slice(text.replace('"', "\"\"").as_bytes());
+        out.push(b'"');
+    } else {
+        out.extend_from_slice(text.as_bytes());
+    }
+}
+
+/// The fields of a CSV header line (RFC 4180: a field in quotes may hold
+/// commas, doubled quotes and line breaks), each trimmed of the blanks
+/// around it; `None` when a quoted field is still open at the end of `text`
+/// (it goes on on the next line).
+fn header_fields(text: &str) -> Result<Option<Vec<String>>, String> {
+    let mut fields = Vec::new();
+    let mut chars = text.chars().peekable();
+    loop {
+        while chars.next_if(|c| *c == ' ' || *c == '\t').is_some() {}
+        let mut field = String::new();
+        if chars.next_if_eq(&'"').is_some() {
+            loop {
+                match chars.next() {
+                    None => return Ok(None),
+                    Some('"') if chars.next_if_eq(&'"').is_some() => field.push('"'),
+                    Some('"') => break,
+                    Some(c) => field.push(c),
+                }
+            }
+            while chars.next_if(|c| *c == ' ' || *c == '\t').is_some() {}
+            match chars.next() {
+                None => {
+                    fields.push(field);
+                    return Ok(Some(fields));
+                }
+                Some(',') => fields.push(field),
+                Some(c) => {
+                    return Err(format!(
+                        "'{c}' after the quoted name \"{}\": a quoted field ends at a comma",
+                        excerpt(&field)
+                    ));
+                }
+            }
+        } else {
+            let mut last = true;
+            for c in chars.by_ref() {
+                if c == ',' {
+                    last = false;
+                    break;
+                }
+                field.push(c);
+            }
+            fields.push(field.trim_end().to_string());
+            if last {
+                return Ok(Some(fields));
+            }
+        }
+    }
+}
+
 /// Writes a table row by row as it is produced: the header `time,<column>,...`,
 /// then one line per row, each number spelled exactly as Rust's `{}`
 /// formatting spells it (shortest round-trip digits, never an exponent).
@@ -282,12 +344,13 @@ impl<W: Write> CsvWriter<W> {
     /// Writes the header of `columns` to `out`.
     pub fn new(out: W, columns: &[String]) -> std::io::Result<Self> {
         let mut out = std::io::BufWriter::with_capacity(1 << 16, out);
-        out.write_all(b"time")?;
+        let mut header = b"time".to_vec();
         for c in columns {
-            out.write_all(b",")?;
-            out.write_all(c.as_bytes())?;
+            header.push(b',');
+            push_field(&mut header, c);
         }
-        out.write_all(b"\n")?;
+        header.push(b'\n');
+        out.write_all(&header)?;
         Ok(CsvWriter {
             out,
             line: Vec::with_capacity(64 * (columns.len() + 1)),
@@ -528,17 +591,30 @@ impl CsvRows {
         if !rows.advance()? {
             return Err(rows.error(None, "is empty: a header `time,...` is expected".into()));
         }
-        let header = rows.text();
-        let header = header.strip_prefix('\u{feff}').unwrap_or(header);
-        let mut names = header
-            .split(',')
-            .map(|s| s.trim().trim_matches('"').to_string());
+        let first_line = rows.line;
+        // The lines as read, line breaks and all: a quoted name may hold them.
+        let mut header = rows.raw_text().to_string();
+        let fields = loop {
+            let text = header.trim_end_matches(['\n', '\r']);
+            match header_fields(text.strip_prefix('\u{feff}').unwrap_or(text)) {
+                Ok(Some(fields)) => break fields,
+                Ok(None) if header.len() <= MAX_LINE_BYTES && rows.advance_raw()? => {
+                    header.push_str(rows.raw_text());
+                }
+                Ok(None) => {
+                    let message = "a quoted column name is not closed".to_string();
+                    return Err(rows.error(Some(first_line), message));
+                }
+                Err(problem) => return Err(rows.error(Some(rows.line), problem)),
+            }
+        };
+        let mut names = fields.into_iter();
         if names.next().as_deref() != Some("time") {
             let message = format!(
                 "the first column must be `time`, the header is `{}`",
-                excerpt(header)
+                excerpt(&header)
             );
-            return Err(rows.error(Some(rows.line), message));
+            return Err(rows.error(Some(first_line), message));
         }
         let columns: Vec<String> = names.collect();
         let mut first: HashMap<&str, usize> = HashMap::new();
@@ -576,54 +652,63 @@ impl CsvRows {
 
     /// Reads the next line that is not blank; `false` at the end of the file.
     fn advance(&mut self) -> Result<bool, TableError> {
-        loop {
-            self.text.clear();
-            self.line += 1;
-            loop {
-                let available = self.reader.fill_buf().map_err(|e| TableError {
-                    file: self.file.clone(),
-                    line: Some(self.line),
-                    message: format!("cannot be read: {e}"),
-                })?;
-                if available.is_empty() {
-                    if self.text.is_empty() {
-                        return Ok(false);
-                    }
-                    break;
-                }
-                let (take, complete) = match available.iter().position(|&b| b == b'\n') {
-                    Some(i) => (i + 1, true),
-                    None => (available.len(), false),
-                };
-                if self.text.len() + take > MAX_LINE_BYTES + 1 {
-                    return Err(self.error(
-                        Some(self.line),
-                        format!("the line is longer than {MAX_LINE_BYTES} bytes"),
-                    ));
-                }
-                self.text.extend_from_slice(&available[..take]);
-                self.reader.consume(take);
-                if complete {
-                    break;
-                }
+        while self.advance_raw()? {
+            if !self.text().trim().is_empty() {
+                return Ok(true);
             }
-            match std::str::from_utf8(&self.text) {
-                Ok(text) if text.trim().is_empty() => continue,
-                Ok(_) => return Ok(true),
-                Err(e) => {
-                    let message =
-                        format!("not UTF-8 text (byte {} of the line)", e.valid_up_to() + 1);
-                    return Err(self.error(Some(self.line), message));
+        }
+        Ok(false)
+    }
+
+    /// Reads the next line, blank or not; `false` at the end of the file.
+    fn advance_raw(&mut self) -> Result<bool, TableError> {
+        self.text.clear();
+        self.line += 1;
+        loop {
+            let available = self.reader.fill_buf().map_err(|e| TableError {
+                file: self.file.clone(),
+                line: Some(self.line),
+                message: format!("cannot be read: {e}"),
+            })?;
+            if available.is_empty() {
+                if self.text.is_empty() {
+                    return Ok(false);
                 }
+                break;
+            }
+            let (take, complete) = match available.iter().position(|&b| b == b'\n') {
+                Some(i) => (i + 1, true),
+                None => (available.len(), false),
+            };
+            if self.text.len() + take > MAX_LINE_BYTES + 1 {
+                return Err(self.error(
+                    Some(self.line),
+                    format!("the line is longer than {MAX_LINE_BYTES} bytes"),
+                ));
+            }
+            self.text.extend_from_slice(&available[..take]);
+            self.reader.consume(take);
+            if complete {
+                break;
+            }
+        }
+        match std::str::from_utf8(&self.text) {
+            Ok(_) => Ok(true),
+            Err(e) => {
+                let message = format!("not UTF-8 text (byte {} of the line)", e.valid_up_to() + 1);
+                Err(self.error(Some(self.line), message))
             }
         }
     }
 
-    /// The line [`advance`](Self::advance) read, without its line break.
+    /// The line [`advance_raw`](Self::advance_raw) read, without its line break.
     fn text(&self) -> &str {
-        std::str::from_utf8(&self.text)
-            .expect("advance checks that the line is UTF-8")
-            .trim_end_matches(['\n', '\r'])
+        self.raw_text().trim_end_matches(['\n', '\r'])
+    }
+
+    /// The line [`advance_raw`](Self::advance_raw) read, with its line break.
+    fn raw_text(&self) -> &str {
+        std::str::from_utf8(&self.text).expect("advance_raw checks that the line is UTF-8")
     }
 
     /// Reads the next row into `values` (one per column) and returns its
@@ -744,6 +829,51 @@ mod tests {
         let path = dir.join(name);
         fs::write(&path, text).unwrap();
         path
+    }
+
+    #[test]
+    fn header_fields_follow_rfc_4180() {
+        let fields = |text: &str| header_fields(text).unwrap();
+        let names = |list: &[&str]| Some(list.iter().map(|s| s.to_string()).collect::<Vec<_>>());
+        assert_eq!(fields("time, a.y ,b"), names(&["time", "a.y", "b"]));
+        assert_eq!(
+            fields(r#"time,"y[1,2]","say ""hi""",c"#),
+            names(&["time", "y[1,2]", r#"say "hi""#, "c"])
+        );
+        assert_eq!(fields(r#"time, "q" ,"#), names(&["time", "q", ""]));
+        assert_eq!(fields("time,\"open"), None, "goes on on the next line");
+        assert!(
+            header_fields(r#"time,"a"b"#)
+                .unwrap_err()
+                .contains("ends at a comma")
+        );
+    }
+
+    #[test]
+    fn the_writer_s_header_reads_back_whatever_the_names() {
+        let names: Vec<String> = ["y[1,2]", "a\"b", "line\nfeed", "cr\r\nlf", " plain"]
+            .map(String::from)
+            .to_vec();
+        let mut bytes = Vec::new();
+        let mut writer = CsvWriter::new(&mut bytes, &names).unwrap();
+        writer.row(0.0, &[1.0, 2.0, 3.0, 4.0, 5.0]).unwrap();
+        writer.finish().unwrap();
+        let path = write_temp("quoted.csv", std::str::from_utf8(&bytes).unwrap());
+        let mut rows = CsvRows::open(&path).unwrap();
+        // A name with blanks around it is read trimmed, as it always was.
+        let mut expected = names.clone();
+        expected[4] = "plain".into();
+        assert_eq!(rows.columns(), expected);
+        let mut values = Vec::new();
+        assert_eq!(rows.next_row(&mut values).unwrap(), Some(0.0));
+        assert_eq!(values, [1.0, 2.0, 3.0, 4.0, 5.0]);
+        let open = write_temp("open.csv", "time,\"never closed\n0,1\n");
+        let e = CsvRows::open(&open).err().unwrap();
+        assert_eq!(e.line, Some(1));
+        assert!(
+            e.message.contains("a quoted column name is not closed"),
+            "{e}"
+        );
     }
 
     #[test]

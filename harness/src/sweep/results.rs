@@ -11,7 +11,7 @@
 use super::{Sweep, TrialResult, value_text};
 use crate::output::OutputFile;
 use crate::ssp::Value;
-use crate::table::push_number;
+use crate::table::{push_field, push_number};
 use std::io::Write;
 use std::path::Path;
 
@@ -108,17 +108,6 @@ pub fn check_results_path(path: &Path) -> Result<(), String> {
     }
 }
 
-/// `text` as one CSV field: quoted when it holds a comma, a quote or a line break.
-fn csv_field(out: &mut Vec<u8>, text: &str) {
-    if text.contains([',', '"', '\n', '\r']) {
-        out.push(b'"');
-        out.extend_from_slice(text.replace('"', "\"\"").as_bytes());
-        out.push(b'"');
-    } else {
-        out.extend_from_slice(text.as_bytes());
-    }
-}
-
 struct CsvResults {
     out: std::io::BufWriter<OutputFile>,
     line: Vec<u8>,
@@ -134,7 +123,7 @@ impl CsvResults {
             if k > 0 {
                 line.push(b',');
             }
-            csv_field(&mut line, &c.name);
+            push_field(&mut line, &c.name);
         }
         line.push(b'\n');
         out.write_all(&line).map_err(|e| e.to_string())?;
@@ -160,7 +149,7 @@ impl ResultsWriter for CsvResults {
         for v in &r.parameters {
             match v {
                 Value::Real(x) => push_number(line, *x),
-                _ => csv_field(line, &value_text(v)),
+                _ => push_field(line, &value_text(v)),
             }
             line.push(b',');
         }
@@ -177,7 +166,7 @@ impl ResultsWriter for CsvResults {
         }
         match &r.status {
             Ok(()) => line.extend_from_slice(OK.as_bytes()),
-            Err(message) => csv_field(line, message),
+            Err(message) => push_field(line, message),
         }
         line.push(b'\n');
         self.out.write_all(line).map_err(|e| e.to_string())

@@ -220,3 +220,33 @@ fn no_result_may_name_a_file_the_command_reads() {
         );
     assert_eq!(fs::read_to_string(&trace).unwrap(), "1\n2\n");
 }
+
+#[test]
+fn names_with_commas_quotes_and_line_feeds_survive_the_csv_header() {
+    let dir = Scratch::new();
+    // A component name as FMI and SSP allow it; XML carries the line feed
+    // as a character reference.
+    let plant = fmu("ArxPlant");
+    let name_in_xml = "plant &quot;1&quot;,&#10;a";
+    let ssd = system(
+        &dir,
+        "odd.ssd",
+        &[(name_in_xml, &plant, "")],
+        "",
+        "stopTime=\"3\"",
+    );
+    let ssd_arg = ssd.to_str().unwrap();
+    let out = dir.path("r.csv");
+    let out_arg = out.to_str().unwrap();
+    dir.harness(&["run", ssd_arg, "--out", out_arg])
+        .ran(60.0, 300.0);
+    let text = fs::read_to_string(&out).unwrap();
+    assert!(
+        text.starts_with("time,\"plant \"\"1\"\",\na.y\"\n"),
+        "RFC 4180 quoting: {text:?}"
+    );
+    // The harness reads its own output back.
+    let o = dir.harness(&["run", ssd_arg, "--expect", out_arg]);
+    o.ran(60.0, 300.0);
+    assert!(o.stdout.contains("matches"), "{}", o.stdout);
+}
