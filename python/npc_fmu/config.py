@@ -210,6 +210,23 @@ def step_reference(at: int, value: float = 1.0) -> StepReference:
     return StepReference(int(at), float(value))
 
 
+MAX_SAMPLES = 10_000_000
+"""The most samples (times communication steps per sample) a run takes, as the
+harness's --max-samples: a run's result is built in memory, 100 bytes a sample."""
+
+
+def sample_count(function: str, name: str, value: object, per_sample: int = 1) -> int:
+    """`value` as a number of samples for `function`'s argument `name`: an
+    integer (not a bool) in 1..MAX_SAMPLES, times `per_sample` steps each;
+    TypeError or ValueError naming the argument and the rule otherwise."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise TypeError(f"{function}: {name} is a number of samples, an integer, not {value!r}")
+    if not 1 <= value * per_sample <= MAX_SAMPLES:
+        steps = f" times {per_sample} steps per sample" if per_sample > 1 else ""
+        raise ValueError(f"{function}: {name} = {value!r}{steps} is outside 1..{MAX_SAMPLES}")
+    return int(value)
+
+
 def constant_reference_warning(config: LoopConfig, steps: int, reference: Reference) -> str | None:
     """Why the run would show little, or None: the reference is the same at every
     sample 0..steps-1 and nothing else moves the loop (the plant starts at rest,

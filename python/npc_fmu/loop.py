@@ -17,7 +17,7 @@ plant). The rows are the sample points.
 from __future__ import annotations
 
 import os
-import shutil
+import tempfile
 import warnings
 from collections.abc import Iterator, Sequence
 from contextlib import ExitStack, contextmanager
@@ -33,6 +33,7 @@ from .config import (
     Reference,
     constant_reference_warning,
     reference_function,
+    sample_count,
 )
 from .descriptions import REPO, PacketWidths, array_length
 from .reference import RESULT_DTYPE, record_channel
@@ -147,6 +148,13 @@ class FmuInstance:
         return values
 
 
+def extracted(stack: ExitStack, path: str | Path) -> str:
+    """The FMU at `path` extracted to a temporary folder that `stack` removes,
+    even when the extraction fails half way."""
+    folder = stack.enter_context(tempfile.TemporaryDirectory(prefix="npc_fmu-"))
+    return str(extract(str(path), unzipdir=folder))
+
+
 @contextmanager
 def open_fmu(
     path: str | Path,
@@ -167,8 +175,7 @@ def open_fmu(
     interpreter of this process. (So do not swallow a fatal error inside the block.)"""
     with ExitStack() as stack:
         if unzipdir is None:
-            unzipdir = extract(str(path))
-            stack.callback(shutil.rmtree, unzipdir, ignore_errors=True)
+            unzipdir = extracted(stack, path)
         instance = FmuInstance(Path(path), unzipdir, name)
         fatal = False
         try:
@@ -270,12 +277,8 @@ def run_loop(
     """
     if not isinstance(config, LoopConfig):
         raise TypeError(f"run_loop: config must be a LoopConfig, not {type(config).__name__}")
-    if not isinstance(steps, int | np.integer) or steps < 1:
-        raise ValueError(f"run_loop: steps is the number of samples, a positive integer, not {steps!r}")
-    if not isinstance(steps_per_sample, int | np.integer) or steps_per_sample < 1:
-        raise ValueError(
-            f"run_loop: steps_per_sample is a positive integer, not {steps_per_sample!r}"
-        )
+    steps_per_sample = sample_count("run_loop", "steps_per_sample", steps_per_sample)
+    steps = sample_count("run_loop", "steps", steps, steps_per_sample)
     paths = find_fmus(fmu_dir)
     if plant_fmu is not None:
         if not Path(plant_fmu).is_file():
@@ -288,10 +291,7 @@ def run_loop(
     Ts = config.Ts
     result = np.zeros(steps, RESULT_DTYPE)
     with ExitStack() as stack:
-        unzipped = {}
-        for name, path in paths.items():
-            unzipped[name] = extract(str(path))
-            stack.callback(shutil.rmtree, unzipped[name], ignore_errors=True)
+        unzipped = {name: extracted(stack, path) for name, path in paths.items()}
 
         def instance(fmu: str, name: str, parameters: dict[str, object]) -> FmuInstance:
             return stack.enter_context(open_fmu(paths[fmu], name, Ts, parameters, unzipped[fmu]))

@@ -25,6 +25,7 @@ from .config import (
     PlantConfig,
     Reference,
     reference_function,
+    sample_count,
 )
 from .descriptions import PacketWidths, committed_packet_widths
 
@@ -484,6 +485,7 @@ def simulate_loop(
     `widths` are the packets' (default: those of the committed model
     descriptions); the measurement packet is padded with zeros to the control
     packet's width, as both channels are the same NetworkDelay."""
+    steps = sample_count("simulate_loop", "steps", steps)
     widths = widths or committed_packet_widths()
     r_of = reference_function(reference)
     plant = Plant(config.plant)
