@@ -183,6 +183,28 @@ def test_bad_arguments_are_refused_before_anything_runs(fmu_dir, small):
     csv.unlink()
 
 
+def test_counts_beyond_their_limits_raise_value_errors_not_panics(small):
+    ssp, csv = small.bundle.write(Path(os.environ.get("TMPDIR", "/tmp")))
+    common = dict(error="plant.y", input=str(csv))
+    full = f"{-2**63}..{2**63 - 1}"
+    with pytest.raises(ValueError, match="more than 16777216 seeds per cell"):
+        npc_fmu_native.Study(str(ssp), seeds=full, **common)
+    study = npc_fmu_native.Study(str(ssp), seeds=f"0..{2**24 - 1}", vary=["comp.compensate=true,false"],
+                                 **common)
+    assert study.trials == 2**25
+    with pytest.raises(ValueError, match="threads = 1000000: the threads are 1..=256"):
+        study.run(count=1, threads=10**6)
+    with pytest.raises(ValueError, match="a call returns at most 16777216 trials"):
+        study.run(count=2**24 + 1)
+    with pytest.raises(ValueError, match="beyond the study"):
+        study.run(first=2**25, count=1)
+    # The last trial of the full seed range runs: its seed is exact.
+    last = npc_fmu_native.Study(str(ssp), seeds=f"{2**63 - 3}..{2**63 - 1}", **common)
+    assert list(last.run(first=2, count=1)["seed"]) == [2**63 - 1]
+    ssp.unlink()
+    csv.unlink()
+
+
 def test_a_failing_trial_is_reported_with_its_parameters_and_the_fmus_message(small):
     ssp, csv = small.bundle.write(Path(os.environ.get("TMPDIR", "/tmp")))
     study = npc_fmu_native.Study(str(ssp), error="plant.y", seeds="0..1", input=str(csv),

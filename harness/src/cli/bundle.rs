@@ -1,6 +1,6 @@
 //! `harness bundle`: a system as a self-contained SSP 1.0 archive.
 
-use super::{CliError, listed, system_files};
+use super::{CliError, listed, say, system_files};
 use clap::Args;
 use harness::bundle::{self, BundleOptions};
 use harness::{output, ssp};
@@ -61,13 +61,13 @@ pub fn run(args: BundleArgs) -> Result<(), CliError> {
     #[cfg(not(feature = "npc"))]
     let (system, notes): (_, Vec<String>) = (bundle::bundle(&system, &args.out, &options)?, vec![]);
     for note in notes {
-        println!("{note}");
+        say(format_args!("{note}"))?;
     }
-    println!(
+    say(format_args!(
         "wrote {} (system inputs: {}; system outputs: {})",
         args.out.display(),
         listed(&system.inputs),
         listed(&system.outputs)
-    );
+    ))?;
     Ok(())
 }

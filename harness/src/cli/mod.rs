@@ -155,6 +155,8 @@ pub enum CliError {
         path: PathBuf,
         source: std::io::Error,
     },
+    /// The standard output refused a line (a closed pipe: `| head`).
+    Stdout(std::io::Error),
     Bundle(harness::bundle::BundleError),
     #[cfg(feature = "npc")]
     Pack(harness::pack::PackError),
@@ -184,6 +186,7 @@ impl fmt::Display for CliError {
                 expected.display()
             ),
             CliError::Write { path, source } => write!(f, "writing {}: {source}", path.display()),
+            CliError::Stdout(e) => write!(f, "writing the standard output: {e}"),
             CliError::Bundle(e) => write!(f, "{e}"),
             #[cfg(feature = "npc")]
             CliError::Pack(e) => write!(f, "{e}"),
@@ -219,6 +222,26 @@ cli_error_from!(
     Pack(harness::pack::PackError),
     Stability(harness::stability::StabilityError)
 );
+
+/// The threads of `--threads` (default: the available cores), within
+/// 1..=[`harness::sweep::MAX_THREADS`].
+pub fn threads(argument: Option<usize>) -> Result<usize, CliError> {
+    let limit = harness::sweep::MAX_THREADS;
+    match argument {
+        None => Ok(std::thread::available_parallelism().map_or(1, |n| n.get().min(limit))),
+        Some(n) if (1..=limit).contains(&n) => Ok(n),
+        Some(n) => Err(CliError::Usage(format!(
+            "--threads {n}: the threads are 1..={limit}"
+        ))),
+    }
+}
+
+/// Prints `text` and a line feed on the standard output; a closed pipe is
+/// an error, not a panic.
+pub fn say(text: impl fmt::Display) -> Result<(), CliError> {
+    use std::io::Write;
+    writeln!(std::io::stdout().lock(), "{text}").map_err(CliError::Stdout)
+}
 
 /// `a, b` or `none`.
 pub fn listed(names: &[String]) -> String {

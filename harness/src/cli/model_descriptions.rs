@@ -1,7 +1,7 @@
 //! `harness model-descriptions`: the committed model descriptions, from the
 //! variable tables.
 
-use super::CliError;
+use super::{CliError, say};
 use clap::Args;
 use harness::pack;
 use std::path::PathBuf;
@@ -15,7 +15,7 @@ pub struct ModelDescriptionsArgs {
 /// `harness model-descriptions`.
 pub fn run(args: ModelDescriptionsArgs) -> Result<(), CliError> {
     for path in pack::write_model_descriptions(&args.out)? {
-        println!("wrote {}", path.display());
+        say(format_args!("wrote {}", path.display()))?;
     }
     Ok(())
 }

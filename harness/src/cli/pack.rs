@@ -1,6 +1,6 @@
 //! `harness pack`: the .fmu file of every model of this project.
 
-use super::CliError;
+use super::{CliError, say};
 use clap::Args;
 use fmi_export::Timing;
 use harness::pack;
@@ -41,7 +41,7 @@ pub fn parse_timing(text: &str) -> Result<Timing, String> {
 pub fn run(args: PackArgs) -> Result<(), CliError> {
     let binaries = pack_binaries(args.platform, &args.binary)?;
     for path in pack::pack(&args.out, &binaries, args.timing)? {
-        println!("wrote {}", path.display());
+        say(format_args!("wrote {}", path.display()))?;
     }
     Ok(())
 }

@@ -2,7 +2,7 @@
 //! with a golden file.
 
 use super::system::{SystemArgs, run_inputs};
-use super::{CliError, create_output, progress_bar};
+use super::{CliError, create_output, progress_bar, say};
 use clap::Args;
 use harness::master::{Instances, Plan, Recorder, RunOptions, RunReport};
 #[cfg(feature = "npc")]
@@ -287,7 +287,7 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
         .map_err(|e| PlotError::at(png.path(), e.problem))?;
         png.commit()?;
     }
-    println!("{}", summary(&system, &report));
+    say(format_args!("{}", summary(&system, &report)))?;
     if let (Some(expected), Some(expect)) = (&args.expect, recorder.expect) {
         if let Some(mismatch) = expect.finish() {
             return Err(CliError::Mismatch {
@@ -297,12 +297,12 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
                 mismatch,
             });
         }
-        println!(
+        say(format_args!(
             "matches {} (rtol {}, atol {})",
             expected.display(),
             args.rtol,
             args.atol
-        );
+        ))?;
     }
     Ok(())
 }

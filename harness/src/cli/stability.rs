@@ -1,6 +1,6 @@
 //! `harness stability`: the paper's Section 3 criteria on a generator design.
 
-use super::{CliError, create_output, system_files};
+use super::{CliError, create_output, system_files, threads};
 use clap::Args;
 use harness::{ssp, stability};
 use std::path::PathBuf;
@@ -15,10 +15,12 @@ pub struct StabilityArgs {
     /// NpcGenerator parameter, e.g. `--set A[1]=-1.088 --set N=25` (repeatable).
     #[arg(long = "set", value_name = "NAME=VALUE")]
     set: Vec<String>,
-    /// Forward delays k: `a`, `a..b` (inclusive) or `a..b:s` (default: N).
+    /// Forward delays k: `a`, `a..b` (inclusive) or `a..b:s` (default: N);
+    /// at most 2000, and 100,000 grid points with --bwd.
     #[arg(long)]
     fwd: Option<String>,
-    /// Backward delays f, the generator's f with them (default: feedbackDelay).
+    /// Backward delays f, the generator's f with them (default:
+    /// feedbackDelay); at most 2000.
     #[arg(long)]
     bwd: Option<String>,
     /// CSV of the grid: fwd,bwd,max_pole_modulus,stable.
@@ -33,7 +35,7 @@ pub struct StabilityArgs {
     /// Verdicts for forward delays random in 0..=K (constant backward delay feedbackDelay).
     #[arg(long, value_name = "K")]
     random: Option<usize>,
-    /// Threads for the grid (default: the available cores).
+    /// Threads for the grid, 1..=256 (default: the available cores).
     #[arg(long)]
     threads: Option<usize>,
 }
@@ -90,9 +92,7 @@ pub fn run(args: StabilityArgs) -> Result<(), CliError> {
         plot: args.plot,
         polys: args.polys,
         random: args.random,
-        threads: args
-            .threads
-            .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
+        threads: threads(args.threads)?,
     };
     Ok(stability::run(&options, &mut std::io::stdout().lock())?)
 }

@@ -2,7 +2,7 @@
 //! trial, a summary per grid cell.
 
 use super::system::{SystemArgs, run_inputs};
-use super::{CliError, create_output, progress_bar};
+use super::{CliError, create_output, progress_bar, say, threads};
 use clap::Args;
 use harness::master::RunOptions;
 #[cfg(feature = "npc")]
@@ -30,7 +30,7 @@ pub struct SweepArgs {
     /// samples earlier, `COMP.VAR@k`.
     #[arg(long, value_name = "A[:B]")]
     error: String,
-    /// Threads (default: the available cores).
+    /// Threads, 1..=256 (default: the available cores).
     #[arg(long)]
     threads: Option<usize>,
     /// Results, one row per trial: FILE.csv or FILE.parquet, streamed.
@@ -55,11 +55,7 @@ fn sweep_conventions(options: RunOptions) -> (RunOptions, sweep::Conventions) {
 /// `harness sweep`.
 pub fn run(args: SweepArgs) -> Result<(), CliError> {
     let system = args.system.load()?;
-    let threads = match args.threads {
-        Some(0) => return Err(CliError::Usage("--threads 0: at least one thread".into())),
-        Some(n) => n,
-        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
-    };
+    let threads = threads(args.threads)?;
     let mut inputs = run_inputs(&system, args.system.input.as_deref(), None);
     if let Some(out) = &args.out {
         sweep::results::check_results_path(out)
@@ -87,6 +83,7 @@ pub fn run(args: SweepArgs) -> Result<(), CliError> {
     let started = std::time::Instant::now();
     let study = Sweep::new(&system, options, &spec, &conventions)?;
     let trials = study.trials();
+    let threads = study.threads(trials, threads);
     let mut writer = match out {
         Some(file) => Some(sweep::results::writer(file, study.columns()).map_err(CliError::Usage)?),
         None => None,
@@ -137,17 +134,18 @@ pub fn run(args: SweepArgs) -> Result<(), CliError> {
             .map_err(|e| PlotError::at(png.path(), e.problem))?;
         png.commit()?;
     }
-    print!("{}", sweep::summary::table(&study, &statistics));
+    sweep::summary::table(&mut std::io::stdout().lock(), &study, &statistics)
+        .map_err(CliError::Stdout)?;
     let wall = started.elapsed().as_secs_f64();
-    println!(
+    say(format_args!(
         "{}: {trials} trials of {} samples in {wall:.2} s on {threads} thread(s) \
          ({:.0} trials/s); {failures} failed.",
         system.document_name,
         study.plan().samples(),
         trials as f64 / wall.max(1e-9),
-    );
+    ))?;
     if let Some((trial, message)) = first_failure {
-        println!("first failure, trial {trial}: {message}");
+        say(format_args!("first failure, trial {trial}: {message}"))?;
     }
     Ok(())
 }

@@ -105,6 +105,14 @@ pub fn generator_design(value: &dyn Fn(&str) -> Option<String>) -> Result<Design
         .map_err(|e| StabilityError::Design(e.to_string()))
 }
 
+/// The largest delay of a grid, forward or backward: the cost of a point
+/// grows with about the cube of its polynomial's degree (at f = 1000 about
+/// 5 s a point on this project's test machine, at f = 3000 over 4 minutes).
+pub const MAX_GRID_DELAY: usize = 2_000;
+
+/// The most points of a grid: sixteen times the paper's Fig. 5.
+pub const MAX_GRID_POINTS: usize = 100_000;
+
 /// A delay range: `a` (one value), `a..b` (inclusive) or `a..b:s` (step s).
 pub fn parse_range(what: &str, text: &str) -> Result<Vec<usize>, StabilityError> {
     let fail = |rule: &str| StabilityError::Range {
@@ -133,6 +141,11 @@ pub fn parse_range(what: &str, text: &str) -> Result<Vec<usize>, StabilityError>
     };
     if hi < lo {
         return Err(fail("the range a..b needs a <= b"));
+    }
+    if hi > MAX_GRID_DELAY {
+        return Err(fail(&format!(
+            "a delay of the grid is at most {MAX_GRID_DELAY} samples"
+        )));
     }
     Ok((lo..=hi).step_by(step).collect())
 }

@@ -273,12 +273,44 @@ pub fn run(options: &Options, report: &mut dyn Write) -> Result<(), StabilityErr
             .backward
             .clone()
             .unwrap_or(vec![design.feedback_delay().saturating_sub(added_backward)]);
+        check_grid(&forward, &backward)?;
         let text = fixed_delays(options, &forward, &backward)?;
         report.write_all(text.as_bytes()).map_err(write_fail)?;
     }
     if let Some(k) = options.random {
         let text = random_delays(design, k, options.added)?;
         report.write_all(text.as_bytes()).map_err(write_fail)?;
+    }
+    Ok(())
+}
+
+/// A grid within [`design::MAX_GRID_DELAY`] and [`design::MAX_GRID_POINTS`].
+fn check_grid(forward: &[usize], backward: &[usize]) -> Result<(), StabilityError> {
+    let too_long = |argument: &str, delays: &[usize]| {
+        let longest = delays.iter().copied().max().unwrap_or(0);
+        (longest > design::MAX_GRID_DELAY).then(|| StabilityError::Range {
+            argument: argument.to_string(),
+            text: longest.to_string(),
+            rule: format!(
+                "a delay of the grid is at most {} samples (without {argument}, the grid \
+                 takes the design's)",
+                design::MAX_GRID_DELAY
+            ),
+        })
+    };
+    if let Some(e) = too_long("--fwd", forward).or_else(|| too_long("--bwd", backward)) {
+        return Err(e);
+    }
+    let points = forward.len() * backward.len();
+    if points > design::MAX_GRID_POINTS {
+        return Err(StabilityError::Range {
+            argument: "--fwd/--bwd".into(),
+            text: format!("{} x {}", forward.len(), backward.len()),
+            rule: format!(
+                "{points} grid points are more than {}",
+                design::MAX_GRID_POINTS
+            ),
+        });
     }
     Ok(())
 }
@@ -483,7 +515,9 @@ fn write_csv(path: &Path, points: &[GridPoint]) -> Result<(), StabilityError> {
     output::write_file(path, csv.as_bytes()).map_err(|e| write_error(path, e.problem))
 }
 
-/// The polynomials of the grid, labelled with the networks' delays.
+/// The polynomials of the grid, labelled with the networks' delays,
+/// streamed to `path` in CSV order: each point's polynomial is built on its
+/// own, so that the memory is one point's whatever the grid.
 fn write_polynomials(
     path: &Path,
     design: &Design,
@@ -491,27 +525,32 @@ fn write_polynomials(
     backward: &[usize],
     (added_forward, added_backward): (usize, usize),
 ) -> Result<(), StabilityError> {
-    let max_forward = forward.iter().copied().max().unwrap_or(0) + added_forward;
-    let rows: Vec<DelayPolynomials> = backward
-        .iter()
-        .map(|&f| {
-            DelayPolynomials::new(&design.with_feedback_delay(f + added_backward), max_forward)
-        })
-        .collect();
-    let mut bytes = b"NPCPOLY1".to_vec();
-    bytes.extend((forward.len() as u64 * backward.len() as u64).to_le_bytes());
+    let fail = |e: &dyn fmt::Display| write_error(path, e);
+    let mut file = OutputFile::create(path).map_err(|e| fail(&e.problem))?;
+    let mut out = std::io::BufWriter::new(&mut file);
+    let mut put = |value: [u8; 8]| out.write_all(&value).map_err(|e| fail(&e));
+    for byte in [
+        *b"NPCPOLY1",
+        (forward.len() as u64 * backward.len() as u64).to_le_bytes(),
+    ] {
+        put(byte)?;
+    }
     for &k in forward {
-        for (polys, &f) in rows.iter().zip(backward) {
-            let p = polys.fixed(k + added_forward);
+        for &f in backward {
+            let age = k + added_forward;
+            let polys = DelayPolynomials::new(&design.with_feedback_delay(f + added_backward), age);
+            let p = polys.fixed(age);
             for v in [k as u64, f as u64, p.coeffs().len() as u64] {
-                bytes.extend(v.to_le_bytes());
+                put(v.to_le_bytes())?;
             }
             for c in p.coeffs() {
-                bytes.extend(c.to_le_bytes());
+                put(c.to_le_bytes())?;
             }
         }
     }
-    output::write_file(path, &bytes).map_err(|e| write_error(path, e.problem))
+    out.flush().map_err(|e| fail(&e))?;
+    drop(out);
+    file.commit().map_err(|e| fail(&e.problem))
 }
 
 /// Why an SDP was not attempted: its KKT system would exceed [`SDP_LIMIT`].

@@ -3,7 +3,9 @@
 //! Each thread keeps its own instances from trial to trial and takes the
 //! next trial number from a shared counter; a thread does not run ahead of
 //! the oldest unfinished trial by more than [`WINDOW`] trials, so the
-//! results waiting to be handed on in order stay bounded.
+//! results waiting to be handed on in order stay bounded. Threads the
+//! system cannot start leave their trials to the others; if none starts,
+//! the trials run on the calling thread.
 
 use super::{Sweep, TrialResult};
 use crate::master::Instances;
@@ -29,10 +31,11 @@ pub(super) fn run<E>(
     let advanced = Condvar::new();
     let (send, receive) = mpsc::sync_channel::<TrialResult>(window as usize);
     std::thread::scope(|scope| {
+        let mut started = 0;
         for _ in 0..threads {
             let send = send.clone();
             let (next, stop, emitted, advanced) = (&next, &stop, &emitted, &advanced);
-            scope.spawn(move || {
+            let worker = std::thread::Builder::new().spawn_scoped(scope, move || {
                 let mut instances = Instances::new();
                 loop {
                     let trial = next.fetch_add(1, Ordering::Relaxed);
@@ -55,8 +58,20 @@ pub(super) fn run<E>(
                     }
                 }
             });
+            match worker {
+                Ok(_) => started += 1,
+                Err(_) => break,
+            }
         }
         drop(send);
+        if started == 0 {
+            let mut instances = Instances::new();
+            for trial in range {
+                emit(sweep.run_trial(trial, &mut instances))?;
+                progress(1);
+            }
+            return Ok(());
+        }
         let mut waiting: BTreeMap<u64, TrialResult> = BTreeMap::new();
         let mut first = range.start;
         let mut outcome = Ok(());

@@ -212,6 +212,18 @@ fn parse_range(argument: &str, text: &str) -> Result<(i64, i64), SweepError> {
 /// The most trials a sweep takes: the trial numbers stay exact in a float.
 pub const MAX_TRIALS: u64 = 1 << 40;
 
+/// The most grid cells (`--vary` values multiplied): the summary keeps
+/// seven numbers per cell and prints a row of each.
+pub const MAX_CELLS: u64 = 1 << 20;
+
+/// The most seeds per cell: the summary keeps the cost of each trial of the
+/// cell being gathered (8 bytes each, 128 MiB at most) for its quantiles.
+pub const MAX_SEEDS_PER_CELL: u64 = 1 << 24;
+
+/// The most threads a sweep runs on: each holds its own instances of every
+/// FMU, and 64 results per thread may wait to be handed on in order.
+pub const MAX_THREADS: usize = 256;
+
 impl Sweep {
     /// Opens `system` with `options` and checks `args` against it.
     pub fn new(
@@ -385,13 +397,24 @@ impl Sweep {
         };
         let cells = axes
             .iter()
-            .try_fold(1u64, |n, a| n.checked_mul(a.len() as u64));
-        let seeds = (last_seed - first_seed) as u64 + 1;
-        let trials = cells.and_then(|c| c.checked_mul(seeds));
-        if trials.is_none_or(|t| t > MAX_TRIALS) {
+            .try_fold(1u64, |n, a| n.checked_mul(a.len() as u64))
+            .filter(|&c| c <= MAX_CELLS)
+            .ok_or_else(|| SweepError::Argument {
+                argument: "--vary".into(),
+                problem: format!("the grid has more than {MAX_CELLS} cells"),
+            })?;
+        let seeds = last_seed
+            .abs_diff(first_seed)
+            .checked_add(1)
+            .filter(|&n| n <= MAX_SEEDS_PER_CELL)
+            .ok_or_else(|| SweepError::Argument {
+                argument: format!("--seeds {}", args.seeds),
+                problem: format!("more than {MAX_SEEDS_PER_CELL} seeds per cell"),
+            })?;
+        if cells * seeds > MAX_TRIALS {
             return refuse(
                 "--vary/--seeds",
-                format!("the grid times the seeds exceeds {MAX_TRIALS} trials"),
+                format!("{cells} cells of {seeds} seeds are more than {MAX_TRIALS} trials"),
             );
         }
         let mut sweep = Sweep {
@@ -484,7 +507,7 @@ impl Sweep {
 
     /// The parameter values of trial `trial` (`--set` reproduces it).
     pub fn overrides(&self, trial: u64) -> (i64, Vec<Override>) {
-        let seed = self.first_seed + (trial % self.seeds) as i64;
+        let seed = self.first_seed.wrapping_add_unsigned(trial % self.seeds);
         let (_, indices) = self.cell_of(trial);
         let mut overrides: Vec<Override> = self
             .axes
@@ -551,9 +574,21 @@ impl Sweep {
         }
     }
 
-    /// Runs trials `range` on `threads` threads and hands each result to
-    /// `emit` in trial order, in bounded memory; `progress` is told of each
-    /// trial done. An error from `emit` stops the sweep.
+    /// The threads that run `trials` trials when `requested`: at most
+    /// [`MAX_THREADS`], no more than the trials, one when the system's FMUs
+    /// cannot run in parallel.
+    pub fn threads(&self, trials: u64, requested: usize) -> usize {
+        if self.plan.runs_in_parallel() {
+            let trials = usize::try_from(trials).unwrap_or(usize::MAX);
+            requested.min(MAX_THREADS).min(trials).max(1)
+        } else {
+            1
+        }
+    }
+
+    /// Runs trials `range` on [`Sweep::threads`] threads and hands each
+    /// result to `emit` in trial order, in bounded memory; `progress` is
+    /// told of each trial done. An error from `emit` stops the sweep.
     pub fn run<E>(
         &self,
         range: std::ops::Range<u64>,
@@ -561,11 +596,7 @@ impl Sweep {
         emit: impl FnMut(TrialResult) -> Result<(), E>,
         progress: &(dyn Fn(u64) + Sync),
     ) -> Result<(), E> {
-        let threads = if self.plan.runs_in_parallel() {
-            threads.max(1)
-        } else {
-            1
-        };
+        let threads = self.threads(range.end.saturating_sub(range.start), threads);
         engine::run(self, range, threads, emit, progress)
     }
 }

@@ -8,6 +8,7 @@
 use super::{Sweep, TrialResult};
 use crate::output::OutputFile;
 use crate::plot::{Band, BandPanel, PlotError, plot_bands};
+use std::collections::HashMap;
 
 /// The statistics of `sse` over the trials of one cell that ran to the end.
 #[derive(Clone, Debug, PartialEq)]
@@ -53,44 +54,70 @@ impl CellStatistics {
     }
 }
 
-/// The costs of each cell, gathered as the results come: one number per
-/// successful trial.
+/// The statistics of each cell, gathered as the results come in trial
+/// order: the costs of the cell being gathered, one number per successful
+/// trial, and the statistics of the cells before it.
 pub struct Gathered {
-    costs: Vec<Vec<f64>>,
-    failed: Vec<u64>,
+    done: Vec<CellStatistics>,
+    costs: Vec<f64>,
+    failed: u64,
+    cells: u64,
     seeds: u64,
 }
 
 impl Gathered {
     pub fn new(sweep: &Sweep) -> Self {
-        let cells = sweep.cells() as usize;
+        Self::of_shape(sweep.cells(), sweep.seeds_per_cell())
+    }
+
+    fn of_shape(cells: u64, seeds: u64) -> Self {
         Gathered {
-            costs: vec![Vec::new(); cells],
-            failed: vec![0; cells],
-            seeds: sweep.seeds_per_cell(),
+            done: Vec::new(),
+            costs: Vec::new(),
+            failed: 0,
+            cells,
+            seeds,
         }
     }
 
+    /// Closes the cell being gathered.
+    fn close(&mut self) {
+        let costs = std::mem::take(&mut self.costs);
+        self.done.push(CellStatistics::of(costs, self.failed));
+        self.failed = 0;
+    }
+
+    /// Adds the next result (in trial order).
     pub fn add(&mut self, r: &TrialResult) {
-        let cell = (r.trial / self.seeds) as usize;
+        let cell = r.trial / self.seeds;
+        while (self.done.len() as u64) < cell {
+            self.close();
+        }
         match r.status {
-            Ok(()) => self.costs[cell].push(r.sse),
-            Err(_) => self.failed[cell] += 1,
+            Ok(()) => self.costs.push(r.sse),
+            Err(_) => self.failed += 1,
         }
     }
 
-    /// The statistics of every cell, in cell order.
-    pub fn statistics(self) -> Vec<CellStatistics> {
-        self.costs
-            .into_iter()
-            .zip(self.failed)
-            .map(|(c, f)| CellStatistics::of(c, f))
-            .collect()
+    /// The statistics of every cell, in cell order (a cell without results
+    /// has NaN statistics).
+    pub fn statistics(mut self) -> Vec<CellStatistics> {
+        while (self.done.len() as u64) < self.cells {
+            self.close();
+        }
+        self.done
     }
 }
 
-/// The table of every cell: its values of each axis, then the statistics.
-pub fn table(sweep: &Sweep, statistics: &[CellStatistics]) -> String {
+/// Writes the table of every cell to `out`: its values of each axis, then
+/// the statistics, in columns aligned right. Rows are formatted once to
+/// measure the columns and again to write them, so the table takes no
+/// memory per cell.
+pub fn table(
+    out: &mut impl std::io::Write,
+    sweep: &Sweep,
+    statistics: &[CellStatistics],
+) -> std::io::Result<()> {
     let mut header: Vec<String> = sweep
         .axes()
         .iter()
@@ -102,8 +129,8 @@ pub fn table(sweep: &Sweep, statistics: &[CellStatistics]) -> String {
         ]
         .map(String::from),
     );
-    let mut rows = vec![header];
-    for (cell, s) in statistics.iter().enumerate() {
+    let row = |cell: usize| -> Vec<String> {
+        let s = &statistics[cell];
         let (_, indices) = sweep.cell_of(cell as u64 * sweep.seeds_per_cell());
         let mut row: Vec<String> = sweep
             .axes()
@@ -119,22 +146,27 @@ pub fn table(sweep: &Sweep, statistics: &[CellStatistics]) -> String {
         row.push(s.trials.to_string());
         row.push(s.failed.to_string());
         row.extend([s.mean, s.std, s.q05, s.q50, s.q95].map(|x| format!("{x:.6}")));
-        rows.push(row);
+        row
+    };
+    let mut widths: Vec<usize> = header.iter().map(String::len).collect();
+    for cell in 0..statistics.len() {
+        for (w, c) in widths.iter_mut().zip(row(cell)) {
+            *w = (*w).max(c.len());
+        }
     }
-    let widths: Vec<usize> = (0..rows[0].len())
-        .map(|j| rows.iter().map(|r| r[j].len()).max().unwrap_or(0))
-        .collect();
-    let mut text = String::new();
-    for row in &rows {
+    let mut write_row = |row: &[String]| -> std::io::Result<()> {
         let cells: Vec<String> = row
             .iter()
             .zip(&widths)
             .map(|(c, w)| format!("{c:>w$}"))
             .collect();
-        text.push_str(cells.join("  ").trim_end());
-        text.push('\n');
+        writeln!(out, "{}", cells.join("  ").trim_end())
+    };
+    write_row(&header)?;
+    for cell in 0..statistics.len() {
+        write_row(&row(cell))?;
     }
-    text
+    Ok(())
 }
 
 /// The cost against each axis: one panel per axis, one band per
@@ -147,42 +179,37 @@ pub fn plot(
     statistics: &[CellStatistics],
 ) -> Result<(), PlotError> {
     let axes = sweep.axes();
-    let cell_indices: Vec<Vec<usize>> = (0..statistics.len() as u64)
-        .map(|c| sweep.cell_of(c * sweep.seeds_per_cell()).1)
-        .collect();
     let mut panels = Vec::new();
     // A parameter with one value has no curve to draw against it.
     for (a, axis) in axes.iter().enumerate().filter(|(_, axis)| axis.len() > 1) {
         // The other axes' values of each cell name its band.
-        let mut bands: Vec<(Vec<usize>, Band)> = Vec::new();
-        for (cell, indices) in cell_indices.iter().enumerate() {
+        let mut bands: Vec<Band> = Vec::new();
+        let mut band_of: HashMap<Vec<usize>, usize> = HashMap::new();
+        for (cell, s) in statistics.iter().enumerate() {
+            let (_, indices) = sweep.cell_of(cell as u64 * sweep.seeds_per_cell());
             let others: Vec<usize> = indices
                 .iter()
                 .enumerate()
                 .filter(|(b, _)| *b != a)
                 .map(|(_, &k)| k)
                 .collect();
-            let band = match bands.iter_mut().find(|(o, _)| *o == others) {
-                Some((_, band)) => band,
-                None => {
-                    let name = axes
-                        .iter()
-                        .zip(indices)
-                        .enumerate()
-                        .filter(|(b, _)| *b != a)
-                        .map(|(_, (axis, &k))| axis.label(k))
-                        .collect::<Vec<_>>()
-                        .join(", ");
-                    bands.push((others, Band::new(name)));
-                    &mut bands.last_mut().expect("just pushed").1
-                }
-            };
-            let s = &statistics[cell];
-            band.push(axis.coordinate(indices[a]), s.q05, s.q50, s.q95);
+            let band = *band_of.entry(others).or_insert_with(|| {
+                let name = axes
+                    .iter()
+                    .zip(&indices)
+                    .enumerate()
+                    .filter(|(b, _)| *b != a)
+                    .map(|(_, (axis, &k))| axis.label(k))
+                    .collect::<Vec<_>>()
+                    .join(", ");
+                bands.push(Band::new(name));
+                bands.len() - 1
+            });
+            bands[band].push(axis.coordinate(indices[a]), s.q05, s.q50, s.q95);
         }
         panels.push(BandPanel {
             x_label: axis.parameters.join(", "),
-            bands: bands.into_iter().map(|(_, b)| b).collect(),
+            bands,
         });
     }
     if panels.is_empty() {
@@ -211,6 +238,42 @@ mod tests {
         assert!((quantile(&x, 0.95) - 4.8).abs() < 1e-15);
         assert_eq!(quantile(&[7.0], 0.3), 7.0);
         assert!(quantile(&[], 0.5).is_nan());
+    }
+
+    #[test]
+    fn cells_are_summarized_as_their_results_pass() {
+        // 3 cells of 4 seeds; trial i costs i, every third trial fails.
+        let result = |trial: u64| TrialResult {
+            trial,
+            seed: 0,
+            parameters: Vec::new(),
+            sse: trial as f64,
+            iae: 0.0,
+            max_abs: 0.0,
+            counts: Vec::new(),
+            status: if trial.is_multiple_of(3) {
+                Err("x".into())
+            } else {
+                Ok(())
+            },
+        };
+        let mut gathered = Gathered::of_shape(3, 4);
+        for trial in 0..12 {
+            gathered.add(&result(trial));
+        }
+        let statistics = gathered.statistics();
+        // Cell 1 holds trials 4..8, of which 6 failed: costs 4, 5, 7.
+        assert_eq!(statistics.len(), 3);
+        let cell = &statistics[1];
+        assert_eq!((cell.trials, cell.failed, cell.q50), (4, 1, 5.0));
+        assert!((cell.mean - 16.0 / 3.0).abs() < 1e-15);
+        assert_eq!((statistics[0].failed, statistics[2].failed), (2, 1));
+        // A cell no result reached has NaN statistics.
+        let mut partial = Gathered::of_shape(2, 4);
+        partial.add(&result(1));
+        let statistics = partial.statistics();
+        assert_eq!(statistics[0].trials, 1);
+        assert!(statistics[1].mean.is_nan() && statistics[1].trials == 0);
     }
 
     #[test]

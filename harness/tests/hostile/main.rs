@@ -16,6 +16,7 @@
 mod common;
 
 mod archives;
+mod arguments;
 mod files;
 mod outputs;
 mod work;

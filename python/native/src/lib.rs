@@ -90,6 +90,10 @@ fn cells(columns: &[Column], k: usize, rows: &[TrialResult]) -> Cells {
     }
 }
 
+/// The most trials one [`Study::run`] returns: their arrays are built in
+/// memory, about 200 bytes a trial.
+const MAX_ROWS: u64 = 1 << 24;
+
 #[pymethods]
 impl Study {
     #[new]
@@ -173,8 +177,9 @@ impl Study {
             .collect()
     }
 
-    /// Trials `first .. first + count` (default: to the last) on `threads`
-    /// threads, the GIL released meanwhile: a dict of column name -> NumPy
+    /// Trials `first .. first + count` (default: to the last; at most
+    /// 2^24 in one call) on `threads` threads (1..=256), the GIL released
+    /// meanwhile: a dict of column name -> NumPy
     /// array (a list of str for text columns), rows in trial order. A
     /// failed trial has NaN costs, counts of -1 and its message as status.
     #[pyo3(signature = (first = 0, count = None, threads = 1))]
@@ -195,12 +200,21 @@ impl Study {
                     "trials {first}..{first}+{count} are beyond the study's {trials}"
                 ))
             })?;
-        if threads == 0 {
-            return Err(value_error("threads = 0: at least one thread"));
+        if !(1..=sweep::MAX_THREADS).contains(&threads) {
+            return Err(value_error(format!(
+                "threads = {threads}: the threads are 1..={}",
+                sweep::MAX_THREADS
+            )));
+        }
+        if count > MAX_ROWS {
+            return Err(value_error(format!(
+                "count = {count}: a call returns at most {MAX_ROWS} trials; run the study \
+                 in parts with first and count"
+            )));
         }
         let sweep = &self.sweep;
         let rows = py.detach(|| {
-            let mut rows = Vec::with_capacity(count as usize);
+            let mut rows = Vec::with_capacity(count.min(1 << 16) as usize);
             let done: Result<(), std::convert::Infallible> = sweep.run(
                 first..end,
                 threads,
