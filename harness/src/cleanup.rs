@@ -3,9 +3,17 @@
 //! Dropping a `TempDir` removes it on every exit path that runs destructors
 //! (a return, an error, a panic), but not when a signal ends the process.
 //! So each temporary path is registered while it lives, and
-//! [`remove_on_signal`] installs a handler that, when SIGINT, SIGTERM or
-//! SIGHUP arrives, removes every registered path and then ends the process
-//! as the signal would have.
+//! [`remove_on_signal`] installs a handler that, when a signal that would
+//! end the process arrives ([`ENDING`]: SIGINT, SIGTERM, SIGHUP, SIGQUIT,
+//! SIGABRT from an allocation that failed, SIGXCPU from a CPU limit, SIGALRM,
+//! SIGUSR1, ... and the real-time signals), removes every registered path
+//! and then ends the process as the signal would have.
+//!
+//! Not covered: SIGKILL (and a kernel OOM kill, which sends it), which no
+//! process can catch; the faults SIGSEGV, SIGBUS, SIGILL, SIGFPE, SIGTRAP
+//! and SIGSYS, whose handler would return into the faulting code (a crash,
+//! inside an FMU's code or not, leaves its folders). SIGPIPE is ignored, as
+//! Rust programs ignore it, so that a closed pipe is an error of the write.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -69,10 +77,35 @@ fn remove(path: &Path) {
     };
 }
 
+/// The signals whose default action ends the process and that a handler can
+/// catch without returning into a fault.
+#[cfg(target_os = "linux")]
+pub fn ending() -> Vec<i32> {
+    use libc::*;
+    let mut signals = vec![
+        SIGHUP, SIGINT, SIGQUIT, SIGABRT, SIGUSR1, SIGUSR2, SIGALRM, SIGTERM, SIGSTKFLT, SIGXCPU,
+        SIGXFSZ, SIGVTALRM, SIGPROF, SIGIO, SIGPWR,
+    ];
+    signals.extend(SIGRTMIN()..=SIGRTMAX());
+    signals
+}
+
+#[cfg(all(unix, not(target_os = "linux")))]
+pub fn ending() -> Vec<i32> {
+    use signal_hook::consts::*;
+    vec![
+        SIGHUP, SIGINT, SIGQUIT, SIGABRT, SIGUSR1, SIGUSR2, SIGALRM, SIGTERM,
+    ]
+}
+
+/// How long an aborting thread is held while the paths are removed.
+#[cfg(unix)]
+const ABORT_HOLD: std::time::Duration = std::time::Duration::from_secs(5);
+
 /// Installs, once per process, the handler that removes every registered
-/// path when SIGINT, SIGTERM or SIGHUP arrives and then ends the process by
-/// the same signal. Meant for programs (the command line), not libraries. On
-/// platforms without these signals it does nothing.
+/// path when one of the [`ending`] signals arrives and then ends the process
+/// by the same signal. Meant for programs (the command line), not
+/// libraries. On platforms without these signals it does nothing.
 pub fn remove_on_signal() -> Result<(), String> {
     static INSTALLED: OnceLock<Result<(), String>> = OnceLock::new();
     INSTALLED.get_or_init(install).clone()
@@ -80,12 +113,19 @@ pub fn remove_on_signal() -> Result<(), String> {
 
 #[cfg(unix)]
 fn install() -> Result<(), String> {
-    use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
-    let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP])
+    let mut signals = signal_hook::iterator::Signals::new(ending())
         .map_err(|e| format!("cannot install the signal handler: {e}"))?;
+    let (ready, started) = std::sync::mpsc::channel();
     std::thread::Builder::new()
         .name("remove-on-signal".into())
         .spawn(move || {
+            // abort() ends the process when its handler returns: the
+            // aborting thread waits in it while this one cleans up.
+            #[cfg(target_os = "linux")]
+            let held = crate::fmu::hold_on_signal(signal_hook::consts::SIGABRT, ABORT_HOLD);
+            #[cfg(not(target_os = "linux"))]
+            let held: std::io::Result<()> = Ok(());
+            let _ = ready.send(held.map_err(|e| format!("cannot hold an aborting thread: {e}")));
             let Some(signal) = signals.forever().next() else {
                 return;
             };
@@ -94,11 +134,12 @@ fn install() -> Result<(), String> {
                 remove(path);
             }
             // Still holding the registry, so that nothing new is created.
-            let _ = signal_hook::low_level::emulate_default_handler(signal);
-            std::process::exit(128 + signal);
+            crate::fmu::die_by(signal);
         })
-        .map(drop)
-        .map_err(|e| format!("cannot start the signal handler's thread: {e}"))
+        .map_err(|e| format!("cannot start the signal handler's thread: {e}"))?;
+    started
+        .recv()
+        .map_err(|_| "the signal handler's thread ended at once".to_string())?
 }
 
 #[cfg(not(unix))]

@@ -1,6 +1,8 @@
 //! Every `unsafe` block of the harness: loading FMU binaries, the FMI 2.0 C
-//! types and function table, the calls through it, and the Rust half of the
-//! logger callback (the C half is `callbacks.c`).
+//! types and function table, the calls through it, the Rust half of the
+//! logger callback (the C half is `callbacks.c`), and the two signal
+//! primitives [`crate::cleanup`] needs: holding an aborting thread while
+//! another cleans up, and ending the process by a signal's default action.
 //!
 //! What leaves this module is safe: [`Binary`] and [`Component`] take Rust
 //! slices and strings, check their lengths, and return the raw `fmi2Status`
@@ -266,6 +268,51 @@ pub fn preload_global(path: &Path) -> Result<(), String> {
     // Never closed: FMUs bind to its symbols for as long as they are loaded.
     let _handle = library.into_raw();
     Ok(())
+}
+
+/// The thread that [`hold_on_signal`] spares: the one that cleans up.
+#[cfg(target_os = "linux")]
+static CLEANER: std::sync::atomic::AtomicI32 = std::sync::atomic::AtomicI32::new(0);
+
+/// Adds to `signal` an action that holds the thread it is delivered to for
+/// up to `limit`: for `abort()` (an allocation that failed), the aborting
+/// thread, which would otherwise end the process the moment the action
+/// returns. The calling thread is spared; it is the one meant to clean up
+/// and end the process meanwhile. Runs after the actions registered before.
+#[cfg(target_os = "linux")]
+pub fn hold_on_signal(signal: c_int, limit: std::time::Duration) -> std::io::Result<()> {
+    use std::sync::atomic::Ordering::Relaxed;
+    // SAFETY: gettid has no preconditions.
+    CLEANER.store(unsafe { libc::gettid() }, Relaxed);
+    let hold = move || {
+        // SAFETY: gettid has no preconditions and is async-signal-safe.
+        if unsafe { libc::gettid() } != CLEANER.load(Relaxed) {
+            std::thread::sleep(limit);
+        }
+    };
+    // SAFETY: the action is async-signal-safe: it reads an atomic, asks the
+    // kernel for the thread's id and sleeps (nanosleep); it neither allocates
+    // nor locks.
+    unsafe { signal_hook::low_level::register(signal, hold) }.map(drop)
+}
+
+/// Ends the process as `signal` would by its default action (a core dump
+/// where that action and the limits make one), whatever handler it has.
+#[cfg(unix)]
+pub fn die_by(signal: c_int) -> ! {
+    // SAFETY: resetting a signal's disposition, unblocking it in this thread
+    // and raising it have no preconditions; `set` is initialized by
+    // sigemptyset before use.
+    unsafe {
+        libc::signal(signal, libc::SIG_DFL);
+        let mut set = std::mem::zeroed::<libc::sigset_t>();
+        libc::sigemptyset(&mut set);
+        libc::sigaddset(&mut set, signal);
+        libc::pthread_sigmask(libc::SIG_UNBLOCK, &set, ptr::null_mut());
+        libc::raise(signal);
+    }
+    // A signal whose default action does not end the process.
+    std::process::exit(128 + signal)
 }
 
 /// A state an instance made, as fmi2GetFMUstate or fmi2DeSerializeFMUstate

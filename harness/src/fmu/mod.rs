@@ -47,6 +47,10 @@ pub use log::{Echo, LogRecord, set_echo};
 pub use platform::{HOST, Platform};
 
 use crate::unpack::{self, UnpackError, Unpacked as UnpackedArchive};
+#[cfg(unix)]
+pub(crate) use ffi::die_by;
+#[cfg(target_os = "linux")]
+pub(crate) use ffi::hold_on_signal;
 use ffi::{Binary, LoadError};
 use fmi_abi::fmi2;
 use std::fmt;

@@ -414,11 +414,16 @@ fn interrupted_by(signal: i32) {
     let dir = Scratch::new();
     let results = dir.path("results");
     fs::create_dir(&results).unwrap();
-    let mut child = Command::new(env!("CARGO_BIN_EXE_harness"))
+    // No core file (SIGQUIT, SIGABRT, ... dump one): nothing outside the folder.
+    let mut child = Command::new("sh")
+        .arg("-c")
+        .arg("ulimit -c 0 && exec \"$0\" \"$@\"")
+        .arg(env!("CARGO_BIN_EXE_harness"))
         .args(["run"])
         .arg(crate::common::systems().join("example1_random25.ssd"))
         .args(["--stop-time", "1e6", "--out"])
         .arg(results.join("run.csv"))
+        .current_dir(dir.path(""))
         .env("TMPDIR", dir.tmp())
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
@@ -451,9 +456,22 @@ fn interrupted_by(signal: i32) {
     );
 }
 
+/// Every signal whose default action ends the process and that can be
+/// caught without returning into a fault: HUP INT QUIT ABRT USR1 USR2 ALRM
+/// TERM STKFLT XCPU XFSZ VTALRM PROF IO PWR, and the real-time signals.
 #[test]
-fn sigint_sigterm_and_sighup_remove_the_unpacked_folders_and_unfinished_results() {
-    for signal in [2, 15, 1] {
+fn every_ending_signal_removes_the_unpacked_folders_and_unfinished_results() {
+    let signals = harness::cleanup::ending();
+    for expected in [
+        1, 2, 3, 6, 10, 12, 14, 15, 16, 24, 25, 26, 27, 29, 30, 34, 64,
+    ] {
+        assert!(signals.contains(&expected), "{expected} in {signals:?}");
+    }
+    // SIGPIPE stays ignored: a closed pipe is an error of the write.
+    assert!(!signals.contains(&13));
+    for signal in [
+        1, 2, 3, 6, 10, 12, 14, 15, 16, 24, 25, 26, 27, 29, 30, 34, 50, 64,
+    ] {
         interrupted_by(signal);
     }
 }

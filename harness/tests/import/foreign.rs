@@ -458,8 +458,11 @@ fn an_fmucontainer_fmu_runs_like_its_parts_run_separately() {
 }
 
 /// A component that fails its step at `fail_at`: `mode` 0 returns False
-/// (pythonfmu answers fmi2Discard), 1 raises (pythonfmu answers fmi2Fatal).
+/// (pythonfmu answers fmi2Discard), 1 raises (pythonfmu answers fmi2Fatal),
+/// 2 aborts the process, as a failed allocation does.
 const FAULTY: &str = r#"
+import os
+
 from pythonfmu import Fmi2Causality, Fmi2Variability, Fmi2Slave, Integer, Real
 from pythonfmu.enums import Fmi2Status
 
@@ -480,6 +483,8 @@ class Faulty(Fmi2Slave):
 
     def do_step(self, current_time, step_size):
         if current_time >= self.fail_at:
+            if self.mode == 2:
+                os.abort()
             if self.mode == 1:
                 raise RuntimeError("deliberate failure in do_step")
             self.log("deliberately cannot complete the step", Fmi2Status.error)
@@ -596,6 +601,56 @@ fn the_harness_stops_cleanly_when_an_fmu_discards_or_fails_fatally() {
         let header = kept.lines().next().unwrap();
         assert_eq!(header, "time,plant.y,faulty.y");
     }
+}
+
+/// abort() inside an FMU (what a failed allocation does, in Rust or C):
+/// the aborting thread is held while the unpacked FMUs and the hidden
+/// result file are removed, then the process ends by SIGABRT.
+#[test]
+fn an_abort_inside_an_fmu_leaves_no_unpacked_folder_or_hidden_result() {
+    use std::os::unix::process::ExitStatusExt;
+    let dir = tempfile::tempdir().unwrap();
+    let script = dir.path().join("Faulty.py");
+    std::fs::write(&script, FAULTY).unwrap();
+    run(Command::new(tool("pythonfmu"))
+        .args(["build", "-f"])
+        .arg(&script)
+        .arg("-d")
+        .arg(dir.path())
+        .arg("--no-external-tool"));
+    let py = python();
+    let system = faulty_system(dir.path(), 2);
+    let (tmp, results) = (dir.path().join("tmp"), dir.path().join("results"));
+    std::fs::create_dir(&tmp).unwrap();
+    std::fs::create_dir(&results).unwrap();
+    // No core file: the test writes only in its own folder.
+    let output = Command::new("sh")
+        .arg("-c")
+        .arg("ulimit -c 0 && exec \"$0\" \"$@\"")
+        .arg(env!("CARGO_BIN_EXE_harness"))
+        .arg("run")
+        .arg(&system)
+        .arg("--out")
+        .arg(results.join("run.csv"))
+        .arg("--preload")
+        .arg(&py.library)
+        .current_dir(dir.path())
+        .env("TMPDIR", &tmp)
+        .env("PYTHONHOME", &py.home)
+        .env("PYTHONPATH", &py.site_packages)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(
+        output.status.signal(),
+        Some(6),
+        "{:?}: {stderr}",
+        output.status
+    );
+    let left: Vec<_> = std::fs::read_dir(&tmp).unwrap().collect();
+    assert!(left.is_empty(), "left in the temporary folder: {left:?}");
+    let written: Vec<_> = std::fs::read_dir(&results).unwrap().collect();
+    assert!(written.is_empty(), "left beside the result: {written:?}");
 }
 
 /// The child's part of the test below.
