@@ -14,7 +14,7 @@ use crate::fmu::{
 };
 use crate::schedule::{self, ComponentPorts, Direction, Kind, Mode, Port, PortRef, Role, Source};
 use crate::ssp::{ConnectorKind, System, Value};
-use crate::table::{Signals, Table};
+use crate::table::{InputFile, Table, TableError};
 use crate::text::excerpt;
 use std::collections::{HashMap, HashSet};
 use std::fmt;
@@ -746,7 +746,7 @@ pub trait Recorder {
 pub struct Plan {
     r: Resolved,
     /// The input file, whose header was checked when planning.
-    input: Option<PathBuf>,
+    input: Option<InputFile>,
     /// Per external signal: its column in the input file and its input.
     external_columns: Vec<(usize, PortRef)>,
     recorded: Vec<PortRef>,
@@ -782,14 +782,22 @@ impl Plan {
     /// Opens the FMUs of `system` and prepares runs as `options` say.
     pub fn new(system: &System, options: RunOptions) -> Result<Plan, RunError> {
         // The input's header is checked before the FMUs are opened; each run
-        // reads its rows again from the start.
-        let signals = match &options.input {
-            Some(path) => Some(Signals::open(path).map_err(|e| RunError {
-                message: e.to_string(),
-                recorded: None,
-            })?),
-            None => None,
+        // reads its rows again from the start (a pipe's, from a copy).
+        let table_error = |e: TableError| RunError {
+            message: e.to_string(),
+            recorded: None,
         };
+        let input = options
+            .input
+            .as_deref()
+            .map(InputFile::open)
+            .transpose()
+            .map_err(table_error)?;
+        let signals = input
+            .as_ref()
+            .map(InputFile::signals)
+            .transpose()
+            .map_err(table_error)?;
         let r = Resolved::open(system)?;
         let system = &r.system;
 
@@ -926,7 +934,7 @@ impl Plan {
         let last = samples - 1;
         let record_slots = recorded.iter().map(|p| schedule.slot_of_port[p]).collect();
         Ok(Plan {
-            input: options.input,
+            input,
             external_columns,
             recorded,
             columns,
@@ -1216,7 +1224,7 @@ impl Plan {
         }
 
         let mut signals = match &self.input {
-            Some(path) => Some(Signals::open(path).map_err(|e| RunError {
+            Some(input) => Some(input.signals().map_err(|e| RunError {
                 message: e.to_string(),
                 recorded: None,
             })?),

@@ -575,13 +575,19 @@ pub struct CsvRows {
 impl CsvRows {
     /// Opens the file and reads its header.
     pub fn open(path: &Path) -> Result<Self, TableError> {
-        let file = fs::File::open(path).map_err(|e| TableError {
-            file: path.to_path_buf(),
+        Self::open_as(path, path)
+    }
+
+    /// Opens the file at `read` and reads its header; messages name it
+    /// `name` (the file the user gave, of which `read` is a copy).
+    fn open_as(read: &Path, name: &Path) -> Result<Self, TableError> {
+        let file = fs::File::open(read).map_err(|e| TableError {
+            file: name.to_path_buf(),
             line: None,
             message: format!("cannot be read: {e}"),
         })?;
         let mut rows = CsvRows {
-            file: path.to_path_buf(),
+            file: name.to_path_buf(),
             reader: BufReader::new(file),
             columns: Vec::new(),
             line: 0,
@@ -773,10 +779,79 @@ pub struct Signals {
     next: Option<(f64, Vec<f64>)>,
 }
 
+/// The most bytes of an input that is no regular file (a pipe, `<(...)`,
+/// `/dev/stdin`): it is read once, into a copy in the temporary folder.
+pub const MAX_PIPED_INPUT_BYTES: u64 = 1 << 30;
+
+/// An input file as runs read it, each from its start: the file itself when
+/// it is a regular file, else a copy of what it gave, read once (a pipe
+/// gives its rows once) into the temporary folder and removed with this.
+#[derive(Debug)]
+pub struct InputFile {
+    name: PathBuf,
+    copy: Option<(tempfile::TempPath, crate::cleanup::Registration)>,
+}
+
+impl InputFile {
+    /// The input at `path`; a pipe or device is read to its end now.
+    pub fn open(path: &Path) -> Result<Self, TableError> {
+        let fail = |message: String| TableError {
+            file: path.to_path_buf(),
+            line: None,
+            message,
+        };
+        let metadata = fs::metadata(path).map_err(|e| fail(format!("cannot be read: {e}")))?;
+        if metadata.is_file() {
+            return Ok(InputFile {
+                name: path.to_path_buf(),
+                copy: None,
+            });
+        }
+        if metadata.is_dir() {
+            return Err(fail("is a folder, not a CSV file".into()));
+        }
+        let source = fs::File::open(path).map_err(|e| fail(format!("cannot be read: {e}")))?;
+        let mut copy = crate::cleanup::creating(|| {
+            tempfile::Builder::new().prefix("harness-input-").tempfile()
+        })
+        .map_err(|e| fail(format!("cannot copy it to the temporary folder: {e}")))?;
+        let registration = crate::cleanup::register(copy.path());
+        let copied = std::io::copy(
+            &mut std::io::Read::take(source, MAX_PIPED_INPUT_BYTES + 1),
+            copy.as_file_mut(),
+        )
+        .map_err(|e| fail(format!("cannot be read to its end: {e}")))?;
+        if copied > MAX_PIPED_INPUT_BYTES {
+            return Err(fail(format!(
+                "gives more than {MAX_PIPED_INPUT_BYTES} bytes: an input that is no regular \
+                 file is copied before the run, up to that size; give a regular file"
+            )));
+        }
+        Ok(InputFile {
+            name: path.to_path_buf(),
+            copy: Some((copy.into_temp_path(), registration)),
+        })
+    }
+
+    /// The file as the user named it.
+    pub fn name(&self) -> &Path {
+        &self.name
+    }
+
+    /// Its signals from the first row on.
+    pub fn signals(&self) -> Result<Signals, TableError> {
+        let read = self.copy.as_ref().map_or(self.name.as_path(), |(c, _)| c);
+        Signals::of(CsvRows::open_as(read, &self.name)?)
+    }
+}
+
 impl Signals {
     /// Opens the file and reads its header and first row.
     pub fn open(path: &Path) -> Result<Self, TableError> {
-        let mut rows = CsvRows::open(path)?;
+        Self::of(CsvRows::open(path)?)
+    }
+
+    fn of(mut rows: CsvRows) -> Result<Self, TableError> {
         let mut values = Vec::new();
         let next = rows.next_row(&mut values)?.map(|t| (t, values));
         Ok(Signals {

@@ -249,11 +249,12 @@ impl Sweep {
             (name.to_string(), lag.to_string())
         });
         // Record A, B and every component's flags; the plan says which exist.
+        // (Without the input, which the plan below reads: a pipe gives its
+        // rows once.)
         let probe = Plan::new(
             system,
             RunOptions {
                 record: Some(Vec::new()),
-                input: options.input.clone(),
                 counters: options.counters.clone(),
                 step: options.step,
                 stop_time: options.stop_time,

@@ -178,3 +178,97 @@ fn a_trace_is_read_within_bounds_and_not_quoted() {
     );
     assert!(!outcome.stderr.contains("hunter2"), "{}", outcome.stderr);
 }
+
+/// Runs the harness with `args` and `stdin` on its standard input:
+/// (success, standard output and error).
+fn with_stdin(dir: &Scratch, args: &[&str], stdin: &[u8]) -> (bool, String) {
+    use std::io::Write;
+    use std::process::{Command, Stdio};
+    let mut child = Command::new(env!("CARGO_BIN_EXE_harness"))
+        .args(args)
+        .current_dir(dir.path(""))
+        .env("TMPDIR", dir.path("tmp"))
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut pipe = child.stdin.take().unwrap();
+    let bytes = stdin.to_vec();
+    let writer = std::thread::spawn(move || {
+        let _ = pipe.write_all(&bytes);
+    });
+    let output = child.wait_with_output().unwrap();
+    writer.join().unwrap();
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&output.stdout),
+        String::from_utf8_lossy(&output.stderr)
+    );
+    (output.status.success(), text)
+}
+
+#[test]
+fn a_piped_input_is_read_once_for_every_run() {
+    let dir = Scratch::new();
+    let system = scenario();
+    let reference = crate::common::systems().join("example1_reference.csv");
+    let rows = fs::read(&reference).unwrap();
+    // It was opened once to check its header and again for the run, which
+    // found the pipe empty.
+    let (ok, text) = with_stdin(
+        &dir,
+        &[
+            "run",
+            &system,
+            "--input",
+            "/dev/stdin",
+            "--out",
+            "piped.csv",
+        ],
+        &rows,
+    );
+    assert!(ok, "{text}");
+    let reference_arg = reference.to_str().unwrap();
+    dir.harness(&[
+        "run",
+        &system,
+        "--input",
+        reference_arg,
+        "--out",
+        "file.csv",
+    ])
+    .ran(60.0, 300.0);
+    assert_eq!(
+        fs::read(dir.path("piped.csv")).unwrap(),
+        fs::read(dir.path("file.csv")).unwrap()
+    );
+    // A sweep runs every trial from the one copy.
+    let sweep = |input: &str, out: &str, stdin: &[u8]| {
+        let args = [
+            "sweep",
+            &system,
+            "--input",
+            input,
+            "--seeds",
+            "0..2",
+            "--error",
+            "plant.y:gen.r@26",
+            "--out",
+            out,
+        ];
+        with_stdin(&dir, &args, stdin)
+    };
+    let (ok, text) = sweep("/dev/stdin", "piped-sweep.csv", &rows);
+    assert!(ok, "{text}");
+    let (ok, text) = sweep(reference_arg, "file-sweep.csv", b"");
+    assert!(ok, "{text}");
+    assert_eq!(
+        fs::read(dir.path("piped-sweep.csv")).unwrap(),
+        fs::read(dir.path("file-sweep.csv")).unwrap()
+    );
+    assert_eq!(fs::read_dir(dir.path("tmp")).unwrap().count(), 0);
+    // A pipe that says nothing is an empty file, named as given.
+    let (ok, text) = with_stdin(&dir, &["run", &system, "--input", "/dev/stdin"], b"");
+    assert!(!ok && text.contains("/dev/stdin: is empty"), "{text}");
+}
