@@ -69,7 +69,8 @@ enum Target {
 enum Existing {
     /// Nothing, or a regular file: written beside it and renamed.
     Replaceable,
-    /// A character device or a FIFO, opened as it is (`metadata`).
+    /// A character device or a FIFO (on Windows, a device), opened as it is
+    /// (`metadata`).
     Stream(Metadata),
 }
 
@@ -117,8 +118,9 @@ fn existing(path: &Path) -> Result<Existing, OutputError> {
             format!("is {what}: a result goes to a file, a character device or a FIFO"),
         ))
     }
+    // Windows: a device such as NUL or CON, written through.
     #[cfg(not(unix))]
-    Err(error(path, "is neither a file nor a folder"))
+    Ok(Existing::Stream(metadata))
 }
 
 /// Whether `a` and `b` describe one file.
