@@ -15,7 +15,7 @@ use crate::fmu::{
 use crate::schedule::{self, ComponentPorts, Direction, Kind, Mode, Port, PortRef, Role, Source};
 use crate::ssp::{ConnectorKind, System, Value};
 use crate::table::{InputFile, Table, TableError};
-use crate::text::excerpt;
+use crate::text::{excerpt, number};
 use std::collections::{HashMap, HashSet};
 use std::fmt;
 use std::path::PathBuf;
@@ -395,7 +395,10 @@ fn step_size(
         if h.is_finite() && h > 0.0 {
             return Ok(h);
         }
-        return fail(format!("--step {h}: the step size must be finite and > 0"));
+        return fail(format!(
+            "--step {}: the step size must be finite and > 0",
+            number(h)
+        ));
     }
     let common = |values: Vec<(String, f64)>, what: &str| -> Result<Option<f64>, RunError> {
         let Some((_, first)) = values.first().cloned() else {
@@ -405,9 +408,13 @@ fn step_size(
             .iter()
             .find(|(_, v)| (v - first).abs() > 1e-12 * first.abs())
         {
-            let listed: Vec<String> = values.iter().map(|(n, v)| format!("{n} = {v}")).collect();
+            let listed: Vec<String> = values
+                .iter()
+                .map(|(n, v)| format!("{n} = {}", number(*v)))
+                .collect();
             return fail(format!(
-                "the components disagree on the {what} ({other} for {name}): {}; give --step",
+                "the components disagree on the {what} ({} for {name}): {}; give --step",
+                number(*other),
                 listed.join(", ")
             ));
         }
@@ -493,8 +500,12 @@ fn sample_count(start: f64, stop: f64, h: f64, max: usize) -> Result<usize, Stri
         Ok(points as usize)
     } else {
         Err(format!(
-            "from {start:?} to {stop:?} in steps of {h:?} makes {points:?} communication points, \
-             more than the {max} a run may have (--max-samples)"
+            "from {} to {} in steps of {} makes {} communication points, \
+             more than the {max} a run may have (--max-samples)",
+            number(start),
+            number(stop),
+            number(h),
+            number(points)
         ))
     }
 }
@@ -625,6 +636,9 @@ impl Engine<'_> {
 pub struct Instances {
     /// Those of the first `live.len()` components, in component order.
     live: Vec<Instance>,
+    /// How many of them (the first) left Initialization Mode in this run:
+    /// FMI 2.0 allows fmi2Terminate only after it.
+    initialized: usize,
 }
 
 impl Instances {
@@ -633,12 +647,15 @@ impl Instances {
         Instances::default()
     }
 
-    /// Ends a run: fmi2Terminate where the instance can take it (errors
-    /// ignored: the run is over).
+    /// Ends a run: fmi2Terminate for each instance that was initialized in
+    /// it (errors ignored: the run is over). One that failed in
+    /// Initialization Mode gets none; the next run resets it, or dropping
+    /// it frees it, both of which FMI 2.0 allows there.
     fn terminate(&mut self) {
-        for fmu in &mut self.live {
+        for fmu in &mut self.live[..self.initialized] {
             let _ = fmu.terminate();
         }
+        self.initialized = 0;
     }
 }
 
@@ -685,7 +702,7 @@ fn bind_parameters(r: &Resolved, ci: usize, fmu: &mut Instance) -> Result<(), Ru
             (VariableType::String { .. }, Value::String(x)) => fmu.set_string(&vr, &[x.as_str()]),
             (ty, value) => {
                 return fail(format!(
-                    "{}: a {} value for a {} variable",
+                    "{}: a {} value for a variable of type {}",
                     at(),
                     value_type(value),
                     ty.name()
@@ -924,7 +941,11 @@ impl Plan {
             ));
         }
         if stop < start {
-            return fail(format!("stop time {stop} is before the start time {start}"));
+            return fail(format!(
+                "stop time {} is before the start time {}",
+                number(stop),
+                number(start)
+            ));
         }
         let samples =
             sample_count(start, stop, h, options.max_samples).map_err(|message| RunError {
@@ -1076,7 +1097,8 @@ impl Plan {
             && !v.range.contains(x)
         {
             return Err(format!(
-                "{component}.{name} = {x} is outside its range {} ({})",
+                "{component}.{name} = {} is outside its range {} ({})",
+                crate::text::number(x),
                 v.range,
                 self.description(ci).model_name
             ));
@@ -1151,6 +1173,7 @@ impl Plan {
             message: e.to_string(),
             recorded: None,
         };
+        instances.initialized = 0;
         for (ci, c) in r.system.components.iter().enumerate() {
             if ci < instances.live.len() && instances.live[ci].reset().is_err() {
                 instances.live.truncate(ci);
@@ -1173,6 +1196,7 @@ impl Plan {
                 })?;
             }
             fmu.exit_initialization_mode().map_err(call)?;
+            instances.initialized = ci + 1;
         }
         Ok(())
     }
@@ -1252,11 +1276,11 @@ impl Plan {
                         }
                     }
                     Ok(None) => {}
-                    Err(e) => return stopped(format!("at time {time}: {e}")),
+                    Err(e) => return stopped(format!("at time {}: {e}", number(time))),
                 }
             }
             let failed = |e: &CallError| {
-                let mut message = format!("at time {time} (sample {n}): {e}");
+                let mut message = format!("at time {} (sample {n}): {e}", number(time));
                 if e.status() == Fmi2Error::Fatal {
                     message.push_str(&format!(
                         "\ninstance '{}' is left unfreed: FMI 2.0 allows no call after fmi2Fatal",
@@ -1400,7 +1424,7 @@ mod tests {
         assert_eq!(sample_count(0.0, 99.0, 1.0, 100), Ok(100));
         let over = sample_count(0.0, 100.0, 1.0, 100).unwrap_err();
         assert!(
-            over.contains("makes 101.0 communication points, more than the 100"),
+            over.contains("makes 101 communication points, more than the 100"),
             "{over}"
         );
         for (stop, h) in [(1e300, 1.0), (10.0, 1e-300), (f64::MAX, f64::MIN_POSITIVE)] {

@@ -7,7 +7,7 @@
 //! a run reads only the rows it reaches ([`Signals`]).
 
 use crate::output::{OutputError, OutputFile};
-use crate::text::excerpt;
+use crate::text::{excerpt, number};
 use std::collections::HashMap;
 use std::fmt;
 use std::fs;
@@ -753,14 +753,21 @@ impl CsvRows {
             return Err(self.error(line, message));
         }
         if !time.is_finite() {
-            return Err(self.error(line, format!("time {time} is not a finite number")));
+            return Err(self.error(
+                line,
+                format!("time {} is not a finite number", number(time)),
+            ));
         }
         if let Some(last) = self.last_time
             && time <= last
         {
             return Err(self.error(
                 line,
-                format!("time {time} does not increase (the previous row has {last})"),
+                format!(
+                    "time {} does not increase (the previous row has {})",
+                    number(time),
+                    number(last)
+                ),
             ));
         }
         self.last_time = Some(time);

@@ -147,6 +147,41 @@ fn attribute_offset(source: &str, name: &str) -> Option<usize> {
     })
 }
 
+/// The text of an XML file's `bytes`, or why they are no UTF-8 text, with
+/// the line of the first bad byte: a file in UTF-16 or UTF-32 is named as
+/// such (its byte order mark, or a NUL beside each of its first ASCII
+/// characters, after a UTF-8 byte order mark or none), not read as UTF-8
+/// text full of NULs whose element names come out garbled.
+pub fn decode(bytes: &[u8]) -> Result<&str, (usize, String)> {
+    let encoding = match bytes {
+        [0, 0, 0xfe, 0xff, ..] => Some("UTF-32BE (byte order mark 00 00 FE FF)"),
+        [0xff, 0xfe, 0, 0, ..] => Some("UTF-32LE (byte order mark FF FE 00 00)"),
+        [0xfe, 0xff, ..] => Some("UTF-16BE (byte order mark FE FF)"),
+        [0xff, 0xfe, ..] => Some("UTF-16LE (byte order mark FF FE)"),
+        _ => {
+            let body = bytes.strip_prefix(b"\xef\xbb\xbf").unwrap_or(bytes);
+            match body {
+                [0, b'<', ..] | [0, 0, 0, b'<', ..] => {
+                    Some("UTF-16BE or UTF-32BE (a NUL before '<')")
+                }
+                [b'<', 0, ..] => Some("UTF-16LE or UTF-32LE (a NUL after '<')"),
+                _ => None,
+            }
+        }
+    };
+    if let Some(encoding) = encoding {
+        return Err((1, format!("the document is {encoding}: it must be UTF-8")));
+    }
+    std::str::from_utf8(bytes).map_err(|e| {
+        let line = 1 + newlines(&bytes[..e.valid_up_to()]);
+        let message = format!(
+            "the document is not valid UTF-8 (byte {} of the file)",
+            e.valid_up_to() + 1
+        );
+        (line, message)
+    })
+}
+
 /// Parses `text` into its root element.
 pub fn parse(text: &str) -> Result<Element, XmlError> {
     parse_within(text, MAX_TREE_BYTES)

@@ -254,10 +254,11 @@ impl<M: Model> Core<M> {
             let below = v.min.is_some_and(|m| x < m);
             let above = v.max.is_some_and(|m| x > m);
             if below || above {
-                let bound = |b: Option<f64>| b.map_or(String::new(), |b| b.to_string());
+                let bound = |b: Option<f64>| b.map_or(String::new(), spelled);
                 return Err(format!(
-                    "parameter {} = {x} is outside its range [{}, {}]",
+                    "parameter {} = {} is outside its range [{}, {}]",
                     v.name,
+                    spelled(x),
                     bound(v.min),
                     bound(v.max)
                 ));
@@ -774,6 +775,16 @@ fn labelled<R>(
     result
 }
 
+/// `x` in a message: the shortest digits that read back as `x`, with an
+/// exponent beyond 1e-5..1e16, so that no value prints hundreds of digits.
+fn spelled(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() || (1e-5..1e16).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
 #[cfg(test)]
 mod tests {
     //! The clock through the FMI 2.0 instance, with the test models: Counter
@@ -896,6 +907,19 @@ mod tests {
                 "sample 2: negative input -2"
             ]
         );
+    }
+
+    #[test]
+    fn values_in_messages_read_back_in_few_digits() {
+        for (x, text) in [
+            (99.0, "99"),
+            (0.5, "0.5"),
+            (1e300, "1e300"),
+            (-3e-9, "-3e-9"),
+        ] {
+            assert_eq!(super::spelled(x), text);
+            assert_eq!(super::spelled(x).parse::<f64>().unwrap(), x);
+        }
     }
 
     #[test]

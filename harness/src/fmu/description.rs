@@ -4,7 +4,7 @@
 //! The parser checks what it reads (FMI 2.0 standard, section 2.2): every
 //! error names the file, the line, the element and the attribute.
 
-use crate::text::excerpt;
+use crate::text::{excerpt, number};
 use crate::xml::{self, Element};
 use std::collections::HashMap;
 use std::fmt;
@@ -237,13 +237,7 @@ impl ModelDescription {
             attribute: None,
             message,
         };
-        let text = std::str::from_utf8(bytes).map_err(|e| {
-            let line = 1 + bytes[..e.valid_up_to()]
-                .iter()
-                .filter(|&&b| b == b'\n')
-                .count();
-            error(line, None, "the document is not valid UTF-8".into())
-        })?;
+        let text = xml::decode(bytes).map_err(|(line, message)| error(line, None, message))?;
         let root = xml::parse(text).map_err(|e| error(e.line, e.element, e.message))?;
         read_root(&Tag {
             element: &root,
@@ -368,7 +362,7 @@ impl<'e> Tag<'e> {
         let value = self.real(name)?;
         match value {
             Some(v) if !v.is_finite() => {
-                Err(self.error(Some(name), format!("{v} is not a finite number")))
+                Err(self.error(Some(name), format!("{} is not a finite number", number(v))))
             }
             _ => Ok(value),
         }
@@ -497,6 +491,9 @@ fn model_variables(list: &Tag) -> Parsed<(Vec<ScalarVariable>, HashMap<String, u
     let mut variables = Vec::new();
     let mut lines = Vec::new();
     let mut by_name: HashMap<String, usize> = HashMap::new();
+    // Per base type (an enumeration is set as an Integer) and value
+    // reference, the first variable that has them.
+    let mut by_reference: HashMap<(u8, u32), usize> = HashMap::new();
     for tag in list.children("ScalarVariable") {
         let variable = scalar_variable(&tag)?;
         if let Some(&first) = by_name.get(&variable.name) {
@@ -554,6 +551,32 @@ fn model_variables(list: &Tag) -> Parsed<(Vec<ScalarVariable>, HashMap<String, u
                     ty.name()
                 ),
             ));
+        }
+        let base = match ty {
+            VariableType::Real { .. } => 0,
+            VariableType::Integer { .. } | VariableType::Enumeration { .. } => 1,
+            VariableType::Boolean { .. } => 2,
+            VariableType::String { .. } => 3,
+        };
+        let key = (base, variable.value_reference);
+        if let Some(&first) = by_reference.get(&key) {
+            let alias: &ScalarVariable = &variables[first];
+            if alias.causality != variable.causality {
+                return Err(tag.error(
+                    Some("valueReference"),
+                    format!(
+                        "{} ({}) is also the value reference of '{}' ({}) on line {}: variables \
+                         that share one are aliases, one value, and must have one causality",
+                        variable.value_reference,
+                        variable.causality.xml_name(),
+                        excerpt(&alias.name),
+                        alias.causality.xml_name(),
+                        lines[first]
+                    ),
+                ));
+            }
+        } else {
+            by_reference.insert(key, variables.len());
         }
         by_name.insert(variable.name.clone(), variables.len());
         lines.push(tag.element.line);

@@ -322,15 +322,33 @@ pub fn load(path: impl AsRef<Path>) -> Result<System, SspError> {
     }
 }
 
+/// The most bytes of an SSD: a thousand times the largest this project
+/// writes, and what its element tree can take.
+pub const MAX_SSD_BYTES: u64 = 64 << 20;
+
 fn read_text(path: &Path, display: &str) -> Result<String, SspError> {
-    let fail = |message: String| SspError {
+    use std::io::Read;
+    let fail = |line: Option<usize>, message: String| SspError {
         file: display.to_owned(),
-        line: None,
+        line,
         element: None,
         message,
     };
-    let bytes = fs::read(path).map_err(|e| fail(format!("cannot read: {e}")))?;
-    String::from_utf8(bytes).map_err(|e| fail(format!("not UTF-8 text: {e}")))
+    let mut bytes = Vec::new();
+    fs::File::open(path)
+        .and_then(|f| f.take(MAX_SSD_BYTES + 1).read_to_end(&mut bytes))
+        .map_err(|e| fail(None, format!("cannot read: {e}")))?;
+    if bytes.len() as u64 > MAX_SSD_BYTES {
+        return Err(fail(
+            None,
+            format!(
+                "is larger than {MAX_SSD_BYTES} bytes, more than a system description may have"
+            ),
+        ));
+    }
+    crate::xml::decode(&bytes)
+        .map(str::to_owned)
+        .map_err(|(line, message)| fail(Some(line), message))
 }
 
 fn load_archive(path: &Path, absolute: &Path) -> Result<System, SspError> {

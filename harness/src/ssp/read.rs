@@ -10,7 +10,7 @@ use super::{
     SspError, System, Value,
 };
 use super::{SSC, SSD, SSV};
-use crate::text::excerpt;
+use crate::text::{excerpt, number};
 use crate::xml::{self, Element};
 use std::cell::RefCell;
 use std::collections::HashMap;
@@ -267,7 +267,14 @@ impl Document<'_> {
         if let (Some(start), Some(stop)) = (start, stop)
             && stop < start
         {
-            return Err(self.error(e, format!("stopTime {stop} is before startTime {start}")));
+            return Err(self.error(
+                e,
+                format!(
+                    "stopTime {} is before startTime {}",
+                    number(stop),
+                    number(start)
+                ),
+            ));
         }
         Ok((start, stop))
     }
@@ -738,9 +745,13 @@ impl Document<'_> {
                  may have"
             )));
         }
-        let text =
-            String::from_utf8(bytes).map_err(|err| whole(format!("not UTF-8 text: {err}")))?;
-        let root = xml::parse(&text).map_err(|err| SspError {
+        let text = xml::decode(&bytes).map_err(|(line, message)| SspError {
+            file: file.clone(),
+            line: Some(line),
+            element: None,
+            message,
+        })?;
+        let root = xml::parse(text).map_err(|err| SspError {
             file: file.clone(),
             line: Some(err.line),
             element: err.element,

@@ -18,6 +18,7 @@ mod common;
 mod archives;
 mod arguments;
 mod files;
+mod messages;
 mod outputs;
 mod work;
 

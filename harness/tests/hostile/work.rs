@@ -120,7 +120,7 @@ fn the_number_of_samples_is_bounded_from_every_source() {
     );
     // The limit is the user's to raise.
     dir.harness(&["run", ssd, "--max-samples", "10"]).refused(
-        &["makes 11.0 communication points, more than the 10 a run"],
+        &["makes 11 communication points, more than the 10 a run"],
         30.0,
         200.0,
     );
