@@ -275,9 +275,10 @@ def test_percent_signs_are_escaped_for_printf_style_hosts(fmu_dir):
     host = Host(fmu_dir, "NpcGenerator")
     try:
         host.fmu.setDebugLogging(True, [])
-        with pytest.raises(Exception, match="status 3"):
-            host.fmu.setDebugLogging(True, ["logEvents%d"])
-        (message,) = [m for s, c, m in host.messages if s == 3]
+        # An unknown category is a warning (fmi2Warning, status 1): fmpy
+        # raises nothing, and the categories the FMU knows stay as they were.
+        host.fmu.setDebugLogging(True, ["logEvents%d"])
+        (message,) = [m for s, c, m in host.messages if s == 1]
         assert "'logEvents%%d'" in message  # escaped once for printf-style hosts
     finally:
         host.close()
