@@ -47,7 +47,9 @@ pub struct RunOptions {
     /// Integer outputs read at the end of the run from every component
     /// that has all of them ([`RunReport::counts`]).
     pub counters: Vec<String>,
-    /// The most communication points a run may have.
+    /// The most samples a run may have: communication points, or, where a
+    /// component's `step_parameter` (its own sample period) is shorter than
+    /// the step, the samples each point runs of it.
     pub max_samples: usize,
 }
 
@@ -434,13 +436,7 @@ fn step_size(
                     steps_per_period = steps_per_period.max(k);
                 }
             }
-            let bound = c.parameters.iter().rev().find(|p| p.name == name);
-            let value = match bound.map(|p| &p.value) {
-                Some(Value::Real(x)) => *x,
-                Some(Value::Integer(x)) => f64::from(*x),
-                _ => start_value(&v.ty),
-            };
-            bound_values.push((format!("{}.{name}", c.name), value));
+            bound_values.push((format!("{}.{name}", c.name), bound_value(c, v)));
         }
         if let Some(h) = common(bound_values, &format!("step parameter {name}"))? {
             let source = if steps_per_period > 1.0 {
@@ -476,6 +472,17 @@ fn step_size(
                 "no step size: no component has {parameter}a default step; give --step"
             ))
         }
+    }
+}
+
+/// The value of the numeric parameter `v` of component `c`: its last
+/// binding, else its start value.
+fn bound_value(c: &crate::ssp::Component, v: &ScalarVariable) -> f64 {
+    let bound = c.parameters.iter().rev().find(|p| p.name == v.name);
+    match bound.map(|p| &p.value) {
+        Some(Value::Real(x)) => *x,
+        Some(Value::Integer(x)) => f64::from(*x),
+        _ => start_value(&v.ty),
     }
 }
 
@@ -778,6 +785,10 @@ pub struct Plan {
     fmu_logging: bool,
     allow_non_finite: bool,
     counters: Vec<String>,
+    /// The components' own sample period, and the most samples of it a run
+    /// may have ([`RunOptions::max_samples`]).
+    step_parameter: Option<String>,
+    max_samples: usize,
 }
 
 /// The integer outputs a component's counters are read from.
@@ -968,8 +979,56 @@ impl Plan {
             fmu_logging: options.fmu_logging,
             allow_non_finite: options.allow_non_finite,
             counters: options.counters,
+            step_parameter: options.step_parameter,
+            max_samples: options.max_samples,
             r,
         })
+        .and_then(|plan| plan.check_work(&[]).map(|()| plan))
+    }
+
+    /// Checks that no component runs more than `max_samples` samples of its
+    /// own period (the step parameter as bound, then as `overrides` set it)
+    /// in a run: a communication step h over a period Ts runs h / Ts of them
+    /// at each point.
+    fn check_work(&self, overrides: &[Override]) -> Result<(), RunError> {
+        let Some(name) = &self.step_parameter else {
+            return Ok(());
+        };
+        let points = (self.last + 1) as f64;
+        for (ci, c) in self.r.system.components.iter().enumerate() {
+            let Some(v) = self.r.fmus[ci].description().variable(name) else {
+                continue;
+            };
+            let overridden = overrides
+                .iter()
+                .rev()
+                .find(|o| o.component == ci && o.value_reference == v.value_reference);
+            let period = match overridden.map(|o| &o.value) {
+                Some(Value::Real(x)) => *x,
+                Some(Value::Integer(x)) => f64::from(*x),
+                _ => bound_value(c, v),
+            };
+            if !(period.is_finite() && period > 0.0) {
+                continue; // the FMU refuses such a period itself
+            }
+            let per_point = (self.step / period).max(1.0);
+            let samples = points * per_point;
+            if samples > self.max_samples as f64 {
+                return fail(format!(
+                    "{}.{name} = {}: steps of {} run {} of its samples at each of the {} \
+                     communication points, {} in all, more than the {} a run may have \
+                     (--max-samples)",
+                    c.name,
+                    number(period),
+                    number(self.step),
+                    number(per_point.round()),
+                    self.last + 1,
+                    number(samples.round()),
+                    self.max_samples
+                ));
+            }
+        }
+        Ok(())
     }
 
     /// The system it runs.
@@ -1036,19 +1095,8 @@ impl Plan {
     /// `component.parameter`: the component (the longest name that fits,
     /// as names may hold dots) and the parameter's name.
     pub fn parameter<'a>(&self, full: &'a str) -> Result<(usize, &'a str), String> {
-        let found = self
-            .r
-            .system
-            .components
-            .iter()
-            .enumerate()
-            .filter_map(|(ci, c)| {
-                let rest = full.strip_prefix(c.name.as_str())?.strip_prefix('.')?;
-                Some((ci, c.name.len(), rest))
-            })
-            .max_by_key(|&(_, len, _)| len);
-        match found {
-            Some((ci, _, name)) => Ok((ci, name)),
+        match crate::ssp::component_variable(&self.r.system.components, full) {
+            Some((ci, name)) => Ok((ci, name)),
             None => {
                 let names: Vec<&str> = self
                     .r
@@ -1213,6 +1261,7 @@ impl Plan {
         progress: Option<&dyn Fn(usize, usize)>,
     ) -> Result<RunReport, RunError> {
         let wall = Instant::now();
+        self.check_work(overrides)?;
         let initialized = self.initialize(instances, overrides);
         let result = initialized.and_then(|()| self.step_through(instances, recorder, progress));
         instances.terminate();

@@ -19,7 +19,7 @@
 
 use crate::cleanup::{self, Registration};
 use crate::text::excerpt;
-use std::collections::{HashMap, HashSet};
+use std::collections::HashMap;
 use std::fs::{self, File, OpenOptions};
 use std::io::{self, Read, Write};
 use std::path::{Component, Path, PathBuf};
@@ -155,6 +155,40 @@ fn alias_key(path: &Path) -> String {
     path.to_string_lossy().to_lowercase()
 }
 
+/// The first entry that lies inside a path another entry makes a file, and
+/// that path (compared as [`alias_key`] does). The paths go into a tree of
+/// their components, so the check takes time in proportion to the names'
+/// length, however deep they are.
+fn inside_a_file(planned: &[Planned]) -> Option<(usize, PathBuf)> {
+    let mut children: HashMap<(usize, String), usize> = HashMap::new();
+    let mut is_file = vec![false];
+    for p in planned {
+        let mut node = 0;
+        for part in p.path.iter() {
+            let key = (node, part.to_string_lossy().to_lowercase());
+            let next = is_file.len();
+            node = *children.entry(key).or_insert(next);
+            if node == next {
+                is_file.push(false);
+            }
+        }
+        is_file[node] |= !p.is_dir;
+    }
+    for (i, p) in planned.iter().enumerate() {
+        let mut node = 0;
+        let mut folder = PathBuf::new();
+        let parts: Vec<_> = p.path.iter().collect();
+        for part in &parts[..parts.len().saturating_sub(1)] {
+            node = children[&(node, part.to_string_lossy().to_lowercase())];
+            folder.push(part);
+            if is_file[node] {
+                return Some((i, folder));
+            }
+        }
+    }
+    None
+}
+
 /// One entry to unpack.
 struct Planned {
     index: usize,
@@ -288,26 +322,14 @@ fn plan(
             declared,
         });
     }
-    let files: HashSet<String> = planned
-        .iter()
-        .filter(|p| !p.is_dir)
-        .map(|p| alias_key(&p.path))
-        .collect();
-    for p in &planned {
-        if let Some(folder) = p
-            .path
-            .ancestors()
-            .skip(1)
-            .find(|a| files.contains(&alias_key(a)))
-        {
-            return Err(UnpackError::Entry {
-                entry: excerpt(&p.name).into_owned(),
-                rule: format!(
-                    "it lies inside '{}', which another entry makes a file",
-                    excerpt(&folder.to_string_lossy())
-                ),
-            });
-        }
+    if let Some((inside, folder)) = inside_a_file(&planned) {
+        return Err(UnpackError::Entry {
+            entry: excerpt(&planned[inside].name).into_owned(),
+            rule: format!(
+                "it lies inside '{}', which another entry makes a file",
+                excerpt(&folder.to_string_lossy())
+            ),
+        });
     }
     if !planned
         .iter()

@@ -477,17 +477,23 @@ fn add_signal_tables(
         .map(|c| (c.end_element.clone(), c.end_connector.clone()))
         .collect();
     let mut targets = Vec::new();
+    let names = ssp::ComponentNames::new(&system.components);
+    let mut descriptions = HashMap::new();
     for column in &columns {
-        let (index, variable) =
-            ssp::component_variable(&system.components, column).ok_or_else(|| {
-                usage(format!(
-                    "--input {}: column '{}' names no component.variable of the system",
-                    path.display(),
-                    excerpt(column)
-                ))
-            })?;
+        let (index, variable) = names.find(column).ok_or_else(|| {
+            usage(format!(
+                "--input {}: column '{}' names no component.variable of the system",
+                path.display(),
+                excerpt(column)
+            ))
+        })?;
         let component = &system.components[index];
-        let description = fmu::read_description(&component.source).map_err(BundleError::Import)?;
+        let description = match descriptions.entry(index) {
+            std::collections::hash_map::Entry::Occupied(known) => known.into_mut(),
+            std::collections::hash_map::Entry::Vacant(new) => {
+                new.insert(fmu::read_description(&component.source).map_err(BundleError::Import)?)
+            }
+        };
         let Some(v) = description.variable(variable) else {
             return Err(usage(format!(
                 "--input {}: component {} has no variable '{}'",
@@ -509,7 +515,7 @@ fn add_signal_tables(
             VariableType::Real { start, .. } => start.unwrap_or(0.0),
             _ => 0.0,
         };
-        let ts = sample_period(component, &description, ours[index].as_ref())?;
+        let ts = sample_period(component, description, ours[index].as_ref())?;
         targets.push((index, variable.to_string(), start, ts));
     }
     // Each column's table: times from the start, and the input's start

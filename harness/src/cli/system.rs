@@ -31,7 +31,8 @@ pub struct SystemArgs {
     /// Shared libraries to load globally first (e.g. libpython for pythonfmu FMUs).
     #[arg(long)]
     pub preload: Vec<PathBuf>,
-    /// The most communication points a run (a sweep: each trial) may have.
+    /// The most samples a run (a sweep: each trial) may have: communication
+    /// points, or the samples of a component's own period Ts in them.
     #[arg(long, default_value_t = DEFAULT_MAX_SAMPLES)]
     pub max_samples: usize,
 }

@@ -599,9 +599,10 @@ fn unknowns(
     let count = variables.len();
     let in_range = |i: usize| (1..=count).contains(&i);
     let mut found = Vec::new();
+    let mut listed = vec![false; count + 1];
     for list in structure.children(name) {
         for tag in list.children("Unknown") {
-            let unknown = unknown(&tag)?;
+            let unknown = unknown(&tag, &mut listed)?;
             if !in_range(unknown.index) {
                 return Err(tag.error(
                     Some("index"),
@@ -609,14 +610,6 @@ fn unknowns(
                         "{} in <{name}> is not the index of a variable (1..{count})",
                         unknown.index
                     ),
-                ));
-            }
-            if let Dependencies::Only(indices) = &unknown.dependencies
-                && let Some(bad) = indices.iter().find(|&&i| !in_range(i))
-            {
-                return Err(tag.error(
-                    Some("dependencies"),
-                    format!("{bad} is not the index of a variable (1..{count})"),
                 ));
             }
             let variable = &variables[unknown.index - 1];
@@ -749,22 +742,43 @@ fn variable_type(tag: &Tag) -> Parsed<VariableType> {
     })
 }
 
-fn unknown(tag: &Tag) -> Parsed<Unknown> {
+/// An `<Unknown>`: its index, and its dependencies, each the index of a
+/// variable (`listed` has a place for each, and comes back all false),
+/// none twice: a list is a set, so it holds at most as many indices as there
+/// are variables, and its parsed form is at most four times its text.
+fn unknown(tag: &Tag, listed: &mut [bool]) -> Parsed<Unknown> {
     let index = tag.required_parsed("index", parse_integer("a variable index (1, 2, ...)"))?;
     let dependencies = match tag.optional("dependencies") {
         None => Dependencies::All,
-        Some(list) => Dependencies::Only(
-            list.split_whitespace()
-                .map(|item| {
-                    item.parse::<usize>().map_err(|_| {
-                        tag.error(
-                            Some("dependencies"),
-                            format!("'{}' is not a variable index (1, 2, ...)", excerpt(item)),
-                        )
-                    })
-                })
-                .collect::<Parsed<_>>()?,
-        ),
+        Some(list) => {
+            let count = listed.len() - 1;
+            let mut indices = Vec::new();
+            let fail = |message: String| tag.error(Some("dependencies"), message);
+            for item in list.split_whitespace() {
+                let Ok(i) = item.parse::<usize>() else {
+                    return Err(fail(format!(
+                        "'{}' is not a variable index (1, 2, ...)",
+                        excerpt(item)
+                    )));
+                };
+                if !(1..=count).contains(&i) {
+                    return Err(fail(format!(
+                        "{i} is not the index of a variable (1..{count})"
+                    )));
+                }
+                if listed[i] {
+                    return Err(fail(format!(
+                        "{i} is listed twice: the dependencies are a set of variables"
+                    )));
+                }
+                listed[i] = true;
+                indices.push(i);
+            }
+            for &i in &indices {
+                listed[i] = false;
+            }
+            Dependencies::Only(indices)
+        }
     };
     Ok(Unknown {
         index,

@@ -26,6 +26,7 @@ pub use read::MAX_PARAMETER_FILE_BYTES;
 pub use write::{parameter_file, write_plain, write_with_parameter_file};
 
 use crate::unpack::{self, Unpacked};
+use std::collections::HashMap;
 use std::fmt;
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -230,19 +231,73 @@ impl PartialEq for ExtractedArchive {
     }
 }
 
-/// The component of `components` and the variable that `full`,
-/// `component.variable`, names: the longest component name that matches
-/// wins (a component name may itself hold dots), and the variable is not
-/// empty.
+/// The names of a system's components, to find the component and the
+/// variable that a name `component.variable` means: the longest component
+/// name that matches wins (a component name may itself hold dots), and the
+/// variable is not empty. The names go into a tree of their `.`-separated
+/// segments, so a lookup takes time in proportion to the name's length,
+/// whatever the number of components.
+pub struct ComponentNames {
+    children: HashMap<(usize, String), usize>,
+    /// Per node of the tree: the component whose whole name ends there.
+    component: Vec<Option<usize>>,
+}
+
+impl ComponentNames {
+    pub fn new(components: &[Component]) -> Self {
+        let mut names = ComponentNames {
+            children: HashMap::new(),
+            component: vec![None],
+        };
+        for (i, c) in components.iter().enumerate() {
+            let mut node = 0;
+            for segment in c.name.split('.') {
+                let next = names.component.len();
+                node = *names
+                    .children
+                    .entry((node, segment.to_string()))
+                    .or_insert(next);
+                if node == next {
+                    names.component.push(None);
+                }
+            }
+            // Two components of one name are refused when the system is read.
+            names.component[node].get_or_insert(i);
+        }
+        names
+    }
+
+    /// The component and the variable that `full` names.
+    pub fn find<'a>(&self, full: &'a str) -> Option<(usize, &'a str)> {
+        let mut node = 0;
+        let mut found = None;
+        let mut rest = full;
+        loop {
+            let (segment, after) = match rest.split_once('.') {
+                Some((segment, after)) => (segment, Some(after)),
+                None => (rest, None),
+            };
+            let Some(&next) = self.children.get(&(node, segment.to_string())) else {
+                break found;
+            };
+            node = next;
+            match (after, self.component[node]) {
+                (Some(variable), Some(i)) if !variable.is_empty() => found = Some((i, variable)),
+                _ => {}
+            }
+            match after {
+                Some(after) => rest = after,
+                None => break found,
+            }
+        }
+    }
+}
+
+/// The component of `components` and the variable that `full` names, as
+/// [`ComponentNames::find`] finds them (for a single name; build the
+/// [`ComponentNames`] once for many).
 pub fn component_variable<'a>(components: &[Component], full: &'a str) -> Option<(usize, &'a str)> {
-    components
-        .iter()
-        .enumerate()
-        .filter_map(|(i, c)| {
-            let variable = full.strip_prefix(c.name.as_str())?.strip_prefix('.')?;
-            (!variable.is_empty()).then_some((i, variable))
-        })
-        .max_by_key(|&(i, _)| components[i].name.len())
+    ComponentNames::new(components).find(full)
 }
 
 /// Why a system could not be loaded. Displays as
@@ -367,4 +422,53 @@ fn load_archive(path: &Path, absolute: &Path) -> Result<System, SspError> {
     )?;
     system.archive = Some(ExtractedArchive(Arc::new(folder)));
     Ok(system)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_longest_component_name_that_leaves_a_variable_wins() {
+        let components: Vec<Component> = ["a", "a.b", "a.b.c", "z"]
+            .iter()
+            .map(|name| Component {
+                name: name.to_string(),
+                source: PathBuf::new(),
+                source_uri: String::new(),
+                connectors: Vec::new(),
+                parameters: Vec::new(),
+                line: 0,
+            })
+            .collect();
+        let names = ComponentNames::new(&components);
+        // The same answers as trying every name as a prefix, the longest first.
+        fn by_prefix<'a>(components: &[Component], full: &'a str) -> Option<(usize, &'a str)> {
+            components
+                .iter()
+                .enumerate()
+                .filter_map(|(i, c)| {
+                    let variable = full.strip_prefix(c.name.as_str())?.strip_prefix('.')?;
+                    (!variable.is_empty()).then_some((i, variable))
+                })
+                .max_by_key(|&(i, _)| components[i].name.len())
+        }
+        for full in [
+            "a.b.x",
+            "a.b",
+            "a.b.c.d.e",
+            "a.",
+            "a",
+            "z.x",
+            "y.x",
+            "a.b.c.",
+            "a..b",
+            "",
+            ".",
+            "z.ctrl.u[0]",
+        ] {
+            assert_eq!(names.find(full), by_prefix(&components, full), "{full:?}");
+        }
+        assert_eq!(names.find("a.b.c.d.e"), Some((2, "d.e")));
+    }
 }

@@ -357,8 +357,10 @@ impl Document<'_> {
     /// `component.variable` (the longest component name that matches wins)
     /// and replaces the component's own value of that variable.
     fn bind_system_parameters(&self, e: &Element, components: &mut [Component]) -> Result<()> {
+        let names = super::ComponentNames::new(components);
         for parameter in self.parameter_bindings(e)? {
-            let found = super::component_variable(components, &parameter.name)
+            let found = names
+                .find(&parameter.name)
                 .map(|(i, variable)| (i, variable.to_owned()));
             let Some((i, variable)) = found else {
                 return Err(self.error(

@@ -312,6 +312,33 @@ fn plant_with_entries(dir: &Scratch, name: &str, extra: Entries) -> PathBuf {
 }
 
 #[test]
+fn deep_entry_names_are_checked_in_time_linear_in_their_length() {
+    // 200 names of 60,000 bytes and 30,000 folders each: the check of every
+    // ancestor of every name took seconds per name.
+    let dir = Scratch::new();
+    let deep = "a/".repeat(30_000);
+    let names: Vec<String> = (0..200).map(|i| format!("resources/{deep}x{i}")).collect();
+    let extra: Vec<(&str, &[u8])> = names.iter().map(|n| (n.as_str(), &b"x"[..])).collect();
+    let path = plant_with_entries(&dir, "deep.fmu", &extra);
+    // A name that deep cannot be made on any file system: unpacking stops
+    // at the first, once every name is checked.
+    let ssd = plant_system(&dir, &path);
+    dir.harness(&["run", ssd.to_str().unwrap()])
+        .refused(&["File name too long"], 20.0, 300.0);
+    // One of them under a file is found however deep.
+    let mut beneath = extra.clone();
+    let file = format!("resources/{}", "a/".repeat(29_999) + "a");
+    beneath.push((file.as_str(), b"x"));
+    let path = plant_with_entries(&dir, "under.fmu", &beneath);
+    let e = Fmu::open(&path).unwrap_err().to_string();
+    assert!(
+        e.contains("which another entry makes a file"),
+        "{}",
+        &e[e.len() - 200..]
+    );
+}
+
+#[test]
 fn names_that_alias_each_other_are_refused() {
     let dir = Scratch::new();
     let other = br#"<fmiModelDescription fmiVersion="2.0" modelName="Other"/>"#;

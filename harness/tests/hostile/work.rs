@@ -126,6 +126,36 @@ fn the_number_of_samples_is_bounded_from_every_source() {
     );
     dir.harness(&["run", ssd, "--max-samples", "11"])
         .ran(30.0, 300.0);
+    // 21 points of a step of 10^6 over Ts = 1: each point ran a million of
+    // the plant's samples, 2.1e7 in all.
+    dir.harness(&["run", ssd, "--step", "1e6", "--stop-time", "2e7"])
+        .refused(
+            &[
+                "plant.Ts = 1: steps of 1000000 run 1000000 of its samples at each of the 21 \
+                 communication points, 21000000 in all, more than the 10000000",
+            ],
+            30.0,
+            200.0,
+        );
+    // A sweep's trial that sets the period so: that trial fails, named.
+    let system = crate::common::systems().join("example1_random25.ssd");
+    let o = dir.harness(&[
+        "sweep",
+        system.to_str().unwrap(),
+        "--error",
+        "plant.y",
+        "--vary",
+        "plant.Ts=1,1e-6",
+    ]);
+    o.ran(60.0, 300.0);
+    assert!(o.stdout.contains("2 trials of 201 samples"), "{}", o.stdout);
+    assert!(o.stdout.contains("1 failed"), "{}", o.stdout);
+    assert!(
+        o.stdout
+            .contains("first failure, trial 1: plant.Ts = 1e-6: steps of 1 run 1000000"),
+        "{}",
+        o.stdout
+    );
 }
 
 #[test]
@@ -169,18 +199,14 @@ fn default_step_sizes_from_a_model_description_are_checked() {
     );
 }
 
-#[test]
-fn line_feeds_in_a_model_description_cost_no_more_than_their_bytes() {
-    // 256 MiB of line feeds deflate to a quarter of a megabyte; the old
-    // reader's table of line starts made 2.4 GB of them.
-    let dir = Scratch::new();
-    let feeds = "\n".repeat(256 << 20);
-    let path = dir.path("feeds.fmu");
+/// ArxPlant.fmu at `dir/name` with its model description changed by `edit`
+/// and deflated, so that a huge description makes a small archive.
+fn deflated_plant(dir: &Scratch, name: &str, mut edit: impl FnMut(&str) -> String) -> PathBuf {
+    let path = dir.path(name);
     let stored = dir.path("stored.fmu");
     repack(&fmu("ArxPlant"), &stored, |_, _| Entry::Keep);
     let mut source = zip::ZipArchive::new(fs::File::open(&stored).unwrap()).unwrap();
     let mut zip = zip::ZipWriter::new(fs::File::create(&path).unwrap());
-    let mut line = 0;
     let deflated = zip::write::SimpleFileOptions::default()
         .compression_method(zip::CompressionMethod::Deflated);
     for i in 0..source.len() {
@@ -191,20 +217,59 @@ fn line_feeds_in_a_model_description_cost_no_more_than_their_bytes() {
         }
         let mut text = String::new();
         std::io::Read::read_to_string(&mut { entry }, &mut text).unwrap();
+        zip.start_file("modelDescription.xml", deflated).unwrap();
+        zip.write_all(edit(&text).as_bytes()).unwrap();
+    }
+    zip.finish().unwrap();
+    fs::remove_file(&stored).unwrap();
+    path
+}
+
+#[test]
+fn a_dependency_list_costs_no_more_than_a_set_of_variables() {
+    // 64 MiB of "1 " deflate to a fraction of a megabyte; parsed whole, the
+    // list took eight bytes per index (3.3 GB for 600 MB of it).
+    let dir = Scratch::new();
+    let path = deflated_plant(&dir, "ones.fmu", |text| {
+        let ones = "1 ".repeat(32 << 20);
+        text.replace(
+            "<Unknown index=\"33\" dependencies=\"\"/>",
+            &format!("<Unknown index=\"33\" dependencies=\"{ones}\"/>"),
+        )
+    });
+    assert!(fs::metadata(&path).unwrap().len() < 32 << 20);
+    let ssd = system(
+        &dir,
+        "ones.ssd",
+        &[("plant", &path, "")],
+        "",
+        "stopTime=\"5\"",
+    );
+    dir.harness(&["run", ssd.to_str().unwrap()]).refused(
+        &["<Unknown> attribute 'dependencies': 1 is listed twice: the dependencies are a set"],
+        60.0,
+        250.0,
+    );
+}
+
+#[test]
+fn line_feeds_in_a_model_description_cost_no_more_than_their_bytes() {
+    // 256 MiB of line feeds deflate to a quarter of a megabyte; the old
+    // reader's table of line starts made 2.4 GB of them.
+    let dir = Scratch::new();
+    let feeds = "\n".repeat(256 << 20);
+    let mut line = 0;
+    let path = deflated_plant(&dir, "feeds.fmu", |text| {
         // An error after the feeds: its line counts every one of them.
         let at = text.find("<Outputs>").unwrap();
         let at = at + text[at..].find("<Unknown").unwrap();
         line = 1 + text[..at].matches('\n').count() + (256 << 20);
-        let broken = format!(
+        format!(
             "{}{feeds}<Unknown index=\"999\"/>{}",
             &text[..at],
             &text[at..]
-        );
-        zip.start_file("modelDescription.xml", deflated).unwrap();
-        zip.write_all(broken.as_bytes()).unwrap();
-    }
-    zip.finish().unwrap();
-    fs::remove_file(&stored).unwrap();
+        )
+    });
     assert!(
         fs::metadata(&path).unwrap().len() < 32 << 20,
         "the debug binary and 256 KiB"
@@ -272,6 +337,41 @@ fn outputs_without_declared_dependencies_are_scheduled_in_linear_time() {
         input.to_str().unwrap(),
     ])
     .ran(60.0, 1500.0);
+}
+
+#[test]
+fn system_parameters_find_their_component_in_time_linear_in_the_name() {
+    // 20,000 components, named with dots, and 120,000 system-level
+    // bindings: each binding tried every component's name.
+    let dir = Scratch::new();
+    let plant = fmu("ArxPlant");
+    let names: Vec<String> = (0..20_000).map(|i| format!("plant.{i}")).collect();
+    let components: Vec<(&str, &std::path::Path, &str)> = names
+        .iter()
+        .map(|n| (n.as_str(), plant.as_path(), ""))
+        .collect();
+    let values: Vec<(String, String)> = (0..120_000)
+        .map(|i| {
+            (
+                format!("plant.{}.B[{}]", i % 20_000, i / 20_000),
+                "<ssv:Real value=\"0.5\"/>".to_string(),
+            )
+        })
+        .collect();
+    let ssd = system(
+        &dir,
+        "many.ssd",
+        &components,
+        &bindings(&values),
+        "stopTime=\"2\"",
+    );
+    dir.harness(&["expand", ssd.to_str().unwrap(), "--out", "plain.ssd"])
+        .ran(60.0, 2000.0);
+    let plain = ssp::load(dir.path("plain.ssd")).unwrap();
+    let last = &plain.components[19_999];
+    assert_eq!(last.name, "plant.19999");
+    let bound: Vec<&str> = last.parameters.iter().map(|p| p.name.as_str()).collect();
+    assert_eq!(bound, ["B[0]", "B[1]", "B[2]", "B[3]", "B[4]", "B[5]"]);
 }
 
 #[test]
