@@ -41,7 +41,8 @@ pub struct RunArgs {
     /// Absolute tolerance of --expect.
     #[arg(long, default_value_t = 1e-12)]
     atol: f64,
-    /// Let the FMUs log their debug categories.
+    /// Let the FMUs log their debug categories, each message printed on
+    /// standard error as it comes.
     #[arg(long)]
     fmu_logging: bool,
     /// Record NaN and infinite values instead of stopping at the first.
@@ -165,6 +166,9 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
         .map(|path| create_output("--plot", path, &plot_inputs))
         .transpose()?;
     let golden = args.expect.as_deref().map(Table::read).transpose()?;
+    if args.fmu_logging {
+        harness::fmu::set_echo(harness::fmu::Echo::Everything);
+    }
     let options = RunOptions {
         record: args.record.clone(),
         fmu_logging: args.fmu_logging,

@@ -236,9 +236,8 @@ impl Instance {
         &self.fmu.0.description
     }
 
-    /// Removes and returns every message the FMU logged so far. They are
-    /// kept until taken, so a long run with debug logging should take them
-    /// now and then.
+    /// Removes and returns the messages the FMU logged so far: the newest
+    /// of them, within [`crate::fmu::MAX_KEPT_BYTES`].
     pub fn take_log(&self) -> Vec<LogRecord> {
         self.book.take()
     }

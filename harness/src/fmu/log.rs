@@ -2,6 +2,7 @@
 //! echoed on standard error as far as [`set_echo`] asks.
 
 use fmi_abi::LogStatus;
+use std::collections::VecDeque;
 use std::sync::atomic::{AtomicU8, AtomicUsize, Ordering};
 use std::sync::{Mutex, PoisonError};
 
@@ -40,29 +41,54 @@ fn echoes(status: LogStatus) -> bool {
     echo == Echo::Everything as u8 || (echo == Echo::Problems as u8 && status != LogStatus::Ok)
 }
 
+/// The most bytes of messages a [`LogBook`] keeps (their text and the
+/// records that hold it): beyond, the oldest go. A run with debug logging
+/// sends kilobytes per sample, which were all kept.
+pub const MAX_KEPT_BYTES: usize = 256 << 10;
+
+/// What a record takes in memory, about: its strings, their headers and
+/// the allocator's rounding.
+fn footprint(record: &LogRecord) -> usize {
+    std::mem::size_of::<LogRecord>()
+        + record.instance.len()
+        + record.category.len()
+        + record.message.len()
+        + 3 * 16
+}
+
 /// The log of one instance; the logger callback writes to it from whatever
-/// thread the FMU calls it on.
+/// thread the FMU calls it on. It keeps the newest messages, at most
+/// [`MAX_KEPT_BYTES`] of them (each at most [`crate::text::MAX_MESSAGE_BYTES`]).
 #[derive(Debug)]
 pub struct LogBook {
     /// The name the harness instantiated the FMU with.
     instance: String,
-    records: Mutex<Vec<LogRecord>>,
-    /// `records.len()`, readable without the lock: every FMU call takes a mark.
+    kept: Mutex<Kept>,
+    /// The messages logged so far, readable without the lock: every FMU
+    /// call takes a mark.
     count: AtomicUsize,
+}
+
+#[derive(Debug, Default)]
+struct Kept {
+    records: VecDeque<LogRecord>,
+    /// Messages logged before the first of `records`.
+    gone: usize,
+    bytes: usize,
 }
 
 impl LogBook {
     pub fn new(instance: &str) -> Self {
         LogBook {
             instance: instance.to_string(),
-            records: Mutex::new(Vec::new()),
+            kept: Mutex::new(Kept::default()),
             count: AtomicUsize::new(0),
         }
     }
 
-    fn records(&self) -> std::sync::MutexGuard<'_, Vec<LogRecord>> {
+    fn kept(&self) -> std::sync::MutexGuard<'_, Kept> {
         // A record is pushed whole, so a panic elsewhere leaves the list sound.
-        self.records.lock().unwrap_or_else(PoisonError::into_inner)
+        self.kept.lock().unwrap_or_else(PoisonError::into_inner)
     }
 
     /// Keeps and echoes one message. `instance` is the name the FMU passed
@@ -75,6 +101,10 @@ impl LogBook {
                 LogStatus::Error,
                 format!("(logged with status {code}, which is no fmi2Status) {message}"),
             ),
+        };
+        let message = match crate::text::bounded(&message) {
+            std::borrow::Cow::Borrowed(_) => message,
+            std::borrow::Cow::Owned(shorter) => shorter,
         };
         let record = LogRecord {
             instance: instance.unwrap_or(&self.instance).to_string(),
@@ -91,29 +121,37 @@ impl LogBook {
                 record.message
             );
         }
-        let mut records = self.records();
-        records.push(record);
-        self.count.store(records.len(), Ordering::Release);
+        let mut kept = self.kept();
+        kept.bytes += footprint(&record);
+        kept.records.push_back(record);
+        while kept.bytes > MAX_KEPT_BYTES && kept.records.len() > 1 {
+            let oldest = kept.records.pop_front().expect("more than one");
+            kept.bytes -= footprint(&oldest);
+            kept.gone += 1;
+        }
+        self.count
+            .store(kept.gone + kept.records.len(), Ordering::Release);
     }
 
-    /// How many records there are: a mark for [`Self::since`].
+    /// How many messages were logged so far: a mark for [`Self::since`].
     pub fn len(&self) -> usize {
         self.count.load(Ordering::Acquire)
     }
 
-    /// The records from `mark` on (those of the call that began there).
+    /// The messages from `mark` on (those of the call that began there)
+    /// that are still kept.
     pub fn since(&self, mark: usize) -> Vec<LogRecord> {
-        self.records()
-            .get(mark..)
-            .map(<[_]>::to_vec)
-            .unwrap_or_default()
+        let kept = self.kept();
+        let skip = mark.saturating_sub(kept.gone);
+        kept.records.iter().skip(skip).cloned().collect()
     }
 
-    /// Removes and returns every record.
+    /// Removes and returns every message kept.
     pub fn take(&self) -> Vec<LogRecord> {
-        let mut records = self.records();
-        self.count.store(0, Ordering::Release);
-        std::mem::take(&mut *records)
+        let mut kept = self.kept();
+        kept.gone += kept.records.len();
+        kept.bytes = 0;
+        kept.records.drain(..).collect()
     }
 }
 
@@ -135,6 +173,28 @@ mod tests {
         let all = book.take();
         assert_eq!(all[0].instance, "inst");
         assert_eq!(all.len(), 2);
-        assert_eq!(book.len(), 0);
+        assert_eq!(book.len(), 2, "a mark counts every message logged");
+        assert!(book.take().is_empty());
+    }
+
+    #[test]
+    fn the_newest_messages_are_kept_within_the_bound() {
+        let book = LogBook::new("inst");
+        let line = "x".repeat(1000);
+        for n in 0..5000 {
+            book.record(None, 0, "logEvents", format!("{n} {line}"));
+        }
+        assert_eq!(book.len(), 5000);
+        let kept = book.since(0);
+        let bytes: usize = kept.iter().map(footprint).sum();
+        assert!(bytes <= MAX_KEPT_BYTES, "{bytes}");
+        assert!(kept.len() > 100, "{}", kept.len());
+        assert!(kept.last().unwrap().message.starts_with("4999 "));
+        // A mark past the dropped ones still finds its call's messages.
+        assert_eq!(book.since(4998).len(), 2);
+        // One message longer than a whole message may be is kept shortened.
+        book.record(None, 2, "", "y".repeat(10 << 20));
+        let last = book.since(5000);
+        assert!(last[0].message.len() <= crate::text::MAX_MESSAGE_BYTES + 100);
     }
 }

@@ -43,7 +43,7 @@ pub use description::{
 };
 pub use fmi_abi::{Fmi2Error, Fmi2Res, LogStatus};
 pub use instance::{CallError, Failure, Instance, State};
-pub use log::{Echo, LogRecord, set_echo};
+pub use log::{Echo, LogRecord, MAX_KEPT_BYTES, set_echo};
 pub use platform::{HOST, Platform};
 
 use crate::unpack::{self, UnpackError, Unpacked as UnpackedArchive};

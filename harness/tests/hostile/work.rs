@@ -406,3 +406,54 @@ fn parameter_bindings_are_looked_up_by_name() {
     dir.harness(&["run", ssd.to_str().unwrap()])
         .ran(90.0, 3000.0);
 }
+
+#[test]
+fn fmu_logging_streams_its_messages_and_keeps_a_bounded_log() {
+    // 10,001 samples of debug logging, about 1.6 KB of messages each: every
+    // message was kept for the whole run, and none was printed. The
+    // messages go to a file, which the run must not wait for.
+    let dir = Scratch::new();
+    let system = crate::common::systems().join("example1_random25.ssd");
+    let (log, peak) = (dir.path("messages.log"), dir.path("peak.kib"));
+    let status = std::process::Command::new("sh")
+        .arg("-c")
+        .arg("exec /usr/bin/time -f %M -o \"$0\" \"$@\" 2>\"$LOG\"")
+        .arg(&peak)
+        .arg(env!("CARGO_BIN_EXE_harness"))
+        .args([
+            "run",
+            system.to_str().unwrap(),
+            "--fmu-logging",
+            "--stop-time",
+            "10000",
+        ])
+        .env("LOG", &log)
+        .env("TMPDIR", dir.path("tmp"))
+        .stdout(std::process::Stdio::null())
+        .status()
+        .unwrap();
+    let messages = fs::read_to_string(&log).unwrap();
+    assert!(
+        status.success(),
+        "{}",
+        &messages[messages.len().saturating_sub(2000)..]
+    );
+    let lines = messages
+        .lines()
+        .filter(|l| l.starts_with("[fmu] instance "))
+        .count();
+    assert!(lines > 20 * 10_000, "{lines} messages printed");
+    assert!(
+        messages.contains("[fmu] instance 'plant' fmi2OK [logCalls]: fmi2DoStep"),
+        "streamed as they come"
+    );
+    let peak_mib = fs::read_to_string(&peak)
+        .unwrap()
+        .trim()
+        .parse::<f64>()
+        .unwrap()
+        / 1024.0;
+    // 17 MiB without logging; all the messages kept made it 60.
+    assert!(peak_mib < 40.0, "{peak_mib:.0} MiB: the log is bounded");
+    assert_eq!(fs::read_dir(dir.path("tmp")).unwrap().count(), 0);
+}
