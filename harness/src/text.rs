@@ -72,13 +72,22 @@ pub fn excerpt(text: &str) -> Cow<'_, str> {
 /// beginning and its end around a note of how much is left out: the
 /// beginning says what failed, the end usually the rule.
 pub fn bounded(message: &str) -> Cow<'_, str> {
-    let message = short_words(message);
+    match short_words(message) {
+        Cow::Borrowed(message) => at_most_a_message(message),
+        Cow::Owned(message) => Cow::Owned(at_most_a_message(&message).into_owned()),
+    }
+}
+
+/// `message` whole when it has at most [`MAX_MESSAGE_BYTES`] bytes, else its
+/// beginning and its end around a note of how much is left out (what
+/// [`bounded`] does after it cuts long words).
+pub fn at_most_a_message(message: &str) -> Cow<'_, str> {
     if message.len() <= MAX_MESSAGE_BYTES {
-        return message;
+        return Cow::Borrowed(message);
     }
     let half = MAX_MESSAGE_BYTES / 2;
-    let head_end = floor_char_boundary(&message, half);
-    let tail_start = floor_char_boundary(&message, message.len() - half);
+    let head_end = floor_char_boundary(message, half);
+    let tail_start = floor_char_boundary(message, message.len() - half);
     Cow::Owned(format!(
         "{} […{} of {} bytes left out…] {}",
         &message[..head_end],

@@ -4,10 +4,11 @@
 //! error can name it.
 //!
 //! Lines are counted as the reader goes (no table of line starts is kept),
-//! the tree is at most [`MAX_DEPTH`] elements deep and at most
-//! [`MAX_TREE_BYTES`] large, and every quotation in an error is shortened,
-//! so a small file cannot make the reader use much more memory or time
-//! than a tree of that size.
+//! the tree is at most [`MAX_DEPTH`] elements deep, at most
+//! [`MAX_TREE_BYTES`] large and at most [`TREE_BYTES_PER_TEXT_BYTE`] times
+//! the text read so far, and every quotation in an error is shortened, so a
+//! small file cannot make the reader use much more memory or time than a
+//! small multiple of its text.
 
 use crate::text::excerpt;
 use quick_xml::NsReader;
@@ -24,6 +25,17 @@ pub const MAX_DEPTH: usize = 256;
 /// MB of text with a million variables), and a bound on what a document of
 /// tiny elements can make of a compressed FMU.
 pub const MAX_TREE_BYTES: usize = 2 << 30;
+
+/// The most memory the element tree may take per byte of the text read so
+/// far, beyond [`TREE_SLACK_BYTES`]: real documents take 4.6 to 6.3 times
+/// their text (the committed model descriptions and the scenarios' SSDs),
+/// a model structure of short `<Unknown>` elements about 15 times; a
+/// document of tiny elements (`<a/>`, 50 times) is refused early, so memory
+/// stays within a small multiple of the text, not of [`MAX_TREE_BYTES`].
+pub const TREE_BYTES_PER_TEXT_BYTE: usize = 16;
+
+/// The tree a document may take whatever its text.
+pub const TREE_SLACK_BYTES: usize = 4 << 20;
 
 /// What one heap allocation costs beyond its bytes.
 const ALLOCATION: usize = 16;
@@ -316,6 +328,19 @@ fn parse_within(text: &str, max_tree_bytes: usize) -> Result<Element, XmlError> 
                 ),
             });
         }
+        let read = end as usize;
+        if tree_bytes > TREE_BYTES_PER_TEXT_BYTE * read + TREE_SLACK_BYTES {
+            return Err(XmlError {
+                line,
+                element: Some(element.qname),
+                message: format!(
+                    "the elements of the first {read} bytes take {tree_bytes} bytes of memory, \
+                     more than {TREE_BYTES_PER_TEXT_BYTE} times their text and \
+                     {TREE_SLACK_BYTES} bytes: a document of so many tiny elements is no model \
+                     description or system"
+                ),
+            });
+        }
         if open.is_empty() && root.is_some() {
             return Err(XmlError {
                 line,
@@ -536,6 +561,34 @@ mod tests {
         assert_eq!((error.line, error.element.as_deref()), (501, Some("a")));
         assert!(error.message.contains("take more than"), "{error:?}");
         assert!(parse_within(&many, root + 1000 * each).is_ok());
+    }
+
+    #[test]
+    fn a_document_of_tiny_elements_is_refused_at_a_multiple_of_its_text() {
+        let tiny = format!("<r>{}</r>", "<a/>".repeat(1 << 20));
+        let error = parse(&tiny).unwrap_err();
+        assert!(
+            error.message.contains("more than 16 times their text"),
+            "{error:?}"
+        );
+        // Refused within the slack and sixteen times the 4-byte elements read.
+        let one = Element {
+            ns: String::new(),
+            local: "a".into(),
+            qname: "a".into(),
+            attributes: Vec::new(),
+            children: Vec::new(),
+            line: 1,
+            text_line: None,
+        };
+        let elements = TREE_SLACK_BYTES / (one.cost() - TREE_BYTES_PER_TEXT_BYTE * 4);
+        assert!(elements < 1 << 20, "{elements} elements before the refusal");
+        // The same number of elements with text that real ones have read.
+        let real = format!(
+            "<r>{}</r>",
+            "<Unknown index=\"33\" dependencies=\"1 2\"/>\n".repeat(1 << 16)
+        );
+        assert!(parse(&real).is_ok());
     }
 
     #[test]

@@ -102,7 +102,7 @@ impl LogBook {
                 format!("(logged with status {code}, which is no fmi2Status) {message}"),
             ),
         };
-        let message = match crate::text::bounded(&message) {
+        let message = match crate::text::at_most_a_message(&message) {
             std::borrow::Cow::Borrowed(_) => message,
             std::borrow::Cow::Owned(shorter) => shorter,
         };
@@ -193,7 +193,7 @@ mod tests {
         // A mark past the dropped ones still finds its call's messages.
         assert_eq!(book.since(4998).len(), 2);
         // One message longer than a whole message may be is kept shortened.
-        book.record(None, 2, "", "y".repeat(10 << 20));
+        book.record(None, 2, "", "y ".repeat(5 << 20));
         let last = book.since(5000);
         assert!(last[0].message.len() <= crate::text::MAX_MESSAGE_BYTES + 100);
     }

@@ -38,6 +38,10 @@ const TOP_LEVEL_METADATA: [&str; 6] = [
 /// (a million parameters take some 100 MB of XML).
 pub const MAX_PARAMETER_FILE_BYTES: u64 = 256 << 20;
 
+/// The most components of a system: each is an FMU instance, and a run
+/// calls each at every communication point.
+pub const MAX_COMPONENTS: usize = 100_000;
+
 /// Where component sources are resolved.
 #[derive(Clone, Copy)]
 pub enum Base<'a> {
@@ -401,6 +405,15 @@ impl Document<'_> {
         for child in &e.children {
             match (child.ns.as_str(), child.local.as_str()) {
                 (SSD, "Component") => {
+                    if components.len() == MAX_COMPONENTS {
+                        return Err(self.error(
+                            child,
+                            format!(
+                                "the system has more than {MAX_COMPONENTS} components, more \
+                                 than a system may have"
+                            ),
+                        ));
+                    }
                     let component = self.component(child)?;
                     if let Some(first) = lines.insert(component.name.clone(), component.line) {
                         return Err(self.error(

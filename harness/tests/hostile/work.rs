@@ -253,6 +253,33 @@ fn a_dependency_list_costs_no_more_than_a_set_of_variables() {
 }
 
 #[test]
+fn a_model_description_of_tiny_elements_costs_a_small_multiple_of_its_text() {
+    // 64 MiB of `<a/>` deflate to a fraction of a megabyte; their tree took
+    // up to the 2 GiB bound (50 times the text).
+    let dir = Scratch::new();
+    let path = deflated_plant(&dir, "tiny.fmu", |text| {
+        let tiny = "<a/>".repeat(16 << 20);
+        text.replace(
+            "<ModelVariables>",
+            &format!("<VendorAnnotations>{tiny}</VendorAnnotations><ModelVariables>"),
+        )
+    });
+    assert!(fs::metadata(&path).unwrap().len() < 32 << 20);
+    let ssd = system(
+        &dir,
+        "tiny.ssd",
+        &[("plant", &path, "")],
+        "",
+        "stopTime=\"5\"",
+    );
+    dir.harness(&["run", ssd.to_str().unwrap()]).refused(
+        &["more than 16 times their text and 4194304 bytes"],
+        60.0,
+        250.0,
+    );
+}
+
+#[test]
 fn line_feeds_in_a_model_description_cost_no_more_than_their_bytes() {
     // 256 MiB of line feeds deflate to a quarter of a megabyte; the old
     // reader's table of line starts made 2.4 GB of them.
