@@ -260,15 +260,20 @@ pub fn carry(
     })
 }
 
-/// The connections between components of `system`, with the indices of
-/// their start and end components.
-fn component_connections(system: &System) -> impl Iterator<Item = (usize, usize, &Connection)> {
-    let index: HashMap<&str, usize> = system
+/// The index of each component of `system` by its name.
+fn component_index(system: &System) -> HashMap<&str, usize> {
+    system
         .components
         .iter()
         .enumerate()
         .map(|(i, c)| (c.name.as_str(), i))
-        .collect();
+        .collect()
+}
+
+/// The connections between components of `system`, with the indices of
+/// their start and end components.
+fn component_connections(system: &System) -> impl Iterator<Item = (usize, usize, &Connection)> {
+    let index = component_index(system);
     system.connections.iter().filter_map(move |c| {
         Some((
             *index.get(c.start_element.as_str())?,
@@ -374,12 +379,7 @@ fn settling_steps(
     ours: &[Option<Ours>],
     holds: &[bool],
 ) -> Result<u32, BundleError> {
-    let index: HashMap<&str, usize> = system
-        .components
-        .iter()
-        .enumerate()
-        .map(|(i, c)| (c.name.as_str(), i))
-        .collect();
+    let index = component_index(system);
     let feeds: HashMap<(usize, &str), (usize, &str)> = system
         .connections
         .iter()

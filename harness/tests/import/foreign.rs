@@ -493,6 +493,20 @@ class Faulty(Fmi2Slave):
         return True
 "#;
 
+/// A folder holding Faulty.fmu, built from [`FAULTY`] with pythonfmu.
+fn faulty_fmu() -> tempfile::TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    let script = dir.path().join("Faulty.py");
+    std::fs::write(&script, FAULTY).unwrap();
+    run(Command::new(tool("pythonfmu"))
+        .args(["build", "-f"])
+        .arg(&script)
+        .arg("-d")
+        .arg(dir.path())
+        .arg("--no-external-tool"));
+    dir
+}
+
 fn faulty_system(dir: &Path, mode: i32) -> PathBuf {
     std::fs::copy(fmus().join("ArxPlant.fmu"), dir.join("ArxPlant.fmu")).unwrap();
     let system = dir.join(format!("faulty{mode}.ssd"));
@@ -540,16 +554,7 @@ fn faulty_system(dir: &Path, mode: i32) -> PathBuf {
 /// before the fault, and exits normally with an error status.
 #[test]
 fn the_harness_stops_cleanly_when_an_fmu_discards_or_fails_fatally() {
-    let dir = tempfile::tempdir().unwrap();
-    let script = dir.path().join("Faulty.py");
-    std::fs::write(&script, FAULTY).unwrap();
-    run(Command::new(tool("pythonfmu"))
-        .arg("build")
-        .arg("-f")
-        .arg(&script)
-        .arg("-d")
-        .arg(dir.path())
-        .arg("--no-external-tool"));
+    let dir = faulty_fmu();
     let py = python();
     for (mode, status) in [(0, "fmi2Discard"), (1, "fmi2Fatal")] {
         let system = faulty_system(dir.path(), mode);
@@ -609,15 +614,7 @@ fn the_harness_stops_cleanly_when_an_fmu_discards_or_fails_fatally() {
 #[test]
 fn an_abort_inside_an_fmu_leaves_no_unpacked_folder_or_hidden_result() {
     use std::os::unix::process::ExitStatusExt;
-    let dir = tempfile::tempdir().unwrap();
-    let script = dir.path().join("Faulty.py");
-    std::fs::write(&script, FAULTY).unwrap();
-    run(Command::new(tool("pythonfmu"))
-        .args(["build", "-f"])
-        .arg(&script)
-        .arg("-d")
-        .arg(dir.path())
-        .arg("--no-external-tool"));
+    let dir = faulty_fmu();
     let py = python();
     let system = faulty_system(dir.path(), 2);
     let (tmp, results) = (dir.path().join("tmp"), dir.path().join("results"));
@@ -682,15 +679,7 @@ fn a_fatal_instance_is_abandoned_by_the_import_layer() {
         drop(faulty);
         return;
     }
-    let dir = tempfile::tempdir().unwrap();
-    let script = dir.path().join("Faulty.py");
-    std::fs::write(&script, FAULTY).unwrap();
-    run(Command::new(tool("pythonfmu"))
-        .args(["build", "-f"])
-        .arg(&script)
-        .arg("-d")
-        .arg(dir.path())
-        .arg("--no-external-tool"));
+    let dir = faulty_fmu();
     let py = python();
     let test = "foreign::a_fatal_instance_is_abandoned_by_the_import_layer";
     let output = run(Command::new(std::env::current_exe().unwrap())
