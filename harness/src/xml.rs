@@ -15,6 +15,8 @@ use quick_xml::NsReader;
 use quick_xml::XmlVersion;
 use quick_xml::events::{BytesStart, Event};
 use quick_xml::name::ResolveResult;
+use std::collections::HashSet;
+use std::sync::Arc;
 
 /// The deepest nesting read: far beyond any model description or SSD.
 pub const MAX_DEPTH: usize = 256;
@@ -40,15 +42,19 @@ pub const TREE_SLACK_BYTES: usize = 4 << 20;
 /// What one heap allocation costs beyond its bytes.
 const ALLOCATION: usize = 16;
 
+/// A name of the document (a namespace, an element's or an attribute's):
+/// each distinct one is stored once and shared by every element that has it.
+pub type Name = Arc<str>;
+
 /// One element of the document.
 #[derive(Debug)]
 pub struct Element {
     /// Namespace URI; empty when the name is in no namespace.
-    pub ns: String,
+    pub ns: Name,
     /// The local part of the name, e.g. `Component`.
-    pub local: String,
+    pub local: Name,
     /// The name as written, e.g. `ssd:Component`: error messages show this.
-    pub qname: String,
+    pub qname: Name,
     /// The attributes without a prefix, in document order, with their values
     /// normalised as XML prescribes (entities replaced, tabs and line breaks
     /// turned into spaces). Prefixed ones (`xsi:schemaLocation`, tool
@@ -64,33 +70,31 @@ pub struct Element {
 
 #[derive(Debug, PartialEq)]
 pub struct Attribute {
-    pub name: String,
+    pub name: Name,
     pub value: String,
     /// The line its name stands on (a tag may span lines).
     pub line: usize,
 }
 
 impl Attribute {
+    /// The bytes it takes (its name is shared, see [`Names`]).
     fn cost(&self) -> usize {
-        std::mem::size_of::<Attribute>() + self.name.len() + self.value.len() + 2 * ALLOCATION
+        std::mem::size_of::<Attribute>() + self.value.len() + ALLOCATION
     }
 }
 
 impl Element {
-    /// The bytes the element takes without its attributes and children.
+    /// The bytes the element takes without its attributes and children
+    /// (its names are shared, see [`Names`]).
     fn cost(&self) -> usize {
         std::mem::size_of::<Element>()
-            + self.ns.len()
-            + self.local.len()
-            + self.qname.len()
-            + 3 * ALLOCATION
     }
 
     /// The value of the unprefixed attribute `name`.
     pub fn attribute(&self, name: &str) -> Option<&str> {
         self.attributes
             .iter()
-            .find(|a| a.name == name)
+            .find(|a| &*a.name == name)
             .map(|a| a.value.as_str())
     }
 
@@ -98,8 +102,29 @@ impl Element {
     pub fn line_of(&self, name: &str) -> usize {
         self.attributes
             .iter()
-            .find(|a| a.name == name)
+            .find(|a| &*a.name == name)
             .map_or(self.line, |a| a.line)
+    }
+}
+
+/// The names of one document, each stored once.
+#[derive(Default)]
+struct Names {
+    known: HashSet<Name>,
+    /// What the distinct names take.
+    bytes: usize,
+}
+
+impl Names {
+    /// The shared copy of `name`.
+    fn get(&mut self, name: &str) -> Name {
+        if let Some(known) = self.known.get(name) {
+            return Arc::clone(known);
+        }
+        let new: Name = Arc::from(name);
+        self.bytes += name.len() + 2 * ALLOCATION;
+        self.known.insert(Arc::clone(&new));
+        new
     }
 }
 
@@ -210,10 +235,11 @@ fn parse_within(text: &str, max_tree_bytes: usize) -> Result<Element, XmlError> 
     let mut open: Vec<Element> = Vec::new();
     let mut root: Option<Element> = None;
     let mut tree_bytes = 0usize;
+    let mut names = Names::default();
     let fail = |line, open: &[Element], message: String| {
         Err(XmlError {
             line,
-            element: open.last().map(|e| e.qname.clone()),
+            element: open.last().map(|e| e.qname.to_string()),
             message,
         })
     };
@@ -239,7 +265,9 @@ fn parse_within(text: &str, max_tree_bytes: usize) -> Result<Element, XmlError> 
             Event::Start(start) => (start, false),
             Event::Empty(start) => (start, true),
             Event::End(_) => {
-                let element = open.pop().expect("the reader checks that end tags match");
+                let mut element = open.pop().expect("the reader checks that end tags match");
+                // A list grown by doubling holds up to twice its elements.
+                element.children.shrink_to_fit();
                 match open.last_mut() {
                     Some(parent) => parent.children.push(element),
                     None => root = Some(element),
@@ -303,7 +331,7 @@ fn parse_within(text: &str, max_tree_bytes: usize) -> Result<Element, XmlError> 
                 if let Some(unclosed) = open.last() {
                     return Err(XmlError {
                         line: unclosed.line,
-                        element: Some(unclosed.qname.clone()),
+                        element: Some(unclosed.qname.to_string()),
                         message: "the element is never closed".into(),
                     });
                 }
@@ -311,17 +339,19 @@ fn parse_within(text: &str, max_tree_bytes: usize) -> Result<Element, XmlError> 
             }
         };
         let source = &text[offset as usize..end as usize];
-        let element = element(&start, namespace, version, source, line)?;
+        let names_before = names.bytes;
+        let element = element(&start, namespace, version, source, line, &mut names)?;
         tree_bytes += element.cost()
             + element
                 .attributes
                 .iter()
                 .map(Attribute::cost)
-                .sum::<usize>();
+                .sum::<usize>()
+            + (names.bytes - names_before);
         if tree_bytes > max_tree_bytes {
             return Err(XmlError {
                 line,
-                element: Some(element.qname),
+                element: Some(element.qname.to_string()),
                 message: format!(
                     "the document's elements take more than {max_tree_bytes} bytes of memory, \
                      more than a document may take"
@@ -332,7 +362,7 @@ fn parse_within(text: &str, max_tree_bytes: usize) -> Result<Element, XmlError> 
         if tree_bytes > TREE_BYTES_PER_TEXT_BYTE * read + TREE_SLACK_BYTES {
             return Err(XmlError {
                 line,
-                element: Some(element.qname),
+                element: Some(element.qname.to_string()),
                 message: format!(
                     "the elements of the first {read} bytes take {tree_bytes} bytes of memory, \
                      more than {TREE_BYTES_PER_TEXT_BYTE} times their text and \
@@ -344,14 +374,14 @@ fn parse_within(text: &str, max_tree_bytes: usize) -> Result<Element, XmlError> 
         if open.is_empty() && root.is_some() {
             return Err(XmlError {
                 line,
-                element: Some(element.qname),
+                element: Some(element.qname.to_string()),
                 message: "a second root element".into(),
             });
         }
         if open.len() >= MAX_DEPTH {
             return Err(XmlError {
                 line,
-                element: Some(element.qname),
+                element: Some(element.qname.to_string()),
                 message: format!("elements are nested more than {MAX_DEPTH} deep"),
             });
         }
@@ -378,6 +408,7 @@ fn element(
     version: XmlVersion,
     source: &str,
     line: usize,
+    names: &mut Names,
 ) -> Result<Element, XmlError> {
     let qname = start.name().as_ref().to_owned();
     let fail = |line, message: String| {
@@ -420,15 +451,15 @@ fn element(
             }
         };
         attributes.push(Attribute {
-            name,
+            name: names.get(&name),
             value,
             line: at,
         });
     }
     Ok(Element {
-        ns,
-        local: start.local_name().as_ref().to_owned(),
-        qname,
+        ns: names.get(&ns),
+        local: names.get(start.local_name().as_ref()),
+        qname: names.get(&qname),
         attributes,
         children: Vec::new(),
         line,
@@ -471,13 +502,13 @@ mod tests {
     fn elements_know_their_namespace_name_and_line() {
         let text = "<?xml version=\"1.0\"?>\n<a:root xmlns:a=\"urn:a\" xmlns=\"urn:d\">\n\n  <child x=\"1\"\n    y=\"tab\there\" a:z=\"2\"/>\n  <a:other/></a:root>";
         let root = parse(text).unwrap();
-        assert_eq!((root.ns.as_str(), root.local.as_str()), ("urn:a", "root"));
-        assert_eq!((root.qname.as_str(), root.line), ("a:root", 2));
+        assert_eq!((root.ns.as_ref(), root.local.as_ref()), ("urn:a", "root"));
+        assert_eq!((root.qname.as_ref(), root.line), ("a:root", 2));
         let [child, other] = &root.children[..] else {
             panic!("two children expected: {:?}", root.children)
         };
         assert_eq!(
-            (child.ns.as_str(), child.local.as_str()),
+            (child.ns.as_ref(), child.local.as_ref()),
             ("urn:d", "child")
         );
         assert_eq!(child.line, 4);
@@ -488,7 +519,7 @@ mod tests {
             [attribute("x", "1", 4), attribute("y", "tab here", 5)]
         );
         assert_eq!((child.line_of("y"), child.line_of("absent")), (5, 4));
-        assert_eq!((other.qname.as_str(), other.line), ("a:other", 6));
+        assert_eq!((other.qname.as_ref(), other.line), ("a:other", 6));
         assert_eq!(root.text_line, None);
     }
 
@@ -546,7 +577,7 @@ mod tests {
         let all = parse(&many).unwrap();
         assert_eq!(all.children.len(), 1000);
         let one = Element {
-            ns: String::new(),
+            ns: "".into(),
             local: "a".into(),
             qname: "a".into(),
             attributes: vec![attribute("x", "1", 2)],
@@ -555,12 +586,23 @@ mod tests {
             text_line: None,
         };
         let each = one.cost() + one.attributes[0].cost();
-        let root = one.cost();
+        // The distinct names, each stored once: no namespace, r, a, x.
+        let names: usize = ["", "r", "a", "x"]
+            .map(|n| n.len() + 2 * ALLOCATION)
+            .iter()
+            .sum();
+        let root = one.cost() + names;
         // Room for the root and 499 elements: the 500th, on line 501, is refused.
         let error = parse_within(&many, root + 499 * each).unwrap_err();
         assert_eq!((error.line, error.element.as_deref()), (501, Some("a")));
         assert!(error.message.contains("take more than"), "{error:?}");
         assert!(parse_within(&many, root + 1000 * each).is_ok());
+        // Names are shared: the elements' local names are one allocation.
+        let all = parse(&many).unwrap();
+        assert!(Arc::ptr_eq(
+            &all.children[0].local,
+            &all.children[999].local
+        ));
     }
 
     #[test]
@@ -573,7 +615,7 @@ mod tests {
         );
         // Refused within the slack and sixteen times the 4-byte elements read.
         let one = Element {
-            ns: String::new(),
+            ns: "".into(),
             local: "a".into(),
             qname: "a".into(),
             attributes: Vec::new(),

@@ -53,9 +53,11 @@ def test_run_loop_says_where_it_looked(tmp_path, monkeypatch):
 def test_bad_arguments_are_named(fmu_dir):
     with pytest.raises(TypeError, match="config must be a LoopConfig, not NoneType"):
         run_loop(None, SHORT, fmu_dir=fmu_dir)
-    for steps in (0, -3, 2.5):
-        with pytest.raises(ValueError, match=rf"steps is the number of samples, a positive integer, not {steps}"):
+    for steps in (0, -3):
+        with pytest.raises(ValueError, match=rf"run_loop: steps = {steps} is outside 1\.\.10000000"):
             run_loop(example1("random"), steps, fmu_dir=fmu_dir)
+    with pytest.raises(TypeError, match="run_loop: steps is a number of samples, an integer, not 2.5"):
+        run_loop(example1("random"), 2.5, fmu_dir=fmu_dir)
     with pytest.raises(TypeError, match="at is the sample of the step, an integer, not 50.5"):
         step_reference(50.5)
 

@@ -293,7 +293,7 @@ impl<'e> Tag<'e> {
         DescriptionError {
             file: self.file.to_string(),
             line: attribute.map_or(self.element.line, |a| self.element.line_of(a)),
-            element: self.element.qname.clone(),
+            element: self.element.qname.to_string(),
             attribute: attribute.map(str::to_string),
             message,
         }
@@ -305,7 +305,7 @@ impl<'e> Tag<'e> {
         self.element
             .children
             .iter()
-            .filter(move |c| c.local == local)
+            .filter(move |c| *c.local == *local)
             .map(move |element| Tag { element, file })
     }
 
@@ -405,7 +405,7 @@ struct Header {
 
 /// Reads the model description rooted at `root`.
 fn read_root(root: &Tag) -> Parsed<ModelDescription> {
-    if root.element.local != "fmiModelDescription" {
+    if root.element.local.as_ref() != "fmiModelDescription" {
         return Err(root.error(
             None,
             format!(
@@ -508,7 +508,7 @@ fn model_variables(list: &Tag) -> Parsed<(Vec<ScalarVariable>, HashMap<String, u
         }
         let mut types = tag.element.children.iter().filter(|c| {
             matches!(
-                c.local.as_str(),
+                c.local.as_ref(),
                 "Real" | "Integer" | "Boolean" | "String" | "Enumeration"
             )
         });
@@ -520,7 +520,7 @@ fn model_variables(list: &Tag) -> Parsed<(Vec<ScalarVariable>, HashMap<String, u
             Some(element) => {
                 let t = typed(element);
                 let bounded =
-                    matches!(t.element.local.as_str(), "Real" | "Integer" | "Enumeration");
+                    matches!(t.element.local.as_ref(), "Real" | "Integer" | "Enumeration");
                 let range = if bounded {
                     Range {
                         min: t.real("min")?,
@@ -722,7 +722,7 @@ fn scalar_variable(tag: &Tag) -> Parsed<ScalarVariable> {
 
 fn variable_type(tag: &Tag) -> Parsed<VariableType> {
     let integer = parse_integer::<i32>("a 32-bit integer");
-    Ok(match tag.element.local.as_str() {
+    Ok(match tag.element.local.as_ref() {
         "Real" => VariableType::Real {
             start: tag.real("start")?,
         },

@@ -98,7 +98,7 @@ impl Document<'_> {
         SspError {
             file: self.file.to_owned(),
             line: Some(line),
-            element: Some(e.qname.clone()),
+            element: Some(e.qname.to_string()),
             message: message.into(),
         }
     }
@@ -129,7 +129,7 @@ impl Document<'_> {
     /// and [`BASE_ATTRIBUTES`].
     fn check(&self, e: &Element, allowed: &[&str]) -> Result<()> {
         for name in e.attributes.iter().map(|a| &a.name) {
-            if !allowed.contains(&name.as_str()) && !BASE_ATTRIBUTES.contains(&name.as_str()) {
+            if !allowed.contains(&name.as_ref()) && !BASE_ATTRIBUTES.contains(&name.as_ref()) {
                 return Err(self.error(
                     e,
                     format!(
@@ -192,7 +192,7 @@ impl Document<'_> {
 
     /// `ssd:SystemStructureDescription`.
     fn root(&self, root: &Element) -> Result<System> {
-        if (root.ns.as_str(), root.local.as_str()) != (SSD, "SystemStructureDescription") {
+        if (root.ns.as_ref(), root.local.as_ref()) != (SSD, "SystemStructureDescription") {
             return Err(self.error(
                 root,
                 format!(
@@ -216,7 +216,7 @@ impl Document<'_> {
         let document_name = self.required(root, "name")?.to_owned();
         let (mut system, mut experiment) = (None, None);
         for child in &root.children {
-            match (child.ns.as_str(), child.local.as_str()) {
+            match (child.ns.as_ref(), child.local.as_ref()) {
                 (SSD, "System") => self.once(&mut system, child)?,
                 (SSD, "DefaultExperiment") => self.once(&mut experiment, child)?,
                 (SSD, "Annotations") => {}
@@ -257,7 +257,7 @@ impl Document<'_> {
     fn default_experiment(&self, e: &Element) -> Result<(Option<f64>, Option<f64>)> {
         self.check(e, &["startTime", "stopTime"])?;
         for child in &e.children {
-            if (child.ns.as_str(), child.local.as_str()) != (SSD, "Annotations") {
+            if (child.ns.as_ref(), child.local.as_ref()) != (SSD, "Annotations") {
                 return Err(self.unexpected(child, e));
             }
         }
@@ -292,7 +292,7 @@ impl Document<'_> {
         let (mut elements, mut connections, mut connectors, mut bindings) =
             (None, None, None, None);
         for child in &e.children {
-            match (child.ns.as_str(), child.local.as_str()) {
+            match (child.ns.as_ref(), child.local.as_ref()) {
                 (SSD, "Elements") => self.once(&mut elements, child)?,
                 (SSD, "Connections") => self.once(&mut connections, child)?,
                 (SSD, "Connectors") => self.once(&mut connectors, child)?,
@@ -403,7 +403,7 @@ impl Document<'_> {
             .flat_map(|c| c.children.iter().filter(|c| is(c, SSD, "Connector")));
         self.check_expansion(declarations, "name", "connectors")?;
         for child in &e.children {
-            match (child.ns.as_str(), child.local.as_str()) {
+            match (child.ns.as_ref(), child.local.as_ref()) {
                 (SSD, "Component") => {
                     if components.len() == MAX_COMPONENTS {
                         return Err(self.error(
@@ -517,7 +517,7 @@ impl Document<'_> {
         })?;
         let (mut connectors, mut bindings) = (None, None);
         for child in &e.children {
-            match (child.ns.as_str(), child.local.as_str()) {
+            match (child.ns.as_ref(), child.local.as_ref()) {
                 (SSD, "Connectors") => self.once(&mut connectors, child)?,
                 (SSD, "ParameterBindings") => self.once(&mut bindings, child)?,
                 (SSD, "ElementGeometry" | "Annotations") => {}
@@ -546,7 +546,7 @@ impl Document<'_> {
         let mut connectors = Vec::new();
         let mut lines: HashMap<String, usize> = HashMap::new();
         for child in &e.children {
-            if (child.ns.as_str(), child.local.as_str()) != (SSD, "Connector") {
+            if (child.ns.as_ref(), child.local.as_ref()) != (SSD, "Connector") {
                 return Err(self.unexpected(child, e));
             }
             for connector in self.connector(child)? {
@@ -598,7 +598,7 @@ impl Document<'_> {
         };
         let mut data_type: Option<(ScalarType, &Element)> = None;
         for child in &e.children {
-            let found = match (child.ns.as_str(), child.local.as_str()) {
+            let found = match (child.ns.as_ref(), child.local.as_ref()) {
                 (SSC, "Real") => ScalarType::Real,
                 (SSC, "Integer") => ScalarType::Integer,
                 (SSC, "Boolean") => ScalarType::Boolean,
@@ -644,7 +644,7 @@ impl Document<'_> {
         let mut parameters: Vec<Parameter> = Vec::new();
         let mut index: HashMap<String, usize> = HashMap::new();
         for child in &e.children {
-            if (child.ns.as_str(), child.local.as_str()) != (SSD, "ParameterBinding") {
+            if (child.ns.as_ref(), child.local.as_ref()) != (SSD, "ParameterBinding") {
                 return Err(self.unexpected(child, e));
             }
             for parameter in self.parameter_binding(child)? {
@@ -693,7 +693,7 @@ impl Document<'_> {
         let prefix = e.attribute("prefix").unwrap_or("");
         let mut values = None;
         for child in &e.children {
-            match (child.ns.as_str(), child.local.as_str()) {
+            match (child.ns.as_ref(), child.local.as_ref()) {
                 (SSD, "ParameterValues") => self.once(&mut values, child)?,
                 (SSD, "ParameterMapping") => {
                     return Err(self.unsupported(
@@ -723,7 +723,7 @@ impl Document<'_> {
         let [set] = &values.children[..] else {
             return Err(self.error(values, "must hold exactly one ssv:ParameterSet"));
         };
-        if (set.ns.as_str(), set.local.as_str()) != (SSV, "ParameterSet") {
+        if (set.ns.as_ref(), set.local.as_ref()) != (SSV, "ParameterSet") {
             return Err(self.unexpected(set, values));
         }
         self.parameter_set(set, prefix)
@@ -798,7 +798,7 @@ impl Document<'_> {
         self.required(e, "name")?;
         let mut list = None;
         for child in &e.children {
-            match (child.ns.as_str(), child.local.as_str()) {
+            match (child.ns.as_ref(), child.local.as_ref()) {
                 (SSV, "Parameters") => self.once(&mut list, child)?,
                 (SSV, "Annotations") => {}
                 (SSV, "Enumerations") => {
@@ -813,7 +813,7 @@ impl Document<'_> {
         let mut parameters = Vec::new();
         let mut lines: HashMap<String, usize> = HashMap::new();
         for child in &list.children {
-            if (child.ns.as_str(), child.local.as_str()) != (SSV, "Parameter") {
+            if (child.ns.as_ref(), child.local.as_ref()) != (SSV, "Parameter") {
                 return Err(self.unexpected(child, list));
             }
             let parameter = self.parameter(child, prefix)?;
@@ -851,7 +851,7 @@ impl Document<'_> {
         }
         let mut value: Option<(Value, &Element)> = None;
         for child in &e.children {
-            let parsed = match (child.ns.as_str(), child.local.as_str()) {
+            let parsed = match (child.ns.as_ref(), child.local.as_ref()) {
                 (SSV, "Real" | "Integer" | "Boolean" | "String") => self.value(child)?,
                 (SSV, "Enumeration") => {
                     return Err(self.unsupported(child, "enumeration parameters"));
@@ -886,7 +886,7 @@ impl Document<'_> {
 
     /// `ssv:Real`, `ssv:Integer`, `ssv:Boolean` or `ssv:String`.
     fn value(&self, e: &Element) -> Result<Value> {
-        if e.local == "Real" && e.attribute("unit").is_some() {
+        if e.local.as_ref() == "Real" && e.attribute("unit").is_some() {
             return Err(self.unsupported(
                 e,
                 "units (`unit` refers to ssv:Units, which this reader does not read)",
@@ -896,7 +896,7 @@ impl Document<'_> {
         let text = self.required(e, "value")?;
         let invalid =
             |what: &str| self.error(e, format!("value `{}` is not {what}", excerpt(text)));
-        Ok(match e.local.as_str() {
+        Ok(match e.local.as_ref() {
             "Real" => {
                 Value::Real(parse_double(text).ok_or_else(|| invalid("a number (xs:double)"))?)
             }
@@ -941,7 +941,7 @@ impl Document<'_> {
         let connections_elements = e.children.iter().filter(|c| is(c, SSD, "Connection"));
         self.check_expansion(connections_elements, "startConnector", "connections")?;
         for child in &e.children {
-            if (child.ns.as_str(), child.local.as_str()) != (SSD, "Connection") {
+            if (child.ns.as_ref(), child.local.as_ref()) != (SSD, "Connection") {
                 return Err(self.unexpected(child, e));
             }
             for connection in self.connection(child, &ends)? {
@@ -1018,7 +1018,7 @@ impl Document<'_> {
             ));
         }
         for child in &e.children {
-            match (child.ns.as_str(), child.local.as_str()) {
+            match (child.ns.as_ref(), child.local.as_ref()) {
                 (
                     SSC,
                     "LinearTransformation"
@@ -1208,7 +1208,7 @@ struct Ends<'c> {
 
 /// Whether `e` is the element `local` of namespace `ns`.
 fn is(e: &Element, ns: &str, local: &str) -> bool {
-    (e.ns.as_str(), e.local.as_str()) == (ns, local)
+    (e.ns.as_ref(), e.local.as_ref()) == (ns, local)
 }
 
 /// Whether a connection from a connector of kind `start` to one of kind
