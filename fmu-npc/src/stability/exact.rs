@@ -238,6 +238,11 @@ impl LoopModel {
         self.ly + self.lu_own + self.lu_applied
     }
 
+    /// The index in x(t+1) of the control u(t) applied at sample t.
+    pub fn applied_index(&self) -> usize {
+        self.ly + self.lu_own
+    }
+
     /// The largest age modelled.
     pub fn max_age(&self) -> usize {
         self.ages.len() - 1

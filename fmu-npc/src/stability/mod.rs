@@ -11,6 +11,8 @@
 //!   joint spectral radius along admissible switching sequences.
 //! - [`exact`]: the exact switched state-space model of the implemented loop
 //!   (plant, generator, compensator buffer) under a sequence of packet ages.
+//! - [`markov`]: random packet delays as a Markov chain of ages: the exact
+//!   moments of the loop and its mean-square stability radius.
 //!
 //! Nothing here knows FMI; the semi-definite certificates are computed by
 //! the harness.
@@ -19,12 +21,14 @@
 
 pub mod exact;
 pub mod grid;
+pub mod markov;
 pub mod polynomials;
 pub mod roots;
 pub mod switched;
 
 pub use exact::{LoopModel, Mode};
 pub use grid::{GridPoint, fixed_delay_grid};
+pub use markov::{AgeChain, DelayDistribution, MarkovLoop, Moments};
 pub use polynomials::DelayPolynomials;
 pub use roots::{RootModulus, all_roots_within, count_roots_inside, largest_root_modulus};
 pub use switched::{Cycle, SwitchedSystem};

@@ -33,6 +33,7 @@ use fmu_npc::models::NpcCompensator;
 use fmu_npc::models::NpcGenerator;
 use fmu_npc::stability::exact::LoopModel;
 use fmu_npc::stability::grid::polynomial_roots;
+use fmu_npc::stability::markov::{DelayDistribution, MarkovLoop, MeanSquareRadius};
 use fmu_npc::stability::switched::{NormBound, paper_model, spectral_radius};
 use fmu_npc::stability::{Cycle, DelayPolynomials, GridPoint, SwitchedSystem, fixed_delay_grid};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -774,6 +775,27 @@ pub fn random_verdicts(
     ])
 }
 
+/// The mean-square radius of the implemented loop when each packet's
+/// network delay is independent and uniform on `0..=k_max` (the ages those
+/// delays plus the timing's added samples), backward delay f.
+pub fn mean_square_radius(
+    design: &Design,
+    k_max: usize,
+    (added, _): (usize, usize),
+) -> MeanSquareRadius {
+    let model = LoopModel::new(design, design.feedback_delay(), design.horizon());
+    let delays = DelayDistribution::uniform(added, k_max + added, 0.0)
+        .expect("a uniform range within the horizon");
+    MarkovLoop::new(
+        &model,
+        design.horizon(),
+        &delays,
+        0.0,
+        model.initial_state(0.0),
+    )
+    .mean_square_radius(1e-9, 20)
+}
+
 fn random_delays(
     design: &Design,
     k_max: usize,
@@ -855,6 +877,26 @@ fn random_delays(
         let _ = writeln!(text, "  quadratic norm of the quotient without SDP: {line}");
         let _ = writeln!(text, "  verdict: {}", v.verdict());
     }
+    let ms = mean_square_radius(design, k_max, added);
+    let _ = writeln!(
+        text,
+        "\nmean square, each packet's delay independent and uniform on 0..={k_max}:\n  \
+         radius {:.6} (the square root of the second-moment operator's spectral radius; \
+         {} iterations, residual {:.1e}): {}",
+        ms.radius,
+        ms.iterations,
+        ms.residual,
+        if ms.radius < 1.0 {
+            "mean-square stable, E|x(t)|² decays to 0"
+        } else {
+            "not mean-square stable"
+        }
+    );
+    let _ = writeln!(
+        text,
+        "  The JSR bounds above hold for every sequence of delays in 0..={k_max}, however \
+         unlikely; the mean-square radius holds for these probabilities, and never exceeds the JSR."
+    );
     Ok(text)
 }
 
@@ -990,6 +1032,30 @@ mod tests {
         let mut inside = String::new();
         write_roots(&mut inside, &mut roots, 0.96, 60.0);
         assert!(!inside.contains("beyond"), "{inside}");
+    }
+
+    #[test]
+    fn the_mean_square_radius_lies_below_the_worst_case_bounds() {
+        for (design, k) in [(pendulum(2, 1), 2)] {
+            let ms = mean_square_radius(&design, k, (0, 0));
+            assert!(ms.residual < 1e-9, "{ms:?}");
+            // The exact model's switched system has the Markov chain's
+            // ages and transitions; the paper's model is another system.
+            let verdicts = random_verdicts(&design, k, (0, 0)).unwrap();
+            let exact = verdicts
+                .iter()
+                .map(|(v, _)| v)
+                .filter(|v| v.name.starts_with("exact"));
+            for v in exact {
+                let upper = v.upper().map(|(_, u)| u).unwrap_or(f64::INFINITY);
+                assert!(
+                    ms.radius <= upper * (1.0 + 1e-9),
+                    "{}: mean square {} above the JSR bound {upper}",
+                    v.name,
+                    ms.radius
+                );
+            }
+        }
     }
 
     #[test]
