@@ -13,8 +13,9 @@ mod common;
 use common::{Channel, LoopConfig, NpcLoop, Trace, pendulum_loop};
 use fmu_npc::generator::Design;
 use fmu_npc::generator::examples::{dc_motor, pendulum};
-use fmu_npc::stability::exact::{LoopModel, Mode};
+use fmu_npc::stability::exact::{LoopModel, Mode, Plant, reference_packets};
 use fmu_npc::stability::grid::polynomial_roots;
+use fmu_npc::stability::markov::{DelayDistribution, MarkovLoop};
 use fmu_npc::stability::switched::spectral_radius;
 use fmu_npc::stability::{DelayPolynomials, largest_root_modulus};
 use nalgebra::Complex;
@@ -229,6 +230,137 @@ fn the_exact_model_is_the_loop_of_the_fmus_under_random_delays() {
     let cfg = pendulum_loop(2, 1, Channel::constant(2), Channel::constant(2));
     let model = LoopModel::new(&design, 2, 2);
     assert_fmus_follow_the_exact_model(&cfg, &model, 300, "case b, f = 1");
+}
+
+/// Example 1 with N = 6, f = 1, preview d + N and the plant's gain 10 %
+/// above the generator's model; forward delays uniform on 0..=6.
+fn example1_with_model_error(seed: i32) -> (LoopConfig, Design, Plant) {
+    let mut cfg = LoopConfig::example1(Channel::uniform(6, seed), Channel::constant(1));
+    cfg.horizon = 6;
+    cfg.feedback_delay = 1;
+    cfg.preview = 7;
+    for b in &mut cfg.plant.b {
+        *b *= 1.1;
+    }
+    let design = dc_motor(6, 1);
+    let plant = Plant {
+        b: design.b().scaled(1.1),
+        ..Plant::of(&design)
+    };
+    (cfg, design, plant)
+}
+
+/// A unit step of the generator's input at sample 5.
+fn step_input(t: i64) -> f64 {
+    if t >= 5 { 1.0 } else { 0.0 }
+}
+
+#[test]
+fn the_exact_model_with_a_reference_and_model_error_is_the_loop_of_the_fmus() {
+    for seed in 1..=3 {
+        let (cfg, design, plant) = example1_with_model_error(seed);
+        let model = LoopModel::with_plant(&design, &plant, 1, 6);
+        let steps = 120;
+        let trace = NpcLoop::new(&cfg).run(steps, step_input);
+        let inputs: Vec<f64> = (0..steps as i64).map(step_input).collect();
+        let references = reference_packets(&design, 7, &inputs);
+        let modes: Vec<Mode> = trace
+            .age
+            .iter()
+            .zip(&trace.starved)
+            .map(|(&a, &s)| if s { Mode::Hold } else { Mode::Age(a as usize) })
+            .collect();
+        let exact = model.simulate_with_reference(&model.initial_state(0.0), &modes, &references);
+        assert!(
+            trace.age.iter().any(|&a| a >= 4),
+            "seed {seed}: {:?}",
+            trace.age
+        );
+        for (t, (a, b)) in trace.y.iter().zip(&exact).enumerate() {
+            assert!(
+                (a - b).abs() <= 1e-9 * (1.0 + b.abs()),
+                "seed {seed}, t = {t}: FMUs {a}, exact model {b}"
+            );
+        }
+        // The model error shows: y settles away from the delay-free
+        // loop's value only through the integrator, which removes it.
+        assert!(
+            (exact[steps - 1] - 1.0).abs() < 0.05,
+            "{}",
+            exact[steps - 1]
+        );
+    }
+}
+
+#[test]
+fn the_exact_moments_are_the_averages_of_the_fmu_loop() {
+    // 400 runs of the FMUs, each with its own delays, against the exact
+    // mean and second moment of y and u at each sample. 2 x 2 x 59
+    // comparisons at 4.6 standard errors: a false alarm below 1e-3
+    // (Bonferroni).
+    let (samples, trials) = (60usize, 400);
+    let (_, design, plant) = example1_with_model_error(0);
+    let model = LoopModel::with_plant(&design, &plant, 1, 6);
+    let inputs: Vec<f64> = (0..samples as i64).map(step_input).collect();
+    let references = reference_packets(&design, 7, &inputs);
+    let delays = DelayDistribution::uniform(0, 6, 0.0).unwrap();
+    let x0 = model.initial_state(0.0);
+    let exact = MarkovLoop::new(&model, 6, &delays, 0.0, x0).moments(samples, &references);
+    let mut sums = vec![[0.0; 6]; samples];
+    for seed in 1..=trials {
+        let (cfg, _, _) = example1_with_model_error(seed);
+        let trace = NpcLoop::new(&cfg).run(samples, step_input);
+        for (t, sum) in sums.iter_mut().enumerate() {
+            for (k, v) in [trace.y[t], trace.u[t]].into_iter().enumerate() {
+                sum[3 * k] += v;
+                sum[3 * k + 1] += v * v;
+                sum[3 * k + 2] += v.powi(4);
+            }
+        }
+    }
+    let n = trials as f64;
+    for (t, sum) in sums.iter().enumerate().skip(1) {
+        let expected = [
+            ("y", exact.y_mean[t], exact.y_square[t]),
+            ("u", exact.u_mean[t], exact.u_square[t]),
+        ];
+        for (k, (name, mean_exact, square_exact)) in expected.into_iter().enumerate() {
+            let [mean, square, fourth] = [0, 1, 2].map(|i| sum[3 * k + i] / n);
+            let mean_error = ((square - mean * mean).max(0.0) / n).sqrt();
+            let square_error = ((fourth - square * square).max(0.0) / n).sqrt();
+            assert!(
+                (mean - mean_exact).abs() <= 4.6 * mean_error + 1e-12,
+                "t = {t}: E[{name}] {mean} over the FMU runs, {mean_exact} exact"
+            );
+            assert!(
+                (square - square_exact).abs() <= 4.6 * square_error + 1e-12,
+                "t = {t}: E[{name}²] {square} over the FMU runs, {square_exact} exact"
+            );
+        }
+    }
+    // With the model error the delays spread the loop: 1.4e-3 at the end.
+    assert!(exact.y_std()[59] > 1e-3, "{:?}", exact.y_std());
+
+    // With an exact model and delays within the horizon the spread is
+    // rounding and the mean is the delay-free response (the paper's claim).
+    let exact_model = LoopModel::new(&design, 1, 6);
+    let x0 = exact_model.initial_state(0.0);
+    let moments =
+        MarkovLoop::new(&exact_model, 6, &delays, 0.0, x0.clone()).moments(samples, &references);
+    let delay_free =
+        exact_model.simulate_with_reference(&x0, &vec![Mode::Age(0); samples], &references);
+    let spread = moments.y_std();
+    for (t, (mean, free)) in moments.y_mean.iter().zip(&delay_free).enumerate() {
+        assert!(spread[t] < 1e-6, "t = {t}: {spread:?}");
+        assert!(
+            (mean - free).abs() < 1e-9,
+            "t = {t}: mean {mean} against the delay-free {free}"
+        );
+    }
+    assert!(
+        (delay_free[samples - 1] - 1.0).abs() < 0.1,
+        "{delay_free:?}"
+    );
 }
 
 #[test]

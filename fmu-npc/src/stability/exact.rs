@@ -33,7 +33,29 @@
 
 use super::switched::SwitchedSystem;
 use crate::generator::{ClosedForm, Design};
+use crate::poly::Poly;
 use nalgebra::{DMatrix, DVector};
+
+/// The plant `A(z^-1) y(t) = z^-d B(z^-1) u(t)` the loop runs, which may
+/// differ from the generator's model (model error).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Plant {
+    pub a: Poly,
+    pub b: Poly,
+    /// `d >= 1`.
+    pub delay: usize,
+}
+
+impl Plant {
+    /// The generator's own model: no model error.
+    pub fn of(design: &Design) -> Self {
+        Plant {
+            a: design.a().clone(),
+            b: design.b().clone(),
+            delay: design.plant_delay(),
+        }
+    }
+}
 
 /// What the compensator applies at one sample.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -52,11 +74,14 @@ pub struct LoopModel {
     lu_applied: usize,
     ages: Vec<DMatrix<f64>>,
     hold: DMatrix<f64>,
+    /// How y(t+1) depends on u(t): `b_0 / a_0` when d = 1, else 0.
+    output_from_control: f64,
 }
 
 /// Linear functionals over the state, built by following the semantics.
 struct Builder<'a> {
     design: &'a Design,
+    plant: &'a Plant,
     form: ClosedForm,
     backward_delay: usize,
     ly: usize,
@@ -154,8 +179,8 @@ impl Builder<'_> {
             Mode::Hold => self.applied(1),
         };
         // y(t+1) = (Σ_j b_j u(t+1-d-j) - Σ_{j>=1} a_j y(t+1-j)) / a0.
-        let (a, b) = (self.design.a(), self.design.b());
-        let d = self.design.plant_delay();
+        let (a, b) = (&self.plant.a, &self.plant.b);
+        let d = self.plant.delay;
         let mut y_next = Row::zeros(n);
         for (j, &bj) in b.coeffs().iter().enumerate() {
             let back = d + j - 1; // u(t - back)
@@ -188,6 +213,36 @@ impl Builder<'_> {
     }
 }
 
+/// The reference's share of each packet, `packets[s][i]` of `u(s+i|s)`,
+/// `i = 0..=N`, for the generator inputs `inputs[s]` (the value on its `r`
+/// at sample s, which stands for `r(s + preview)`). The loop is linear, so
+/// these shares add to what [`LoopModel::matrix`] gives from the state; they
+/// are eq. (21) evaluated with the outputs and controls zero, the window of
+/// references filled as the generator fills it: `r(τ)` is the input of
+/// sample `min(τ - preview, s)`, 0 before sample 0.
+pub fn reference_packets(design: &Design, preview: usize, inputs: &[f64]) -> Vec<Vec<f64>> {
+    let form = ClosedForm::new(design);
+    let (lp, _, _) = form.window_len();
+    let mut window = vec![0.0; form.padded_window_len()];
+    let newest_ahead = (design.plant_delay() + design.horizon()) as i64;
+    (0..inputs.len() as i64)
+        .map(|s| {
+            for (k, w) in window[..lp].iter_mut().enumerate() {
+                let tau = s + newest_ahead - (lp - 1 - k) as i64;
+                let known = (tau - preview as i64).min(s);
+                *w = if known < 0 {
+                    0.0
+                } else {
+                    inputs[known as usize]
+                };
+            }
+            let mut packet = vec![0.0; form.rows()];
+            form.apply(&window, &mut packet);
+            packet
+        })
+        .collect()
+}
+
 impl LoopModel {
     /// The loop of `design` (exact model; the generator's `f` is
     /// `design.feedback_delay()`) with the constant backward delay
@@ -196,6 +251,21 @@ impl LoopModel {
     /// # Panics
     /// If `max_age > design.horizon()`: the compensator holds instead.
     pub fn new(design: &Design, backward_delay: usize, max_age: usize) -> Self {
+        Self::with_plant(design, &Plant::of(design), backward_delay, max_age)
+    }
+
+    /// As [`LoopModel::new`], the loop running `plant` rather than the
+    /// generator's model.
+    ///
+    /// # Panics
+    /// If `max_age > design.horizon()`, or the plant's delay is 0.
+    pub fn with_plant(
+        design: &Design,
+        plant: &Plant,
+        backward_delay: usize,
+        max_age: usize,
+    ) -> Self {
+        assert!(plant.delay >= 1, "the plant's delay is at least one sample");
         assert!(
             max_age <= design.horizon(),
             "ages beyond N = {} are the hold mode",
@@ -211,11 +281,13 @@ impl LoopModel {
         // Oldest samples read: the packet of t - max_age reads y back to
         // s - f - lq + 1 and, for predictions, s - fb - n + 1; U back to
         // s - ls and s - fb - d - m + 1; the plant reads u back to t + 1 - d - m.
-        let ly = n.max(max_age + (f + lq).max(fb + n) + 1);
+        let (plant_n, plant_m) = (plant.a.degree(), plant.b.degree());
+        let ly = n.max(plant_n).max(max_age + (f + lq).max(fb + n) + 1);
         let lu_own = max_age + ls.max(fb + d + m) + 1;
-        let lu_applied = (d + m).max(2) - 1;
+        let lu_applied = (plant.delay + plant_m).max(2) - 1;
         let builder = Builder {
             design,
+            plant,
             form,
             backward_delay,
             ly,
@@ -227,6 +299,11 @@ impl LoopModel {
                 .map(|a| builder.matrix(Mode::Age(a)))
                 .collect(),
             hold: builder.matrix(Mode::Hold),
+            output_from_control: if plant.delay == 1 {
+                plant.b.coeff(0) / plant.a.coeff(0)
+            } else {
+                0.0
+            },
             ly,
             lu_own,
             lu_applied,
@@ -241,6 +318,20 @@ impl LoopModel {
     /// The index in x(t+1) of the control u(t) applied at sample t.
     pub fn applied_index(&self) -> usize {
         self.ly + self.lu_own
+    }
+
+    /// The part of x(t+1) the reference adds in `mode` at sample t:
+    /// `own` is the reference's share of `u(t|t)` and `applied` its share
+    /// of the control applied now, `u(t|t-a)` (unused when holding). See
+    /// [`reference_packets`].
+    pub fn input(&self, mode: Mode, own: f64, applied: f64) -> DVector<f64> {
+        let mut b = DVector::zeros(self.dim());
+        b[self.ly] = own;
+        if let Mode::Age(_) = mode {
+            b[self.applied_index()] = applied;
+            b[0] = self.output_from_control * applied;
+        }
+        b
     }
 
     /// The largest age modelled.
@@ -274,11 +365,29 @@ impl LoopModel {
 
     /// y(0), y(1), ... from `x0` under the given modes (one per sample).
     pub fn simulate(&self, x0: &DVector<f64>, modes: &[Mode]) -> Vec<f64> {
+        self.simulate_with_reference(x0, modes, &[])
+    }
+
+    /// As [`LoopModel::simulate`], with the reference's shares of the
+    /// packets `references` ([`reference_packets`]; empty for 0).
+    pub fn simulate_with_reference(
+        &self,
+        x0: &DVector<f64>,
+        modes: &[Mode],
+        references: &[Vec<f64>],
+    ) -> Vec<f64> {
         let mut x = x0.clone();
         let mut y = Vec::with_capacity(modes.len());
-        for &mode in modes {
+        for (t, &mode) in modes.iter().enumerate() {
             y.push(Self::output(&x));
             x = self.matrix(mode) * &x;
+            if !references.is_empty() {
+                let applied = match mode {
+                    Mode::Age(a) => references[t - a][a],
+                    Mode::Hold => 0.0,
+                };
+                x += self.input(mode, references[t][0], applied);
+            }
         }
         y
     }

@@ -406,6 +406,7 @@ pub struct MeanSquareRadius {
 /// linear system over the states of an [`AgeChain`].
 #[derive(Clone, Debug)]
 pub struct MarkovLoop {
+    model: LoopModel,
     chain: AgeChain,
     /// `maps[a]` for ages `0..=N`, `maps[N + 1]` the hold.
     maps: Vec<SparseMatrix>,
@@ -442,6 +443,7 @@ impl MarkovLoop {
             })
             .unzip();
         MarkovLoop {
+            model: model.clone(),
             chain: AgeChain::new(delays, horizon),
             maps,
             controls,
@@ -462,8 +464,23 @@ impl MarkovLoop {
         }
     }
 
-    /// The exact moments of y(t) and u(t) for `t = 0..samples`.
-    pub fn moments(&self, samples: usize) -> Moments {
+    /// The exact moments of y(t) and u(t) for `t = 0..samples`, with the
+    /// reference's shares of the packets `references` (from
+    /// [`reference_packets`](super::exact::reference_packets); empty for
+    /// a reference of 0). With the input `b_j(t)` of mode j,
+    ///
+    /// ```text
+    /// q_j(t+1) = Σ_i p_ij (M_i q_i + π_i b_i)
+    /// Q_j(t+1) = Σ_i p_ij (M_i Q_i M_iᵀ + M_i q_i b_iᵀ + b_i q_iᵀ M_iᵀ + π_i (b_i b_iᵀ + σ² e_0 e_0ᵀ))
+    /// ```
+    ///
+    /// # Panics
+    /// If `references` is neither empty nor `samples` long.
+    pub fn moments(&self, samples: usize, references: &[Vec<f64>]) -> Moments {
+        assert!(
+            references.is_empty() || references.len() >= samples,
+            "a reference packet per sample"
+        );
         let n = self.x0.len();
         let states = self.chain.len();
         let mut pi = self.chain.initial();
@@ -473,14 +490,28 @@ impl MarkovLoop {
         let mut moments = Moments::default();
         let zero_v = DVector::zeros(n);
         let zero_m = DMatrix::zeros(n, n);
-        for _ in 0..samples {
+        let applied = self.model.applied_index();
+        for t in 0..samples {
+            let inputs: Vec<DVector<f64>> = (0..states)
+                .map(|j| {
+                    let mode = self.chain.mode(j);
+                    let (own, now) = match (references.is_empty(), mode) {
+                        (true, _) => (0.0, 0.0),
+                        (false, Mode::Age(a)) if a <= t => (references[t][0], references[t - a][a]),
+                        (false, _) => (references[t][0], 0.0),
+                    };
+                    self.model.input(mode, own, now)
+                })
+                .collect();
             let mut sums = [0.0; 4];
             for j in 0..states {
                 let c = &self.controls[self.map_index(j)];
+                let beta = inputs[j][applied];
+                let cq = c.dot(&q[j]);
                 sums[0] += q[j][0];
                 sums[1] += qq[j][(0, 0)];
-                sums[2] += c.dot(&q[j]);
-                sums[3] += (c.transpose() * &qq[j] * c)[0];
+                sums[2] += cq + pi[j] * beta;
+                sums[3] += (c.transpose() * &qq[j] * c)[0] + 2.0 * beta * cq + pi[j] * beta * beta;
             }
             moments.y_mean.push(sums[0]);
             moments.y_square.push(sums[1]);
@@ -492,13 +523,18 @@ impl MarkovLoop {
             let congruent: Vec<DMatrix<f64>> = (0..states)
                 .map(|j| {
                     let mut m = self.maps[self.map_index(j)].congruence(&qq[j]);
+                    let (mq, b) = (&mapped[j], &inputs[j]);
+                    m += mq * b.transpose() + b * mq.transpose() + b * b.transpose() * pi[j];
                     m[(0, 0)] += pi[j] * self.noise_variance;
                     m
                 })
                 .collect();
+            let means: Vec<DVector<f64>> = (0..states)
+                .map(|j| &mapped[j] + &inputs[j] * pi[j])
+                .collect();
             q = self
                 .chain
-                .propagate(&mapped, &zero_v, |o, x, p| o.axpy(p, x, 1.0));
+                .propagate(&means, &zero_v, |o, x, p| o.axpy(p, x, 1.0));
             qq = self.chain.propagate(&congruent, &zero_m, add_scaled);
             pi = self.chain.propagate(&pi, &0.0, |o, x, p| *o += p * x);
         }
@@ -822,7 +858,7 @@ mod tests {
         let delays = DelayDistribution::uniform(0, 6, drop).unwrap();
         let x0 = model.initial_state(1.0);
         let markov = MarkovLoop::new(&model, horizon, &delays, (sigma / a0).powi(2), x0.clone());
-        let exact = markov.moments(samples);
+        let exact = markov.moments(samples, &[]);
         let trials = 4000;
         // Per sample: Σy, Σy², Σy⁴, Σu, Σu², Σu⁴.
         let mut sums = vec![[0.0; 6]; samples];
