@@ -160,6 +160,7 @@ fn example2_constant_delay_pairs_match_a_direct_simulation() {
                 preview: 1 + horizon as i32,
                 forward: Channel::constant(k as i32),
                 backward: Channel::constant(f as i32),
+                compensate: true,
                 variant: Variant::default(),
             };
             let trace = NpcLoop::new(&cfg).run(steps, |_| 0.0);

@@ -189,6 +189,7 @@ fn bursts_of_drops_and_delays_beyond_n_starve_the_compensator_until_packets_retu
         preview: 5,
         forward: Channel::constant(0),
         backward: Channel::constant(0),
+        compensate: true,
         variant: fmi_export::Variant::default(),
     });
     let forward = npc.units()[4].vr("trace");

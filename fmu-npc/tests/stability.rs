@@ -259,7 +259,7 @@ fn step_input(t: i64) -> f64 {
 fn the_exact_model_with_a_reference_and_model_error_is_the_loop_of_the_fmus() {
     for seed in 1..=3 {
         let (cfg, design, plant) = example1_with_model_error(seed);
-        let model = LoopModel::with_plant(&design, &plant, 1, 6);
+        let model = LoopModel::with_plant(&design, &plant, 1, 6, true);
         let steps = 120;
         let trace = NpcLoop::new(&cfg).run(steps, step_input);
         let inputs: Vec<f64> = (0..steps as i64).map(step_input).collect();
@@ -300,7 +300,7 @@ fn the_exact_moments_are_the_averages_of_the_fmu_loop() {
     // (Bonferroni).
     let (samples, trials) = (60usize, 400);
     let (_, design, plant) = example1_with_model_error(0);
-    let model = LoopModel::with_plant(&design, &plant, 1, 6);
+    let model = LoopModel::with_plant(&design, &plant, 1, 6, true);
     let inputs: Vec<f64> = (0..samples as i64).map(step_input).collect();
     let references = reference_packets(&design, 7, &inputs);
     let delays = DelayDistribution::uniform(0, 6, 0.0).unwrap();
@@ -361,6 +361,49 @@ fn the_exact_moments_are_the_averages_of_the_fmu_loop() {
         (delay_free[samples - 1] - 1.0).abs() < 0.1,
         "{delay_free:?}"
     );
+}
+
+#[test]
+fn the_baseline_moments_are_the_averages_of_the_fmu_loop() {
+    // compensate = false: the newest packet's u(s|s) at any age. Ages
+    // beyond N are applied too, so the model holds every delay (0..=6
+    // against N = 2). 300 FMU runs against the exact moments of y; 2 x 39
+    // comparisons at 4.5 standard errors (Bonferroni: below 1e-3).
+    let (samples, trials) = (40usize, 300);
+    let design = dc_motor(2, 1);
+    let model = LoopModel::with_plant(&design, &Plant::of(&design), 1, 6, false);
+    let inputs: Vec<f64> = (0..samples as i64).map(step_input).collect();
+    let references = reference_packets(&design, 3, &inputs);
+    let delays = DelayDistribution::uniform(0, 6, 0.0).unwrap();
+    let x0 = model.initial_state(0.0);
+    let exact = MarkovLoop::new(&model, 6, &delays, 0.0, x0).moments(samples, &references);
+    let mut sums = vec![[0.0; 3]; samples];
+    for seed in 1..=trials {
+        let mut cfg = LoopConfig::example1(Channel::uniform(6, seed), Channel::constant(1));
+        (cfg.horizon, cfg.feedback_delay, cfg.preview, cfg.compensate) = (2, 1, 3, false);
+        let trace = NpcLoop::new(&cfg).run(samples, step_input);
+        for (sum, y) in sums.iter_mut().zip(&trace.y) {
+            *sum = [sum[0] + y, sum[1] + y * y, sum[2] + y.powi(4)];
+        }
+    }
+    let n = trials as f64;
+    for (t, sum) in sums.iter().enumerate().skip(1) {
+        let [mean, square, fourth] = sum.map(|s| s / n);
+        let mean_error = ((square - mean * mean).max(0.0) / n).sqrt();
+        let square_error = ((fourth - square * square).max(0.0) / n).sqrt();
+        assert!(
+            (mean - exact.y_mean[t]).abs() <= 4.5 * mean_error + 1e-12,
+            "t = {t}: E[y] {mean} over the FMU runs, {} exact",
+            exact.y_mean[t]
+        );
+        assert!(
+            (square - exact.y_square[t]).abs() <= 4.5 * square_error + 1e-12,
+            "t = {t}: E[y²] {square} over the FMU runs, {} exact",
+            exact.y_square[t]
+        );
+    }
+    // Without compensation the delays do spread the loop.
+    assert!(exact.y_std()[20] > 1e-3, "{:?}", exact.y_std());
 }
 
 #[test]

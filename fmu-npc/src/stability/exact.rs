@@ -74,6 +74,7 @@ pub struct LoopModel {
     lu_applied: usize,
     ages: Vec<DMatrix<f64>>,
     hold: DMatrix<f64>,
+    compensate: bool,
     /// How y(t+1) depends on u(t): `b_0 / a_0` when d = 1, else 0.
     output_from_control: f64,
 }
@@ -82,6 +83,7 @@ pub struct LoopModel {
 struct Builder<'a> {
     design: &'a Design,
     plant: &'a Plant,
+    compensate: bool,
     form: ClosedForm,
     backward_delay: usize,
     ly: usize,
@@ -175,7 +177,7 @@ impl Builder<'_> {
         let n = self.dim();
         let own_now = self.packet(0, 0);
         let u_now = match mode {
-            Mode::Age(a) => self.packet(a, a),
+            Mode::Age(a) => self.packet(a, applied_element(self.compensate, a)),
             Mode::Hold => self.applied(1),
         };
         // y(t+1) = (Σ_j b_j u(t+1-d-j) - Σ_{j>=1} a_j y(t+1-j)) / a0.
@@ -211,6 +213,10 @@ impl Builder<'_> {
         }
         m
     }
+}
+
+fn applied_element(compensate: bool, age: usize) -> usize {
+    if compensate { age } else { 0 }
 }
 
 /// The reference's share of each packet, `packets[s][i]` of `u(s+i|s)`,
@@ -251,23 +257,27 @@ impl LoopModel {
     /// # Panics
     /// If `max_age > design.horizon()`: the compensator holds instead.
     pub fn new(design: &Design, backward_delay: usize, max_age: usize) -> Self {
-        Self::with_plant(design, &Plant::of(design), backward_delay, max_age)
+        Self::with_plant(design, &Plant::of(design), backward_delay, max_age, true)
     }
 
     /// As [`LoopModel::new`], the loop running `plant` rather than the
-    /// generator's model.
+    /// generator's model; without `compensate` (the compensator's baseline,
+    /// plain networked control) it applies the newest packet's first
+    /// control `u(t-a|t-a)` whatever its age, so ages beyond N are modes.
     ///
     /// # Panics
-    /// If `max_age > design.horizon()`, or the plant's delay is 0.
+    /// If `compensate` and `max_age > design.horizon()`, or the plant's
+    /// delay is 0.
     pub fn with_plant(
         design: &Design,
         plant: &Plant,
         backward_delay: usize,
         max_age: usize,
+        compensate: bool,
     ) -> Self {
         assert!(plant.delay >= 1, "the plant's delay is at least one sample");
         assert!(
-            max_age <= design.horizon(),
+            !compensate || max_age <= design.horizon(),
             "ages beyond N = {} are the hold mode",
             design.horizon()
         );
@@ -288,6 +298,7 @@ impl LoopModel {
         let builder = Builder {
             design,
             plant,
+            compensate,
             form,
             backward_delay,
             ly,
@@ -299,6 +310,7 @@ impl LoopModel {
                 .map(|a| builder.matrix(Mode::Age(a)))
                 .collect(),
             hold: builder.matrix(Mode::Hold),
+            compensate,
             output_from_control: if plant.delay == 1 {
                 plant.b.coeff(0) / plant.a.coeff(0)
             } else {
@@ -318,6 +330,12 @@ impl LoopModel {
     /// The index in x(t+1) of the control u(t) applied at sample t.
     pub fn applied_index(&self) -> usize {
         self.ly + self.lu_own
+    }
+
+    /// The element of a packet `age` samples old that the compensator
+    /// applies: `age` (eq. (23)), or 0 without compensation.
+    pub fn applied_element(&self, age: usize) -> usize {
+        applied_element(self.compensate, age)
     }
 
     /// The part of x(t+1) the reference adds in `mode` at sample t:
@@ -383,7 +401,7 @@ impl LoopModel {
             x = self.matrix(mode) * &x;
             if !references.is_empty() {
                 let applied = match mode {
-                    Mode::Age(a) => references[t - a][a],
+                    Mode::Age(a) => references[t - a][self.applied_element(a)],
                     Mode::Hold => 0.0,
                 };
                 x += self.input(mode, references[t][0], applied);

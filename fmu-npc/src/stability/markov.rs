@@ -422,6 +422,9 @@ impl MarkovLoop {
     /// by `delays`, with plant noise of variance `noise_variance` entering
     /// y(t+1) and the state `x0` at sample 0.
     ///
+    /// `horizon` is the oldest age the compensator applies: N, or for a
+    /// compensator without compensation every age the model holds.
+    ///
     /// # Panics
     /// If `model` does not hold every age up to `horizon`.
     pub fn new(
@@ -497,7 +500,10 @@ impl MarkovLoop {
                     let mode = self.chain.mode(j);
                     let (own, now) = match (references.is_empty(), mode) {
                         (true, _) => (0.0, 0.0),
-                        (false, Mode::Age(a)) if a <= t => (references[t][0], references[t - a][a]),
+                        (false, Mode::Age(a)) if a <= t => (
+                            references[t][0],
+                            references[t - a][self.model.applied_element(a)],
+                        ),
                         (false, _) => (references[t][0], 0.0),
                     };
                     self.model.input(mode, own, now)

@@ -197,6 +197,8 @@ pub struct LoopConfig {
     pub preview: i32,
     pub forward: Channel,
     pub backward: Channel,
+    /// The compensator's `compensate`: false is plain networked control.
+    pub compensate: bool,
     /// The variant of all five FMUs (its timing; in the decoupled timing
     /// the compensator's hold).
     pub variant: Variant,
@@ -250,6 +252,7 @@ impl LoopConfig {
             preview: 26,
             forward,
             backward,
+            compensate: true,
             variant: Variant::default(),
         }
     }
@@ -325,6 +328,13 @@ impl NpcLoop {
         let mut compensator = Unit::of_variant::<NpcCompensator>("comp", &comp_variant);
         compensator.initialize();
         compensator.set_integer("N", cfg.horizon);
+        if !cfg.compensate {
+            let vr = compensator.vr("compensate");
+            compensator
+                .fmu
+                .set_boolean(&[vr], &[0])
+                .expect("compensate");
+        }
         compensator.start();
 
         let mut forward = Unit::of_variant::<NetworkDelay>("fwd", variant);
@@ -509,6 +519,7 @@ pub fn pendulum_loop(
         preview: 1 + horizon,
         forward,
         backward,
+        compensate: true,
         variant: Variant::default(),
     }
 }
