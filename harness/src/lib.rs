@@ -13,6 +13,8 @@ pub mod cleanup;
 pub mod fmu;
 pub mod master;
 #[cfg(feature = "npc")]
+pub mod moments;
+#[cfg(feature = "npc")]
 pub mod npc;
 pub mod output;
 #[cfg(feature = "npc")]

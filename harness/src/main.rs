@@ -20,6 +20,8 @@ fn execute(cli: Cli) -> Result<(), CliError> {
         #[cfg(feature = "npc")]
         Command::Stability(args) => cli::stability::run(args),
         #[cfg(feature = "npc")]
+        Command::Moments(args) => cli::moments::run(args),
+        #[cfg(feature = "npc")]
         Command::Pack(args) => cli::pack::run(args),
         #[cfg(feature = "npc")]
         Command::ModelDescriptions(args) => cli::model_descriptions::run(args),

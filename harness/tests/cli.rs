@@ -544,13 +544,6 @@ fn a_decoupled_bundle_of_a_continuous_plant_holds_the_control() {
     assert_eq!(last(&bundled), last(&same), "the age k + 1 is analysed");
 }
 
-/// `text` with every `source` of the systems in tests/systems (relative to
-/// that folder) made relative to `folder` instead.
-fn moved_system(text: &str, folder: &Path) -> String {
-    let fmus = relative(folder, &common::packed_fmus());
-    text.replace("../../out/fmus", &fmus)
-}
-
 /// What a decoupled bundle cannot carry is refused with the reason, and
 /// nothing is written.
 #[test]
@@ -600,12 +593,12 @@ fn decoupled_bundles_refuse_what_would_depend_on_the_master() {
             common::archive::Entry::Keep
         }
     });
-    let sources = moved_system(&random25, dir.path());
+    let sources = common::moved_system(&random25, dir.path());
     let fmu_uri = relative(dir.path(), &common::packed_fmus());
     for (name, system, message) in [
         (
             "long.ssd",
-            moved_system(&continuous, dir.path()).replace(n, longest),
+            common::moved_system(&continuous, dir.path()).replace(n, longest),
             "component comp: NpcCompensator parameter N = 32: the decoupled timing needs N + 1 \
              = 33, beyond 32",
         ),

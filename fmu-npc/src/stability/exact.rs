@@ -215,6 +215,30 @@ impl Builder<'_> {
     }
 }
 
+/// The lengths of the state's three histories (y, U, u).
+fn lengths(
+    design: &Design,
+    form: &ClosedForm,
+    plant: &Plant,
+    backward_delay: usize,
+    max_age: usize,
+) -> (usize, usize, usize) {
+    let (_, lq, ls) = form.window_len();
+    let n = design.a().degree();
+    let m = design.b().degree();
+    let d = design.plant_delay();
+    let f = design.feedback_delay();
+    let fb = backward_delay;
+    // Oldest samples read: the packet of t - max_age reads y back to
+    // s - f - lq + 1 and, for predictions, s - fb - n + 1; U back to
+    // s - ls and s - fb - d - m + 1; the plant reads u back to t + 1 - d - m.
+    let (plant_n, plant_m) = (plant.a.degree(), plant.b.degree());
+    let ly = n.max(plant_n).max(max_age + (f + lq).max(fb + n) + 1);
+    let lu_own = max_age + ls.max(fb + d + m) + 1;
+    let lu_applied = (plant.delay + plant_m).max(2) - 1;
+    (ly, lu_own, lu_applied)
+}
+
 fn applied_element(compensate: bool, age: usize) -> usize {
     if compensate { age } else { 0 }
 }
@@ -282,19 +306,7 @@ impl LoopModel {
             design.horizon()
         );
         let form = ClosedForm::new(design);
-        let (_, lq, ls) = form.window_len();
-        let n = design.a().degree();
-        let m = design.b().degree();
-        let d = design.plant_delay();
-        let f = design.feedback_delay();
-        let fb = backward_delay;
-        // Oldest samples read: the packet of t - max_age reads y back to
-        // s - f - lq + 1 and, for predictions, s - fb - n + 1; U back to
-        // s - ls and s - fb - d - m + 1; the plant reads u back to t + 1 - d - m.
-        let (plant_n, plant_m) = (plant.a.degree(), plant.b.degree());
-        let ly = n.max(plant_n).max(max_age + (f + lq).max(fb + n) + 1);
-        let lu_own = max_age + ls.max(fb + d + m) + 1;
-        let lu_applied = (plant.delay + plant_m).max(2) - 1;
+        let (ly, lu_own, lu_applied) = lengths(design, &form, plant, backward_delay, max_age);
         let builder = Builder {
             design,
             plant,
@@ -320,6 +332,24 @@ impl LoopModel {
             lu_own,
             lu_applied,
         }
+    }
+
+    /// The state dimension [`LoopModel::with_plant`] would give, without
+    /// building its maps.
+    pub fn dimension(
+        design: &Design,
+        plant: &Plant,
+        backward_delay: usize,
+        max_age: usize,
+    ) -> usize {
+        let (ly, lu_own, lu_applied) = lengths(
+            design,
+            &ClosedForm::new(design),
+            plant,
+            backward_delay,
+            max_age,
+        );
+        ly + lu_own + lu_applied
     }
 
     /// The state dimension.

@@ -121,6 +121,11 @@ impl DelayDistribution {
         DelayDistribution::new(mass).expect("a shift keeps a distribution")
     }
 
+    /// The probability that a packet never arrives.
+    pub fn probability_lost(&self) -> f64 {
+        (1.0 - self.mass.iter().sum::<f64>()).max(0.0)
+    }
+
     /// The longest delay a packet can have (0 when every packet is lost).
     pub fn longest(&self) -> usize {
         self.mass.len().saturating_sub(1)
@@ -268,6 +273,75 @@ impl AgeChain {
             .collect();
         next.push((self.silent_successor(i), self.silence[reach]));
         next
+    }
+
+    /// The states that lie on a cycle of the transitions: the others are
+    /// passed at most once, so they add only zero eigenvalues to the
+    /// second-moment operator (which is block triangular over the strongly
+    /// connected components).
+    pub fn cyclic_states(&self) -> Vec<usize> {
+        let n = self.len();
+        let next: Vec<Vec<usize>> = (0..n)
+            .map(|i| {
+                self.transitions(i)
+                    .into_iter()
+                    .filter(|&(_, p)| p > 0.0)
+                    .map(|(j, _)| j)
+                    .collect()
+            })
+            .collect();
+        let mut previous = vec![Vec::new(); n];
+        for (i, js) in next.iter().enumerate() {
+            for &j in js {
+                previous[j].push(i);
+            }
+        }
+        // Kosaraju: the finishing order of a depth-first search, then the
+        // components of the reversed graph in reverse finishing order.
+        let mut order = Vec::with_capacity(n);
+        let mut seen = vec![false; n];
+        for root in 0..n {
+            if seen[root] {
+                continue;
+            }
+            seen[root] = true;
+            let mut stack = vec![(root, 0)];
+            while let Some((i, k)) = stack.pop() {
+                if let Some(&j) = next[i].get(k) {
+                    stack.push((i, k + 1));
+                    if !seen[j] {
+                        seen[j] = true;
+                        stack.push((j, 0));
+                    }
+                } else {
+                    order.push(i);
+                }
+            }
+        }
+        let mut component = vec![usize::MAX; n];
+        let mut sizes = Vec::new();
+        for &root in order.iter().rev() {
+            if component[root] != usize::MAX {
+                continue;
+            }
+            let id = sizes.len();
+            component[root] = id;
+            let mut size = 0;
+            let mut stack = vec![root];
+            while let Some(i) = stack.pop() {
+                size += 1;
+                for &j in &previous[i] {
+                    if component[j] == usize::MAX {
+                        component[j] = id;
+                        stack.push(j);
+                    }
+                }
+            }
+            sizes.push(size);
+        }
+        (0..n)
+            .filter(|&i| sizes[component[i]] > 1 || next[i].contains(&i))
+            .collect()
     }
 
     /// The distribution of the state at sample 0.
@@ -528,9 +602,28 @@ impl MarkovLoop {
                 .collect();
             let congruent: Vec<DMatrix<f64>> = (0..states)
                 .map(|j| {
+                    if pi[j] == 0.0 {
+                        // Not reached yet: every moment of the state is 0.
+                        return zero_m.clone();
+                    }
                     let mut m = self.maps[self.map_index(j)].congruence(&qq[j]);
+                    // M q bᵀ + b qᵀ Mᵀ + π b bᵀ, b nonzero in a few entries.
                     let (mq, b) = (&mapped[j], &inputs[j]);
-                    m += mq * b.transpose() + b * mq.transpose() + b * b.transpose() * pi[j];
+                    let nonzero: Vec<(usize, f64)> = b
+                        .iter()
+                        .copied()
+                        .enumerate()
+                        .filter(|(_, v)| *v != 0.0)
+                        .collect();
+                    for &(k, bk) in &nonzero {
+                        m.column_mut(k).axpy(bk, mq, 1.0);
+                        for (c, v) in mq.iter().enumerate() {
+                            m[(k, c)] += bk * v;
+                        }
+                        for &(l, bl) in &nonzero {
+                            m[(k, l)] += pi[j] * bk * bl;
+                        }
+                    }
                     m[(0, 0)] += pi[j] * self.noise_variance;
                     m
                 })
@@ -550,22 +643,26 @@ impl MarkovLoop {
     /// The second-moment operator on the stacked `Q_j` (column-major,
     /// `n²` values per state): `T(Q)_j = Σ_i p_ij M_i Q_i M_iᵀ`, for
     /// symmetric `Q_i`.
-    fn second_moment_operator(&self, stacked: &[f64]) -> Vec<f64> {
+    ///
+    /// `stacked` holds the states `states` only (the others are zero) and
+    /// so does the result, each matrix packed by [`pack`].
+    fn second_moment_operator(&self, states: &[usize], stacked: &[f64]) -> Vec<f64> {
         let n = self.x0.len();
         let zero = DMatrix::zeros(n, n);
-        let congruent: Vec<DMatrix<f64>> = stacked
-            .chunks(n * n)
-            .enumerate()
-            .map(|(j, q)| {
-                self.maps[self.map_index(j)].congruence(&DMatrix::from_column_slice(n, n, q))
-            })
-            .collect();
+        let mut congruent = vec![zero.clone(); self.chain.len()];
+        for (&j, q) in states.iter().zip(stacked.chunks(packed_len(n))) {
+            congruent[j] = self.maps[self.map_index(j)].congruence(&unpack(n, q));
+        }
         let out = self.chain.propagate(&congruent, &zero, add_scaled);
-        out.iter().flat_map(|m| m.iter().copied()).collect()
+        let mut packed = Vec::with_capacity(states.len() * packed_len(n));
+        for &j in states {
+            pack(&out[j], &mut packed);
+        }
+        packed
     }
 
     /// The mean-square radius: the square root of the second-moment
-    /// operator's spectral radius, the largest Ritz value of a Krylov
+    /// operator's spectral radius, the largest real Ritz value of a Krylov
     /// space of [`KRYLOV_DIM`] vectors, started from `Q_j = I` after
     /// [`SMOOTHING_STEPS`] power steps and restarted from the Ritz vector
     /// of its largest real Ritz value until that pair's relative residual
@@ -579,16 +676,20 @@ impl MarkovLoop {
     pub fn mean_square_radius(&self, tolerance: f64, max_restarts: usize) -> MeanSquareRadius {
         let n = self.x0.len();
         let identity = DMatrix::<f64>::identity(n, n);
-        let mut start: Vec<f64> = (0..self.chain.len())
-            .flat_map(|_| identity.iter().copied())
-            .collect();
+        // The operator restricted to the states on cycles has the same
+        // nonzero spectrum.
+        let states = self.chain.cyclic_states();
+        let mut start = Vec::with_capacity(states.len() * packed_len(n));
+        for _ in &states {
+            pack(&identity, &mut start);
+        }
         let mut result = MeanSquareRadius {
             radius: f64::NAN,
             iterations: 0,
             residual: f64::INFINITY,
         };
         for _ in 0..SMOOTHING_STEPS {
-            start = self.second_moment_operator(&start);
+            start = self.second_moment_operator(&states, &start);
             result.iterations += 1;
             if !normalize(&mut start) {
                 // Nilpotent: every moment vanishes.
@@ -598,9 +699,9 @@ impl MarkovLoop {
             }
         }
         for _ in 0..max_restarts.max(1) {
-            let ritz = self.ritz(&start);
+            let ritz = self.ritz(&states, &start);
             result.iterations += ritz.size;
-            result.radius = ritz.modulus.sqrt();
+            result.radius = ritz.perron.max(0.0).sqrt();
             result.residual = ritz.residual;
             if ritz.residual < tolerance {
                 break;
@@ -610,21 +711,28 @@ impl MarkovLoop {
         result
     }
 
-    /// The Arnoldi process from `start` (unit norm): the largest modulus
-    /// of its Ritz values, and the Ritz vector and residual of the largest
-    /// real one (the Perron eigenvalue's approximation).
-    fn ritz(&self, start: &[f64]) -> Ritz {
+    /// The Arnoldi process from `start` (unit norm): its largest real Ritz
+    /// value (the Perron eigenvalue's approximation), with its Ritz vector
+    /// and residual. Not the largest modulus: the operator is far from
+    /// normal, and Ritz values lie in its field of values, which reaches
+    /// beyond its spectrum.
+    fn ritz(&self, states: &[usize], start: &[f64]) -> Ritz {
         let mut basis = vec![start.to_vec()];
         let mut h = DMatrix::<f64>::zeros(KRYLOV_DIM + 1, KRYLOV_DIM);
         let mut size = KRYLOV_DIM;
         for k in 0..KRYLOV_DIM {
-            let mut w = self.second_moment_operator(&basis[k]);
-            // Modified Gram-Schmidt, twice for the loss of orthogonality.
-            for _ in 0..2 {
+            let mut w = self.second_moment_operator(states, &basis[k]);
+            // Modified Gram-Schmidt, again when the vector lost most of its
+            // norm to it (cancellation: "twice is enough").
+            let before = dot(&w, &w).sqrt();
+            for pass in 0..2 {
                 for (i, v) in basis.iter().enumerate() {
                     let c = dot(&w, v);
                     h[(i, k)] += c;
                     w.iter_mut().zip(v).for_each(|(x, y)| *x -= c * y);
+                }
+                if pass == 0 && dot(&w, &w).sqrt() > 0.5 * before {
+                    break;
                 }
             }
             let norm = dot(&w, &w).sqrt();
@@ -639,7 +747,6 @@ impl MarkovLoop {
         }
         let square = h.view((0, 0), (size, size)).into_owned();
         let eigenvalues = nalgebra::Schur::new(square.clone()).complex_eigenvalues();
-        let modulus = eigenvalues.iter().map(|z| z.norm()).fold(0.0, f64::max);
         let perron = eigenvalues
             .iter()
             .filter(|z| z.im.abs() <= 1e-9 * z.norm())
@@ -660,7 +767,7 @@ impl MarkovLoop {
         }
         normalize(&mut vector);
         Ritz {
-            modulus,
+            perron,
             residual: (h[(size, size - 1)] * y[size - 1]).abs() / perron.abs(),
             vector,
             size,
@@ -670,8 +777,8 @@ impl MarkovLoop {
 
 /// A Ritz pair of the second-moment operator.
 struct Ritz {
-    /// The largest modulus of the Ritz values.
-    modulus: f64,
+    /// The largest real Ritz value.
+    perron: f64,
     /// The Perron pair's relative residual.
     residual: f64,
     vector: Vec<f64>,
@@ -685,6 +792,39 @@ pub const KRYLOV_DIM: usize = 40;
 /// Power steps before the first Krylov space: they damp the small
 /// eigenvalues so that the space is spent on the large ones.
 pub const SMOOTHING_STEPS: usize = 40;
+
+/// The values a packed symmetric n x n matrix takes.
+fn packed_len(n: usize) -> usize {
+    n * (n + 1) / 2
+}
+
+/// Appends the upper triangle of the symmetric `m`, column by column, the
+/// entries off the diagonal times √2: the Euclidean inner product of two
+/// packed matrices is then their Frobenius inner product, so the operator
+/// keeps its spectrum on the half as many values.
+fn pack(m: &DMatrix<f64>, out: &mut Vec<f64>) {
+    for c in 0..m.ncols() {
+        for r in 0..c {
+            out.push(m[(r, c)] * std::f64::consts::SQRT_2);
+        }
+        out.push(m[(c, c)]);
+    }
+}
+
+/// The symmetric matrix of [`pack`]'s values.
+fn unpack(n: usize, packed: &[f64]) -> DMatrix<f64> {
+    let mut m = DMatrix::zeros(n, n);
+    let mut values = packed.iter();
+    for c in 0..n {
+        for r in 0..c {
+            let v = values.next().expect("a packed matrix") / std::f64::consts::SQRT_2;
+            m[(r, c)] = v;
+            m[(c, r)] = v;
+        }
+        m[(c, c)] = *values.next().expect("a packed matrix");
+    }
+    m
+}
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()

@@ -6,6 +6,8 @@ pub mod expand;
 #[cfg(feature = "npc")]
 pub mod model_descriptions;
 #[cfg(feature = "npc")]
+pub mod moments;
+#[cfg(feature = "npc")]
 pub mod pack;
 pub mod run;
 #[cfg(feature = "npc")]
@@ -120,6 +122,13 @@ pub enum Command {
     /// NpcGenerator start values, with --set on top.
     #[cfg(feature = "npc")]
     Stability(stability::StabilityArgs),
+    /// The exact per-sample mean and standard deviation of the NPC loop of
+    /// SYSTEM under its channels' random delays (a Markov jump linear
+    /// system), the expected sum of squared errors and the mean-square
+    /// stability radius: what a Monte Carlo sweep estimates, without its
+    /// sampling error.
+    #[cfg(feature = "npc")]
+    Moments(moments::MomentsArgs),
     /// Write the .fmu file of every model, with the binaries of every
     /// shipped platform (linux64, win64).
     #[cfg(feature = "npc")]
@@ -162,6 +171,8 @@ pub enum CliError {
     Pack(harness::pack::PackError),
     #[cfg(feature = "npc")]
     Stability(harness::stability::StabilityError),
+    #[cfg(feature = "npc")]
+    Moments(harness::moments::MomentsError),
     Sweep(harness::sweep::SweepError),
 }
 
@@ -192,6 +203,8 @@ impl fmt::Display for CliError {
             CliError::Pack(e) => write!(f, "{e}"),
             #[cfg(feature = "npc")]
             CliError::Stability(e) => write!(f, "{e}"),
+            #[cfg(feature = "npc")]
+            CliError::Moments(e) => write!(f, "{e}"),
             CliError::Sweep(e) => write!(f, "{e}"),
         }
     }
@@ -220,7 +233,8 @@ cli_error_from!(
 #[cfg(feature = "npc")]
 cli_error_from!(
     Pack(harness::pack::PackError),
-    Stability(harness::stability::StabilityError)
+    Stability(harness::stability::StabilityError),
+    Moments(harness::moments::MomentsError),
 );
 
 /// The threads of `--threads` (default: the available cores), within

@@ -214,6 +214,17 @@ pub fn generator_setup(
             (forward as usize, backward as usize)
         }
     };
+    let values = parameter_values(component, &description);
+    Ok(GeneratorSetup { values, added })
+}
+
+/// The parameter values of `component` as text: the start values of its
+/// model description (which an FMU variant makes the component's), then
+/// the system's bindings over them.
+pub fn parameter_values(
+    component: &ssp::Component,
+    description: &crate::fmu::ModelDescription,
+) -> HashMap<String, String> {
     let text = |value: &ssp::Value| match value {
         ssp::Value::Real(x) => x.to_string(),
         ssp::Value::Integer(x) => x.to_string(),
@@ -228,6 +239,7 @@ pub fn generator_setup(
             let start = match &v.ty {
                 crate::fmu::VariableType::Real { start } => start.map(ssp::Value::Real),
                 crate::fmu::VariableType::Integer { start } => start.map(ssp::Value::Integer),
+                crate::fmu::VariableType::Boolean { start } => start.map(ssp::Value::Boolean),
                 _ => None,
             };
             start.map(|s| (v.name.clone(), text(&s)))
@@ -239,7 +251,7 @@ pub fn generator_setup(
             .iter()
             .map(|p| (p.name.clone(), text(&p.value))),
     );
-    Ok(GeneratorSetup { values, added })
+    values
 }
 
 /// Largest KKT dimension ([`sdp::kkt_dimension`]) an SDP is attempted

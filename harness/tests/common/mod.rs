@@ -94,3 +94,10 @@ pub fn systems() -> PathBuf {
 pub fn updating_golden() -> bool {
     std::env::var("UPDATE_GOLDEN").is_ok_and(|v| v == "1")
 }
+
+/// `text` with every `source` of the systems in tests/systems (relative to
+/// that folder) made relative to `folder` instead.
+pub fn moved_system(text: &str, folder: &Path) -> String {
+    let fmus = relative(folder, &packed_fmus());
+    text.replace("../../out/fmus", &fmus)
+}

@@ -1,0 +1,596 @@
+//! `harness moments`: the exact mean and spread of the NPC loop of an SSP
+//! system under the random delays of its channels
+//! ([`fmu_npc::stability::markov`]), read from the system as it is wired:
+//! the plant's own parameters, the generator's design, the compensator,
+//! both channels, the plant noise, the reference input and y(0).
+
+use crate::fmu::ImportError;
+use crate::ssp;
+use crate::stability::{design::generator_design, generator_setup, parameter_values};
+use crate::table::{InputFile, TableError};
+use fmi_export::Model;
+use fmu_npc::generator::Design;
+use fmu_npc::models::{ArxPlant, NetworkDelay, NpcCompensator, NpcGenerator};
+use fmu_npc::poly::Poly;
+use fmu_npc::stability::exact::{LoopModel, Plant, reference_packets};
+use fmu_npc::stability::markov::{
+    DelayDistribution, KRYLOV_DIM, MarkovLoop, MeanSquareRadius, Moments,
+};
+use std::collections::HashMap;
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+/// The most bytes the moment recursion may hold (its estimate is refused
+/// beyond, with the figure).
+pub const MAX_MOMENT_BYTES: u64 = 2 << 30;
+
+/// The most samples a run of the recursion may have.
+pub const MAX_SAMPLES: usize = 1_000_000;
+
+/// The samples the recursion runs on, at most, to find the stationary
+/// variance of a noisy plant.
+pub const MAX_SETTLING_SAMPLES: usize = 100_000;
+
+/// Why the loop of a system cannot be analysed.
+#[derive(Debug)]
+pub enum MomentsError {
+    Import(ImportError),
+    Input(TableError),
+    /// What the system holds that the model cannot represent, and why.
+    Refused {
+        system: PathBuf,
+        problem: String,
+    },
+}
+
+impl fmt::Display for MomentsError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            MomentsError::Import(e) => write!(f, "{e}"),
+            MomentsError::Input(e) => write!(f, "{e}"),
+            MomentsError::Refused { system, problem } => {
+                write!(f, "{}: {problem}", system.display())
+            }
+        }
+    }
+}
+
+impl std::error::Error for MomentsError {}
+
+/// The NPC loop of a system, as the analysis needs it.
+#[derive(Clone, Debug)]
+pub struct LoopSetup {
+    /// The components' names: generator, compensator, plant.
+    pub generator: String,
+    pub compensator: String,
+    pub plant_name: String,
+    pub design: Design,
+    pub plant: Plant,
+    pub preview: usize,
+    pub compensate: bool,
+    /// The forward channel's delays (constant 0 without a channel).
+    pub forward: DelayDistribution,
+    /// The longest backward delay: at most the generator's f.
+    pub backward_max: usize,
+    pub noise_std: f64,
+    pub y0: f64,
+    /// The sample period Ts.
+    pub period: f64,
+}
+
+/// One component of the loop: its name, model and parameter values.
+struct Part<'a> {
+    component: &'a ssp::Component,
+    identifier: String,
+    values: HashMap<String, String>,
+}
+
+impl Part<'_> {
+    fn text(&self, name: &str) -> Option<&str> {
+        self.values.get(name).map(String::as_str)
+    }
+
+    fn number(
+        &self,
+        name: &str,
+        refuse: &dyn Fn(String) -> MomentsError,
+    ) -> Result<f64, MomentsError> {
+        let text = self.text(name).ok_or_else(|| {
+            refuse(format!(
+                "component {}: parameter {name} has no value",
+                self.component.name
+            ))
+        })?;
+        text.parse::<f64>()
+            .ok()
+            .filter(|x| x.is_finite())
+            .ok_or_else(|| {
+                refuse(format!(
+                    "component {}: parameter {name} = '{text}' is not a finite number",
+                    self.component.name
+                ))
+            })
+    }
+
+    fn count(
+        &self,
+        name: &str,
+        refuse: &dyn Fn(String) -> MomentsError,
+    ) -> Result<usize, MomentsError> {
+        let x = self.number(name, refuse)?;
+        if x < 0.0 || x.fract() != 0.0 || x > 1e6 {
+            return Err(refuse(format!(
+                "component {}: parameter {name} = {x} is not a count of samples (0..=1000000)",
+                self.component.name
+            )));
+        }
+        Ok(x as usize)
+    }
+
+    /// The coefficients `name[0]`, `name[1]`, ... up to the last given.
+    fn coefficients(&self, name: &str) -> Vec<f64> {
+        let mut c: Vec<f64> = (0..)
+            .map_while(|i| self.text(&format!("{name}[{i}]")))
+            .map(|t| t.parse::<f64>().unwrap_or(f64::NAN))
+            .collect();
+        while c.len() > 1 && c.last() == Some(&0.0) {
+            c.pop();
+        }
+        c
+    }
+}
+
+/// Reads the NPC loop of `system`: one NpcGenerator, one NpcCompensator and
+/// one ArxPlant, the generator's packets reaching the compensator directly
+/// or through a NetworkDelay, its measurements coming back likewise.
+pub fn loop_setup(system: &ssp::System) -> Result<LoopSetup, MomentsError> {
+    let refuse = |problem: String| MomentsError::Refused {
+        system: system.source.clone(),
+        problem,
+    };
+    let timing = generator_setup(system, None).map_err(|e| refuse(e.to_string()))?;
+    if timing.added != (0, 0) {
+        return Err(refuse(
+            "the generator runs the decoupled timing: harness moments models the same-sample \
+             loop (docs/semantics.md)"
+                .into(),
+        ));
+    }
+    let mut parts = Vec::new();
+    for c in &system.components {
+        let (_dir, description) = crate::fmu::unpacked(&c.source).map_err(MomentsError::Import)?;
+        parts.push(Part {
+            component: c,
+            identifier: description.co_simulation.model_identifier.clone(),
+            values: parameter_values(c, &description),
+        });
+    }
+    let only = |identifier: &str| -> Result<&Part, MomentsError> {
+        let found: Vec<&Part> = parts
+            .iter()
+            .filter(|p| p.identifier == identifier)
+            .collect();
+        match found.as_slice() {
+            [one] => Ok(one),
+            _ => Err(refuse(format!(
+                "the system has {} {identifier} components: the loop has one",
+                found.len()
+            ))),
+        }
+    };
+    let generator = only(NpcGenerator::IDENTIFIER)?;
+    let compensator = only(NpcCompensator::IDENTIFIER)?;
+    let plant = only(ArxPlant::IDENTIFIER)?;
+    let design = generator_design(&|name| generator.values.get(name).cloned())
+        .map_err(|e| refuse(format!("component {}: {e}", generator.component.name)))?;
+    let wired = |from: &Part, output: &str, to: &Part, input: &str| {
+        system.connections.iter().any(|c| {
+            c.start_element == from.component.name
+                && c.start_connector == output
+                && c.end_element == to.component.name
+                && c.end_connector == input
+        })
+    };
+    for (from, output, to, input) in [
+        (compensator, "u", plant, "u"),
+        (plant, "y", compensator, "y"),
+    ] {
+        if !wired(from, output, to, input) {
+            return Err(refuse(format!(
+                "{}.{output} is not connected to {}.{input}: the loop is not the NPC loop",
+                from.component.name, to.component.name
+            )));
+        }
+    }
+    // The channel between two stamp connectors: a NetworkDelay, or none.
+    let channel = |from: &Part,
+                   output: &str,
+                   to: &Part,
+                   input: &str|
+     -> Result<Option<&Part>, MomentsError> {
+        if wired(from, output, to, input) {
+            return Ok(None);
+        }
+        parts
+            .iter()
+            .find(|p| {
+                p.identifier == NetworkDelay::IDENTIFIER
+                    && wired(from, output, p, "in.stamp")
+                    && wired(p, "out.stamp", to, input)
+            })
+            .map(Some)
+            .ok_or_else(|| {
+                refuse(format!(
+                    "{}.{output} reaches {}.{input} neither directly nor through one NetworkDelay",
+                    from.component.name, to.component.name
+                ))
+            })
+    };
+    let forward_part = channel(generator, "ctrl.stamp", compensator, "ctrl.stamp")?;
+    let backward_part = channel(compensator, "meas.stamp", generator, "meas.stamp")?;
+
+    let compensate = compensator.text("compensate") != Some("false");
+    let horizon = compensator.count("N", &refuse)?;
+    if compensate && horizon != design.horizon() {
+        return Err(refuse(format!(
+            "component {} has N = {horizon}, the generator {} N = {}: the model takes one horizon",
+            compensator.component.name,
+            generator.component.name,
+            design.horizon()
+        )));
+    }
+    if compensator.count("fallback", &refuse)? != 0 {
+        return Err(refuse(format!(
+            "component {}: fallback {} is not modelled: only 0, hold the last control",
+            compensator.component.name,
+            compensator.text("fallback").unwrap_or_default()
+        )));
+    }
+    let forward = match forward_part {
+        None => DelayDistribution::uniform(0, 0, 0.0),
+        Some(p) => {
+            refuse_trace(p, &refuse)?;
+            DelayDistribution::uniform(
+                p.count("delayMin", &refuse)?,
+                p.count("delayMax", &refuse)?,
+                p.number("dropProbability", &refuse)?,
+            )
+        }
+    }
+    .map_err(|e| refuse(format!("the forward channel: {e}")))?;
+    if !compensate && forward.probability_lost() > 0.0 {
+        return Err(refuse(format!(
+            "component {} does not compensate and the forward channel drops packets: the \
+             applied packet's age is then unbounded",
+            compensator.component.name
+        )));
+    }
+    let backward_max = match backward_part {
+        None => 0,
+        Some(p) => {
+            refuse_trace(p, &refuse)?;
+            if p.number("dropProbability", &refuse)? != 0.0 {
+                return Err(refuse(format!(
+                    "component {}: lost measurements are not modelled (dropProbability must be 0)",
+                    p.component.name
+                )));
+            }
+            let longest = p.count("delayMax", &refuse)?;
+            if longest > design.feedback_delay() {
+                return Err(refuse(format!(
+                    "component {}: backward delays up to {longest} exceed the generator's \
+                     feedbackDelay {}: only delays within f, which the generator compensates \
+                     exactly, are modelled",
+                    p.component.name,
+                    design.feedback_delay()
+                )));
+            }
+            longest
+        }
+    };
+    let a = plant.coefficients("A");
+    let b = plant.coefficients("B");
+    let delay = plant.count("delay", &refuse)?;
+    if a.first().is_none_or(|&a0| a0 == 0.0 || !a0.is_finite())
+        || b.is_empty()
+        || a.iter().chain(&b).any(|x| !x.is_finite())
+        || delay == 0
+    {
+        return Err(refuse(format!(
+            "component {}: the plant needs finite A with A[0] != 0, B, and delay >= 1",
+            plant.component.name
+        )));
+    }
+    let y0 = plant.coefficients("y0");
+    if y0.iter().skip(1).any(|&y| y != 0.0) {
+        return Err(refuse(format!(
+            "component {}: only y0[0] is modelled (the earlier outputs start at 0)",
+            plant.component.name
+        )));
+    }
+    let period = generator.number("Ts", &refuse)?;
+    for p in [compensator, plant]
+        .into_iter()
+        .chain(forward_part)
+        .chain(backward_part)
+    {
+        if p.number("Ts", &refuse)? != period {
+            return Err(refuse(format!(
+                "component {} samples at Ts = {}, the generator at {period}: the loop has one Ts",
+                p.component.name,
+                p.text("Ts").unwrap_or_default()
+            )));
+        }
+    }
+    Ok(LoopSetup {
+        generator: generator.component.name.clone(),
+        compensator: compensator.component.name.clone(),
+        plant_name: plant.component.name.clone(),
+        preview: generator.count("preview", &refuse)?,
+        compensate,
+        forward,
+        backward_max,
+        noise_std: plant.number("noiseStd", &refuse)?,
+        y0: y0.first().copied().unwrap_or(0.0),
+        period,
+        plant: Plant {
+            a: Poly::new(&a),
+            b: Poly::new(&b),
+            delay,
+        },
+        design,
+    })
+}
+
+fn refuse_trace(p: &Part, refuse: &dyn Fn(String) -> MomentsError) -> Result<(), MomentsError> {
+    match p.text("trace") {
+        Some(t) if !t.is_empty() => Err(refuse(format!(
+            "component {}: a delay trace is not modelled yet (its delays are not independent)",
+            p.component.name
+        ))),
+        _ => Ok(()),
+    }
+}
+
+/// The error `A - B` whose moments and expected sum of squares are
+/// reported, as `harness sweep --error` defines it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ErrorSignal {
+    /// The plant output y (true) or the applied control u (false).
+    pub of_output: bool,
+    pub subtrahend: Subtrahend,
+}
+
+/// B of the error: a number, or the reference input `lag` samples earlier
+/// (its first value before sample `lag`).
+#[derive(Clone, Debug, PartialEq)]
+pub enum Subtrahend {
+    Constant(f64),
+    Reference { lag: usize },
+}
+
+impl ErrorSignal {
+    /// Parses `A[:B]`: A is `PLANT.y` or `COMP.u`, B a number, `GEN.r` or
+    /// `GEN.r@k`; none: `PLANT.y:GEN.r@preview`, the output against the
+    /// reference it should follow.
+    pub fn parse(text: Option<&str>, setup: &LoopSetup) -> Result<Self, String> {
+        let Some(text) = text else {
+            return Ok(ErrorSignal {
+                of_output: true,
+                subtrahend: Subtrahend::Reference { lag: setup.preview },
+            });
+        };
+        let (a, b) = text.split_once(':').unwrap_or((text, "0"));
+        let y = format!("{}.y", setup.plant_name);
+        let u = format!("{}.u", setup.compensator);
+        let of_output = match a.trim() {
+            a if a == y => true,
+            a if a == u => false,
+            a => return Err(format!("--error '{text}': A is {y} or {u}, not '{a}'")),
+        };
+        let r = format!("{}.r", setup.generator);
+        let b = b.trim();
+        let subtrahend = if let Ok(x) = b.parse::<f64>() {
+            Subtrahend::Constant(x)
+        } else if b == r {
+            Subtrahend::Reference { lag: 0 }
+        } else if let Some(lag) = b.strip_prefix(&format!("{r}@")) {
+            Subtrahend::Reference {
+                lag: lag
+                    .parse()
+                    .map_err(|_| format!("--error '{text}': '{lag}' is not a number of samples"))?,
+            }
+        } else {
+            return Err(format!(
+                "--error '{text}': B is a number, {r} or {r}@k, not '{b}'"
+            ));
+        };
+        Ok(ErrorSignal {
+            of_output,
+            subtrahend,
+        })
+    }
+
+    /// B at each sample for the reference inputs `inputs`.
+    fn values(&self, inputs: &[f64]) -> Vec<f64> {
+        match self.subtrahend {
+            Subtrahend::Constant(x) => vec![x; inputs.len()],
+            Subtrahend::Reference { lag } => (0..inputs.len())
+                .map(|n| if n >= lag { inputs[n - lag] } else { inputs[0] })
+                .collect(),
+        }
+    }
+}
+
+/// The figures of one analysis.
+#[derive(Clone, Debug)]
+pub struct Report {
+    /// The sample times.
+    pub times: Vec<f64>,
+    pub moments: Moments,
+    /// Mean and standard deviation of the error at each sample.
+    pub error_mean: Vec<f64>,
+    pub error_std: Vec<f64>,
+    /// Σ_t E[e(t)²] over the run.
+    pub expected_sse: f64,
+    pub radius: MeanSquareRadius,
+    /// Var y(t) as t grows with the last reference held, for a noisy plant
+    /// of a mean-square stable loop.
+    pub stationary_variance: Option<f64>,
+    pub states: usize,
+    pub dimension: usize,
+}
+
+/// The reference input at each sample `0..samples` from `input` (the
+/// column of `GEN.r`, or of the system input feeding it; the start value
+/// 0 until its first row).
+pub fn reference_inputs(
+    system: &ssp::System,
+    setup: &LoopSetup,
+    input: Option<&Path>,
+    samples: usize,
+) -> Result<Vec<f64>, MomentsError> {
+    let Some(path) = input else {
+        return Ok(vec![0.0; samples]);
+    };
+    let file = InputFile::open(path).map_err(MomentsError::Input)?;
+    let mut signals = file.signals().map_err(MomentsError::Input)?;
+    let target = format!("{}.r", setup.generator);
+    let feeds_r = |name: &str| {
+        name == target
+            || system.boundary.iter().any(|b| {
+                b.system_connector == name && b.element == setup.generator && b.connector == "r"
+            })
+    };
+    let mut column = None;
+    for (j, name) in signals.columns().iter().enumerate() {
+        if feeds_r(name) {
+            column = Some(j);
+        } else {
+            return Err(MomentsError::Refused {
+                system: system.source.clone(),
+                problem: format!(
+                    "{}: column '{name}': harness moments takes the reference {target} only",
+                    path.display()
+                ),
+            });
+        }
+    }
+    let mut value = 0.0;
+    let mut inputs = Vec::with_capacity(samples);
+    for n in 0..samples {
+        let time = n as f64 * setup.period;
+        if let Some(row) = signals
+            .at(time, 1e-9 * setup.period)
+            .map_err(MomentsError::Input)?
+            && let Some(j) = column
+        {
+            value = row[j];
+        }
+        inputs.push(value);
+    }
+    Ok(inputs)
+}
+
+impl LoopSetup {
+    /// The loop's exact model: ages up to N (every delay without
+    /// compensation), the backward delay f.
+    fn model(&self) -> (LoopModel, usize) {
+        let oldest = self.oldest();
+        let model = LoopModel::with_plant(
+            &self.design,
+            &self.plant,
+            self.design.feedback_delay(),
+            oldest,
+            self.compensate,
+        );
+        (model, oldest)
+    }
+
+    /// The oldest age the compensator applies: N, or every delay without
+    /// compensation.
+    fn oldest(&self) -> usize {
+        if self.compensate {
+            self.design.horizon()
+        } else {
+            self.forward.longest()
+        }
+    }
+
+    /// The chain's states, the state dimension and the bytes the analysis
+    /// holds at once: the dense and sparse maps of each age, four n x n
+    /// matrices per state in a step of the recursion, the Krylov space of
+    /// the radius.
+    pub fn footprint(&self) -> (usize, usize, u64) {
+        let oldest = self.oldest();
+        let states = oldest.max(self.forward.longest()) + 2 + oldest;
+        let dim = LoopModel::dimension(
+            &self.design,
+            &self.plant,
+            self.design.feedback_delay(),
+            oldest,
+        );
+        let square = (dim * dim * 8) as u64;
+        let matrices = 2 * (oldest as u64 + 2) + (4 + KRYLOV_DIM as u64 + 1) * states as u64;
+        (states, dim, square * matrices)
+    }
+
+    /// The exact moments over `inputs.len()` samples, the error `error`.
+    pub fn analyse(&self, inputs: &[f64], error: &ErrorSignal) -> Report {
+        let (model, oldest) = self.model();
+        let noise_variance = (self.noise_std / self.plant.a.coeff(0)).powi(2);
+        let markov = MarkovLoop::new(
+            &model,
+            oldest,
+            &self.forward,
+            noise_variance,
+            model.initial_state(self.y0),
+        );
+        let references = reference_packets(&self.design, self.preview, inputs);
+        let moments = markov.moments(inputs.len(), &references);
+        let (mean, square) = if error.of_output {
+            (&moments.y_mean, &moments.y_square)
+        } else {
+            (&moments.u_mean, &moments.u_square)
+        };
+        let b = error.values(inputs);
+        let error_mean: Vec<f64> = mean.iter().zip(&b).map(|(m, b)| m - b).collect();
+        let expected_sse = square
+            .iter()
+            .zip(mean)
+            .zip(&b)
+            .map(|((s, m), b)| s - 2.0 * b * m + b * b)
+            .sum();
+        let error_std = if error.of_output {
+            moments.y_std()
+        } else {
+            moments.u_std()
+        };
+        let radius = markov.mean_square_radius(1e-9, 20);
+        let stationary_variance = (self.noise_std > 0.0 && radius.radius < 1.0)
+            .then(|| {
+                // Until the slowest mode has decayed by 1e-12.
+                let settle = (12.0 * std::f64::consts::LN_10 / (-2.0 * radius.radius.ln())).ceil();
+                (settle <= MAX_SETTLING_SAMPLES as f64).then(|| {
+                    let mut held = inputs.to_vec();
+                    let last = held.last().copied().unwrap_or(0.0);
+                    held.resize(inputs.len() + settle as usize, last);
+                    let references = reference_packets(&self.design, self.preview, &held);
+                    let long = markov.moments(held.len(), &references);
+                    long.y_std().last().map_or(0.0, |s| s * s)
+                })
+            })
+            .flatten();
+        Report {
+            times: (0..inputs.len()).map(|n| n as f64 * self.period).collect(),
+            error_mean,
+            error_std,
+            expected_sse,
+            radius,
+            stationary_variance,
+            states: markov.chain().len(),
+            dimension: model.dim(),
+            moments,
+        }
+    }
+}

@@ -1,0 +1,144 @@
+//! `harness moments` against `harness sweep` of the same system: the exact
+//! expected sum of squared errors and the per-trial costs of the FMU loop.
+
+mod common;
+
+use common::{harness, moved_system, text};
+use std::fs;
+use std::path::Path;
+
+/// Example 1 random25 cut to N = f = 4 (delays 0..4 in both channels,
+/// preview 5), with the plant's `B[0]` and noise as given, written to `dir`.
+fn small_example1(dir: &Path, plant_b0: &str, noise_std: f64) -> String {
+    let text = fs::read_to_string(common::repo().join("tests/systems/example1_random25.ssd"))
+        .unwrap()
+        .replace("value=\"25\"", "value=\"4\"")
+        .replace("value=\"26\"", "value=\"5\"")
+        .replacen("value=\"0.009201\"", &format!("value=\"{plant_b0}\""), 1)
+        .replacen(
+            "<ssv:Parameter name=\"y0[0]\">",
+            &format!(
+                "<ssv:Parameter name=\"noiseStd\"><ssv:Real value=\"{noise_std}\"/></ssv:Parameter>\
+                 <ssv:Parameter name=\"y0[0]\">"
+            ),
+            1,
+        );
+    let path = dir.join("small.ssd");
+    fs::write(&path, moved_system(&text, dir)).unwrap();
+    path.display().to_string()
+}
+
+/// The figure `name` of `harness moments --json` output.
+fn figure(json: &str, name: &str) -> f64 {
+    let at = json.find(&format!("\"{name}\": ")).expect(name) + name.len() + 4;
+    let end = json[at..].find([',', '}']).unwrap() + at;
+    json[at..end].parse().unwrap_or(f64::NAN)
+}
+
+/// `harness moments SYSTEM --json` with the reference of Example 1.
+fn moments(system: &str, stop: &str) -> String {
+    let input = common::repo().join("tests/systems/example1_reference.csv");
+    let out = harness(&[
+        "moments",
+        system,
+        "--input",
+        input.to_str().unwrap(),
+        "--stop-time",
+        stop,
+        "--json",
+    ]);
+    assert!(out.status.success(), "{}", text(&out));
+    String::from_utf8(out.stdout).unwrap()
+}
+
+/// The sse of each trial of a sweep over `seeds`.
+fn swept_costs(dir: &Path, system: &str, stop: &str, seeds: &str) -> Vec<f64> {
+    let input = common::repo().join("tests/systems/example1_reference.csv");
+    let results = dir.join("trials.csv");
+    let out = harness(&[
+        "sweep",
+        system,
+        "--input",
+        input.to_str().unwrap(),
+        "--stop-time",
+        stop,
+        "--seeds",
+        seeds,
+        "--error",
+        "plant.y:gen.r@5",
+        "--out",
+        results.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out));
+    let table = fs::read_to_string(&results).unwrap();
+    let mut lines = table.lines();
+    let column = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .position(|c| c == "sse")
+        .expect("an sse column");
+    lines
+        .map(|l| l.split(',').nth(column).unwrap().parse().unwrap())
+        .collect()
+}
+
+#[test]
+fn an_exact_model_has_the_delay_free_cost_in_every_trial() {
+    // Delays within N and f, no noise: every trial costs the same, and the
+    // expected cost is that cost.
+    let dir = tempfile::tempdir().unwrap();
+    let system = small_example1(dir.path(), "0.009201", 0.0);
+    let json = moments(&system, "80");
+    let expected = figure(&json, "expected_sse");
+    let costs = swept_costs(dir.path(), &system, "80", "0..9");
+    for sse in &costs {
+        assert!(
+            (sse - expected).abs() <= 1e-9 * expected,
+            "a trial's sse {sse}, E[sse] {expected}"
+        );
+    }
+    assert!(expected > 1.0, "{json}");
+    assert!(figure(&json, "mss_radius") < 1.0, "{json}");
+}
+
+#[test]
+fn the_expected_cost_lies_in_the_confidence_interval_of_a_sweep() {
+    // 10 % model error and plant noise: the costs spread. 800 trials; the
+    // exact E[sse] must lie within 3.29 standard errors (99.9 %).
+    let dir = tempfile::tempdir().unwrap();
+    let system = small_example1(dir.path(), "0.0101211", 0.01);
+    let json = moments(&system, "80");
+    let expected = figure(&json, "expected_sse");
+    let costs = swept_costs(dir.path(), &system, "80", "0..799");
+    let n = costs.len() as f64;
+    let mean = costs.iter().sum::<f64>() / n;
+    let std = (costs.iter().map(|c| (c - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+    let half_width = 3.29 * std / n.sqrt();
+    assert!(
+        (mean - expected).abs() <= half_width,
+        "E[sse] {expected}, the sweep's mean {mean} ± {half_width}"
+    );
+    // The interval is narrow enough to tell: under 2 % of the mean.
+    assert!(half_width < 0.02 * mean, "{mean} ± {half_width}");
+    assert!(figure(&json, "stationary_variance_y") > 0.0, "{json}");
+}
+
+#[test]
+fn what_the_model_cannot_represent_is_refused_by_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let ssd = fs::read_to_string(dir_system("example2_case_b.ssd")).unwrap();
+    let path = dir.path().join("case_b.ssd");
+    fs::write(&path, moved_system(&ssd, dir.path())).unwrap();
+    let out = harness(&["moments", path.to_str().unwrap(), "--stop-time", "10"]);
+    assert!(!out.status.success());
+    let message = text(&out);
+    assert!(
+        message.contains("backward delays up to 2 exceed the generator's feedbackDelay 1"),
+        "{message}"
+    );
+}
+
+fn dir_system(name: &str) -> std::path::PathBuf {
+    common::repo().join("tests/systems").join(name)
+}
