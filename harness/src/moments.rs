@@ -14,7 +14,7 @@ use fmu_npc::models::{ArxPlant, NetworkDelay, NpcCompensator, NpcGenerator};
 use fmu_npc::poly::Poly;
 use fmu_npc::stability::exact::{LoopModel, Plant, reference_packets};
 use fmu_npc::stability::markov::{
-    DelayDistribution, KRYLOV_DIM, MarkovLoop, MeanSquareRadius, Moments,
+    DelayDistribution, KRYLOV_DIM, MarkovLoop, MeanSquareRadius, Moments, RADIUS_TOLERANCE,
 };
 use std::collections::HashMap;
 use std::fmt;
@@ -546,8 +546,22 @@ impl LoopSetup {
             noise_variance,
             model.initial_state(self.y0),
         );
-        let references = reference_packets(&self.design, self.preview, inputs);
-        let moments = markov.moments(inputs.len(), &references);
+        // One pass of the recursion: the run, then for a noisy plant of a
+        // mean-square stable loop the reference held until the slowest
+        // mode has decayed by 1e-12, where the variance is stationary.
+        let radius = markov.mean_square_radius(RADIUS_TOLERANCE, 20);
+        let settle = (12.0 * std::f64::consts::LN_10 / (-2.0 * radius.radius.ln())).ceil();
+        let settles =
+            self.noise_std > 0.0 && radius.radius < 1.0 && settle <= MAX_SETTLING_SAMPLES as f64;
+        let mut held = inputs.to_vec();
+        if settles {
+            let last = held.last().copied().unwrap_or(0.0);
+            held.resize(inputs.len() + settle as usize, last);
+        }
+        let references = reference_packets(&self.design, self.preview, &held);
+        let mut moments = markov.moments(held.len(), &references);
+        let stationary_variance = settles.then(|| moments.y_std().last().map_or(0.0, |s| s * s));
+        moments.truncate(inputs.len());
         let (mean, square) = if error.of_output {
             (&moments.y_mean, &moments.y_square)
         } else {
@@ -566,21 +580,6 @@ impl LoopSetup {
         } else {
             moments.u_std()
         };
-        let radius = markov.mean_square_radius(1e-9, 20);
-        let stationary_variance = (self.noise_std > 0.0 && radius.radius < 1.0)
-            .then(|| {
-                // Until the slowest mode has decayed by 1e-12.
-                let settle = (12.0 * std::f64::consts::LN_10 / (-2.0 * radius.radius.ln())).ceil();
-                (settle <= MAX_SETTLING_SAMPLES as f64).then(|| {
-                    let mut held = inputs.to_vec();
-                    let last = held.last().copied().unwrap_or(0.0);
-                    held.resize(inputs.len() + settle as usize, last);
-                    let references = reference_packets(&self.design, self.preview, &held);
-                    let long = markov.moments(held.len(), &references);
-                    long.y_std().last().map_or(0.0, |s| s * s)
-                })
-            })
-            .flatten();
         Report {
             times: (0..inputs.len()).map(|n| n as f64 * self.period).collect(),
             error_mean,

@@ -441,6 +441,18 @@ pub struct Moments {
 }
 
 impl Moments {
+    /// Keeps the first `samples` samples.
+    pub fn truncate(&mut self, samples: usize) {
+        for v in [
+            &mut self.y_mean,
+            &mut self.y_square,
+            &mut self.u_mean,
+            &mut self.u_square,
+        ] {
+            v.truncate(samples);
+        }
+    }
+
     /// The standard deviation of y(t) (0 where rounding makes the variance negative).
     pub fn y_std(&self) -> Vec<f64> {
         std_of(&self.y_mean, &self.y_square)
@@ -785,6 +797,11 @@ struct Ritz {
     /// The Krylov space's dimension.
     size: usize,
 }
+
+/// The relative residual at which the mean-square radius is taken: the
+/// Perron eigenvalue is then good to about 1e-8, the figure printed to six
+/// digits.
+pub const RADIUS_TOLERANCE: f64 = 1e-7;
 
 /// The Krylov space of the mean-square radius.
 pub const KRYLOV_DIM: usize = 40;

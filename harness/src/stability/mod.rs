@@ -33,7 +33,9 @@ use fmu_npc::models::NpcCompensator;
 use fmu_npc::models::NpcGenerator;
 use fmu_npc::stability::exact::LoopModel;
 use fmu_npc::stability::grid::polynomial_roots;
-use fmu_npc::stability::markov::{DelayDistribution, MarkovLoop, MeanSquareRadius};
+use fmu_npc::stability::markov::{
+    DelayDistribution, MarkovLoop, MeanSquareRadius, RADIUS_TOLERANCE,
+};
 use fmu_npc::stability::switched::{NormBound, paper_model, spectral_radius};
 use fmu_npc::stability::{Cycle, DelayPolynomials, GridPoint, SwitchedSystem, fixed_delay_grid};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -805,7 +807,7 @@ pub fn mean_square_radius(
         0.0,
         model.initial_state(0.0),
     )
-    .mean_square_radius(1e-9, 20)
+    .mean_square_radius(RADIUS_TOLERANCE, 20)
 }
 
 fn random_delays(
@@ -1050,7 +1052,7 @@ mod tests {
     fn the_mean_square_radius_lies_below_the_worst_case_bounds() {
         for (design, k) in [(pendulum(2, 1), 2)] {
             let ms = mean_square_radius(&design, k, (0, 0));
-            assert!(ms.residual < 1e-9, "{ms:?}");
+            assert!(ms.residual < RADIUS_TOLERANCE, "{ms:?}");
             // The exact model's switched system has the Markov chain's
             // ages and transitions; the paper's model is another system.
             let verdicts = random_verdicts(&design, k, (0, 0)).unwrap();
