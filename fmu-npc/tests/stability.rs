@@ -15,7 +15,7 @@ use fmu_npc::generator::Design;
 use fmu_npc::generator::examples::{dc_motor, pendulum};
 use fmu_npc::stability::exact::{LoopModel, Mode, Plant, reference_packets};
 use fmu_npc::stability::grid::polynomial_roots;
-use fmu_npc::stability::markov::{DelayDistribution, MarkovLoop};
+use fmu_npc::stability::markov::{DelayDistribution, MarkovLoop, Moments};
 use fmu_npc::stability::switched::spectral_radius;
 use fmu_npc::stability::{DelayPolynomials, largest_root_modulus};
 use nalgebra::Complex;
@@ -292,63 +292,88 @@ fn the_exact_model_with_a_reference_and_model_error_is_the_loop_of_the_fmus() {
     }
 }
 
-#[test]
-fn the_exact_moments_are_the_averages_of_the_fmu_loop() {
-    // 400 runs of the FMUs, each with its own delays, against the exact
-    // mean and second moment of y and u at each sample. 2 x 2 x 59
-    // comparisons at 4.6 standard errors: a false alarm below 1e-3
-    // (Bonferroni).
-    let (samples, trials) = (60usize, 400);
-    let (_, design, plant) = example1_with_model_error(0);
-    let model = LoopModel::with_plant(&design, &plant, 1, 6, true);
+/// The exact moments over `samples` of the loop of `design` running
+/// `plant`, forward delays uniform on 0..=6, backward delay 1, the step
+/// input; ages up to N, or every delay without compensation.
+fn exact_step_moments(
+    design: &Design,
+    plant: &Plant,
+    preview: usize,
+    compensate: bool,
+    samples: usize,
+) -> Moments {
+    let oldest = if compensate { design.horizon() } else { 6 };
+    let model = LoopModel::with_plant(design, plant, 1, oldest, compensate);
     let inputs: Vec<f64> = (0..samples as i64).map(step_input).collect();
-    let references = reference_packets(&design, 7, &inputs);
+    let references = reference_packets(design, preview, &inputs);
     let delays = DelayDistribution::uniform(0, 6, 0.0).unwrap();
     let x0 = model.initial_state(0.0);
-    let exact = MarkovLoop::new(&model, 6, &delays, 0.0, x0).moments(samples, &references);
-    let mut sums = vec![[0.0; 6]; samples];
+    MarkovLoop::new(&model, oldest, &delays, 0.0, x0).moments(samples, &references)
+}
+
+/// Checks the exact mean and second moment of y and u at every sample
+/// but the first against FMU runs of `config(seed)`, seeds `1..=trials`,
+/// within `z` standard errors.
+fn assert_fmu_runs_have_the_moments(
+    exact: &Moments,
+    trials: i32,
+    z: f64,
+    config: impl Fn(i32) -> LoopConfig,
+) {
+    let samples = exact.y_mean.len();
+    // Per sample and signal: Σv, Σv², Σv⁴.
+    let mut sums = vec![[[0.0; 3]; 2]; samples];
     for seed in 1..=trials {
-        let (cfg, _, _) = example1_with_model_error(seed);
-        let trace = NpcLoop::new(&cfg).run(samples, step_input);
+        let trace = NpcLoop::new(&config(seed)).run(samples, step_input);
         for (t, sum) in sums.iter_mut().enumerate() {
-            for (k, v) in [trace.y[t], trace.u[t]].into_iter().enumerate() {
-                sum[3 * k] += v;
-                sum[3 * k + 1] += v * v;
-                sum[3 * k + 2] += v.powi(4);
+            for (s, v) in sum.iter_mut().zip([trace.y[t], trace.u[t]]) {
+                *s = [s[0] + v, s[1] + v * v, s[2] + v.powi(4)];
             }
         }
     }
-    let n = trials as f64;
+    let n = f64::from(trials);
     for (t, sum) in sums.iter().enumerate().skip(1) {
         let expected = [
             ("y", exact.y_mean[t], exact.y_square[t]),
             ("u", exact.u_mean[t], exact.u_square[t]),
         ];
-        for (k, (name, mean_exact, square_exact)) in expected.into_iter().enumerate() {
-            let [mean, square, fourth] = [0, 1, 2].map(|i| sum[3 * k + i] / n);
+        for (s, (name, mean_exact, square_exact)) in sum.iter().zip(expected) {
+            let [mean, square, fourth] = s.map(|v| v / n);
             let mean_error = ((square - mean * mean).max(0.0) / n).sqrt();
             let square_error = ((fourth - square * square).max(0.0) / n).sqrt();
             assert!(
-                (mean - mean_exact).abs() <= 4.6 * mean_error + 1e-12,
+                (mean - mean_exact).abs() <= z * mean_error + 1e-12,
                 "t = {t}: E[{name}] {mean} over the FMU runs, {mean_exact} exact"
             );
             assert!(
-                (square - square_exact).abs() <= 4.6 * square_error + 1e-12,
+                (square - square_exact).abs() <= z * square_error + 1e-12,
                 "t = {t}: E[{name}²] {square} over the FMU runs, {square_exact} exact"
             );
         }
     }
+}
+
+#[test]
+fn the_exact_moments_are_the_averages_of_the_fmu_loop() {
+    // 400 runs of the FMUs, each with its own delays: 2 x 2 x 59
+    // comparisons at 4.6 standard errors, a false alarm below 1e-3
+    // (Bonferroni).
+    let (_, design, plant) = example1_with_model_error(0);
+    let exact = exact_step_moments(&design, &plant, 7, true, 60);
+    assert_fmu_runs_have_the_moments(&exact, 400, 4.6, |seed| example1_with_model_error(seed).0);
     // With the model error the delays spread the loop: 1.4e-3 at the end.
     assert!(exact.y_std()[59] > 1e-3, "{:?}", exact.y_std());
 
     // With an exact model and delays within the horizon the spread is
     // rounding and the mean is the delay-free response (the paper's claim).
-    let exact_model = LoopModel::new(&design, 1, 6);
-    let x0 = exact_model.initial_state(0.0);
-    let moments =
-        MarkovLoop::new(&exact_model, 6, &delays, 0.0, x0.clone()).moments(samples, &references);
-    let delay_free =
-        exact_model.simulate_with_reference(&x0, &vec![Mode::Age(0); samples], &references);
+    let moments = exact_step_moments(&design, &Plant::of(&design), 7, true, 60);
+    let model = LoopModel::new(&design, 1, 6);
+    let inputs: Vec<f64> = (0..60).map(step_input).collect();
+    let delay_free = model.simulate_with_reference(
+        &model.initial_state(0.0),
+        &[Mode::Age(0); 60],
+        &reference_packets(&design, 7, &inputs),
+    );
     let spread = moments.y_std();
     for (t, (mean, free)) in moments.y_mean.iter().zip(&delay_free).enumerate() {
         assert!(spread[t] < 1e-6, "t = {t}: {spread:?}");
@@ -357,51 +382,22 @@ fn the_exact_moments_are_the_averages_of_the_fmu_loop() {
             "t = {t}: mean {mean} against the delay-free {free}"
         );
     }
-    assert!(
-        (delay_free[samples - 1] - 1.0).abs() < 0.1,
-        "{delay_free:?}"
-    );
+    assert!((delay_free[59] - 1.0).abs() < 0.1, "{delay_free:?}");
 }
 
 #[test]
 fn the_baseline_moments_are_the_averages_of_the_fmu_loop() {
     // compensate = false: the newest packet's u(s|s) at any age. Ages
     // beyond N are applied too, so the model holds every delay (0..=6
-    // against N = 2). 300 FMU runs against the exact moments of y; 2 x 39
-    // comparisons at 4.5 standard errors (Bonferroni: below 1e-3).
-    let (samples, trials) = (40usize, 300);
+    // against N = 2). 300 FMU runs: 2 x 2 x 39 comparisons at 4.6
+    // standard errors (Bonferroni: below 1e-3).
     let design = dc_motor(2, 1);
-    let model = LoopModel::with_plant(&design, &Plant::of(&design), 1, 6, false);
-    let inputs: Vec<f64> = (0..samples as i64).map(step_input).collect();
-    let references = reference_packets(&design, 3, &inputs);
-    let delays = DelayDistribution::uniform(0, 6, 0.0).unwrap();
-    let x0 = model.initial_state(0.0);
-    let exact = MarkovLoop::new(&model, 6, &delays, 0.0, x0).moments(samples, &references);
-    let mut sums = vec![[0.0; 3]; samples];
-    for seed in 1..=trials {
+    let exact = exact_step_moments(&design, &Plant::of(&design), 3, false, 40);
+    assert_fmu_runs_have_the_moments(&exact, 300, 4.6, |seed| {
         let mut cfg = LoopConfig::example1(Channel::uniform(6, seed), Channel::constant(1));
         (cfg.horizon, cfg.feedback_delay, cfg.preview, cfg.compensate) = (2, 1, 3, false);
-        let trace = NpcLoop::new(&cfg).run(samples, step_input);
-        for (sum, y) in sums.iter_mut().zip(&trace.y) {
-            *sum = [sum[0] + y, sum[1] + y * y, sum[2] + y.powi(4)];
-        }
-    }
-    let n = trials as f64;
-    for (t, sum) in sums.iter().enumerate().skip(1) {
-        let [mean, square, fourth] = sum.map(|s| s / n);
-        let mean_error = ((square - mean * mean).max(0.0) / n).sqrt();
-        let square_error = ((fourth - square * square).max(0.0) / n).sqrt();
-        assert!(
-            (mean - exact.y_mean[t]).abs() <= 4.5 * mean_error + 1e-12,
-            "t = {t}: E[y] {mean} over the FMU runs, {} exact",
-            exact.y_mean[t]
-        );
-        assert!(
-            (square - exact.y_square[t]).abs() <= 4.5 * square_error + 1e-12,
-            "t = {t}: E[y²] {square} over the FMU runs, {} exact",
-            exact.y_square[t]
-        );
-    }
+        cfg
+    });
     // Without compensation the delays do spread the loop.
     assert!(exact.y_std()[20] > 1e-3, "{:?}", exact.y_std());
 }
