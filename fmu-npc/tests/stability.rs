@@ -142,17 +142,21 @@ fn assert_fmus_follow_the_exact_model(
     trace
 }
 
-/// Checks that the output of an FMU loop's `trace` is the exact model's,
-/// started from y(0) = 0.1 and driven by the modes the compensator
-/// reported, to 1e-9 of the largest |y|.
-fn assert_follows_the_exact_model(trace: &Trace, model: &LoopModel, what: &str) {
-    let modes: Vec<Mode> = trace
+/// The modes the compensator of `trace` reported at each sample.
+fn modes_of(trace: &Trace) -> Vec<Mode> {
+    trace
         .age
         .iter()
         .zip(&trace.starved)
         .map(|(&a, &s)| if s { Mode::Hold } else { Mode::Age(a as usize) })
-        .collect();
-    let exact = model.simulate(&model.initial_state(0.1), &modes);
+        .collect()
+}
+
+/// Checks that the output of an FMU loop's `trace` is the exact model's,
+/// started from y(0) = 0.1 and driven by the modes the compensator
+/// reported, to 1e-9 of the largest |y|.
+fn assert_follows_the_exact_model(trace: &Trace, model: &LoopModel, what: &str) {
+    let exact = model.simulate(&model.initial_state(0.1), &modes_of(trace));
     let scale = trace.y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     for (t, (a, b)) in trace.y.iter().zip(&exact).enumerate() {
         assert!(
@@ -264,13 +268,11 @@ fn the_exact_model_with_a_reference_and_model_error_is_the_loop_of_the_fmus() {
         let trace = NpcLoop::new(&cfg).run(steps, step_input);
         let inputs: Vec<f64> = (0..steps as i64).map(step_input).collect();
         let references = reference_packets(&design, 7, &inputs);
-        let modes: Vec<Mode> = trace
-            .age
-            .iter()
-            .zip(&trace.starved)
-            .map(|(&a, &s)| if s { Mode::Hold } else { Mode::Age(a as usize) })
-            .collect();
-        let exact = model.simulate_with_reference(&model.initial_state(0.0), &modes, &references);
+        let exact = model.simulate_with_reference(
+            &model.initial_state(0.0),
+            &modes_of(&trace),
+            &references,
+        );
         assert!(
             trace.age.iter().any(|&a| a >= 4),
             "seed {seed}: {:?}",
