@@ -8,6 +8,7 @@ use crate::fmu::ImportError;
 use crate::ssp;
 use crate::stability::{design::generator_design, generator_setup, parameter_values};
 use crate::table::{InputFile, TableError};
+use crate::text::number;
 use fmi_export::Model;
 use fmu_npc::generator::Design;
 use fmu_npc::models::{ArxPlant, NetworkDelay, NpcCompensator, NpcGenerator};
@@ -41,6 +42,8 @@ pub enum MomentsError {
         system: PathBuf,
         problem: String,
     },
+    /// An argument that breaks its rule, or an analysis beyond the bounds.
+    Argument(String),
 }
 
 impl fmt::Display for MomentsError {
@@ -51,6 +54,7 @@ impl fmt::Display for MomentsError {
             MomentsError::Refused { system, problem } => {
                 write!(f, "{}: {problem}", system.display())
             }
+            MomentsError::Argument(problem) => f.write_str(problem),
         }
     }
 }
@@ -592,4 +596,59 @@ impl LoopSetup {
             moments,
         }
     }
+}
+
+/// The analysis of `system` as `harness moments` runs it: its loop, the
+/// samples from 0 to the stop time (`stop_time`, else the system's) in
+/// steps of Ts, the reference of `input`, the error `error` (`A[:B]`);
+/// every bound checked before any work.
+pub fn analyse_system(
+    system: &ssp::System,
+    input: Option<&Path>,
+    stop_time: Option<f64>,
+    error: Option<&str>,
+) -> Result<(LoopSetup, Report), MomentsError> {
+    let setup = loop_setup(system)?;
+    let stop = match stop_time.or(system.stop_time) {
+        Some(t) if t.is_finite() && t >= 0.0 => t,
+        Some(t) => {
+            return Err(MomentsError::Argument(format!(
+                "stop time {}: the stop time must be a finite number >= 0",
+                number(t)
+            )));
+        }
+        None => {
+            return Err(MomentsError::Argument(
+                "the system has no stopTime: give a stop time".into(),
+            ));
+        }
+    };
+    let samples = (stop / setup.period + 1e-9).floor() + 1.0;
+    if samples > MAX_SAMPLES as f64 {
+        return Err(MomentsError::Argument(format!(
+            "from 0 to {} in samples of Ts = {} makes {} samples, more than the {MAX_SAMPLES} \
+             the analysis takes",
+            number(stop),
+            number(setup.period),
+            number(samples),
+        )));
+    }
+    let samples = samples as usize;
+    let (states, dim, bytes) = setup.footprint();
+    if bytes > MAX_MOMENT_BYTES {
+        // Each sample maps every state's n x n moment through a sparse map
+        // (about 10 n² operations each).
+        let seconds = 10.0 * (samples * states) as f64 * (dim * dim) as f64 / 1e9;
+        return Err(MomentsError::Argument(format!(
+            "the loop's model has {states} states of dimension {dim}: the analysis would hold \
+             {} MiB (more than the {} MiB allowed) and take about {} s",
+            bytes >> 20,
+            MAX_MOMENT_BYTES >> 20,
+            number(seconds.ceil())
+        )));
+    }
+    let inputs = reference_inputs(system, &setup, input, samples)?;
+    let error = ErrorSignal::parse(error, &setup).map_err(MomentsError::Argument)?;
+    let report = setup.analyse(&inputs, &error);
+    Ok((setup, report))
 }

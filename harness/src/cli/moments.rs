@@ -3,7 +3,7 @@
 
 use super::{CliError, create_output, say, system_files};
 use clap::Args;
-use harness::moments::{self, ErrorSignal, LoopSetup, Report};
+use harness::moments::{self, LoopSetup, Report};
 use harness::table::{push_field, push_number};
 use harness::{output, ssp, text};
 use std::path::PathBuf;
@@ -43,49 +43,12 @@ pub fn run(args: MomentsArgs) -> Result<(), CliError> {
     if let Some(out) = &args.out {
         drop(create_output("--out", out, &taken)?);
     }
-    let setup = moments::loop_setup(&system)?;
-    let stop = match args.stop_time.or(system.stop_time) {
-        Some(t) if t.is_finite() && t >= 0.0 => t,
-        Some(t) => {
-            return Err(CliError::Usage(format!(
-                "stop time {}: the stop time must be a finite number >= 0",
-                text::number(t)
-            )));
-        }
-        None => {
-            return Err(CliError::Usage(
-                "the system has no stopTime: give --stop-time".into(),
-            ));
-        }
-    };
-    let samples = (stop / setup.period + 1e-9).floor() + 1.0;
-    if samples > moments::MAX_SAMPLES as f64 {
-        return Err(CliError::Usage(format!(
-            "from 0 to {} in samples of Ts = {} makes {} samples, more than the {} the \
-             analysis takes",
-            text::number(stop),
-            text::number(setup.period),
-            text::number(samples),
-            moments::MAX_SAMPLES
-        )));
-    }
-    let samples = samples as usize;
-    let (states, dim, bytes) = setup.footprint();
-    if bytes > moments::MAX_MOMENT_BYTES {
-        // Each sample maps every state's n x n moment through a sparse map
-        // (about 10 n² operations each).
-        let seconds = 10.0 * (samples * states) as f64 * (dim * dim) as f64 / 1e9;
-        return Err(CliError::Usage(format!(
-            "the loop's model has {states} states of dimension {dim}: the analysis would hold \
-             {} MiB (more than the {} MiB allowed) and take about {} s",
-            bytes >> 20,
-            moments::MAX_MOMENT_BYTES >> 20,
-            text::number(seconds.ceil())
-        )));
-    }
-    let inputs = moments::reference_inputs(&system, &setup, args.input.as_deref(), samples)?;
-    let error = ErrorSignal::parse(args.error.as_deref(), &setup).map_err(CliError::Usage)?;
-    let report = setup.analyse(&inputs, &error);
+    let (setup, report) = moments::analyse_system(
+        &system,
+        args.input.as_deref(),
+        args.stop_time,
+        args.error.as_deref(),
+    )?;
     if let Some(out) = &args.out {
         output::write_file(out, &csv(&setup, &report))?;
     }

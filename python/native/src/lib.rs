@@ -1,5 +1,5 @@
-//! `npc_fmu_native`: the harness's sweep engine (`harness sweep`) for
-//! Python. A [`Study`] opens an SSP system once and checks the sweep's
+//! `npc_fmu_native`: the harness's sweep engine (`harness sweep`) and its
+//! exact moments (`harness moments`) for Python. A [`Study`] opens an SSP system once and checks the sweep's
 //! arguments; [`Study::run`] runs any range of its trials on threads of its
 //! own, the GIL released, and returns the results as NumPy arrays, one per
 //! column of `harness sweep --out`.
@@ -252,9 +252,52 @@ fn derive_seed(trial_seed: i64, component: &str) -> i32 {
     harness::npc::derive_seed(trial_seed, component)
 }
 
+/// `moments(system, *, input=None, stop_time=None, error=None)`: what
+/// `harness moments` computes, as a dict: the arrays `time`, `y_mean`,
+/// `y_std`, `u_mean`, `u_std`, `error_mean`, `error_std` and the figures
+/// `expected_sse`, `mss_radius`, `stationary_variance_y` (None for a
+/// noise-free plant), `states`, `dimension`. ValueError names what the
+/// model cannot represent.
+#[pyfunction]
+#[pyo3(signature = (system, *, input = None, stop_time = None, error = None))]
+fn moments<'py>(
+    py: Python<'py>,
+    system: PathBuf,
+    input: Option<PathBuf>,
+    stop_time: Option<f64>,
+    error: Option<String>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let report = py.detach(move || {
+        let loaded = ssp::load(&system).map_err(value_error)?;
+        harness::moments::analyse_system(&loaded, input.as_deref(), stop_time, error.as_deref())
+            .map(|(_, report)| report)
+            .map_err(value_error)
+    })?;
+    let m = &report.moments;
+    let out = PyDict::new(py);
+    for (name, values) in [
+        ("time", report.times.clone()),
+        ("y_mean", m.y_mean.clone()),
+        ("y_std", m.y_std()),
+        ("u_mean", m.u_mean.clone()),
+        ("u_std", m.u_std()),
+        ("error_mean", report.error_mean.clone()),
+        ("error_std", report.error_std.clone()),
+    ] {
+        out.set_item(name, PyArray1::from_vec(py, values))?;
+    }
+    out.set_item("expected_sse", report.expected_sse)?;
+    out.set_item("mss_radius", report.radius.radius)?;
+    out.set_item("stationary_variance_y", report.stationary_variance)?;
+    out.set_item("states", report.states)?;
+    out.set_item("dimension", report.dimension)?;
+    Ok(out)
+}
+
 #[pymodule]
 fn npc_fmu_native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Study>()?;
+    m.add_function(wrap_pyfunction!(moments, m)?)?;
     m.add_function(wrap_pyfunction!(derive_seed, m)?)?;
     Ok(())
 }
