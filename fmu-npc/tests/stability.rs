@@ -405,6 +405,73 @@ fn the_baseline_moments_are_the_averages_of_the_fmu_loop() {
 }
 
 #[test]
+fn the_worst_case_and_the_mean_square_verdicts_part_ways() {
+    // Example 1 with N = 6, f = 1, delays uniform on 0..=6 and the plant's
+    // gain six times the model's: a constant delay of 5 or 6 samples (an
+    // admissible sequence) makes the loop unstable, so no worst-case
+    // certificate exists, yet with independent delays E|x|² decays.
+    let design = dc_motor(6, 1);
+    let plant = Plant {
+        b: design.b().scaled(6.0),
+        ..Plant::of(&design)
+    };
+    let model = LoopModel::with_plant(&design, &plant, 1, 6, true);
+    let constant_six = spectral_radius(model.matrix(Mode::Age(6)));
+    assert!(constant_six > 1.01, "{constant_six}");
+    let delays = DelayDistribution::uniform(0, 6, 0.0).unwrap();
+    let markov = MarkovLoop::new(&model, 6, &delays, 0.0, model.initial_state(1.0));
+    let radius = markov.mean_square_radius(1e-7, 20);
+    assert!(radius.radius < 0.98, "{radius:?}");
+    let samples = 400;
+    let exact = markov.moments(samples, &[]);
+
+    let config = |forward| {
+        let mut cfg = LoopConfig::example1(forward, Channel::constant(1));
+        (cfg.horizon, cfg.feedback_delay, cfg.preview) = (6, 1, 7);
+        cfg.plant.b = cfg.plant.b.iter().map(|b| b * 6.0).collect();
+        cfg.plant.y0 = vec![1.0];
+        cfg
+    };
+    // The FMU loop under the constant delay 6 grows ...
+    let y = NpcLoop::new(&config(Channel::constant(6)))
+        .run(samples, |_| 0.0)
+        .y;
+    let peak = |r: &[f64]| r.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    assert!(
+        peak(&y[300..]) > 2.0 * peak(&y[100..200]),
+        "{:?}",
+        &y[300..]
+    );
+    // ... and 300 runs with independent delays have the exact mean of y²,
+    // which decays: within 4 standard errors at four samples.
+    let trials = 300;
+    let mut sums = vec![[0.0; 2]; samples];
+    for seed in 1..=trials {
+        let y = NpcLoop::new(&config(Channel::uniform(6, seed)))
+            .run(samples, |_| 0.0)
+            .y;
+        for (sum, v) in sums.iter_mut().zip(&y) {
+            *sum = [sum[0] + v * v, sum[1] + v.powi(4)];
+        }
+    }
+    let n = f64::from(trials);
+    for t in [50, 100, 200, 399] {
+        let [square, fourth] = sums[t].map(|s| s / n);
+        let error = ((fourth - square * square).max(0.0) / n).sqrt();
+        assert!(
+            (square - exact.y_square[t]).abs() <= 4.0 * error + 1e-15,
+            "t = {t}: E[y²] {square} over the FMU runs, {} exact",
+            exact.y_square[t]
+        );
+    }
+    assert!(
+        exact.y_square[399] < 1e-6 * exact.y_square[50],
+        "{:?}",
+        exact.y_square
+    );
+}
+
+#[test]
 fn the_exact_model_is_the_loop_of_the_fmus_for_example_1() {
     // DC motor, N = f = 25, forward delays uniform on 0..25, dimension ~110.
     let design = dc_motor(25, 25);
