@@ -12,6 +12,7 @@ use crate::text::number;
 use fmi_export::Model;
 use fmu_npc::generator::Design;
 use fmu_npc::models::{ArxPlant, NetworkDelay, NpcCompensator, NpcGenerator};
+use fmu_npc::network::DelayLaw;
 use fmu_npc::poly::Poly;
 use fmu_npc::stability::exact::{LoopModel, Plant, reference_packets};
 use fmu_npc::stability::markov::{
@@ -85,6 +86,9 @@ pub struct LoopSetup {
 /// One component of the loop: its name, model and parameter values.
 struct Part<'a> {
     component: &'a ssp::Component,
+    /// The unpacked FMU: a relative file name in a parameter is a file of
+    /// its resources folder, as the FMU resolves it.
+    archive: crate::unpack::Unpacked,
     identifier: String,
     values: HashMap<String, String>,
 }
@@ -162,9 +166,11 @@ pub fn loop_setup(system: &ssp::System) -> Result<LoopSetup, MomentsError> {
     }
     let mut parts = Vec::new();
     for c in &system.components {
-        let (_dir, description) = crate::fmu::unpacked(&c.source).map_err(MomentsError::Import)?;
+        let (archive, description) =
+            crate::fmu::unpacked(&c.source).map_err(MomentsError::Import)?;
         parts.push(Part {
             component: c,
+            archive,
             identifier: description.co_simulation.model_identifier.clone(),
             values: parameter_values(c, &description),
         });
@@ -252,14 +258,29 @@ pub fn loop_setup(system: &ssp::System) -> Result<LoopSetup, MomentsError> {
     }
     let forward = match forward_part {
         None => DelayDistribution::uniform(0, 0, 0.0),
-        Some(p) => {
-            refuse_trace(p, &refuse)?;
-            DelayDistribution::uniform(
+        Some(p) => match p.text("trace").filter(|t| !t.is_empty()) {
+            Some(trace) => {
+                let path = Path::new(trace);
+                let path = if path.is_relative() {
+                    p.archive.path().join("resources").join(path)
+                } else {
+                    path.to_path_buf()
+                };
+                let entries = match DelayLaw::read_trace(&path) {
+                    Ok(DelayLaw::Trace(entries)) => entries,
+                    Ok(DelayLaw::Uniform { .. }) => unreachable!("a trace reads as a trace"),
+                    Err(e) => return Err(refuse(format!("component {}: {e}", p.component.name))),
+                };
+                let delays: Vec<Option<usize>> =
+                    entries.iter().map(|e| e.map(|k| k as usize)).collect();
+                DelayDistribution::empirical(&delays, p.number("dropProbability", &refuse)?)
+            }
+            None => DelayDistribution::uniform(
                 p.count("delayMin", &refuse)?,
                 p.count("delayMax", &refuse)?,
                 p.number("dropProbability", &refuse)?,
-            )
-        }
+            ),
+        },
     }
     .map_err(|e| refuse(format!("the forward channel: {e}")))?;
     if !compensate && forward.probability_lost() > 0.0 {
@@ -272,7 +293,12 @@ pub fn loop_setup(system: &ssp::System) -> Result<LoopSetup, MomentsError> {
     let backward_max = match backward_part {
         None => 0,
         Some(p) => {
-            refuse_trace(p, &refuse)?;
+            if p.text("trace").is_some_and(|t| !t.is_empty()) {
+                return Err(refuse(format!(
+                    "component {}: a backward delay trace is not modelled yet",
+                    p.component.name
+                )));
+            }
             if p.number("dropProbability", &refuse)? != 0.0 {
                 return Err(refuse(format!(
                     "component {}: lost measurements are not modelled (dropProbability must be 0)",
@@ -344,16 +370,6 @@ pub fn loop_setup(system: &ssp::System) -> Result<LoopSetup, MomentsError> {
         },
         design,
     })
-}
-
-fn refuse_trace(p: &Part, refuse: &dyn Fn(String) -> MomentsError) -> Result<(), MomentsError> {
-    match p.text("trace") {
-        Some(t) if !t.is_empty() => Err(refuse(format!(
-            "component {}: a delay trace is not modelled yet (its delays are not independent)",
-            p.component.name
-        ))),
-        _ => Ok(()),
-    }
 }
 
 /// The error `A - B` whose moments and expected sum of squares are

@@ -142,3 +142,39 @@ fn what_the_model_cannot_represent_is_refused_by_name() {
 fn dir_system(name: &str) -> std::path::PathBuf {
     common::repo().join("tests/systems").join(name)
 }
+
+#[test]
+fn a_forward_trace_counts_as_its_empirical_distribution() {
+    // Delays 0, 1, 2, 3, 4 in turn are, as independent draws, the uniform
+    // law on 0..4: the same moments to rounding, with the model error that
+    // makes delays matter. A lost packet in the trace changes them.
+    let dir = tempfile::tempdir().unwrap();
+    let uniform = small_example1(dir.path(), "0.0101211", 0.0);
+    let traced = |name: &str, entries: &str| {
+        let trace = dir.path().join(format!("{name}.txt"));
+        fs::write(&trace, entries).unwrap();
+        let seed = "<ssv:Parameter name=\"seed\"><ssv:Integer value=\"1\"/>";
+        let text = fs::read_to_string(&uniform).unwrap().replacen(
+            seed,
+            &format!(
+                "<ssv:Parameter name=\"trace\"><ssv:String value=\"{}\"/></ssv:Parameter>{seed}",
+                trace.display()
+            ),
+            1,
+        );
+        let path = dir.path().join(format!("{name}.ssd"));
+        fs::write(&path, text).unwrap();
+        figure(&moments(path.to_str().unwrap(), "60"), "expected_sse")
+    };
+    let expected = figure(&moments(&uniform, "60"), "expected_sse");
+    let cycle = traced("cycle", "0\n1\n2\n3\n4\n");
+    assert!(
+        (cycle - expected).abs() <= 1e-12 * expected,
+        "{cycle} vs {expected}"
+    );
+    let lossy = traced("lossy", "0\n1\n2\ndrop\n4\n");
+    assert!(
+        lossy.is_finite() && (lossy - expected).abs() > 1e-6 * expected,
+        "{lossy}"
+    );
+}
