@@ -81,6 +81,8 @@ pub struct LoopSetup {
     pub y0: f64,
     /// The sample period Ts.
     pub period: f64,
+    /// The components that draw random numbers (those with a `seed`).
+    pub seeded: Vec<String>,
 }
 
 /// One component of the loop: its name, model and parameter values.
@@ -353,6 +355,11 @@ pub fn loop_setup(system: &ssp::System) -> Result<LoopSetup, MomentsError> {
         }
     }
     Ok(LoopSetup {
+        seeded: parts
+            .iter()
+            .filter(|p| p.values.contains_key("seed"))
+            .map(|p| p.component.name.clone())
+            .collect(),
         generator: generator.component.name.clone(),
         compensator: compensator.component.name.clone(),
         plant_name: plant.component.name.clone(),
@@ -667,4 +674,49 @@ pub fn analyse_system(
     let error = ErrorSignal::parse(error, &setup).map_err(MomentsError::Argument)?;
     let report = setup.analyse(&inputs, &error);
     Ok((setup, report))
+}
+
+/// The plant output of `trials` runs of `system` from 0 to the report's
+/// last sample, the reference of `input`, each run's random parameters
+/// seeded as `harness sweep` seeds trial k (k = 0..trials).
+pub fn monte_carlo_outputs(
+    system: &ssp::System,
+    setup: &LoopSetup,
+    report: &Report,
+    input: Option<&Path>,
+    trials: usize,
+) -> Result<Vec<Vec<f64>>, MomentsError> {
+    let stop = report.times.last().copied().unwrap_or(0.0);
+    let output = format!("{}.y", setup.plant_name);
+    let seed = crate::npc::sweep_conventions()
+        .seed
+        .expect("the NPC FMUs are seeded");
+    (0..trials as i64)
+        .map(|trial| {
+            let mut seeded = system.clone();
+            let random = |c: &ssp::Component| setup.seeded.contains(&c.name);
+            for c in seeded.components.iter_mut().filter(|c| random(c)) {
+                let value = ssp::Value::Integer((seed.derive)(trial, &c.name));
+                match c.parameters.iter_mut().find(|p| p.name == seed.parameter) {
+                    Some(p) => p.value = value,
+                    None => c.parameters.push(ssp::Parameter {
+                        name: seed.parameter.to_string(),
+                        value,
+                        line: 0,
+                    }),
+                }
+            }
+            let options = crate::npc::with_conventions(crate::master::RunOptions {
+                stop_time: Some(stop),
+                step: Some(setup.period),
+                input: input.map(Path::to_path_buf),
+                record: Some(vec![output.clone()]),
+                ..Default::default()
+            });
+            let (table, _) = crate::master::record(&seeded, options).map_err(|e| {
+                MomentsError::Argument(format!("Monte Carlo run {trial} of the fan chart: {e}"))
+            })?;
+            Ok(table.column(0))
+        })
+        .collect()
 }

@@ -140,6 +140,106 @@ pub fn plot_curves(
     })
 }
 
+/// A fan chart over the samples `0..mean.len()` (of period `step`): the
+/// band `mean ± 2 std`, the mean, and the `trajectories` thin and grey
+/// beneath, as a PNG into `out`.
+pub fn plot_fan(
+    out: &mut OutputFile,
+    title: &str,
+    step: f64,
+    mean: &[f64],
+    std: &[f64],
+    trajectories: &[Vec<f64>],
+) -> Result<(), PlotError> {
+    let path = out.path().to_path_buf();
+    let fail = |e: &dyn std::fmt::Display| PlotError::at(&path, e);
+    if mean.is_empty() {
+        return Err(PlotError::at(&path, "nothing to plot"));
+    }
+    let low: Vec<f64> = mean.iter().zip(std).map(|(m, s)| m - 2.0 * s).collect();
+    let high: Vec<f64> = mean.iter().zip(std).map(|(m, s)| m + 2.0 * s).collect();
+    let values = || {
+        trajectories
+            .iter()
+            .flatten()
+            .chain(&low)
+            .chain(&high)
+            .copied()
+            .filter(|v| v.is_finite())
+    };
+    let (mut lo, mut hi) = values().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+        (a.min(v), b.max(v))
+    });
+    if !lo.is_finite() {
+        (lo, hi) = (-1.0, 1.0);
+    }
+    let margin = ((hi - lo) * 0.05).max(1e-9);
+    let last = (mean.len() - 1) as f64;
+    write_png(out, (1000, 600), |root| {
+        root.fill(&WHITE).map_err(|e| fail(&e))?;
+        let mut chart = ChartBuilder::on(root)
+            .caption(title, ("sans-serif", 24))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0.0..last.max(1.0), (lo - margin)..(hi + margin))
+            .map_err(|e| fail(&e))?;
+        chart
+            .configure_mesh()
+            .x_desc(format!("sample (Ts = {step} s)"))
+            .draw()
+            .map_err(|e| fail(&e))?;
+        let grey = RGBColor(150, 150, 150).mix(0.5);
+        for (i, y) in trajectories.iter().enumerate() {
+            let series = chart
+                .draw_series(LineSeries::new(
+                    y.iter().enumerate().map(|(t, v)| (t as f64, *v)),
+                    grey.stroke_width(1),
+                ))
+                .map_err(|e| fail(&e))?;
+            if i == 0 {
+                series
+                    .label(format!("{} Monte Carlo runs", trajectories.len()))
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], grey));
+            }
+        }
+        let band = RGBColor(30, 90, 200);
+        let outline: Vec<(f64, f64)> = high
+            .iter()
+            .enumerate()
+            .map(|(t, v)| (t as f64, *v))
+            .chain(low.iter().enumerate().rev().map(|(t, v)| (t as f64, *v)))
+            .collect();
+        chart
+            .draw_series(std::iter::once(Polygon::new(
+                outline,
+                band.mix(0.25).filled(),
+            )))
+            .map_err(|e| fail(&e))?
+            .label("exact mean ± 2σ")
+            .legend(move |(x, y)| {
+                Rectangle::new([(x, y - 5), (x + 20, y + 5)], band.mix(0.25).filled())
+            });
+        chart
+            .draw_series(LineSeries::new(
+                mean.iter().enumerate().map(|(t, v)| (t as f64, *v)),
+                band.stroke_width(2),
+            ))
+            .map_err(|e| fail(&e))?
+            .label("exact mean")
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], band.stroke_width(2))
+            });
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()
+            .map_err(|e| fail(&e))?;
+        Ok(())
+    })
+}
+
 /// A median curve with a band from a low to a high quantile, over x.
 pub struct Band {
     pub name: String,

@@ -178,3 +178,24 @@ fn a_forward_trace_counts_as_its_empirical_distribution() {
         "{lossy}"
     );
 }
+
+#[test]
+fn the_fan_chart_is_a_png_and_may_not_replace_an_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let system = small_example1(dir.path(), "0.009201", 0.02);
+    let fan = dir.path().join("fan.png");
+    let out = harness(&[
+        "moments",
+        &system,
+        "--stop-time",
+        "40",
+        "--plot",
+        fan.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out));
+    assert!(fs::read(&fan).unwrap().starts_with(b"\x89PNG\r\n\x1a\n"));
+    let out = harness(&["moments", &system, "--stop-time", "40", "--plot", &system]);
+    assert!(!out.status.success());
+    assert!(text(&out).contains("--plot"), "{}", text(&out));
+    assert!(fs::read_to_string(&system).unwrap().contains("<ssd:System"));
+}

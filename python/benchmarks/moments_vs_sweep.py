@@ -6,7 +6,7 @@ per trial times that count. Both on one core.
 
     cd <repo> && bash scripts/fmu-binaries.sh && cargo build --release -p harness
     ./target/release/harness pack --out out/fmus
-    python3 python/benchmarks/moments_vs_sweep.py
+    python/.venv/bin/python python/benchmarks/moments_vs_sweep.py [--fan docs/moments_fan.png]
 """
 
 import argparse
@@ -41,6 +41,7 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--pilot", type=int, default=2000, help="trials of the pilot sweep")
     parser.add_argument("--noise", type=float, default=0.02)
+    parser.add_argument("--fan", type=Path, help="also write the fan chart (harness moments --plot)")
     args = parser.parse_args()
     common = ["--input", str(REFERENCE), "--stop-time", "199"]
     with tempfile.TemporaryDirectory() as folder:
@@ -49,6 +50,13 @@ def main():
         out = subprocess.run([HARNESS, "moments", system, *common, "--json"],
                              check=True, capture_output=True, text=True).stdout
         exact_seconds = time.perf_counter() - started
+        if args.fan:
+            subprocess.run([HARNESS, "moments", system, *common, "--plot", args.fan.resolve()],
+                           check=True, capture_output=True)
+            # A palette of 32 colours: the committed figure takes 44 KB, not 630.
+            from PIL import Image
+
+            Image.open(args.fan).convert("RGB").quantize(colors=32).save(args.fan, optimize=True)
         figures = json.loads(out)
         trials = Path(folder) / "trials.csv"
         started = time.perf_counter()

@@ -5,7 +5,7 @@ use super::{CliError, create_output, say, system_files};
 use clap::Args;
 use harness::moments::{self, LoopSetup, Report};
 use harness::table::{push_field, push_number};
-use harness::{output, ssp, text};
+use harness::{output, plot, ssp, text};
 use std::path::PathBuf;
 
 #[derive(Args)]
@@ -28,10 +28,17 @@ pub struct MomentsArgs {
     /// CSV: time, then mean and standard deviation of y, u and e per sample.
     #[arg(long)]
     out: Option<PathBuf>,
+    /// PNG fan chart: the exact mean ± 2σ of y over 50 Monte Carlo runs of
+    /// the same system (seeded as `harness sweep` seeds trials 0..49).
+    #[arg(long)]
+    plot: Option<PathBuf>,
     /// Print the figures as one JSON object.
     #[arg(long)]
     json: bool,
 }
+
+/// The Monte Carlo runs the fan chart shows.
+const FAN_RUNS: usize = 50;
 
 /// `harness moments`.
 pub fn run(args: MomentsArgs) -> Result<(), CliError> {
@@ -40,8 +47,18 @@ pub fn run(args: MomentsArgs) -> Result<(), CliError> {
     if let Some(input) = &args.input {
         taken.push(("the --input file", input.as_path()));
     }
-    if let Some(out) = &args.out {
-        drop(create_output("--out", out, &taken)?);
+    for (flag, path) in [("--out", &args.out), ("--plot", &args.plot)] {
+        if let Some(path) = path {
+            drop(create_output(flag, path, &taken)?);
+            taken.push((
+                if flag == "--out" {
+                    "the --out file"
+                } else {
+                    "the --plot file"
+                },
+                path,
+            ));
+        }
     }
     let (setup, report) = moments::analyse_system(
         &system,
@@ -51,6 +68,29 @@ pub fn run(args: MomentsArgs) -> Result<(), CliError> {
     )?;
     if let Some(out) = &args.out {
         output::write_file(out, &csv(&setup, &report))?;
+    }
+    if let Some(path) = &args.plot {
+        let runs = moments::monte_carlo_outputs(
+            &system,
+            &setup,
+            &report,
+            args.input.as_deref(),
+            FAN_RUNS,
+        )?;
+        let mut file = output::OutputFile::create(path)?;
+        let m = &report.moments;
+        plot::plot_fan(
+            &mut file,
+            &format!(
+                "{}.y: exact mean ± 2σ and {FAN_RUNS} runs",
+                setup.plant_name
+            ),
+            setup.period,
+            &m.y_mean,
+            &m.y_std(),
+            &runs,
+        )?;
+        file.commit()?;
     }
     say(if args.json {
         json(&report)
