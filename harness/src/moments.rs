@@ -691,31 +691,35 @@ pub fn monte_carlo_outputs(
     let seed = crate::npc::sweep_conventions()
         .seed
         .expect("the NPC FMUs are seeded");
+    let options = crate::npc::with_conventions(crate::master::RunOptions {
+        stop_time: Some(stop),
+        step: Some(setup.period),
+        input: input.map(Path::to_path_buf),
+        record: Some(vec![output]),
+        ..Default::default()
+    });
+    let failed = |trial: i64, e: &dyn fmt::Display| {
+        MomentsError::Argument(format!("Monte Carlo run {trial} of the fan chart: {e}"))
+    };
+    // One plan, its FMUs opened once; each run overrides the seeds.
+    let plan = crate::master::Plan::new(system, options).map_err(|e| failed(0, &e))?;
+    let mut instances = crate::master::Instances::new();
     (0..trials as i64)
         .map(|trial| {
-            let mut seeded = system.clone();
-            let random = |c: &ssp::Component| setup.seeded.contains(&c.name);
-            for c in seeded.components.iter_mut().filter(|c| random(c)) {
-                let value = ssp::Value::Integer((seed.derive)(trial, &c.name));
-                match c.parameters.iter_mut().find(|p| p.name == seed.parameter) {
-                    Some(p) => p.value = value,
-                    None => c.parameters.push(ssp::Parameter {
-                        name: seed.parameter.to_string(),
-                        value,
-                        line: 0,
-                    }),
-                }
-            }
-            let options = crate::npc::with_conventions(crate::master::RunOptions {
-                stop_time: Some(stop),
-                step: Some(setup.period),
-                input: input.map(Path::to_path_buf),
-                record: Some(vec![output.clone()]),
-                ..Default::default()
-            });
-            let (table, _) = crate::master::record(&seeded, options).map_err(|e| {
-                MomentsError::Argument(format!("Monte Carlo run {trial} of the fan chart: {e}"))
-            })?;
+            let overrides = system
+                .components
+                .iter()
+                .enumerate()
+                .filter(|(_, c)| setup.seeded.contains(&c.name))
+                .map(|(ci, c)| {
+                    let value = ssp::Value::Integer((seed.derive)(trial, &c.name));
+                    plan.override_value(ci, seed.parameter, value)
+                })
+                .collect::<Result<Vec<_>, String>>()
+                .map_err(|e| failed(trial, &e))?;
+            let mut table = crate::table::Table::new(plan.columns().to_vec());
+            plan.run(&mut instances, &overrides, &mut table, None)
+                .map_err(|e| failed(trial, &e))?;
             Ok(table.column(0))
         })
         .collect()

@@ -62,6 +62,21 @@ pub struct Curve<'a> {
     pub values: &'a [f64],
 }
 
+/// The y axis of a plot of `values`: their finite range and 5 % beyond
+/// (-1..1 when none is finite).
+fn value_range(values: impl Iterator<Item = f64>) -> std::ops::Range<f64> {
+    let (mut lo, mut hi) = values
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
+    if !lo.is_finite() {
+        (lo, hi) = (-1.0, 1.0);
+    }
+    let margin = ((hi - lo) * 0.05).max(1e-9);
+    (lo - margin)..(hi + margin)
+}
+
 /// The x axis of a plot over `times`: for a fixed-step run (`step` h) the
 /// sample numbers t / h, labelled with the step, else the times in seconds.
 fn x_axis(times: &[f64], step: Option<f64>) -> (Vec<f64>, String) {
@@ -89,19 +104,7 @@ pub fn plot_curves(
     if times.is_empty() || curves.is_empty() {
         return Err(PlotError::at(path, "nothing to plot"));
     }
-    let finite = || {
-        curves
-            .iter()
-            .flat_map(|c| c.values.iter().copied())
-            .filter(|v| v.is_finite())
-    };
-    let (mut lo, mut hi) = finite().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-        (a.min(v), b.max(v))
-    });
-    if !lo.is_finite() {
-        (lo, hi) = (-1.0, 1.0);
-    }
-    let margin = ((hi - lo) * 0.05).max(1e-9);
+    let y_range = value_range(curves.iter().flat_map(|c| c.values.iter().copied()));
     let (xs, x_label) = x_axis(times, step);
     let (t0, t1) = (xs[0], *xs.last().expect("not empty"));
     write_png(out, (1000, 600), |root| {
@@ -111,7 +114,7 @@ pub fn plot_curves(
             .margin(12)
             .x_label_area_size(40)
             .y_label_area_size(60)
-            .build_cartesian_2d(t0..t1.max(t0 + 1e-9), (lo - margin)..(hi + margin))
+            .build_cartesian_2d(t0..t1.max(t0 + 1e-9), y_range)
             .map_err(|e| fail(&e))?;
         chart
             .configure_mesh()
@@ -158,22 +161,14 @@ pub fn plot_fan(
     }
     let low: Vec<f64> = mean.iter().zip(std).map(|(m, s)| m - 2.0 * s).collect();
     let high: Vec<f64> = mean.iter().zip(std).map(|(m, s)| m + 2.0 * s).collect();
-    let values = || {
+    let y_range = value_range(
         trajectories
             .iter()
             .flatten()
             .chain(&low)
             .chain(&high)
-            .copied()
-            .filter(|v| v.is_finite())
-    };
-    let (mut lo, mut hi) = values().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-        (a.min(v), b.max(v))
-    });
-    if !lo.is_finite() {
-        (lo, hi) = (-1.0, 1.0);
-    }
-    let margin = ((hi - lo) * 0.05).max(1e-9);
+            .copied(),
+    );
     let last = (mean.len() - 1) as f64;
     write_png(out, (1000, 600), |root| {
         root.fill(&WHITE).map_err(|e| fail(&e))?;
@@ -182,7 +177,7 @@ pub fn plot_fan(
             .margin(12)
             .x_label_area_size(40)
             .y_label_area_size(60)
-            .build_cartesian_2d(0.0..last.max(1.0), (lo - margin)..(hi + margin))
+            .build_cartesian_2d(0.0..last.max(1.0), y_range)
             .map_err(|e| fail(&e))?;
         chart
             .configure_mesh()
