@@ -2,6 +2,7 @@
 
 use crate::output::OutputFile;
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 
@@ -60,6 +61,18 @@ pub fn write_png(
 pub struct Curve<'a> {
     pub name: &'a str,
     pub values: &'a [f64],
+}
+
+/// The legend of a chart's labelled series, on a translucent white box.
+fn draw_legend<'a, DB: DrawingBackend + 'a>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+) -> Result<(), String> {
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|e| e.to_string())
 }
 
 /// The y axis of a plot of `values`: their finite range and 5 % beyond
@@ -133,13 +146,7 @@ pub fn plot_curves(
                     PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
                 });
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()
-            .map_err(|e| fail(&e))?;
-        Ok(())
+        draw_legend(&mut chart).map_err(|e| fail(&e))
     })
 }
 
@@ -225,13 +232,7 @@ pub fn plot_fan(
             .legend(move |(x, y)| {
                 PathElement::new(vec![(x, y), (x + 20, y)], band.stroke_width(2))
             });
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()
-            .map_err(|e| fail(&e))?;
-        Ok(())
+        draw_legend(&mut chart).map_err(|e| fail(&e))
     })
 }
 
