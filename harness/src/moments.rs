@@ -6,10 +6,10 @@
 
 use crate::fmu::ImportError;
 use crate::ssp;
-use crate::stability::{design::generator_design, generator_setup, parameter_values};
+use crate::stability::{added_samples, design::generator_design, parameter_values};
 use crate::table::{InputFile, TableError};
 use crate::text::number;
-use fmi_export::Model;
+use fmi_export::{Model, Variant};
 use fmu_npc::generator::Design;
 use fmu_npc::models::{ArxPlant, NetworkDelay, NpcCompensator, NpcGenerator};
 use fmu_npc::network::DelayLaw;
@@ -158,14 +158,6 @@ pub fn loop_setup(system: &ssp::System) -> Result<LoopSetup, MomentsError> {
         system: system.source.clone(),
         problem,
     };
-    let timing = generator_setup(system, None).map_err(|e| refuse(e.to_string()))?;
-    if timing.added != (0, 0) {
-        return Err(refuse(
-            "the generator runs the decoupled timing: harness moments models the same-sample \
-             loop (docs/semantics.md)"
-                .into(),
-        ));
-    }
     let mut parts = Vec::new();
     for c in &system.components {
         let (archive, description) =
@@ -192,6 +184,24 @@ pub fn loop_setup(system: &ssp::System) -> Result<LoopSetup, MomentsError> {
     };
     let generator = only(NpcGenerator::IDENTIFIER)?;
     let compensator = only(NpcCompensator::IDENTIFIER)?;
+    let variant = |p: &Part| {
+        Variant::read(&p.archive.path().join("resources"))
+            .map(|v| v.map(|(_, v)| v).unwrap_or_default())
+            .map_err(|e| refuse(format!("component {}: {e}", p.component.name)))
+    };
+    let added = added_samples(
+        &variant(generator)?,
+        Some(variant(compensator)?.hold),
+        &generator.component.name,
+    )
+    .map_err(refuse)?;
+    if added != (0, 0) {
+        return Err(refuse(
+            "the generator runs the decoupled timing: harness moments models the same-sample \
+             loop (docs/semantics.md)"
+                .into(),
+        ));
+    }
     let plant = only(ArxPlant::IDENTIFIER)?;
     let design = generator_design(&|name| generator.values.get(name).cloned())
         .map_err(|e| refuse(format!("component {}: {e}", generator.component.name)))?;

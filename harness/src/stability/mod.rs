@@ -198,26 +198,38 @@ pub fn generator_setup(
             )));
         }
     };
-    let added = match variant.timing {
-        Timing::SameSample => (0, 0),
+    let added = added_samples(&variant, compensator_hold, &component.name).map_err(no_generator)?;
+    let values = parameter_values(component, &description);
+    Ok(GeneratorSetup { values, added })
+}
+
+/// The samples the timing of a generator of `variant` (named `component`)
+/// adds to the packets' and the measurements' ages, `(forward, backward)`,
+/// with the compensator holding its control or not (`compensator_hold`;
+/// none: held); an error when the decoupled timing at its steps per sample
+/// does not settle.
+pub fn added_samples(
+    variant: &Variant,
+    compensator_hold: Option<bool>,
+    component: &str,
+) -> Result<(usize, usize), String> {
+    match variant.timing {
+        Timing::SameSample => Ok((0, 0)),
         Timing::Decoupled => {
             let hold = compensator_hold.unwrap_or(true);
             let steps = variant.steps_per_sample.unwrap_or(1);
             let settling = fmu_npc::timing::settling_steps(hold);
             let (forward, backward) = fmu_npc::timing::added_samples(hold, steps, settling)
                 .ok_or_else(|| {
-                    no_generator(format!(
-                        "component {}: its decoupled timing at {steps} step(s) per sample does \
-                         not settle within a sample (it needs 1 with the control held, or at \
-                         least {settling}): no fixed delays describe the loop",
-                        component.name
-                    ))
+                    format!(
+                        "component {component}: its decoupled timing at {steps} step(s) per \
+                         sample does not settle within a sample (it needs 1 with the control \
+                         held, or at least {settling}): no fixed delays describe the loop"
+                    )
                 })?;
-            (forward as usize, backward as usize)
+            Ok((forward as usize, backward as usize))
         }
-    };
-    let values = parameter_values(component, &description);
-    Ok(GeneratorSetup { values, added })
+    }
 }
 
 /// The parameter values of `component` as text: the start values of its
