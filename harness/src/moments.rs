@@ -555,9 +555,9 @@ impl LoopSetup {
     }
 
     /// The chain's states, the state dimension and the bytes the analysis
-    /// holds at once: the dense and sparse maps of each age, four n x n
-    /// matrices per state in a step of the recursion, the Krylov space of
-    /// the radius.
+    /// holds at once: the dense maps of each age (twice), and per state
+    /// the larger of the recursion's two n x n matrices and the radius's
+    /// packed iterates and Krylov space.
     pub fn footprint(&self) -> (usize, usize, u64) {
         let oldest = self.oldest();
         let states = oldest.max(self.forward.longest()) + 2 + oldest;
@@ -568,7 +568,8 @@ impl LoopSetup {
             oldest,
         );
         let square = (dim * dim * 8) as u64;
-        let matrices = 2 * (oldest as u64 + 2) + (4 + KRYLOV_DIM as u64 + 1) * states as u64;
+        let per_state = (KRYLOV_DIM as u64 + 5).div_ceil(2).max(2);
+        let matrices = 2 * (oldest as u64 + 2) + per_state * states as u64;
         (states, dim, square * matrices)
     }
 
@@ -669,9 +670,9 @@ pub fn analyse_system(
     let samples = samples as usize;
     let (states, dim, bytes) = setup.footprint();
     if bytes > MAX_MOMENT_BYTES {
-        // Each sample maps every state's n x n moment through a sparse map
-        // (about 10 n² operations each).
-        let seconds = 10.0 * (samples * states) as f64 * (dim * dim) as f64 / 1e9;
+        // Each sample maps every state's n x n moment through a shift map
+        // (about 3 n² operations each, 1e9 a second).
+        let seconds = 3.0 * (samples * states) as f64 * (dim * dim) as f64 / 1e9;
         return Err(MomentsError::Argument(format!(
             "the loop's model has {states} states of dimension {dim}: the analysis would hold \
              {} MiB (more than the {} MiB allowed) and take about {} s",

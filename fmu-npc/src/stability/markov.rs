@@ -37,6 +37,7 @@
 //! modulus of (29).
 
 use super::exact::{LoopModel, Mode};
+use super::shift_map::{ShiftMap, axpy, pack, packed_len, unpack};
 use crate::generator::ParameterError;
 use nalgebra::{DMatrix, DVector};
 
@@ -177,6 +178,9 @@ pub struct AgeChain {
     arrival: Vec<f64>,
     /// `z_c = Π_{l<=c} (1 - g_l)`: none of the packets of ages 0..=c arrives.
     silence: Vec<f64>,
+    /// `reaching[c]`: the states from which exactly the ages 0..=c may
+    /// still arrive (c capped at the longest delay).
+    reaching: Vec<Vec<usize>>,
 }
 
 impl AgeChain {
@@ -197,12 +201,18 @@ impl AgeChain {
             arrival.push(0.0);
             silence.push(1.0);
         }
-        AgeChain {
+        let mut chain = AgeChain {
             horizon,
             oldest: horizon.max(delays.longest()),
+            reaching: vec![Vec::new(); arrival.len()],
             arrival,
             silence,
+        };
+        for i in 0..chain.len() {
+            let c = chain.reach(i);
+            chain.reaching[c].push(i);
         }
+        chain
     }
 
     /// The number of states.
@@ -255,6 +265,11 @@ impl AgeChain {
         }
     }
 
+    /// The candidates of state `i` that have a delay's mass.
+    fn reach(&self, i: usize) -> usize {
+        self.candidates(i).min(self.arrival.len() - 1)
+    }
+
     /// The state that follows `i` when no packet arrives.
     fn silent_successor(&self, i: usize) -> usize {
         match self.state(i) {
@@ -266,7 +281,7 @@ impl AgeChain {
 
     /// `(next state, probability)` from state `i`, the probabilities summing to 1.
     pub fn transitions(&self, i: usize) -> Vec<(usize, f64)> {
-        let reach = self.candidates(i).min(self.arrival.len() - 1);
+        let reach = self.reach(i);
         let mut next: Vec<(usize, f64)> = (0..=reach)
             .filter(|&m| self.arrival[m] > 0.0)
             .map(|m| (self.age_index(m), self.arrival[m]))
@@ -352,78 +367,44 @@ impl AgeChain {
         p
     }
 
-    /// One step of the chain applied to per-state items: `out_j =
-    /// Σ_i p_ij item_i`, where `add(out, item, p)` does `out += p item`.
-    /// The arrivals share one suffix sum over the candidate counts.
-    fn propagate<T: Clone>(&self, items: &[T], zero: &T, add: impl Fn(&mut T, &T, f64)) -> Vec<T> {
-        let n = self.len();
-        let reach = self.arrival.len() - 1;
-        // by_reach[c]: the sum of the items whose states reach ages 0..=c.
-        let mut by_reach = vec![zero.clone(); reach + 1];
-        let mut out = vec![zero.clone(); n];
-        for (i, item) in items.iter().enumerate() {
-            let c = self.candidates(i).min(reach);
-            add(&mut by_reach[c], item, 1.0);
-            add(&mut out[self.silent_successor(i)], item, self.silence[c]);
-        }
-        let mut suffix = zero.clone();
-        for m in (0..=reach).rev() {
-            add(&mut suffix, &by_reach[m], 1.0);
+    /// One step of the chain applied to per-state items of `width` values
+    /// each, `items` and `out` holding one after the other: `out_j = Σ_i
+    /// p_ij item_i`. A new age m has the same probability from every state
+    /// that can reach it, so the arrivals share one suffix sum over the
+    /// states by reach, held in `suffix`: each step costs `O(states ·
+    /// width)`, not `O(states² · width)`. The items of the states marked
+    /// in `zero` are known to be zero and skipped.
+    fn propagate(
+        &self,
+        items: &[f64],
+        width: usize,
+        zero: &[bool],
+        out: &mut [f64],
+        suffix: &mut Vec<f64>,
+    ) {
+        let item = |i: usize| &items[i * width..(i + 1) * width];
+        suffix.clear();
+        suffix.resize(width, 0.0);
+        out.fill(0.0);
+        for m in (0..self.reaching.len()).rev() {
+            for &i in self.reaching[m].iter().filter(|&&i| !zero[i]) {
+                axpy(1.0, item(i), suffix);
+                let s = self.silent_successor(i);
+                axpy(
+                    self.silence[m],
+                    item(i),
+                    &mut out[s * width..(s + 1) * width],
+                );
+            }
             if self.arrival[m] > 0.0 {
-                add(&mut out[self.age_index(m)], &suffix, self.arrival[m]);
+                let j = self.age_index(m);
+                axpy(
+                    self.arrival[m],
+                    suffix,
+                    &mut out[j * width..(j + 1) * width],
+                );
             }
         }
-        out
-    }
-}
-
-/// A matrix kept as its nonzero entries, row by row: the loop's maps are
-/// shifts but for a few rows, so products cost O(n) per column, not O(n²).
-#[derive(Clone, Debug)]
-struct SparseMatrix {
-    rows: Vec<Vec<(usize, f64)>>,
-}
-
-impl SparseMatrix {
-    fn new(m: &DMatrix<f64>) -> Self {
-        SparseMatrix {
-            rows: m
-                .row_iter()
-                .map(|r| {
-                    r.iter()
-                        .enumerate()
-                        .filter(|(_, v)| **v != 0.0)
-                        .map(|(c, v)| (c, *v))
-                        .collect()
-                })
-                .collect(),
-        }
-    }
-
-    fn times(&self, x: &DVector<f64>) -> DVector<f64> {
-        DVector::from_iterator(
-            self.rows.len(),
-            self.rows
-                .iter()
-                .map(|r| r.iter().map(|&(c, v)| v * x[c]).sum()),
-        )
-    }
-
-    /// `Q Mᵀ`, column r of it being `Σ_c M_rc Q_{:,c}`.
-    fn right_transposed(&self, q: &DMatrix<f64>) -> DMatrix<f64> {
-        let mut out = DMatrix::zeros(q.nrows(), self.rows.len());
-        for (r, row) in self.rows.iter().enumerate() {
-            let mut column = out.column_mut(r);
-            for &(c, v) in row {
-                column.axpy(v, &q.column(c), 1.0);
-            }
-        }
-        out
-    }
-
-    /// `M Q Mᵀ` for a symmetric Q: `((Q Mᵀ)ᵀ Mᵀ)`.
-    fn congruence(&self, q: &DMatrix<f64>) -> DMatrix<f64> {
-        self.right_transposed(&self.right_transposed(q).transpose())
     }
 }
 
@@ -464,11 +445,6 @@ impl Moments {
     }
 }
 
-/// `out += p x`, in place.
-fn add_scaled(out: &mut DMatrix<f64>, x: &DMatrix<f64>, p: f64) {
-    out.zip_apply(x, |o, v| *o += p * v);
-}
-
 fn std_of(mean: &[f64], square: &[f64]) -> Vec<f64> {
     mean.iter()
         .zip(square)
@@ -495,12 +471,25 @@ pub struct MarkovLoop {
     model: LoopModel,
     chain: AgeChain,
     /// `maps[a]` for ages `0..=N`, `maps[N + 1]` the hold.
-    maps: Vec<SparseMatrix>,
-    /// The applied control u(t) as a functional of x(t), per map.
-    controls: Vec<DVector<f64>>,
+    maps: Vec<ShiftMap>,
+    /// The map of each chain state.
+    state_maps: Vec<usize>,
     /// The variance the plant noise adds to y(t+1) each sample.
     noise_variance: f64,
     x0: DVector<f64>,
+}
+
+/// The buffers of the second-moment operator, allocated once per use.
+struct Workspace {
+    /// One packed matrix per chain state (zero off the cyclic states).
+    items: Vec<f64>,
+    propagated: Vec<f64>,
+    full: Vec<f64>,
+    image: Vec<f64>,
+    w: Vec<f64>,
+    scratch: Vec<f64>,
+    /// The states off every cycle, whose items stay zero.
+    acyclic: Vec<bool>,
 }
 
 impl MarkovLoop {
@@ -521,21 +510,23 @@ impl MarkovLoop {
         x0: DVector<f64>,
     ) -> Self {
         assert_eq!(model.max_age(), horizon, "the model holds the ages 0..=N");
-        let modes = (0..=horizon).map(Mode::Age).chain([Mode::Hold]);
-        let (maps, controls) = modes
-            .map(|mode| {
-                let m = model.matrix(mode);
-                (
-                    SparseMatrix::new(m),
-                    m.row(model.applied_index()).transpose(),
-                )
+        let maps = (0..=horizon)
+            .map(Mode::Age)
+            .chain([Mode::Hold])
+            .map(|mode| ShiftMap::new(model.matrix(mode)))
+            .collect();
+        let chain = AgeChain::new(delays, horizon);
+        let state_maps = (0..chain.len())
+            .map(|i| match chain.mode(i) {
+                Mode::Age(a) => a,
+                Mode::Hold => horizon + 1,
             })
-            .unzip();
+            .collect();
         MarkovLoop {
             model: model.clone(),
-            chain: AgeChain::new(delays, horizon),
+            chain,
             maps,
-            controls,
+            state_maps,
             noise_variance,
             x0,
         }
@@ -546,11 +537,22 @@ impl MarkovLoop {
         &self.chain
     }
 
-    fn map_index(&self, state: usize) -> usize {
-        match self.chain.mode(state) {
-            Mode::Age(a) => a,
-            Mode::Hold => self.maps.len() - 1,
-        }
+    fn map_of(&self, state: usize) -> &ShiftMap {
+        &self.maps[self.state_maps[state]]
+    }
+
+    /// The input `b_j(t)` of state j: the reference's share of the packets.
+    fn input(&self, state: usize, t: usize, references: &[Vec<f64>]) -> DVector<f64> {
+        let mode = self.chain.mode(state);
+        let (own, now) = match (references.is_empty(), mode) {
+            (true, _) => (0.0, 0.0),
+            (false, Mode::Age(a)) if a <= t => (
+                references[t][0],
+                references[t - a][self.model.applied_element(a)],
+            ),
+            (false, _) => (references[t][0], 0.0),
+        };
+        self.model.input(mode, own, now)
     }
 
     /// The exact moments of y(t) and u(t) for `t = 0..samples`, with the
@@ -563,6 +565,9 @@ impl MarkovLoop {
     /// Q_j(t+1) = Σ_i p_ij (M_i Q_i M_iᵀ + M_i q_i b_iᵀ + b_i q_iᵀ M_iᵀ + π_i (b_i b_iᵀ + σ² e_0 e_0ᵀ))
     /// ```
     ///
+    /// Each sample costs `O(states · n (n + nnz_dense))`: the maps copy
+    /// all but three rows.
+    ///
     /// # Panics
     /// If `references` is neither empty nor `samples` long.
     pub fn moments(&self, samples: usize, references: &[Vec<f64>]) -> Moments {
@@ -571,169 +576,214 @@ impl MarkovLoop {
             "a reference packet per sample"
         );
         let n = self.x0.len();
+        let nn = n * n;
         let states = self.chain.len();
-        let mut pi = self.chain.initial();
-        let mut q: Vec<DVector<f64>> = pi.iter().map(|p| &self.x0 * *p).collect();
-        let outer = &self.x0 * self.x0.transpose();
-        let mut qq: Vec<DMatrix<f64>> = pi.iter().map(|p| &outer * *p).collect();
-        let mut moments = Moments::default();
-        let zero_v = DVector::zeros(n);
-        let zero_m = DMatrix::zeros(n, n);
         let applied = self.model.applied_index();
+        let mut pi = self.chain.initial();
+        let outer = &self.x0 * self.x0.transpose();
+        let mut q = vec![0.0; states * n];
+        let mut qq = vec![0.0; states * nn];
+        for (j, p) in pi.iter().enumerate() {
+            axpy(*p, self.x0.as_slice(), &mut q[j * n..(j + 1) * n]);
+            axpy(*p, outer.as_slice(), &mut qq[j * nn..(j + 1) * nn]);
+        }
+        let (mut mapped, mut congruent) = (vec![0.0; states * n], vec![0.0; states * nn]);
+        let dense = self
+            .maps
+            .iter()
+            .map(ShiftMap::dense_rows)
+            .max()
+            .unwrap_or(0);
+        let mut w = vec![0.0; dense * n];
+        let mut next_pi = vec![0.0; states];
+        let mut scratch = Vec::new();
+        let mut moments = Moments::default();
         for t in 0..samples {
-            let inputs: Vec<DVector<f64>> = (0..states)
-                .map(|j| {
-                    let mode = self.chain.mode(j);
-                    let (own, now) = match (references.is_empty(), mode) {
-                        (true, _) => (0.0, 0.0),
-                        (false, Mode::Age(a)) if a <= t => (
-                            references[t][0],
-                            references[t - a][self.model.applied_element(a)],
-                        ),
-                        (false, _) => (references[t][0], 0.0),
-                    };
-                    self.model.input(mode, own, now)
-                })
-                .collect();
             let mut sums = [0.0; 4];
             for j in 0..states {
-                let c = &self.controls[self.map_index(j)];
-                let beta = inputs[j][applied];
-                let cq = c.dot(&q[j]);
-                sums[0] += q[j][0];
-                sums[1] += qq[j][(0, 0)];
+                let (qj, qqj) = (&q[j * n..(j + 1) * n], &qq[j * nn..(j + 1) * nn]);
+                let mq = &mut mapped[j * n..(j + 1) * n];
+                let m = &mut congruent[j * nn..(j + 1) * nn];
+                if pi[j] == 0.0 {
+                    // Not reached yet: every moment of the state is 0.
+                    mq.fill(0.0);
+                    m.fill(0.0);
+                    continue;
+                }
+                sums[0] += qj[0];
+                sums[1] += qqj[0];
+                let map = self.map_of(j);
+                map.apply(qj, mq);
+                map.congruence(qqj, &mut w, m);
+                let b = self.input(j, t, references);
+                // u(t) is the applied entry of x(t+1) before the input.
+                let (beta, cq) = (b[applied], mq[applied]);
                 sums[2] += cq + pi[j] * beta;
-                sums[3] += (c.transpose() * &qq[j] * c)[0] + 2.0 * beta * cq + pi[j] * beta * beta;
+                sums[3] += m[applied * n + applied] + 2.0 * beta * cq + pi[j] * beta * beta;
+                // M q bᵀ + b qᵀ Mᵀ + π b bᵀ, b nonzero in a few entries.
+                let nonzero: Vec<(usize, f64)> = b
+                    .iter()
+                    .copied()
+                    .enumerate()
+                    .filter(|(_, v)| *v != 0.0)
+                    .collect();
+                // Each product is added to both of its entries: Q stays
+                // symmetric to the last bit.
+                for (i, &(k, bk)) in nonzero.iter().enumerate() {
+                    for (c, v) in mq.iter().enumerate() {
+                        m[k * n + c] += bk * v;
+                        m[c * n + k] += bk * v;
+                    }
+                    for &(l, bl) in &nonzero[i..] {
+                        let v = pi[j] * bk * bl;
+                        m[l * n + k] += v;
+                        if l != k {
+                            m[k * n + l] += v;
+                        }
+                    }
+                }
+                m[0] += pi[j] * self.noise_variance;
+                axpy(pi[j], b.as_slice(), mq);
             }
             moments.y_mean.push(sums[0]);
             moments.y_square.push(sums[1]);
             moments.u_mean.push(sums[2]);
             moments.u_square.push(sums[3]);
-            let mapped: Vec<DVector<f64>> = (0..states)
-                .map(|j| self.maps[self.map_index(j)].times(&q[j]))
-                .collect();
-            let congruent: Vec<DMatrix<f64>> = (0..states)
-                .map(|j| {
-                    if pi[j] == 0.0 {
-                        // Not reached yet: every moment of the state is 0.
-                        return zero_m.clone();
-                    }
-                    let mut m = self.maps[self.map_index(j)].congruence(&qq[j]);
-                    // M q bᵀ + b qᵀ Mᵀ + π b bᵀ, b nonzero in a few entries.
-                    let (mq, b) = (&mapped[j], &inputs[j]);
-                    let nonzero: Vec<(usize, f64)> = b
-                        .iter()
-                        .copied()
-                        .enumerate()
-                        .filter(|(_, v)| *v != 0.0)
-                        .collect();
-                    for &(k, bk) in &nonzero {
-                        m.column_mut(k).axpy(bk, mq, 1.0);
-                        for (c, v) in mq.iter().enumerate() {
-                            m[(k, c)] += bk * v;
-                        }
-                        for &(l, bl) in &nonzero {
-                            m[(k, l)] += pi[j] * bk * bl;
-                        }
-                    }
-                    m[(0, 0)] += pi[j] * self.noise_variance;
-                    m
-                })
-                .collect();
-            let means: Vec<DVector<f64>> = (0..states)
-                .map(|j| &mapped[j] + &inputs[j] * pi[j])
-                .collect();
-            q = self
-                .chain
-                .propagate(&means, &zero_v, |o, x, p| o.axpy(p, x, 1.0));
-            qq = self.chain.propagate(&congruent, &zero_m, add_scaled);
-            pi = self.chain.propagate(&pi, &0.0, |o, x, p| *o += p * x);
+            let unreached: Vec<bool> = pi.iter().map(|p| *p == 0.0).collect();
+            let chain = &self.chain;
+            chain.propagate(&mapped, n, &unreached, &mut q, &mut scratch);
+            chain.propagate(&congruent, nn, &unreached, &mut qq, &mut scratch);
+            chain.propagate(&pi, 1, &unreached, &mut next_pi, &mut scratch);
+            std::mem::swap(&mut pi, &mut next_pi);
         }
         moments
     }
 
-    /// The second-moment operator on the stacked `Q_j` (column-major,
-    /// `n²` values per state): `T(Q)_j = Σ_i p_ij M_i Q_i M_iᵀ`, for
-    /// symmetric `Q_i`.
-    ///
-    /// `stacked` holds the states `states` only (the others are zero) and
-    /// so does the result, each matrix packed by [`pack`].
-    fn second_moment_operator(&self, states: &[usize], stacked: &[f64]) -> Vec<f64> {
+    fn workspace(&self, cyclic: &[usize]) -> Workspace {
         let n = self.x0.len();
-        let zero = DMatrix::zeros(n, n);
-        let mut congruent = vec![zero.clone(); self.chain.len()];
-        for (&j, q) in states.iter().zip(stacked.chunks(packed_len(n))) {
-            congruent[j] = self.maps[self.map_index(j)].congruence(&unpack(n, q));
+        let mut acyclic = vec![true; self.chain.len()];
+        cyclic.iter().for_each(|&i| acyclic[i] = false);
+        let items = vec![0.0; self.chain.len() * packed_len(n)];
+        let dense = self
+            .maps
+            .iter()
+            .map(ShiftMap::dense_rows)
+            .max()
+            .unwrap_or(0);
+        Workspace {
+            propagated: items.clone(),
+            items,
+            full: vec![0.0; n * n],
+            image: vec![0.0; n * n],
+            w: vec![0.0; dense * n],
+            scratch: Vec::new(),
+            acyclic,
         }
-        let out = self.chain.propagate(&congruent, &zero, add_scaled);
-        let mut packed = Vec::with_capacity(states.len() * packed_len(n));
-        for &j in states {
-            pack(&out[j], &mut packed);
+    }
+
+    /// The second-moment operator on the stacked `Q_j` of the states
+    /// `states` (the others are zero), each packed by [`pack`]:
+    /// `T(Q)_j = Σ_i p_ij M_i Q_i M_iᵀ`, into `out` for the same states.
+    fn second_moment_operator(
+        &self,
+        work: &mut Workspace,
+        states: &[usize],
+        stacked: &[f64],
+        out: &mut [f64],
+    ) {
+        let n = self.x0.len();
+        let width = packed_len(n);
+        for (&j, q) in states.iter().zip(stacked.chunks_exact(width)) {
+            unpack(n, q, &mut work.full);
+            self.map_of(j)
+                .congruence(&work.full, &mut work.w, &mut work.image);
+            pack(n, &work.image, &mut work.items[j * width..(j + 1) * width]);
         }
-        packed
+        self.chain.propagate(
+            &work.items,
+            width,
+            &work.acyclic,
+            &mut work.propagated,
+            &mut work.scratch,
+        );
+        for (&j, o) in states.iter().zip(out.chunks_exact_mut(width)) {
+            o.copy_from_slice(&work.propagated[j * width..(j + 1) * width]);
+        }
     }
 
     /// The mean-square radius: the square root of the second-moment
-    /// operator's spectral radius, the largest real Ritz value of a Krylov
-    /// space of [`KRYLOV_DIM`] vectors, started from `Q_j = I` after
-    /// [`SMOOTHING_STEPS`] power steps and restarted from the Ritz vector
-    /// of its largest real Ritz value until that pair's relative residual
-    /// is below `tolerance`, at most `max_restarts` times.
+    /// operator's spectral radius. From `Q_j = I`, rounds of
+    /// [`POWER_STEPS`] power steps, each followed by an Arnoldi space of
+    /// [`KRYLOV_DIM`] vectors from the current iterate; the largest real
+    /// Ritz value is taken once its pair's relative residual is below
+    /// `tolerance`, after at most `max_rounds` rounds.
     ///
     /// The operator maps the positive semi-definite cone into itself, so
-    /// its spectral radius is an eigenvalue; but a pair of complex poles
-    /// λ gives it the eigenvalues λ² and λ̄² of the same modulus, on which
-    /// plain power iteration never settles. The Krylov space holds them
-    /// all.
-    pub fn mean_square_radius(&self, tolerance: f64, max_restarts: usize) -> MeanSquareRadius {
+    /// its spectral radius is an eigenvalue (Krein-Rutman); but a pair of
+    /// complex poles λ gives it the eigenvalues λ² and λ̄² of the same
+    /// modulus, on which plain power iteration never settles. The power
+    /// steps damp the rest of the spectrum at the rate of its gap; the
+    /// small Krylov space then holds the few eigenvalues of the largest
+    /// moduli and tells them apart. Its cost is `(POWER_STEPS +
+    /// KRYLOV_DIM)` applications and `KRYLOV_DIM²` inner products a round,
+    /// both linear in the cyclic states times n².
+    pub fn mean_square_radius(&self, tolerance: f64, max_rounds: usize) -> MeanSquareRadius {
         let n = self.x0.len();
+        let width = packed_len(n);
         let identity = DMatrix::<f64>::identity(n, n);
         // The operator restricted to the states on cycles has the same
         // nonzero spectrum.
         let states = self.chain.cyclic_states();
-        let mut start = Vec::with_capacity(states.len() * packed_len(n));
-        for _ in &states {
-            pack(&identity, &mut start);
+        let mut iterate = vec![0.0; states.len() * width];
+        for chunk in iterate.chunks_exact_mut(width) {
+            pack(n, identity.as_slice(), chunk);
         }
+        normalize(&mut iterate);
+        let mut work = self.workspace(&states);
+        let mut next = iterate.clone();
         let mut result = MeanSquareRadius {
             radius: f64::NAN,
             iterations: 0,
             residual: f64::INFINITY,
         };
-        for _ in 0..SMOOTHING_STEPS {
-            start = self.second_moment_operator(&states, &start);
-            result.iterations += 1;
-            if !normalize(&mut start) {
-                // Nilpotent: every moment vanishes.
-                result.radius = 0.0;
-                result.residual = 0.0;
-                return result;
+        for _ in 0..max_rounds.max(1) {
+            for _ in 0..POWER_STEPS {
+                self.second_moment_operator(&mut work, &states, &iterate, &mut next);
+                std::mem::swap(&mut iterate, &mut next);
+                result.iterations += 1;
+                if !normalize(&mut iterate) {
+                    if iterate.iter().all(|v| *v == 0.0) {
+                        // Nilpotent: every moment vanishes.
+                        result.radius = 0.0;
+                        result.residual = 0.0;
+                    }
+                    // Else the operator overflowed: no radius (NaN).
+                    return result;
+                }
             }
-        }
-        for _ in 0..max_restarts.max(1) {
-            let ritz = self.ritz(&states, &start);
+            let ritz = self.ritz(&mut work, &states, &iterate);
             result.iterations += ritz.size;
             result.radius = ritz.perron.max(0.0).sqrt();
             result.residual = ritz.residual;
             if ritz.residual < tolerance {
                 break;
             }
-            start = ritz.vector;
         }
         result
     }
 
     /// The Arnoldi process from `start` (unit norm): its largest real Ritz
-    /// value (the Perron eigenvalue's approximation), with its Ritz vector
-    /// and residual. Not the largest modulus: the operator is far from
+    /// value (the Perron eigenvalue's approximation) and its pair's
+    /// residual. Not the largest modulus: the operator is far from
     /// normal, and Ritz values lie in its field of values, which reaches
     /// beyond its spectrum.
-    fn ritz(&self, states: &[usize], start: &[f64]) -> Ritz {
+    fn ritz(&self, work: &mut Workspace, states: &[usize], start: &[f64]) -> Ritz {
         let mut basis = vec![start.to_vec()];
         let mut h = DMatrix::<f64>::zeros(KRYLOV_DIM + 1, KRYLOV_DIM);
         let mut size = KRYLOV_DIM;
         for k in 0..KRYLOV_DIM {
-            let mut w = self.second_moment_operator(states, &basis[k]);
+            let mut w = vec![0.0; start.len()];
+            self.second_moment_operator(work, states, &basis[k], &mut w);
             // Modified Gram-Schmidt, again when the vector lost most of its
             // norm to it (cancellation: "twice is enough").
             let before = dot(&w, &w).sqrt();
@@ -758,14 +808,27 @@ impl MarkovLoop {
             basis.push(w);
         }
         let square = h.view((0, 0), (size, size)).into_owned();
+        let failed = Ritz {
+            perron: f64::NAN,
+            residual: f64::INFINITY,
+            size,
+        };
+        if square.iter().any(|v| !v.is_finite()) {
+            // The operator overflowed: the QR iteration would not end.
+            return failed;
+        }
         let eigenvalues = nalgebra::Schur::new(square.clone()).complex_eigenvalues();
         let perron = eigenvalues
             .iter()
             .filter(|z| z.im.abs() <= 1e-9 * z.norm())
             .map(|z| z.re)
             .fold(f64::NEG_INFINITY, f64::max);
-        // Its Ritz vector: the null vector of H - θI, the right singular
-        // vector of the smallest singular value.
+        if !perron.is_finite() {
+            // No real Ritz value yet: the space holds a complex pair only.
+            return failed;
+        }
+        // Its Ritz vector's coordinates: the null vector of H - θI, the
+        // right singular vector of the smallest singular value.
         let shifted = &square - DMatrix::identity(size, size) * perron;
         let svd = shifted.svd(false, true);
         let v_t = svd.v_t.expect("the right singular vectors");
@@ -773,15 +836,9 @@ impl MarkovLoop {
             .min_by(|&a, &b| svd.singular_values[a].total_cmp(&svd.singular_values[b]))
             .expect("a nonempty space");
         let y = v_t.row(smallest);
-        let mut vector = vec![0.0; start.len()];
-        for (v, c) in basis.iter().zip(y.iter()) {
-            vector.iter_mut().zip(v).for_each(|(x, b)| *x += c * b);
-        }
-        normalize(&mut vector);
         Ritz {
             perron,
             residual: (h[(size, size - 1)] * y[size - 1]).abs() / perron.abs(),
-            vector,
             size,
         }
     }
@@ -793,7 +850,6 @@ struct Ritz {
     perron: f64,
     /// The Perron pair's relative residual.
     residual: f64,
-    vector: Vec<f64>,
     /// The Krylov space's dimension.
     size: usize,
 }
@@ -803,45 +859,12 @@ struct Ritz {
 /// digits.
 pub const RADIUS_TOLERANCE: f64 = 1e-7;
 
-/// The Krylov space of the mean-square radius.
-pub const KRYLOV_DIM: usize = 40;
+/// The Krylov space of each round of the mean-square radius: room for
+/// the few eigenvalues of the largest moduli that the power steps leave.
+pub const KRYLOV_DIM: usize = 8;
 
-/// Power steps before the first Krylov space: they damp the small
-/// eigenvalues so that the space is spent on the large ones.
-pub const SMOOTHING_STEPS: usize = 40;
-
-/// The values a packed symmetric n x n matrix takes.
-fn packed_len(n: usize) -> usize {
-    n * (n + 1) / 2
-}
-
-/// Appends the upper triangle of the symmetric `m`, column by column, the
-/// entries off the diagonal times √2: the Euclidean inner product of two
-/// packed matrices is then their Frobenius inner product, so the operator
-/// keeps its spectrum on the half as many values.
-fn pack(m: &DMatrix<f64>, out: &mut Vec<f64>) {
-    for c in 0..m.ncols() {
-        for r in 0..c {
-            out.push(m[(r, c)] * std::f64::consts::SQRT_2);
-        }
-        out.push(m[(c, c)]);
-    }
-}
-
-/// The symmetric matrix of [`pack`]'s values.
-fn unpack(n: usize, packed: &[f64]) -> DMatrix<f64> {
-    let mut m = DMatrix::zeros(n, n);
-    let mut values = packed.iter();
-    for c in 0..n {
-        for r in 0..c {
-            let v = values.next().expect("a packed matrix") / std::f64::consts::SQRT_2;
-            m[(r, c)] = v;
-            m[(c, r)] = v;
-        }
-        m[(c, c)] = *values.next().expect("a packed matrix");
-    }
-    m
-}
+/// Power steps of each round before its Krylov space.
+pub const POWER_STEPS: usize = 40;
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
@@ -949,7 +972,9 @@ mod tests {
         for _ in 0..5 {
             let (i, _) = p.iter().enumerate().find(|(_, v)| **v == 1.0).unwrap();
             states.push(chain.state(i));
-            p = chain.propagate(&p, &0.0, |o, x, w| *o += w * x);
+            let mut next = vec![0.0; p.len()];
+            chain.propagate(&p, 1, &vec![false; p.len()], &mut next, &mut Vec::new());
+            p = next;
         }
         use AgeState::*;
         assert_eq!(states, [Waiting(0), Waiting(1), Age(2), Age(2), Age(2)]);

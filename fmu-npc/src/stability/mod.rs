@@ -24,6 +24,7 @@ pub mod grid;
 pub mod markov;
 pub mod polynomials;
 pub mod roots;
+mod shift_map;
 pub mod switched;
 
 pub use exact::{LoopModel, Mode};
