@@ -50,6 +50,10 @@ def main():
         out = subprocess.run([HARNESS, "moments", system, *common, "--json"],
                              check=True, capture_output=True, text=True).stdout
         exact_seconds = time.perf_counter() - started
+        started = time.perf_counter()
+        subprocess.run([HARNESS, "moments", system, "--stop-time", "0", "--json"],
+                       check=True, capture_output=True)
+        radius_seconds = time.perf_counter() - started
         if args.fan:
             subprocess.run([HARNESS, "moments", system, *common, "--plot", args.fan.resolve()],
                            check=True, capture_output=True)
@@ -70,6 +74,7 @@ def main():
     std = math.sqrt(sum((c - mean) ** 2 for c in costs) / (n - 1))
     needed = math.ceil((1.96 * std / (0.01 * mean)) ** 2)
     sweep_seconds = pilot_seconds / n * needed
+    strict = math.ceil((3.29 * std / (0.001 * mean)) ** 2)
     print(f"E[sse] exact {figures['expected_sse']:.6g}; the pilot's {n} trials: "
           f"{mean:.6g} ± {1.96 * std / math.sqrt(n):.3g} (95 %), std per trial {std:.4g}")
     print(f"mean-square radius {figures['mss_radius']:.6f}, stationary variance of y "
@@ -81,6 +86,11 @@ def main():
     print(f"| harness sweep, {needed} trials for a 1 % half-width at 95 % "
           f"({pilot_seconds / n * 1e3:.2f} ms per trial in the pilot) | {sweep_seconds:.2f} s |")
     print(f"| sweep / moments | {sweep_seconds / exact_seconds:.3f} |")
+    print(f"| harness sweep, {strict} trials for a 0.1 % half-width at 99.9 % "
+          f"| {pilot_seconds / n * strict:.2f} s |")
+    print(f"| that sweep / moments | {pilot_seconds / n * strict / exact_seconds:.1f} |")
+    print(f"| harness moments --stop-time 0 (the radius, the settling samples) "
+          f"| {radius_seconds:.2f} s |")
 
 
 if __name__ == "__main__":
