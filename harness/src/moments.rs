@@ -75,8 +75,10 @@ pub struct LoopSetup {
     pub compensate: bool,
     /// The forward channel's delays (constant 0 without a channel).
     pub forward: DelayDistribution,
-    /// The longest backward delay: at most the generator's f.
-    pub backward_max: usize,
+    /// The backward delay the generator's predictor sees: its f when
+    /// every measurement's delay lies within f, else the channel's
+    /// constant delay.
+    pub backward_delay: usize,
     pub noise_std: f64,
     pub y0: f64,
     /// The sample period Ts.
@@ -302,8 +304,9 @@ pub fn loop_setup(system: &ssp::System) -> Result<LoopSetup, MomentsError> {
             compensator.component.name
         )));
     }
-    let backward_max = match backward_part {
-        None => 0,
+    let f = design.feedback_delay();
+    let backward_delay = match backward_part {
+        None => f,
         Some(p) => {
             if p.text("trace").is_some_and(|t| !t.is_empty()) {
                 return Err(refuse(format!(
@@ -317,17 +320,17 @@ pub fn loop_setup(system: &ssp::System) -> Result<LoopSetup, MomentsError> {
                     p.component.name
                 )));
             }
-            let longest = p.count("delayMax", &refuse)?;
-            if longest > design.feedback_delay() {
+            let (shortest, longest) =
+                (p.count("delayMin", &refuse)?, p.count("delayMax", &refuse)?);
+            if longest > f && shortest != longest {
                 return Err(refuse(format!(
-                    "component {}: backward delays up to {longest} exceed the generator's \
-                     feedbackDelay {}: only delays within f, which the generator compensates \
-                     exactly, are modelled",
-                    p.component.name,
-                    design.feedback_delay()
+                    "component {}: random backward delays {shortest}..{longest} exceed the generator's \
+                     feedbackDelay {f}: only delays within f (which the generator compensates \
+                     exactly) or one constant delay are modelled",
+                    p.component.name
                 )));
             }
-            longest
+            longest.max(f)
         }
     };
     let a = plant.coefficients("A");
@@ -376,7 +379,7 @@ pub fn loop_setup(system: &ssp::System) -> Result<LoopSetup, MomentsError> {
         preview: generator.count("preview", &refuse)?,
         compensate,
         forward,
-        backward_max,
+        backward_delay,
         noise_std: plant.number("noiseStd", &refuse)?,
         y0: y0.first().copied().unwrap_or(0.0),
         period,
@@ -537,7 +540,7 @@ impl LoopSetup {
         let model = LoopModel::with_plant(
             &self.design,
             &self.plant,
-            self.design.feedback_delay(),
+            self.backward_delay,
             oldest,
             self.compensate,
         );
@@ -561,12 +564,7 @@ impl LoopSetup {
     pub fn footprint(&self) -> (usize, usize, u64) {
         let oldest = self.oldest();
         let states = oldest.max(self.forward.longest()) + 2 + oldest;
-        let dim = LoopModel::dimension(
-            &self.design,
-            &self.plant,
-            self.design.feedback_delay(),
-            oldest,
-        );
+        let dim = LoopModel::dimension(&self.design, &self.plant, self.backward_delay, oldest);
         let square = (dim * dim * 8) as u64;
         let per_state = (KRYLOV_DIM as u64 + 5).div_ceil(2).max(2);
         let matrices = 2 * (oldest as u64 + 2) + per_state * states as u64;

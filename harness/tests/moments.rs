@@ -51,8 +51,8 @@ fn moments(system: &str, stop: &str) -> String {
     String::from_utf8(out.stdout).unwrap()
 }
 
-/// The sse of each trial of a sweep over `seeds`.
-fn swept_costs(dir: &Path, system: &str, stop: &str, seeds: &str) -> Vec<f64> {
+/// The sse of each trial of a sweep over `seeds`, the error `error`.
+fn swept_costs(dir: &Path, system: &str, stop: &str, seeds: &str, error: &str) -> Vec<f64> {
     let input = common::repo().join("tests/systems/example1_reference.csv");
     let results = dir.join("trials.csv");
     let out = harness(&[
@@ -65,7 +65,7 @@ fn swept_costs(dir: &Path, system: &str, stop: &str, seeds: &str) -> Vec<f64> {
         "--seeds",
         seeds,
         "--error",
-        "plant.y:gen.r@5",
+        error,
         "--out",
         results.to_str().unwrap(),
     ]);
@@ -91,7 +91,7 @@ fn an_exact_model_has_the_delay_free_cost_in_every_trial() {
     let system = small_example1(dir.path(), "0.009201", 0.0);
     let json = moments(&system, "80");
     let expected = figure(&json, "expected_sse");
-    let costs = swept_costs(dir.path(), &system, "80", "0..9");
+    let costs = swept_costs(dir.path(), &system, "80", "0..9", "plant.y:gen.r@5");
     for sse in &costs {
         assert!(
             (sse - expected).abs() <= 1e-9 * expected,
@@ -110,7 +110,7 @@ fn the_expected_cost_lies_in_the_confidence_interval_of_a_sweep() {
     let system = small_example1(dir.path(), "0.0101211", 0.01);
     let json = moments(&system, "80");
     let expected = figure(&json, "expected_sse");
-    let costs = swept_costs(dir.path(), &system, "80", "0..799");
+    let costs = swept_costs(dir.path(), &system, "80", "0..799", "plant.y:gen.r@5");
     let n = costs.len() as f64;
     let mean = costs.iter().sum::<f64>() / n;
     let std = (costs.iter().map(|c| (c - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
@@ -125,16 +125,56 @@ fn the_expected_cost_lies_in_the_confidence_interval_of_a_sweep() {
 }
 
 #[test]
-fn what_the_model_cannot_represent_is_refused_by_name() {
+fn a_constant_backward_delay_above_f_is_the_loop_of_the_fmus() {
+    // Case b: both delays 2 > f = 1. Constant delays make every trial the
+    // same run; the exact model predicts it, and its growth.
     let dir = tempfile::tempdir().unwrap();
     let ssd = fs::read_to_string(dir_system("example2_case_b.ssd")).unwrap();
+    let path = dir.path().join("case_b.ssd");
+    fs::write(&path, moved_system(&ssd, dir.path())).unwrap();
+    let system = path.to_str().unwrap();
+    let out = harness(&[
+        "moments",
+        system,
+        "--stop-time",
+        "8",
+        "--error",
+        "plant.y",
+        "--json",
+    ]);
+    assert!(out.status.success(), "{}", text(&out));
+    let json = String::from_utf8(out.stdout).unwrap();
+    let expected = figure(&json, "expected_sse");
+    for sse in swept_costs(dir.path(), system, "8", "0..2", "plant.y") {
+        assert!(
+            (sse - expected).abs() <= 1e-9 * expected,
+            "a trial's sse {sse}, E[sse] {expected}"
+        );
+    }
+    assert!(
+        expected > 0.0 && figure(&json, "mss_radius") > 1.0,
+        "{json}"
+    );
+}
+
+#[test]
+fn what_the_model_cannot_represent_is_refused_by_name() {
+    // Case b with random backward delays 1..2: above f = 1, not modelled.
+    let dir = tempfile::tempdir().unwrap();
+    let ssd = fs::read_to_string(dir_system("example2_case_b.ssd"))
+        .unwrap()
+        .replacen(
+            "name=\"delayMin\"><ssv:Integer value=\"2\"",
+            "name=\"delayMin\"><ssv:Integer value=\"1\"",
+            1,
+        );
     let path = dir.path().join("case_b.ssd");
     fs::write(&path, moved_system(&ssd, dir.path())).unwrap();
     let out = harness(&["moments", path.to_str().unwrap(), "--stop-time", "10"]);
     assert!(!out.status.success());
     let message = text(&out);
     assert!(
-        message.contains("backward delays up to 2 exceed the generator's feedbackDelay 1"),
+        message.contains("bwd: random backward delays 1..2 exceed the generator's feedbackDelay 1"),
         "{message}"
     );
 }
