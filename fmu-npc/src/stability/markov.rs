@@ -46,6 +46,8 @@ use nalgebra::{DMatrix, DVector};
 #[derive(Clone, Debug, PartialEq)]
 pub struct DelayDistribution {
     mass: Vec<f64>,
+    /// `1 - Σ mass`, 0 when that is rounding (below 1e-12).
+    lost: f64,
 }
 
 impl DelayDistribution {
@@ -73,7 +75,13 @@ impl DelayDistribution {
         while mass.last() == Some(&0.0) {
             mass.pop();
         }
-        Ok(DelayDistribution { mass })
+        // Six delays of mass 1/6 sum to 1 - 1e-16: no packet is lost.
+        let lost = if 1.0 - total <= 1e-12 {
+            0.0
+        } else {
+            1.0 - total
+        };
+        Ok(DelayDistribution { mass, lost })
     }
 
     /// Uniform on `min..=max`, each packet lost with `drop_probability`
@@ -124,7 +132,7 @@ impl DelayDistribution {
 
     /// The probability that a packet never arrives.
     pub fn probability_lost(&self) -> f64 {
-        (1.0 - self.mass.iter().sum::<f64>()).max(0.0)
+        self.lost
     }
 
     /// The longest delay a packet can have (0 when every packet is lost).
@@ -141,10 +149,15 @@ impl DelayDistribution {
     /// arrived in `l` samples arrives now.
     fn hazards(&self) -> Vec<f64> {
         let mut survival = 1.0;
+        let last = self.mass.len().saturating_sub(1);
         self.mass
             .iter()
-            .map(|&p| {
-                let g = if survival > 0.0 {
+            .enumerate()
+            .map(|(l, &p)| {
+                let g = if l == last && self.lost == 0.0 {
+                    // Whatever rounding left: the last delay takes it all.
+                    1.0
+                } else if survival > 0.0 {
                     (p / survival).min(1.0)
                 } else {
                     0.0
@@ -961,6 +974,17 @@ mod tests {
             checked += 1;
         }
         assert!(checked >= 5, "only {checked} states visited often");
+    }
+
+    #[test]
+    fn rounding_loses_no_packet() {
+        for max in 1..40 {
+            let delays = DelayDistribution::uniform(0, max, 0.0).unwrap();
+            assert_eq!(delays.probability_lost(), 0.0, "0..{max}");
+            assert_eq!(delays.hazards().last(), Some(&1.0), "0..{max}");
+        }
+        let dropping = DelayDistribution::uniform(0, 5, 0.1).unwrap();
+        assert!((dropping.probability_lost() - 0.1).abs() < 1e-15);
     }
 
     #[test]
