@@ -35,6 +35,11 @@ pub struct StabilityArgs {
     /// Verdicts for forward delays random in 0..=K (constant backward delay feedbackDelay).
     #[arg(long, value_name = "K")]
     random: Option<usize>,
+    /// Plants departing from the generator's model: `gain=a..b:s` (the
+    /// plant's B over the model's) or `pole=a..b:s` (every root of A times
+    /// 1 + the value), or a list `a,b,c`; against --fwd (default 0..=N).
+    #[arg(long, value_name = "SPEC")]
+    model_error: Option<String>,
     /// Threads for the grid, 1..=256 (default: the available cores).
     #[arg(long)]
     threads: Option<usize>,
@@ -92,6 +97,11 @@ pub fn run(args: StabilityArgs) -> Result<(), CliError> {
         plot: args.plot,
         polys: args.polys,
         random: args.random,
+        model_error: args
+            .model_error
+            .as_deref()
+            .map(stability::model_error::ErrorGrid::parse)
+            .transpose()?,
         threads: threads(args.threads)?,
     };
     Ok(stability::run(&options, &mut std::io::stdout().lock())?)

@@ -20,6 +20,7 @@
 //! `numpy.roots` takes for the polynomial in z.
 
 pub mod design;
+pub mod model_error;
 pub mod plot;
 pub mod sdp;
 
@@ -67,6 +68,9 @@ pub struct Options {
     pub polys: Option<PathBuf>,
     /// Random forward delays in 0..=K.
     pub random: Option<usize>,
+    /// Plants departing from the generator's model, against the forward
+    /// delays of the grid.
+    pub model_error: Option<model_error::ErrorGrid>,
     pub threads: usize,
 }
 
@@ -291,6 +295,10 @@ pub fn run(options: &Options, report: &mut dyn Write) -> Result<(), StabilityErr
         );
         report.write_all(note.as_bytes()).map_err(write_fail)?;
     }
+    if let Some(errors) = &options.model_error {
+        let text = model_errors(options, errors)?;
+        return report.write_all(text.as_bytes()).map_err(write_fail);
+    }
     if want_grid {
         let forward = options
             .forward
@@ -309,6 +317,125 @@ pub fn run(options: &Options, report: &mut dyn Write) -> Result<(), StabilityErr
         report.write_all(text.as_bytes()).map_err(write_fail)?;
     }
     Ok(())
+}
+
+/// `--model-error`: the constant-delay modulus and the mean-square radius
+/// over the forward delays × the error values, with `--out` and `--plot`.
+fn model_errors(
+    options: &Options,
+    errors: &model_error::ErrorGrid,
+) -> Result<String, StabilityError> {
+    let design = &options.design;
+    let refuse = |argument: &str, rule: &str| StabilityError::Range {
+        argument: argument.into(),
+        text: "given with --model-error".into(),
+        rule: rule.into(),
+    };
+    if options.backward.is_some() || options.polys.is_some() {
+        return Err(refuse(
+            "--bwd/--polys",
+            "the model-error grid takes the design's f and writes no polynomials",
+        ));
+    }
+    if options.random.is_some() || options.added != (0, 0) {
+        return Err(refuse(
+            "--random/the decoupled timing",
+            "the model-error grid reports random delays uniform on 0..=k itself, in the \
+             same-sample timing",
+        ));
+    }
+    let forward = options
+        .forward
+        .clone()
+        .unwrap_or_else(|| (0..=design.horizon()).collect());
+    if let Some(k) = forward.iter().find(|&&k| k > design.horizon()) {
+        return Err(StabilityError::Range {
+            argument: "--fwd".into(),
+            text: k.to_string(),
+            rule: format!(
+                "with --model-error a delay is at most the design's N = {}",
+                design.horizon()
+            ),
+        });
+    }
+    check_grid(&forward, &[0])?;
+    if forward.len() * errors.values.len() > design::MAX_GRID_POINTS / 10 {
+        return Err(StabilityError::Range {
+            argument: "--fwd/--model-error".into(),
+            text: format!("{} x {}", forward.len(), errors.values.len()),
+            rule: format!(
+                "each point solves a mean-square radius: at most {} points",
+                design::MAX_GRID_POINTS / 10
+            ),
+        });
+    }
+    let points = model_error::error_grid(design, errors, &forward, options.threads);
+    let name = errors.name();
+    let mut text = format!(
+        "plants departing from the generator's model ({name}), forward delays k = {}..{}, \
+         backward delay f = {}:\n  the largest pole modulus with the constant delay k, the \
+         mean-square radius with delays independent and uniform on 0..=k\n",
+        forward[0],
+        forward[forward.len() - 1],
+        design.feedback_delay()
+    );
+    for (j, &e) in errors.values.iter().enumerate() {
+        let column: Vec<&model_error::ErrorPoint> =
+            points.iter().skip(j).step_by(errors.values.len()).collect();
+        let first = |rate: fn(&model_error::ErrorPoint) -> f64| {
+            column
+                .iter()
+                .find(|p| rate(p) >= 1.0)
+                .map_or("stable at every k".to_string(), |p| {
+                    format!("unstable from k = {} ({:.6})", p.forward, rate(p))
+                })
+        };
+        let _ = writeln!(
+            text,
+            "  {name} {e}: constant delays {}; random delays {}",
+            first(|p| p.constant),
+            first(|p| p.mean_square)
+        );
+    }
+    if let Some(path) = &options.out {
+        let mut csv = format!("fwd,{name},constant_modulus,mss_radius\n");
+        for p in &points {
+            let _ = writeln!(
+                csv,
+                "{},{},{},{}",
+                p.forward, p.error, p.constant, p.mean_square
+            );
+        }
+        output::write_file(path, csv.as_bytes()).map_err(|e| write_error(path, e.problem))?;
+        let _ = writeln!(text, "wrote {}", path.display());
+    }
+    if let Some(path) = &options.plot {
+        let (label, decimals) = match errors.kind {
+            model_error::ErrorKind::Gain => ("plant gain / model gain", 2),
+            model_error::ErrorKind::Pole => ("root shift of A, plant / model - 1", 3),
+        };
+        let map = plot::HeatMap {
+            title: "Largest pole modulus, constant delay k (red: 1; white: mean square, 0..=k)",
+            x: plot::Axis {
+                values: forward.iter().map(|&k| k as f64).collect(),
+                label: "forward delay k (samples)",
+                decimals: 0,
+            },
+            y: plot::Axis {
+                values: errors.values.clone(),
+                label,
+                decimals,
+            },
+            values: points.iter().map(|p| p.constant).collect(),
+            bar_label: "max |pole|",
+            second: Some(points.iter().map(|p| p.mean_square).collect()),
+        };
+        let mut png = OutputFile::create(path).map_err(|e| write_error(path, e.problem))?;
+        plot::heat_map(&mut png, &map)?;
+        png.commit().map_err(|e| write_error(path, e.problem))?;
+        let _ = writeln!(text, "wrote {}", path.display());
+    }
+    Ok(text)
 }
 
 /// A grid within [`design::MAX_GRID_DELAY`] and [`design::MAX_GRID_POINTS`].
@@ -424,9 +551,21 @@ fn fixed_delays(
         let _ = writeln!(text, "wrote {}", path.display());
     }
     if let Some(path) = &options.plot {
-        let title = "Largest closed-loop pole modulus, eq. (29) (red: modulus 1)";
+        let delays = |values: &[usize], label| plot::Axis {
+            values: values.iter().map(|&v| v as f64).collect(),
+            label,
+            decimals: 0,
+        };
+        let map = plot::HeatMap {
+            title: "Largest closed-loop pole modulus, eq. (29) (red: modulus 1)",
+            x: delays(forward, "forward delay k (samples)"),
+            y: delays(backward, "backward delay f (samples)"),
+            values: points.iter().map(|p| p.max_modulus).collect(),
+            bar_label: "max |pole|",
+            second: None,
+        };
         let mut png = OutputFile::create(path).map_err(|e| write_error(path, e.problem))?;
-        plot::heat_map(&mut png, forward, backward, &points, title)?;
+        plot::heat_map(&mut png, &map)?;
         png.commit().map_err(|e| write_error(path, e.problem))?;
         let _ = writeln!(text, "wrote {}", path.display());
     }
@@ -942,6 +1081,7 @@ mod tests {
             plot: None,
             polys: None,
             random: None,
+            model_error: None,
             threads: 2,
         }
     }

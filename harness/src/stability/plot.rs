@@ -1,11 +1,30 @@
-//! The heat map of the largest closed-loop pole modulus over the delay grid
-//! (the paper's Fig. 5), with the unit contour drawn where the grid crosses
-//! modulus 1.
+//! Heat maps of a rate over a grid (the paper's Fig. 5: the largest
+//! closed-loop pole modulus over forward and backward delays), with the unit
+//! contour drawn where the grid crosses 1.
 
 use crate::output::OutputFile;
 use crate::plot::{PlotError, write_png};
-use fmu_npc::stability::GridPoint;
 use plotters::prelude::*;
+
+/// One axis of a heat map: its grid values, increasing, its label, and the
+/// decimals of its tick labels.
+pub struct Axis<'a> {
+    pub values: Vec<f64>,
+    pub label: &'a str,
+    pub decimals: usize,
+}
+
+/// A rate over the grid `x` × `y`, `values[i * y.len() + j]` at
+/// `(x[i], y[j])`, and optionally a second rate on the same grid whose unit
+/// contour is drawn too (in white).
+pub struct HeatMap<'a> {
+    pub title: &'a str,
+    pub x: Axis<'a>,
+    pub y: Axis<'a>,
+    pub values: Vec<f64>,
+    pub bar_label: &'a str,
+    pub second: Option<Vec<f64>>,
+}
 
 /// A perceptually ordered colour ramp (dark blue, teal, yellow) at t in [0, 1].
 fn ramp(t: f64) -> RGBColor {
@@ -26,21 +45,15 @@ fn ramp(t: f64) -> RGBColor {
 /// Segments of the level-1 contour by marching squares over the grid
 /// (cell corners at the grid points, linear interpolation along edges).
 fn unit_contour(
-    forward: &[usize],
-    backward: &[usize],
+    forward: &[f64],
+    backward: &[f64],
     value: &dyn Fn(usize, usize) -> f64,
 ) -> Vec<[(f64, f64); 2]> {
     let mut segments = Vec::new();
     for i in 0..forward.len().saturating_sub(1) {
         for j in 0..backward.len().saturating_sub(1) {
             let corners = [(i, j), (i + 1, j), (i + 1, j + 1), (i, j + 1)];
-            let at = |c: (usize, usize)| {
-                (
-                    forward[c.0] as f64,
-                    backward[c.1] as f64,
-                    value(c.0, c.1) - 1.0,
-                )
-            };
+            let at = |c: (usize, usize)| (forward[c.0], backward[c.1], value(c.0, c.1) - 1.0);
             let mut crossings = Vec::new();
             for e in 0..4 {
                 let (x0, y0, v0) = at(corners[e]);
@@ -59,35 +72,23 @@ fn unit_contour(
     segments
 }
 
-/// Writes the heat map of `points` (a full `forward x backward` grid, as
-/// [`fmu_npc::stability::fixed_delay_grid`] returns it) to a PNG file.
-pub fn heat_map(
-    out: &mut OutputFile,
-    forward: &[usize],
-    backward: &[usize],
-    points: &[GridPoint],
-    title: &str,
-) -> Result<(), PlotError> {
+/// Writes `map` to a PNG file.
+pub fn heat_map(out: &mut OutputFile, map: &HeatMap) -> Result<(), PlotError> {
     let path = out.path().to_path_buf();
     let path = path.as_path();
     let fail = |e: &dyn std::fmt::Display| PlotError::at(path, e);
-    let value = |i: usize, j: usize| points[i * backward.len() + j].max_modulus;
-    let lo = points
-        .iter()
-        .map(|p| p.max_modulus)
-        .fold(f64::INFINITY, f64::min);
-    let hi = points
-        .iter()
-        .map(|p| p.max_modulus)
-        .fold(f64::NEG_INFINITY, f64::max);
+    let (forward, backward) = (&map.x.values[..], &map.y.values[..]);
+    let value = |i: usize, j: usize| map.values[i * backward.len() + j];
+    let lo = map.values.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = map.values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let span = (hi - lo).max(1e-12);
     write_png(out, (1000, 760), |root| {
         root.fill(&WHITE).map_err(|e| fail(&e))?;
         let (plot_area, bar_area) = root.split_horizontally(860);
-        let half = |v: &[usize], k: usize| -> (f64, f64) {
+        let half = |v: &[f64], k: usize| -> (f64, f64) {
             // Cell k reaches halfway to its neighbours; the end cells as far out.
-            let x = v[k] as f64;
-            let gap = |a: usize, b: usize| (v[b] as f64 - v[a] as f64) * 0.5;
+            let x = v[k];
+            let gap = |a: usize, b: usize| (v[b] - v[a]) * 0.5;
             let (below, above) = match v.len() {
                 1 => (0.5, 0.5),
                 len => (
@@ -103,7 +104,7 @@ pub fn heat_map(
         let x_range = half(forward, 0).0..half(forward, forward.len() - 1).1;
         let y_range = half(backward, 0).0..half(backward, backward.len() - 1).1;
         let mut chart = ChartBuilder::on(&plot_area)
-            .caption(title, ("sans-serif", 22))
+            .caption(map.title, ("sans-serif", 22))
             .margin(12)
             .x_label_area_size(48)
             .y_label_area_size(60)
@@ -112,10 +113,10 @@ pub fn heat_map(
         chart
             .configure_mesh()
             .disable_mesh()
-            .x_label_formatter(&|v| format!("{v:.0}"))
-            .y_label_formatter(&|v| format!("{v:.0}"))
-            .x_desc("forward delay k (samples)")
-            .y_desc("backward delay f (samples)")
+            .x_label_formatter(&|v| format!("{v:.*}", map.x.decimals))
+            .y_label_formatter(&|v| format!("{v:.*}", map.y.decimals))
+            .x_desc(map.x.label)
+            .y_desc(map.y.label)
             .label_style(("sans-serif", 16))
             .draw()
             .map_err(|e| fail(&e))?;
@@ -136,6 +137,14 @@ pub fn heat_map(
                     .map(|s| PathElement::new(s.to_vec(), ShapeStyle::from(&RED).stroke_width(3))),
             )
             .map_err(|e| fail(&e))?;
+        if let Some(second) = &map.second {
+            let second = |i: usize, j: usize| second[i * backward.len() + j];
+            chart
+                .draw_series(unit_contour(forward, backward, &second).iter().map(|s| {
+                    PathElement::new(s.to_vec(), ShapeStyle::from(&WHITE).stroke_width(3))
+                }))
+                .map_err(|e| fail(&e))?;
+        }
         // Cells at or above modulus 1 are outlined, so that the unstable region
         // shows even where the contour has no interior crossing.
         chart
@@ -161,7 +170,7 @@ pub fn heat_map(
         bar.configure_mesh()
             .disable_mesh()
             .disable_x_axis()
-            .y_desc("max |pole|")
+            .y_desc(map.bar_label)
             .label_style(("sans-serif", 14))
             .draw()
             .map_err(|e| fail(&e))?;
@@ -193,9 +202,9 @@ mod tests {
     #[test]
     fn the_contour_crosses_where_the_values_do() {
         // Values k / 2 on a 4 x 2 grid: the unit level is the line k = 2.
-        let forward = [0, 1, 2, 3];
-        let backward = [0, 10];
-        let segments = unit_contour(&forward, &backward, &|i, _| forward[i] as f64 / 2.0 + 1e-9);
+        let forward = [0.0, 1.0, 2.0, 3.0];
+        let backward = [0.0, 10.0];
+        let segments = unit_contour(&forward, &backward, &|i, _| forward[i] / 2.0 + 1e-9);
         assert!(!segments.is_empty());
         for s in &segments {
             for &(x, _) in s {
