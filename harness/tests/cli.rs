@@ -767,3 +767,98 @@ fn pack_writes_the_platforms_chosen_and_checks_each_binary() {
         assert!(!other.exists(), "nothing is written");
     }
 }
+
+/// The rows of a CSV file as maps from its header's names.
+fn csv_rows(path: &Path) -> Vec<std::collections::HashMap<String, f64>> {
+    let text = fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<String> = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_string)
+        .collect();
+    lines
+        .map(|l| {
+            header
+                .iter()
+                .cloned()
+                .zip(l.split(',').map(|v| match v {
+                    "true" => 1.0,
+                    "false" => 0.0,
+                    v => v.parse().unwrap(),
+                }))
+                .collect()
+        })
+        .collect()
+}
+
+#[test]
+fn the_model_error_grid_has_the_polynomial_roots_without_error() {
+    // Example 2 case c: gains 0.9, 1, 1.1 against delays 0..2. At gain 1
+    // the exact loop's modulus is the largest root modulus of (29), found
+    // from the polynomial by the ordinary grid; a 10 % error either way
+    // makes some delay unstable, and the heat map is written.
+    let dir = scratch();
+    let (errors, grid, png) = (
+        dir.path().join("errors.csv"),
+        dir.path().join("grid.csv"),
+        dir.path().join("map.png"),
+    );
+    let case_c = system("example2_case_c.ssd");
+    let out = harness(&[
+        "stability",
+        &case_c,
+        "--model-error",
+        "gain=0.9..1.1:0.1",
+        "--fwd",
+        "0..2",
+        "--out",
+        p(&errors),
+        "--plot",
+        p(&png),
+    ]);
+    assert!(out.status.success(), "{}", text(&out));
+    assert!(
+        text(&out).contains("gain 1: constant delays stable at every k; random delays stable"),
+        "{}",
+        text(&out)
+    );
+    let polynomial = harness(&["stability", &case_c, "--fwd", "0..2", "--out", p(&grid)]);
+    assert!(polynomial.status.success(), "{}", text(&polynomial));
+    let roots = csv_rows(&grid);
+    let rows = csv_rows(&errors);
+    assert_eq!(rows.len(), 9);
+    for row in rows.iter().filter(|r| r["gain"] == 1.0) {
+        let k = row["fwd"];
+        let root = roots.iter().find(|r| r["fwd"] == k).unwrap()["max_pole_modulus"];
+        assert!(
+            (row["constant_modulus"] - root).abs() < 1e-6 * root,
+            "k = {k}: {row:?}, eq. (29) {root}"
+        );
+        assert!(row["mss_radius"] < 1.0, "{row:?}");
+    }
+    for gain in [0.9, 1.1] {
+        assert!(
+            rows.iter()
+                .any(|r| r["gain"] == gain && r["constant_modulus"] > 1.0),
+            "gain {gain}: {rows:?}"
+        );
+    }
+    assert!(fs::read(&png).unwrap().starts_with(b"\x89PNG"));
+    let refused = harness(&[
+        "stability",
+        &case_c,
+        "--model-error",
+        "gain=1",
+        "--fwd",
+        "3",
+    ]);
+    assert!(!refused.status.success());
+    assert!(
+        text(&refused)
+            .contains("--fwd '3': with --model-error a delay is at most the design's N = 2"),
+        "{}",
+        text(&refused)
+    );
+}

@@ -100,6 +100,15 @@ class StudySpec:
         """e = y(t) - r(t): the generator's input gen.r is r(t + preview)."""
         return f"plant.y:gen.r@{self.base().generator.preview}"
 
+    def cell_config(self, values: dict) -> LoopConfig:
+        """The loop of one grid cell (`values` as `cell_values` gives them)."""
+        b0, b1 = self.base().plant.B
+        m, k, p = values["gain"], values["bound"], values["drop"]
+        return self.base().with_(
+            plant_B=(m * b0, m * b1), compensator_compensate=values["compensate"],
+            forward_delay_max=k, backward_delay_max=k,
+            forward_drop_probability=p, backward_drop_probability=p)
+
     def cell_values(self) -> list[dict]:
         """Per grid cell (in trial order), its gain, compensate, K and p."""
         return [dict(gain=m, compensate=c, bound=k, drop=p)
@@ -324,6 +333,7 @@ class Cell:
     q50: float
     q95: float
     starved: float  # mean starved samples per trial
+    exact: float = np.nan  # the exact E[sse] (npc_fmu.exact), NaN where not modelled
 
 
 def summarise(spec: StudySpec, results: dict) -> list[Cell]:
@@ -344,14 +354,40 @@ def summarise(spec: StudySpec, results: dict) -> list[Cell]:
     return cells
 
 
+def exact_costs(spec: StudySpec, fmu_dir: str | Path | None = None) -> list[float | str]:
+    """Per grid cell (in trial order), the exact E[sse] of its loop
+    (`npc_fmu.exact.moments`, no Monte Carlo), or the reason the model
+    cannot take it (lost measurements, random backward delays above f)."""
+    from .exact import moments
+
+    reference = step_reference(STEP_AT)
+    costs: list[float | str] = []
+    for values in spec.cell_values():
+        try:
+            found = moments(spec.cell_config(values), spec.steps, reference, fmu_dir,
+                            error=spec.error())
+            costs.append(float(found["expected_sse"]))
+        except ValueError as e:
+            costs.append(str(e))
+    return costs
+
+
+def with_exact(cells: Sequence[Cell], costs: Sequence[float | str]) -> list[Cell]:
+    """The cells with their exact E[sse] (NaN where `costs` gives a reason)."""
+    return [replace(c, exact=e if isinstance(e, float) else np.nan) for c, e in zip(cells, costs)]
+
+
 def format_summary(cells: Sequence[Cell]) -> str:
-    """A Markdown table of the cells."""
-    lines = ["| gain m | NPC | K | p | trials | failed | mean sse | std | q05 | q50 | q95 | starved |",
-             "|---:|:---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    """A Markdown table of the cells; `exact E[sse]` is "-" where the exact
+    model does not apply (or was not computed)."""
+    lines = ["| gain m | NPC | K | p | trials | failed | mean sse | exact E[sse] | std | q05 | q50 "
+             "| q95 | starved |",
+             "|---:|:---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for c in cells:
+        exact = "-" if np.isnan(c.exact) else f"{c.exact:.6f}"
         lines.append(f"| {c.gain:g} | {'on' if c.compensate else 'off'} | {c.bound} | {c.drop:g} "
-                     f"| {c.trials} | {c.failed} | {c.mean:.6f} | {c.std:.4f} | {c.q05:.4f} "
-                     f"| {c.q50:.4f} | {c.q95:.4f} | {c.starved:.2f} |")
+                     f"| {c.trials} | {c.failed} | {c.mean:.6f} | {exact} | {c.std:.4f} "
+                     f"| {c.q05:.4f} | {c.q50:.4f} | {c.q95:.4f} | {c.starved:.2f} |")
     return "\n".join(lines) + "\n"
 
 
@@ -419,6 +455,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--noise", type=float, default=default.noise_std)
     parser.add_argument("--chunk-size", type=int, default=CHUNK, help="trials per task")
     parser.add_argument("--plot", type=Path, help="PNG of the study")
+    parser.add_argument("--no-exact", action="store_true",
+                        help="leave out the exact E[sse] column (npc_fmu.exact, about 0.6 s a cell)")
     where = parser.add_mutually_exclusive_group()
     where.add_argument("--workers", type=int, default=2, help="LocalCluster worker processes")
     where.add_argument("--scheduler", help="address of a running dask scheduler, tcp://host:port")
@@ -437,6 +475,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         results = run_study(client, study, args.out, args.chunk_size)
     wall = time.perf_counter() - started
     cells = summarise(spec, results)
+    if not args.no_exact:
+        started = time.perf_counter()
+        cells = with_exact(cells, exact_costs(spec, args.fmu_dir))
+        print(f"exact E[sse] of {sum(not np.isnan(c.exact) for c in cells)} cells in "
+              f"{time.perf_counter() - started:.1f} s")
     print(format_summary(cells), end="")
     print(f"{study.trials} trials in {wall:.1f} s ({study.trials / wall:.0f} trials/s)")
     if args.plot:

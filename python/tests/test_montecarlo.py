@@ -25,10 +25,13 @@ from npc_fmu.montecarlo import (  # noqa: E402
     StudySpec,
     cell,
     connect,
+    exact_costs,
     failures,
+    format_summary,
     run_study,
     summarise,
     trial_config,
+    with_exact,
 )
 
 SMALL = StudySpec(bounds=(0, 10, 40), drops=(0.0, 0.3), gains=(0.9, 1.0), seeds=3, steps=120)
@@ -300,3 +303,23 @@ def test_a_model_error_of_ten_percent_reverses_none_of_it(fmu_dir):
             for k in spec.bounds[1:]:
                 assert mean(True, k, p) < mean(False, k, p), (m, k, p)
         assert mean(True, 0, 0.0) <= mean(True, 40, 0.3) < 1.001 * mean(True, 0, 0.0), m
+
+
+def test_the_exact_cost_lies_in_each_cells_interval(fmu_dir):
+    """The study's exact E[sse] column against its own Monte Carlo means:
+    within 3.9 standard errors in each of the cells the model takes (8
+    here: a false alarm below 1e-3 by Bonferroni); the others name why."""
+    spec = StudySpec(bounds=(0, 10, 40), drops=(0.0, 0.3), gains=(0.9, 1.0), seeds=300, steps=120)
+    study = Study.of(spec, fmu_dir)
+    results = {k: np.asarray(v) for k, v in native(study, threads=2).items()}
+    costs = exact_costs(spec, fmu_dir)
+    cells = with_exact(summarise(spec, results), costs)
+    modelled = [c for c in cells if not np.isnan(c.exact)]
+    assert len(modelled) == 8, costs
+    for c in modelled:
+        half_width = 3.9 * c.std / np.sqrt(c.trials - c.failed)
+        assert abs(c.mean - c.exact) <= half_width, c
+    reasons = [e for e in costs if isinstance(e, str)]
+    named = ("lost measurements", "random backward delays 0..40", "forward channel drops packets")
+    assert reasons and all(any(n in r for n in named) for r in reasons), reasons
+    assert "| exact E[sse] |" in format_summary(cells)

@@ -72,6 +72,16 @@ fn unit_contour(
     segments
 }
 
+/// A tick label to `decimals` places; none between the integers of an
+/// integer axis (delays), where a few cells would give ticks at halves.
+fn tick(v: f64, decimals: usize) -> String {
+    if decimals == 0 && (v - v.round()).abs() > 1e-9 {
+        return String::new();
+    }
+    // -0.0 prints as "-0".
+    format!("{:.*}", decimals, if v == 0.0 { 0.0 } else { v })
+}
+
 /// Writes `map` to a PNG file.
 pub fn heat_map(out: &mut OutputFile, map: &HeatMap) -> Result<(), PlotError> {
     let path = out.path().to_path_buf();
@@ -113,8 +123,8 @@ pub fn heat_map(out: &mut OutputFile, map: &HeatMap) -> Result<(), PlotError> {
         chart
             .configure_mesh()
             .disable_mesh()
-            .x_label_formatter(&|v| format!("{v:.*}", map.x.decimals))
-            .y_label_formatter(&|v| format!("{v:.*}", map.y.decimals))
+            .x_label_formatter(&|v| tick(*v, map.x.decimals))
+            .y_label_formatter(&|v| tick(*v, map.y.decimals))
             .x_desc(map.x.label)
             .y_desc(map.y.label)
             .label_style(("sans-serif", 16))
