@@ -601,13 +601,7 @@ impl MarkovLoop {
             axpy(*p, outer.as_slice(), &mut qq[j * nn..(j + 1) * nn]);
         }
         let (mut mapped, mut congruent) = (vec![0.0; states * n], vec![0.0; states * nn]);
-        let dense = self
-            .maps
-            .iter()
-            .map(ShiftMap::dense_rows)
-            .max()
-            .unwrap_or(0);
-        let mut w = vec![0.0; dense * n];
+        let mut w = self.congruence_scratch();
         let mut next_pi = vec![0.0; states];
         let mut scratch = Vec::new();
         let mut moments = Moments::default();
@@ -672,23 +666,23 @@ impl MarkovLoop {
         moments
     }
 
+    /// The scratch [`ShiftMap::congruence`] needs for any of the maps.
+    fn congruence_scratch(&self) -> Vec<f64> {
+        let dense = self.maps.iter().map(ShiftMap::dense_rows).max();
+        vec![0.0; dense.unwrap_or(0) * self.x0.len()]
+    }
+
     fn workspace(&self, cyclic: &[usize]) -> Workspace {
         let n = self.x0.len();
         let mut acyclic = vec![true; self.chain.len()];
         cyclic.iter().for_each(|&i| acyclic[i] = false);
         let items = vec![0.0; self.chain.len() * packed_len(n)];
-        let dense = self
-            .maps
-            .iter()
-            .map(ShiftMap::dense_rows)
-            .max()
-            .unwrap_or(0);
         Workspace {
             propagated: items.clone(),
             items,
             full: vec![0.0; n * n],
             image: vec![0.0; n * n],
-            w: vec![0.0; dense * n],
+            w: self.congruence_scratch(),
             scratch: Vec::new(),
             acyclic,
         }
