@@ -28,7 +28,9 @@ from __future__ import annotations
 
 import argparse
 import json
+import logging
 import os
+import signal
 import sys
 import tempfile
 import time
@@ -46,6 +48,7 @@ STEPS = 200
 STEP_AT = 50
 CHUNK = 1000
 OK = "ok"
+MANIFEST = "_study.json"
 
 
 @dataclass(frozen=True)
@@ -206,7 +209,9 @@ def prepare_folder(study: Study, folder: str | Path, chunk: int) -> Path:
     """The checkpoint folder, created or checked to hold this study."""
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
-    manifest = folder / "study.json"
+    # "_study.json": pyarrow and pandas skip names starting with "_" or
+    # ".", so `pandas.read_parquet(folder)` reads the chunks alone.
+    manifest = folder / MANIFEST
     wanted = json.loads(json.dumps(study.manifest(chunk)))  # tuples as JSON gives them back
     if manifest.exists():
         found = json.loads(manifest.read_text())
@@ -217,6 +222,18 @@ def prepare_folder(study: Study, folder: str | Path, chunk: int) -> Path:
     else:
         manifest.write_text(json.dumps(wanted, indent=1) + "\n")
     return folder
+
+
+@contextmanager
+def _quiet_on_interrupt() -> Iterator:
+    """On Ctrl-C, the cluster's shutdown logs nothing: the caller says in
+    one line what was saved."""
+    try:
+        yield
+    except KeyboardInterrupt:
+        for name in ("distributed", "tornado", "asyncio"):
+            logging.getLogger(name).setLevel(logging.CRITICAL + 1)
+        raise
 
 
 @contextmanager
@@ -231,24 +248,39 @@ def connect(workers: int = 2, scheduler: str | None = None) -> Iterator:
         return
     if workers < 1:
         raise ValueError(f"workers = {workers}: a LocalCluster needs at least 1 worker")
-    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                           dashboard_address=None)
+    # The worker processes start with Ctrl-C ignored (a disposition they
+    # inherit): the terminal sends SIGINT to them too, and only this
+    # process, which saves the chunks, should answer it.
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                               dashboard_address=None, silence_logs=logging.ERROR)
+    finally:
+        signal.signal(signal.SIGINT, previous)
     with cluster, Client(cluster) as client:
         yield client
+
+
+def pending(study: Study, folder: str | Path, chunk: int = CHUNK) -> list[tuple[int, int]]:
+    """The chunks `(first, count)` of `study` not yet saved in `folder`."""
+    return [(f, n) for f, n in study.chunks(chunk) if not _chunk_path(Path(folder), f, n).exists()]
 
 
 def run_study(client, study: Study, folder: str | Path, chunk: int = CHUNK,
               progress: bool = True) -> dict:
     """Every chunk not yet in `folder` on the client's workers, each written
-    to `folder` as it finishes; then all the results, in trial order."""
+    to `folder` as it finishes (with the derived column `gain`, the plant's
+    B over the model's); then all the results, in trial order."""
     folder = prepare_folder(study, folder, chunk)
-    todo = [(f, n) for f, n in study.chunks(chunk) if not _chunk_path(folder, f, n).exists()]
+    todo = pending(study, folder, chunk)
     bar = None
     if progress:
-        from tqdm import tqdm
+        # A bar on a terminal, a widget in a notebook, nothing in a log.
+        from tqdm.auto import tqdm
 
+        shown = sys.stderr.isatty() or "ipykernel" in sys.modules
         bar = tqdm(total=study.trials, unit="trial", initial=study.trials - sum(n for _, n in todo),
-                   disable=not sys.stderr.isatty())
+                   disable=not shown)
     if todo:
         from dask.distributed import as_completed
 
@@ -258,9 +290,12 @@ def run_study(client, study: Study, folder: str | Path, chunk: int = CHUNK,
             future = client.submit(run_chunk, bundle, study.seeds, study.vary, study.error,
                                    first, count, pure=False)
             futures[future] = (first, count)
+        model_b0 = study.spec.base().plant.B[0]
         for future in as_completed(futures):
             first, count = futures[future]
-            _write_parquet(_chunk_path(folder, first, count), future.result())
+            columns = future.result()
+            columns["gain"] = np.round(np.asarray(columns["plant.B[0]"]) / model_b0, 12)
+            _write_parquet(_chunk_path(folder, first, count), columns)
             if bar is not None:
                 bar.update(count)
     if bar is not None:
@@ -470,10 +505,21 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (ValueError, FileNotFoundError) as e:
         parser.error(str(e))
     print(f"{study.trials} trials of {spec.steps} samples in chunks of {args.chunk_size}")
+    todo = pending(study, args.out, args.chunk_size)
     started = time.perf_counter()
-    with connect(args.workers, args.scheduler) as client:
-        results = run_study(client, study, args.out, args.chunk_size)
+    try:
+        with connect(args.workers, args.scheduler) as client, _quiet_on_interrupt():
+            results = run_study(client, study, args.out, args.chunk_size)
+    except KeyboardInterrupt:
+        chunks = study.chunks(args.chunk_size)
+        saved = len(chunks) - len(pending(study, args.out, args.chunk_size))
+        command = " ".join(["python -m npc_fmu.montecarlo", *(argv if argv is not None
+                                                               else sys.argv[1:])])
+        print(f"interrupted: {saved} of {len(chunks)} chunks saved in {args.out}; the same "
+              f"command resumes: {command}", file=sys.stderr)
+        return 130
     wall = time.perf_counter() - started
+    ran = sum(n for _, n in todo)
     cells = summarise(spec, results)
     if not args.no_exact:
         started = time.perf_counter()
@@ -481,7 +527,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"exact E[sse] of {sum(not np.isnan(c.exact) for c in cells)} cells in "
               f"{time.perf_counter() - started:.1f} s")
     print(format_summary(cells), end="")
-    print(f"{study.trials} trials in {wall:.1f} s ({study.trials / wall:.0f} trials/s)")
+    skipped = f", {study.trials - ran} saved before" if ran < study.trials else ""
+    print(f"{ran} trials in {wall:.1f} s ({ran / wall:.0f} trials/s){skipped}")
     if args.plot:
         figure(spec, cells, args.plot)
     failed = failures(results)

@@ -124,11 +124,16 @@ class SystemBundle:
            fmu_dir: str | Path | None = None, names: Sequence[str] = FMU_NAMES) -> SystemBundle:
         paths = find_fmus(fmu_dir, names)
         sources = {model: f"resources/{model}.fmu" for model in names}
+        entries = {"SystemStructure.ssd": loop_ssd(config, steps, sources).encode()}
+        entries.update({sources[model]: Path(path).read_bytes() for model, path in paths.items()})
         archive = io.BytesIO()
         with zipfile.ZipFile(archive, "w", zipfile.ZIP_STORED) as ssp:
-            ssp.writestr("SystemStructure.ssd", loop_ssd(config, steps, sources))
-            for model, path in paths.items():
-                ssp.write(path, sources[model])
+            # Sorted, with one fixed time and mode: the same loop is the same
+            # bytes (and digest) on every run, which a resumed study needs.
+            for name in sorted(entries):
+                info = zipfile.ZipInfo(name, date_time=(1980, 1, 1, 0, 0, 0))
+                info.external_attr = 0o644 << 16
+                ssp.writestr(info, entries[name])
         data, csv = archive.getvalue(), reference_csv(config, steps, reference).encode()
         digest = hashlib.sha256(data + b"\0" + csv).hexdigest()
         return cls(digest, data, csv)

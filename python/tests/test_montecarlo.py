@@ -323,3 +323,69 @@ def test_the_exact_cost_lies_in_each_cells_interval(fmu_dir):
     named = ("lost measurements", "random backward delays 0..40", "forward channel drops packets")
     assert reasons and all(any(n in r for n in named) for r in reasons), reasons
     assert "| exact E[sse] |" in format_summary(cells)
+
+
+def test_the_bundle_is_the_same_bytes_on_every_run(fmu_dir, tmp_path):
+    """Fixed zip times and sorted entries: neither the clock nor the FMU
+    files' times change the digest a resumed study checks."""
+    import shutil
+
+    from npc_fmu.system import SystemBundle
+
+    copies = tmp_path / "fmus"
+    shutil.copytree(fmu_dir, copies)
+    config = SMALL.base()
+    first = SystemBundle.of(config, 50, step_reference(10), copies)
+    time.sleep(2.1)  # the zip format's times count in 2 s steps
+    for fmu in copies.iterdir():
+        os.utime(fmu, (1e9, 1e9))
+    again = SystemBundle.of(config, 50, step_reference(10), copies)
+    assert first.digest == again.digest and first.ssp == again.ssp
+
+
+def test_a_study_stopped_with_ctrl_c_resumes_in_a_new_process(fmu_dir, tmp_path):
+    """SIGINT to the study's process group, as a terminal sends it: one line
+    says what was saved and how to resume; the same command in a new process
+    finishes, counting only the trials it ran, and the folder then reads
+    with pandas as the uninterrupted study's results."""
+    import pandas as pd
+
+    arguments = ["--seeds", "60", "--bounds", "0,5,10,25", "--chunk-size", "120", "--no-exact",
+                 "--workers", "2"]
+    env = dict(os.environ, NPC_FMU_DIR=str(fmu_dir))
+
+    def study(folder, **options):
+        return subprocess.Popen([sys.executable, "-m", "npc_fmu.montecarlo", "--out", str(folder),
+                                 *arguments], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                text=True, env=env, **options)
+
+    stopped = tmp_path / "stopped"
+    run = study(stopped, start_new_session=True)
+    deadline = time.monotonic() + 120
+    while len(list(stopped.glob("*.parquet"))) < 2 and run.poll() is None:
+        assert time.monotonic() < deadline, "no chunk saved in 120 s"
+        time.sleep(0.1)
+    os.killpg(run.pid, signal.SIGINT)
+    _, err = run.communicate(timeout=120)
+    assert run.returncode == 130, err
+    (line,) = err.strip().splitlines()
+    saved = len(list(stopped.glob("*.parquet")))
+    assert line.startswith(f"interrupted: {saved} of 48 chunks saved in {stopped}"), line
+    assert line.endswith("the same command resumes: python -m npc_fmu.montecarlo --out "
+                         f"{stopped} {' '.join(arguments)}"), line
+    assert 0 < saved < 48
+
+    resumed = study(stopped)
+    out, err = resumed.communicate(timeout=300)
+    assert resumed.returncode == 0, err
+    ran = 5760 - saved * 120
+    assert f"\n{ran} trials in " in out and f"{saved * 120} saved before" in out, out
+
+    whole = tmp_path / "whole"
+    complete = study(whole)
+    _, err = complete.communicate(timeout=300)
+    assert complete.returncode == 0, err
+    frames = [pd.read_parquet(folder).sort_values("trial").reset_index(drop=True)
+              for folder in (stopped, whole)]
+    pd.testing.assert_frame_equal(*frames)
+    assert len(frames[0]) == 5760 and sorted(frames[0]["gain"].unique()) == [0.9, 1.0, 1.1]
