@@ -15,6 +15,7 @@ from .config import (
     example1,
     example2,
     mismatched,
+    nominal_loop,
     step_reference,
 )
 from .loop import ConstantReferenceWarning, run_loop
@@ -32,6 +33,7 @@ __all__ = [
     "example1",
     "example2",
     "mismatched",
+    "nominal_loop",
     "plot",
     "run_loop",
     "simulate_loop",

@@ -51,6 +51,40 @@ class Changeable:
         return f"{type(self).__name__} has no field {key!r}{hint}; its fields: {', '.join(valid)}"
 
 
+def _is_count(value: object) -> bool:
+    return isinstance(value, numbers.Integral) and not isinstance(value, bool)
+
+
+def _check_types(config) -> None:
+    """TypeError naming the first field whose value is not of its type:
+    counts are integers (not bools), numbers real, coefficients sequences of
+    real numbers, flags bools, names str."""
+    for f in fields(config):
+        value = getattr(config, f.name)
+        kind = f.type if isinstance(f.type, str) else getattr(f.type, "__name__", str(f.type))
+        where = f"{type(config).__name__}.{f.name}"
+        real = lambda v: isinstance(v, numbers.Real) and not isinstance(v, bool)  # noqa: E731
+        if kind == "int" and not _is_count(value):
+            raise TypeError(f"{where} is an integer, not {value!r}")
+        if kind == "float" and not real(value):
+            raise TypeError(f"{where} is a real number, not {value!r}")
+        if kind == "bool" and not isinstance(value, (bool, np.bool_)):
+            raise TypeError(f"{where} is True or False, not {value!r}")
+        if kind == "str" and not isinstance(value, str):
+            raise TypeError(f"{where} is a str, not {value!r}")
+        if kind.startswith("tuple") and (isinstance(value, str) or not isinstance(value, Sequence)
+                                         and not isinstance(value, np.ndarray)
+                                         or not all(real(v) for v in value)):
+            raise TypeError(f"{where} is a sequence of real numbers, not {value!r}")
+
+
+class Checked:
+    """Dataclasses whose field types are checked when made."""
+
+    def __post_init__(self):
+        _check_types(self)
+
+
 def _array_parameters(name: str, values: Sequence[float]) -> dict[str, float]:
     if len(values) > POLY_LEN:
         raise ValueError(f"{name} has {len(values)} coefficients, at most {POLY_LEN} fit")
@@ -59,7 +93,7 @@ def _array_parameters(name: str, values: Sequence[float]) -> dict[str, float]:
 
 
 @dataclass(frozen=True)
-class PlantConfig(Changeable):
+class PlantConfig(Checked, Changeable):
     """ArxPlant: A(z^-1) y(t) = z^-d B(z^-1) u(t) + e(t).
 
     A, B: coefficients of z^0, z^-1, ... (at most 9); delay: d >= 1 [samples];
@@ -86,7 +120,7 @@ class PlantConfig(Changeable):
 
 
 @dataclass(frozen=True)
-class GeneratorConfig(Changeable):
+class GeneratorConfig(Checked, Changeable):
     """NpcGenerator: the control prediction generator (Section 2.2).
 
     A, B, delay: its model of the plant (coefficients of z^0, z^-1, ...; d in
@@ -104,6 +138,12 @@ class GeneratorConfig(Changeable):
     feedback_delay: int
     preview: int
 
+    def __post_init__(self):
+        super().__post_init__()
+        if not self.C or self.C[0] == 0:
+            raise ValueError(f"GeneratorConfig.C = {self.C!r}: C[0] must not be 0 (the "
+                             "controller C u = D e solves for u(t) through C[0])")
+
     def fmi_parameters(self) -> dict[str, object]:
         """The FMU's parameters by variable name (arrays padded with zeros)."""
         return {
@@ -119,7 +159,7 @@ class GeneratorConfig(Changeable):
 
 
 @dataclass(frozen=True)
-class CompensatorConfig(Changeable):
+class CompensatorConfig(Checked, Changeable):
     """NpcCompensator: applies u(t|s) of the newest control packet s (eq. (23)).
 
     N: the horizon of the packets [samples]; when no packet covers t (starved):
@@ -140,7 +180,7 @@ class CompensatorConfig(Changeable):
 
 
 @dataclass(frozen=True)
-class ChannelConfig(Changeable):
+class ChannelConfig(Checked, Changeable):
     """NetworkDelay: one channel. Each packet is delayed by an integer drawn
     uniformly from delay_min..delay_max [samples] (or the next entry of the
     `trace` file) and lost with probability drop_probability; seed: the random
@@ -175,6 +215,36 @@ class LoopConfig(Changeable):
     forward: ChannelConfig = field(default_factory=ChannelConfig)
     backward: ChannelConfig = field(default_factory=ChannelConfig)
     Ts: float = 1.0
+
+    def with_(self, model: str = "follow", **changes) -> LoopConfig:
+        """A copy with the named fields changed, keeping one horizon, one
+        model and one preview: a new `generator_N` or `compensator_N` sets
+        both N (and the preview d + N if it was that); a new `plant_A`,
+        `plant_B` or `plant_delay` carries to the generator's model where the
+        two agreed. Naming both sides in one call, or `model="keep"` (the
+        plant changes, the generator's model stays: a model error), makes a
+        deliberate mismatch."""
+        if model not in ("follow", "keep"):
+            raise ValueError(f"with_: model={model!r}: 'follow' (the generator's model follows "
+                             "the plant) or 'keep' (a deliberate model error)")
+        derived: dict[str, object] = {}
+        if model == "follow":
+            for name in ("A", "B", "delay"):
+                ours = f"plant_{name}"
+                if ours in changes and f"generator_{name}" not in changes and (
+                        getattr(self.plant, name) == getattr(self.generator, name)):
+                    derived[f"generator_{name}"] = changes[ours]
+        horizon = changes.get("generator_N", changes.get("compensator_N"))
+        if horizon is not None:
+            for name in ("generator_N", "compensator_N"):
+                derived.setdefault(name, horizon)
+        generator = self.generator
+        if "generator_preview" not in changes and generator.preview == generator.delay + generator.N:
+            delay = changes.get("generator_delay", derived.get("generator_delay", generator.delay))
+            n = derived.get("generator_N", generator.N)
+            if (delay, n) != (generator.delay, generator.N) and _is_count(delay) and _is_count(n):
+                derived["generator_preview"] = delay + n
+        return Changeable.with_(self, **(derived | changes))
 
 
 Reference = Callable[[int], float] | Sequence[float] | np.ndarray | float
@@ -228,9 +298,9 @@ def sample_count(function: str, name: str, value: object, per_sample: int = 1) -
 
 
 def constant_reference_warning(config: LoopConfig, steps: int, reference: Reference) -> str | None:
-    """Why the run would show little, or None: the reference is the same at every
+    """Why the run would show little, or None: the reference is 0 at every
     sample 0..steps-1 and nothing else moves the loop (the plant starts at rest,
-    y0 = 0, and has no noise). Says whether the generator, which receives
+    y0 = 0, and has no noise; a constant r != 0 moves it from rest). Says whether the generator, which receives
     r(t + preview), sees a change within the run."""
     r_of = reference_function(reference)
     plant = config.plant
@@ -238,6 +308,9 @@ def constant_reference_warning(config: LoopConfig, steps: int, reference: Refere
     if len(recorded) > 1 or any(plant.y0) or plant.noise_std:
         return None
     (value,) = recorded
+    if value != 0.0:
+        # A constant r != 0 from a plant at rest: the loop moves to it.
+        return None
     preview = config.generator.preview
     seen = next((t for t in range(steps) if r_of(t + preview) != value), None)
     text = (
@@ -301,7 +374,7 @@ def mismatched(config: LoopConfig, factor: float = 1.1) -> LoopConfig:
     plant = config.plant
     A = (plant.A[0], *(factor * a for a in plant.A[1:]))
     B = tuple(factor * b for b in plant.B)
-    return config.with_(plant_A=A, plant_B=B)
+    return config.with_(plant_A=A, plant_B=B, model="keep")
 
 
 def constant_delay(k: int, seed: int) -> ChannelConfig:

@@ -253,7 +253,7 @@ def run_loop(
     reference: r(τ), τ in samples: a callable such as step_reference(50), an
       array (r(τ) = reference[τ], held at its last value beyond), or a constant
       (default 0: regulation, as in Example 2). The generator receives
-      r(t + preview). A ConstantReferenceWarning says when r never changes in
+      r(t + preview). A ConstantReferenceWarning says when r is 0 throughout
       the run and the plant starts at rest without noise (so that nothing but
       the generator's preview of a later change can move the loop).
     fmu_dir: the folder of the four FMUs (default: $NPC_FMU_DIR, else

@@ -110,7 +110,7 @@ class StudySpec:
         return self.base().with_(
             plant_B=(m * b0, m * b1), compensator_compensate=values["compensate"],
             forward_delay_max=k, backward_delay_max=k,
-            forward_drop_probability=p, backward_drop_probability=p)
+            forward_drop_probability=p, backward_drop_probability=p, model="keep")
 
     def cell_values(self) -> list[dict]:
         """Per grid cell (in trial order), its gain, compensate, K and p."""
@@ -330,7 +330,7 @@ def trial_config(spec: StudySpec, results: dict, i: int) -> LoopConfig:
         forward_delay_max=value("fwd.delayMax"), backward_delay_max=value("bwd.delayMax"),
         forward_drop_probability=value("fwd.dropProbability"),
         backward_drop_probability=value("bwd.dropProbability"),
-        forward_seed=value("fwd.seed"), backward_seed=value("bwd.seed"),
+        forward_seed=value("fwd.seed"), backward_seed=value("bwd.seed"), model="keep",
     )
 
 

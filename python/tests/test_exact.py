@@ -31,7 +31,7 @@ def test_an_exact_model_has_no_spread_and_the_delay_free_response(fmu_dir):
 
 
 def test_the_expected_cost_lies_in_the_interval_of_a_sweep(fmu_dir, tmp_path):
-    config = small(plant_noise_std=0.02, plant_B=(0.009201 * 1.1, 0.005709))
+    config = small(plant_noise_std=0.02, plant_B=(0.009201 * 1.1, 0.005709), model="keep")
     reference = step_reference(20)
     m = moments(config, STEPS, reference, fmu_dir=fmu_dir, error="plant.y:gen.r@7")
     ssp, csv = SystemBundle.of(config, STEPS, reference, fmu_dir).write(tmp_path)

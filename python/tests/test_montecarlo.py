@@ -104,7 +104,12 @@ def test_results_do_not_depend_on_threads_workers_or_chunks(small, tmp_path):
         stamps = [f.stat().st_mtime_ns for f in files]
         again = run_study(client, small, tmp_path / "two", chunk=25, progress=False)
         assert [f.stat().st_mtime_ns for f in files] == stamps
+    model_b0 = SMALL.base().plant.B[0]
     for results in (by_one, by_two, again):
+        # The saved chunks add the gain, the plant's B over the model's.
+        gain = results.pop("gain")
+        np.testing.assert_allclose(gain, np.asarray(one_thread["plant.B[0]"]) / model_b0, rtol=1e-12)
+        assert set(np.round(gain, 12)) == set(SMALL.gains)
         assert results.keys() == one_thread.keys()
         for name in results:
             np.testing.assert_array_equal(results[name], np.asarray(one_thread[name]), err_msg=name)
@@ -154,6 +159,7 @@ def test_a_real_scheduler_and_two_workers_on_localhost(small, tmp_path):
             results = run_study(client, small, tmp_path / "out", chunk=10, progress=False)
             workers = client.scheduler_info()["workers"]
         assert len(workers) == 2
+        results.pop("gain")
         same(results, {k: np.asarray(v) for k, v in native(small).items()})
     finally:
         for process in started:

@@ -84,16 +84,15 @@ def test_warning_when_the_reference_never_changes_in_the_run(fmu_dir):
     assert int(seen) == np.flatnonzero(result["r_gen"])[0] and not np.any(result["r"])
     assert not np.any(result["y"])  # the all-zero run
 
-    result, messages = constant_reference_warnings(fmu_dir, config, 200, 1.0)
-    assert len(messages) == 1 and "r(t) = 1 at every sample" in messages[0], messages
-    assert "stay 0" not in messages[0] and np.any(result["y"])
 
 
 def test_no_warning_when_something_moves_the_loop(fmu_dir):
-    # a step inside the run; a plant released away from rest (Example 2); noise
+    # a step inside the run; a plant released away from rest (Example 2); noise;
+    # a constant r != 0 (or a step at 0), which the loop rises to from rest
     noisy = example1("random", plant_noise_std=0.01)
     for config, reference in ((example1("random"), step_reference(199)),
-                              (example2("a"), 0.0), (noisy, 0.0)):
+                              (example2("a"), 0.0), (noisy, 0.0), (example1("random"), 1.0),
+                              (example1("random"), step_reference(0))):
         result, messages = constant_reference_warnings(fmu_dir, config, 200, reference)
         assert messages == [] and np.any(result["y"]), config
 
@@ -208,3 +207,25 @@ def test_plant_config_pads_and_bounds_its_coefficients():
     assert parameters["A[1]"] == -0.5 and parameters["A[8]"] == 0.0 and parameters["B[0]"] == 2.0
     with pytest.raises(ValueError, match="A has 10 coefficients, at most 9 fit"):
         PlantConfig(A=(1.0,) * 10, B=(1.0,)).fmi_parameters()
+
+
+def test_a_config_keeps_one_horizon_one_model_and_one_preview():
+    from npc_fmu.config import mismatched
+
+    changed = example1("random", generator_N=10)
+    assert (changed.generator.N, changed.compensator.N, changed.generator.preview) == (10, 10, 11)
+    own = example1("random", plant_A=(1.0, -0.9), plant_B=(0.1,))
+    assert (own.generator.A, own.generator.B) == ((1.0, -0.9), (0.1,))
+    kept = example1("random", plant_B=(0.02, 0.01), model="keep")
+    assert kept.generator.B == (0.009201, 0.005709) and kept.plant.B == (0.02, 0.01)
+    both = example1("random", generator_N=10, compensator_N=25)  # named both: deliberate
+    assert (both.generator.N, both.compensator.N) == (10, 25)
+    assert mismatched(example1("random")).generator == example1("random").generator
+    with pytest.raises(TypeError, match="GeneratorConfig.N is an integer, not '25'"):
+        example1("random").with_(generator_N="25")
+    with pytest.raises(TypeError, match="Config.B is a sequence of real numbers, not .0.1."):
+        example1("random", plant_B="0.1")
+    with pytest.raises(ValueError, match=r"C\[0\] must not be 0"):
+        example1("random", generator_C=(0.0, 1.0))
+    with pytest.raises(ValueError, match="model='other'"):
+        example1("random").with_(model="other")
