@@ -24,7 +24,7 @@ from contextlib import ExitStack, contextmanager
 from pathlib import Path
 
 import numpy as np
-from fmpy import extract, read_model_description
+from fmpy import extract, fmi2, read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave, fmi2Fatal
 
@@ -40,6 +40,7 @@ from .reference import RESULT_DTYPE, record_channel
 
 __all__ = [
     "ConstantReferenceWarning",
+    "FmuError",
     "FmuInstance",
     "find_fmus",
     "fmu_folder",
@@ -86,20 +87,83 @@ def _indexed(name: str, count: int) -> list[str]:
     return [f"{name}[{i}]" for i in range(count)]
 
 
+class FmuError(FMICallException):
+    """An FMI call that failed, with the instance's name and what the FMU
+    logged through the FMI logger callback (its own explanation)."""
+
+    def __init__(self, instance: str, error: FMICallException, messages: Sequence[str]):
+        super().__init__(error.function, error.status)
+        self.instance = instance
+        self.messages = list(messages)
+        said = "; ".join(self.messages) or "the FMU logged nothing"
+        self.args = (f"{instance}: {error.function} failed with status {error.status}: {said}",)
+
+
+MAX_LOGGED = 50
+"""The most log messages an instance keeps for its error (the newest)."""
+
+
+class _Calls:
+    """An FMU's calls, each failure raised as its instance's FmuError (the
+    instance that failed, not the one whose block it passes through)."""
+
+    def __init__(self, owner: FmuInstance, slave: FMU2Slave):
+        self._owner, self._slave = owner, slave
+
+    def __getattr__(self, name: str):
+        attribute = getattr(self._slave, name)
+        if not callable(attribute):
+            return attribute
+
+        def call(*args, **kwargs):
+            try:
+                return attribute(*args, **kwargs)
+            except FmuError:
+                raise
+            except FMICallException as error:
+                raise self._owner.error(error) from None
+
+        return call
+
+
 class FmuInstance:
-    """One initialized FMU instance, its variables looked up by name."""
+    """One initialized FMU instance, its variables looked up by name; what it
+    logs of warnings and errors is kept for the exception of a failed call."""
 
     def __init__(self, path: Path, unzipdir: str, name: str):
         description = read_model_description(str(path))
         self._variables = {v.name: v for v in description.modelVariables}
         self.name = name
-        self.fmu = FMU2Slave(
+        self.logged: list[str] = []
+        slave = FMU2Slave(
             guid=description.guid,
             unzipDirectory=unzipdir,
             modelIdentifier=description.coSimulation.modelIdentifier,
             instanceName=name,
         )
-        self.fmu.instantiate()
+        slave.instantiate(callbacks=self._callbacks())
+        self.fmu = _Calls(self, slave)
+
+    def _callbacks(self) -> fmi2.fmi2CallbackFunctions:
+        def logger(_env, _instance, status, category, message):
+            if status >= fmi2.fmi2Warning:
+                # A printf format without arguments: this project's FMUs pass
+                # the text whole, a literal % as %%. (fmpy's C proxy that
+                # formats arguments keeps one logger per process, which
+                # instances of their own cannot share.)
+                text = message.decode("utf-8", "replace").replace("%%", "%")
+                self.logged = [*self.logged[-(MAX_LOGGED - 1):], text]
+
+        callbacks = fmi2.fmi2CallbackFunctions()
+        callbacks.logger = fmi2.fmi2CallbackLoggerTYPE(logger)
+        callbacks.allocateMemory = fmi2.fmi2CallbackAllocateMemoryTYPE(fmi2.calloc)
+        callbacks.freeMemory = fmi2.fmi2CallbackFreeMemoryTYPE(fmi2.free)
+        # fmpy keeps the structure (and so its functions) on the slave.
+        return callbacks
+
+    def error(self, error: FMICallException) -> FmuError:
+        """`error` with this instance's name and its logged messages."""
+        return FmuError(self.name, error, self.logged)
 
     @property
     def names(self) -> list[str]:

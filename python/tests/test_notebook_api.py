@@ -229,3 +229,18 @@ def test_a_config_keeps_one_horizon_one_model_and_one_preview():
         example1("random", generator_C=(0.0, 1.0))
     with pytest.raises(ValueError, match="model='other'"):
         example1("random").with_(model="other")
+
+
+def test_an_fmu_error_carries_the_fmus_message_and_the_instance(fmu_dir, capfd):
+    from fmpy.fmi1 import FMICallException
+
+    from npc_fmu.loop import FmuError
+
+    with pytest.raises(FmuError) as caught:
+        run_loop(example1("random", compensator_N=40), 20, step_reference(5), fmu_dir=fmu_dir)
+    error = caught.value
+    assert isinstance(error, FMICallException) and error.instance == "comp"
+    assert str(error) == ("comp: fmi2ExitInitializationMode failed with status 3: "
+                          "fmi2ExitInitializationMode: parameter N = 40 is outside its range "
+                          "[0, 32]"), str(error)
+    assert "outside its range" not in capfd.readouterr().out  # no longer only on stdout
