@@ -356,8 +356,10 @@ def test_a_study_stopped_with_ctrl_c_resumes_in_a_new_process(fmu_dir, tmp_path)
     with pandas as the uninterrupted study's results."""
     import pandas as pd
 
+    # One worker: the run lasts seconds after its second chunk, however fast
+    # the machine, so the interrupt lands inside it.
     arguments = ["--seeds", "60", "--bounds", "0,5,10,25", "--chunk-size", "120", "--no-exact",
-                 "--workers", "2"]
+                 "--workers", "1"]
     env = dict(os.environ, NPC_FMU_DIR=str(fmu_dir))
 
     def study(folder, **options):
