@@ -9,6 +9,12 @@ cd "$(dirname "${BASH_SOURCE[0]}")/.."
 ROOT=$PWD
 VENV=$ROOT/python/.venv
 
+# One build from scratch: incremental caches and full debug info would only
+# fill the disk (together about 3 of the 6 GiB a fresh clone's target took);
+# line tables keep file and line in backtraces.
+export CARGO_INCREMENTAL=0
+export CARGO_PROFILE_DEV_DEBUG=line-tables-only
+
 step() { printf '\n== %s\n' "$*"; }
 
 step "Debian packages"
