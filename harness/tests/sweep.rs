@@ -184,6 +184,50 @@ fn results_are_the_same_for_any_number_of_threads_and_as_parquet() {
 }
 
 #[test]
+fn the_per_sample_moments_add_up_to_each_cells_mean_cost() {
+    // E[Σ e²] = Σ (mean² + population variance) sample by sample: the
+    // moments file against the trials' own sse, cell by cell.
+    let dir = tempfile::tempdir().unwrap();
+    let (out, moments) = (dir.path().join("trials.csv"), dir.path().join("m.csv"));
+    let o = sweep(&["--out", p(&out), "--moments", p(&moments)]);
+    assert!(o.status.success(), "{}", text(&o));
+    let (header, trials) = read_csv(&out);
+    let sse = header.iter().position(|h| h == "sse").unwrap();
+    let text = fs::read_to_string(&moments).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "\"fwd.delayMax,bwd.delayMax\",comp.compensate,\"plant.noiseStd,plant.B[0]\",time,trials,mean,std"
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    let (cells, seeds) = (8, 3);
+    assert_eq!(rows.len() % cells, 0);
+    let samples = rows.len() / cells;
+    assert!(samples > 100, "{samples}");
+    for (cell, rows) in rows.chunks(samples).enumerate() {
+        let number = |row: &[&str], k: usize| row[k].parse::<f64>().unwrap();
+        let from_moments: f64 = rows
+            .iter()
+            .map(|r| {
+                assert_eq!(r[4], "3");
+                let (mean, std) = (number(r, 5), number(r, 6));
+                mean * mean + std * std * 2.0 / 3.0
+            })
+            .sum();
+        let from_trials: f64 = trials[cell * seeds..(cell + 1) * seeds]
+            .iter()
+            .map(|t| t[sse].parse::<f64>().unwrap())
+            .sum::<f64>()
+            / 3.0;
+        assert!(
+            (from_moments - from_trials).abs() <= 1e-9 * from_trials,
+            "cell {cell}: {from_moments} against {from_trials}"
+        );
+        assert_eq!(number(&rows[1], 3) - number(&rows[0], 3), 1.0);
+    }
+}
+
+#[test]
 fn bad_sweep_arguments_are_refused_before_any_trial_runs() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("never.csv");

@@ -9,7 +9,7 @@ use harness::master::RunOptions;
 use harness::npc;
 use harness::plot::PlotError;
 use harness::sweep::{self, Sweep};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 #[derive(Args)]
 pub struct SweepArgs {
@@ -39,6 +39,10 @@ pub struct SweepArgs {
     /// The cost against each varied parameter, median and 5-95 % band (PNG).
     #[arg(long)]
     plot: Option<PathBuf>,
+    /// CSV of the error's mean and standard deviation at each sample over
+    /// each cell's trials: the varied values, time, trials, mean, std.
+    #[arg(long)]
+    moments: Option<PathBuf>,
 }
 
 /// The sweep's conventions: this project's with the `npc` feature.
@@ -74,6 +78,14 @@ pub fn run(args: SweepArgs) -> Result<(), CliError> {
         .as_deref()
         .map(|path| create_output("--plot", path, &inputs))
         .transpose()?;
+    if let Some(plot) = &args.plot {
+        inputs.push(("the --plot file", plot));
+    }
+    let moments_file = args
+        .moments
+        .as_deref()
+        .map(|path| create_output("--moments", path, &inputs))
+        .transpose()?;
     let (options, conventions) = sweep_conventions(args.system.options());
     let spec = sweep::SweepArgs {
         seeds: args.seeds.clone(),
@@ -81,7 +93,18 @@ pub fn run(args: SweepArgs) -> Result<(), CliError> {
         error: args.error.clone(),
     };
     let started = std::time::Instant::now();
-    let study = Sweep::new(&system, options, &spec, &conventions)?;
+    let mut study = Sweep::new(&system, options, &spec, &conventions)?;
+    if moments_file.is_some() {
+        study.keep_samples();
+    }
+    let moments_error = |e: &dyn std::fmt::Display| CliError::Usage(writing(&args.moments, e));
+    let mut per_sample = match moments_file {
+        Some(file) => Some(
+            sweep::per_sample::PerSample::new(&study, std::io::BufWriter::new(file))
+                .map_err(|e| moments_error(&e))?,
+        ),
+        None => None,
+    };
     let trials = study.trials();
     let threads = study.threads(trials, threads);
     let mut writer = match out {
@@ -107,8 +130,11 @@ pub fn run(args: SweepArgs) -> Result<(), CliError> {
                 failures += 1;
                 first_failure.get_or_insert_with(|| (result.trial, message.clone()));
             }
+            if let Some(p) = &mut per_sample {
+                p.add(&result).map_err(|e| writing(&args.moments, &e))?;
+            }
             match &mut writer {
-                Some(w) => w.write(&result),
+                Some(w) => w.write(&result).map_err(|e| writing(&args.out, &e)),
                 None => Ok(()),
             }
         },
@@ -121,11 +147,16 @@ pub fn run(args: SweepArgs) -> Result<(), CliError> {
     if let Some(b) = bar {
         b.finish_and_clear();
     }
-    let path = args.out.clone().unwrap_or_default();
-    outcome.map_err(|e| CliError::Usage(format!("writing {}: {e}", path.display())))?;
+    outcome.map_err(CliError::Usage)?;
     if let Some(w) = writer {
         w.finish()
-            .map_err(|e| CliError::Usage(format!("writing {}: {e}", path.display())))?
+            .map_err(|e| CliError::Usage(writing(&args.out, &e)))?
+            .commit()?;
+    }
+    if let Some(p) = per_sample {
+        p.finish()
+            .and_then(|w| w.into_inner().map_err(|e| e.into_error()))
+            .map_err(|e| moments_error(&e))?
             .commit()?;
     }
     let statistics = gathered.statistics();
@@ -148,4 +179,10 @@ pub fn run(args: SweepArgs) -> Result<(), CliError> {
         say(format_args!("first failure, trial {trial}: {message}"))?;
     }
     Ok(())
+}
+
+/// "writing FILE: problem", for an output file being streamed.
+fn writing(path: &Option<PathBuf>, problem: &dyn std::fmt::Display) -> String {
+    let path = path.as_deref().unwrap_or(Path::new(""));
+    format!("writing {}: {problem}", path.display())
 }

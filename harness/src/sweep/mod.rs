@@ -17,6 +17,7 @@
 //! the ranges of seeds), and an error names the argument.
 
 mod engine;
+pub mod per_sample;
 pub mod results;
 pub mod summary;
 
@@ -166,6 +167,8 @@ pub struct Sweep {
     counted: Vec<String>,
     counters: Vec<String>,
     columns: Vec<results::Column>,
+    /// Whether each trial keeps its error sample by sample.
+    keeps_samples: bool,
 }
 
 /// What one trial gave.
@@ -183,6 +186,9 @@ pub struct TrialResult {
     /// Samples at which each flag was set, then each component's final
     /// counters; empty when the trial failed.
     pub counts: Vec<i64>,
+    /// `(time, e)` at every sample when [`Sweep::keep_samples`] asked for
+    /// them, else empty.
+    pub samples: Vec<(f64, f64)>,
     /// `Err`: why the trial stopped, the FMU's own messages included.
     pub status: Result<(), String>,
 }
@@ -430,9 +436,16 @@ impl Sweep {
             flags,
             counted,
             columns: Vec::new(),
+            keeps_samples: false,
         };
         sweep.columns = results::columns(&sweep);
         Ok(sweep)
+    }
+
+    /// Makes every trial keep its error at each sample
+    /// ([`TrialResult::samples`]), for [`per_sample`].
+    pub fn keep_samples(&mut self) {
+        self.keeps_samples = true;
     }
 
     /// How many trials: grid cells times seeds.
@@ -534,6 +547,9 @@ impl Sweep {
     pub fn run_trial(&self, trial: u64, instances: &mut Instances) -> TrialResult {
         let (seed, overrides) = self.overrides(trial);
         let mut cost = Cost::new(&self.error, self.flags.len());
+        if self.keeps_samples {
+            cost.kept = Some(Vec::with_capacity(self.plan.samples()));
+        }
         let flags: Vec<usize> = self.flags.iter().map(|(j, _)| *j).collect();
         let mut recorder = TrialRecorder {
             cost: &mut cost,
@@ -559,6 +575,7 @@ impl Sweep {
                     iae: cost.iae,
                     max_abs: cost.max_abs,
                     counts,
+                    samples: cost.kept.take().unwrap_or_default(),
                     status: Ok(()),
                 }
             }
@@ -570,6 +587,7 @@ impl Sweep {
                 iae: f64::NAN,
                 max_abs: f64::NAN,
                 counts: Vec::new(),
+                samples: Vec::new(),
                 status: Err(e.message),
             },
         }
@@ -614,6 +632,8 @@ struct Cost {
     iae: f64,
     max_abs: f64,
     flag_counts: Vec<i64>,
+    /// `(time, e)` per sample, when kept.
+    kept: Option<Vec<(f64, f64)>>,
 }
 
 impl Cost {
@@ -636,6 +656,7 @@ impl Cost {
             iae: 0.0,
             max_abs: 0.0,
             flag_counts: vec![0; flags],
+            kept: None,
         }
     }
 }
@@ -646,7 +667,7 @@ struct TrialRecorder<'a> {
 }
 
 impl Recorder for TrialRecorder<'_> {
-    fn record(&mut self, _: f64, row: &[f64]) -> Result<(), String> {
+    fn record(&mut self, time: f64, row: &[f64]) -> Result<(), String> {
         let c = &mut *self.cost;
         let n = c.samples;
         let b = match c.b {
@@ -669,6 +690,9 @@ impl Recorder for TrialRecorder<'_> {
         c.sse += e * e;
         c.iae += e.abs();
         c.max_abs = c.max_abs.max(e.abs());
+        if let Some(kept) = &mut c.kept {
+            kept.push((time, e));
+        }
         for (count, &j) in c.flag_counts.iter_mut().zip(self.flags) {
             *count += i64::from(row[j] != 0.0);
         }

@@ -251,6 +251,7 @@ mod tests {
             iae: 0.0,
             max_abs: 0.0,
             counts: Vec::new(),
+            samples: Vec::new(),
             status: if trial.is_multiple_of(3) {
                 Err("x".into())
             } else {
