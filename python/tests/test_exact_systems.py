@@ -6,7 +6,12 @@ baseline `compensate=false`. Each sweep has enough trials that its 99.9 %
 interval's half-width is below 1 % of its mean (the count from a pilot's
 spread), and the exact E[sse] must lie inside that interval: six
 comparisons at 3.29 standard errors, a false alarm below 0.6 % (Bonferroni).
-Through the release harness (the sweep engine, one core per trial)."""
+At every sample, the exact mean of the error (y, or y - r with r the known
+reference: the mean of y shifted) must lie inside the sweep's interval of
+that sample (`harness sweep --moments`): 5 x 200 + 41 = 1,041 comparisons,
+each at 5 standard errors (two-sided 5.7e-7, Bonferroni: a false alarm
+below 0.06 % for all of them together). Through the release harness (the
+sweep engine, one core per trial)."""
 
 import csv
 import json
@@ -76,10 +81,24 @@ def harness(*args) -> str:
     return out.stdout
 
 
-def costs(system: Path, folder: Path, common: list, first: int, count: int) -> list:
-    table = folder / f"trials{first}.csv"
-    harness("sweep", system, *common, "--seeds", f"{first}..{first + count - 1}", "--out", table)
-    return [float(row["sse"]) for row in csv.DictReader(table.open())]
+def costs(system: Path, folder: Path, common: list, first: int, count: int) -> tuple:
+    """The trials' sse, and per sample (trials, mean, Σ squared deviations)."""
+    table, moments = folder / f"trials{first}.csv", folder / f"moments{first}.csv"
+    harness("sweep", system, *common, "--seeds", f"{first}..{first + count - 1}", "--out", table,
+            "--moments", moments)
+    samples = [(int(r["trials"]), float(r["mean"]), float(r["std"]) ** 2 * (int(r["trials"]) - 1))
+               for r in csv.DictReader(moments.open())]
+    return [float(row["sse"]) for row in csv.DictReader(table.open())], samples
+
+
+def merged(first: list, second: list) -> list:
+    """Per-sample moments of two groups of trials as one (Chan et al.)."""
+    out = []
+    for (n1, m1, s1), (n2, m2, s2) in zip(first, second, strict=True):
+        n = n1 + n2
+        delta = m2 - m1
+        out.append((n, m1 + delta * n2 / n, s1 + s2 + delta * delta * n1 * n2 / n))
+    return out
 
 
 @pytest.mark.parametrize("loop", LOOPS)
@@ -92,13 +111,18 @@ def test_the_exact_cost_lies_in_a_one_percent_interval(loop, tmp_path, fmu_dir):
     else:
         common += ["--error", "plant.y"]
     exact = json.loads(harness("moments", system, *common, "--json"))
-    sse = costs(system, tmp_path, common, 0, PILOT)
+    exact_table = tmp_path / "exact.csv"
+    harness("moments", system, *common, "--out", exact_table)
+    exact_means = [float(r["error mean"]) for r in csv.DictReader(exact_table.open())]
+    sse, samples = costs(system, tmp_path, common, 0, PILOT)
     mean = sum(sse) / len(sse)
     std = math.sqrt(sum((c - mean) ** 2 for c in sse) / (len(sse) - 1))
     # Planned for 0.9 %: the pilot's spread is itself an estimate.
     needed = math.ceil((3.29 * std / (0.009 * mean)) ** 2)
     if needed > len(sse):
-        sse += costs(system, tmp_path, common, PILOT, needed - len(sse))
+        more, more_samples = costs(system, tmp_path, common, PILOT, needed - len(sse))
+        sse += more
+        samples = merged(samples, more_samples)
     n = len(sse)
     mean = sum(sse) / n
     std = math.sqrt(sum((c - mean) ** 2 for c in sse) / (n - 1))
@@ -107,3 +131,12 @@ def test_the_exact_cost_lies_in_a_one_percent_interval(loop, tmp_path, fmu_dir):
     assert abs(exact["expected_sse"] - mean) <= half_width, (loop, exact["expected_sse"], mean,
                                                               half_width, n)
     assert exact["mss_radius"] < 1.0, exact
+    assert len(samples) == len(exact_means) == stop + 1
+    outside = []
+    for k, ((trials, mean, squares), exact_mean) in enumerate(zip(samples, exact_means)):
+        assert trials == n
+        half_width = 5.0 * math.sqrt(squares / (n - 1) / n)
+        # A sample the noise has not reached yet is deterministic: rounding only.
+        if abs(exact_mean - mean) > half_width + 1e-12 * max(1.0, abs(mean)):
+            outside.append((k, exact_mean, mean, half_width))
+    assert not outside, (loop, n, outside[:5])
