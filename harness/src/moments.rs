@@ -333,19 +333,7 @@ pub fn loop_setup(system: &ssp::System) -> Result<LoopSetup, MomentsError> {
             longest.max(f)
         }
     };
-    let a = plant.coefficients("A");
-    let b = plant.coefficients("B");
-    let delay = plant.count("delay", &refuse)?;
-    if a.first().is_none_or(|&a0| a0 == 0.0 || !a0.is_finite())
-        || b.is_empty()
-        || a.iter().chain(&b).any(|x| !x.is_finite())
-        || delay == 0
-    {
-        return Err(refuse(format!(
-            "component {}: the plant needs finite A with A[0] != 0, B, and delay >= 1",
-            plant.component.name
-        )));
-    }
+    let arx = arx_plant(plant, &refuse)?;
     let y0 = plant.coefficients("y0");
     if y0.iter().skip(1).any(|&y| y != 0.0) {
         return Err(refuse(format!(
@@ -383,13 +371,53 @@ pub fn loop_setup(system: &ssp::System) -> Result<LoopSetup, MomentsError> {
         noise_std: plant.number("noiseStd", &refuse)?,
         y0: y0.first().copied().unwrap_or(0.0),
         period,
-        plant: Plant {
-            a: Poly::new(&a),
-            b: Poly::new(&b),
-            delay,
-        },
+        plant: arx,
         design,
     })
+}
+
+/// The plant an ArxPlant part runs: its A, B and delay.
+fn arx_plant(plant: &Part, refuse: &dyn Fn(String) -> MomentsError) -> Result<Plant, MomentsError> {
+    let a = plant.coefficients("A");
+    let b = plant.coefficients("B");
+    let delay = plant.count("delay", refuse)?;
+    if a.first().is_none_or(|&a0| a0 == 0.0 || !a0.is_finite())
+        || b.is_empty()
+        || a.iter().chain(&b).any(|x| !x.is_finite())
+        || delay == 0
+    {
+        return Err(refuse(format!(
+            "component {}: the plant needs finite A with A[0] != 0, B, and delay >= 1",
+            plant.component.name
+        )));
+    }
+    Ok(Plant {
+        a: Poly::new(&a),
+        b: Poly::new(&b),
+        delay,
+    })
+}
+
+/// The plant the ArxPlant `component` of `system` runs, from its model
+/// description's start values and the system's bindings, for analyses of
+/// the loop as wired.
+pub fn wired_plant(
+    system: &ssp::System,
+    component: &ssp::Component,
+) -> Result<Plant, MomentsError> {
+    let (archive, description) =
+        crate::fmu::unpacked(&component.source).map_err(MomentsError::Import)?;
+    let part = Part {
+        component,
+        archive,
+        identifier: description.co_simulation.model_identifier.clone(),
+        values: parameter_values(component, &description),
+    };
+    let refuse = |problem: String| MomentsError::Refused {
+        system: system.source.clone(),
+        problem,
+    };
+    arx_plant(&part, &refuse)
 }
 
 /// The error `A - B` whose moments and expected sum of squares are

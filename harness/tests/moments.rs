@@ -239,3 +239,80 @@ fn the_fan_chart_is_a_png_and_may_not_replace_an_input() {
     assert!(text(&out).contains("--plot"), "{}", text(&out));
     assert!(fs::read_to_string(&system).unwrap().contains("<ssd:System"));
 }
+
+#[test]
+fn stability_with_random_delays_runs_the_plant_as_wired() {
+    // Case c with the plant's gain 10 % above the generator's model: the
+    // paper's model (35) knows only the model and certifies it; the exact
+    // model runs the plant of the system, which a constant delay of 2
+    // destabilises. Its figures equal those of --model-error gain=1.1 (the
+    // error applied to the model) and of harness moments (the system's
+    // channels): three readings of one loop.
+    let dir = tempfile::tempdir().unwrap();
+    let ssd = fs::read_to_string(dir_system("example2_case_c.ssd"))
+        .unwrap()
+        .replacen("value=\"-0.005041\"", "value=\"-0.0055451\"", 2);
+    let path = dir.path().join("case_c.ssd");
+    fs::write(&path, moved_system(&ssd, dir.path())).unwrap();
+    let system = path.to_str().unwrap();
+    let out = harness(&["stability", system, "--random", "2"]);
+    assert!(out.status.success(), "{}", text(&out));
+    let report = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        report.contains("the plant as wired departs from the generator's model"),
+        "{report}"
+    );
+    let (paper, exact) = report.split_once("\nexact model").unwrap();
+    assert!(paper.contains("verdict: STABLE"), "{report}");
+    assert!(exact.contains("verdict: UNSTABLE"), "{report}");
+    let last_number = |line: &str| -> f64 { line.rsplit(' ').next().unwrap().parse().unwrap() };
+    let persisting = exact
+        .lines()
+        .find(|l| l.contains("modes that can persist"))
+        .map(last_number)
+        .unwrap();
+    let radius: f64 = exact
+        .split_once("  radius ")
+        .unwrap()
+        .1
+        .split(' ')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+
+    let grid = dir.path().join("errors.csv");
+    let nominal = dir_system("example2_case_c.ssd");
+    let out = harness(&[
+        "stability",
+        nominal.to_str().unwrap(),
+        "--model-error",
+        "gain=1.1",
+        "--fwd",
+        "2",
+        "--out",
+        grid.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out));
+    let row = fs::read_to_string(&grid).unwrap();
+    let values: Vec<f64> = row
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert!(persisting > 1.0, "{report}");
+    assert!(
+        (persisting - values[2]).abs() < 1e-6,
+        "{persisting} against {row}"
+    );
+    assert!((radius - values[3]).abs() < 1e-6, "{radius} against {row}");
+    let out = harness(&["moments", system, "--stop-time", "10", "--json"]);
+    assert!(out.status.success(), "{}", text(&out));
+    let json = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        (radius - figure(&json, "mss_radius")).abs() < 1e-6,
+        "{json}"
+    );
+}

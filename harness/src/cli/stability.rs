@@ -97,6 +97,7 @@ pub fn run(args: StabilityArgs) -> Result<(), CliError> {
         plot: args.plot,
         polys: args.polys,
         random: args.random,
+        plant: setup.plant,
         model_error: args
             .model_error
             .as_deref()

@@ -30,9 +30,8 @@ use crate::plot::PlotError;
 use crate::ssp;
 use fmi_export::{Model, Timing, Variant};
 use fmu_npc::generator::Design;
-use fmu_npc::models::NpcCompensator;
-use fmu_npc::models::NpcGenerator;
-use fmu_npc::stability::exact::LoopModel;
+use fmu_npc::models::{ArxPlant, NpcCompensator, NpcGenerator};
+use fmu_npc::stability::exact::{LoopModel, Plant};
 use fmu_npc::stability::grid::polynomial_roots;
 use fmu_npc::stability::markov::{
     DelayDistribution, MarkovLoop, MeanSquareRadius, RADIUS_TOLERANCE,
@@ -68,6 +67,9 @@ pub struct Options {
     pub polys: Option<PathBuf>,
     /// Random forward delays in 0..=K.
     pub random: Option<usize>,
+    /// The plant as wired, for the exact model of `random` (none: the
+    /// generator's model).
+    pub plant: Option<Plant>,
     /// Plants departing from the generator's model, against the forward
     /// delays of the grid.
     pub model_error: Option<model_error::ErrorGrid>,
@@ -155,6 +157,8 @@ fn write_error(path: &Path, e: impl fmt::Display) -> StabilityError {
 pub struct GeneratorSetup {
     pub values: HashMap<String, String>,
     pub added: (usize, usize),
+    /// The plant of the system's only ArxPlant, as wired (none without one).
+    pub plant: Option<Plant>,
 }
 
 /// The generator component of `system` (the one named `generator`, else its
@@ -171,6 +175,7 @@ pub fn generator_setup(
     };
     let mut generators = Vec::new();
     let mut compensator_hold = None;
+    let mut plants = Vec::new();
     for c in &system.components {
         let (dir, description) = crate::fmu::unpacked(&c.source).map_err(StabilityError::Import)?;
         let identifier = description.co_simulation.model_identifier.as_str();
@@ -180,6 +185,9 @@ pub fn generator_setup(
             .unwrap_or_default();
         if identifier == NpcCompensator::IDENTIFIER {
             compensator_hold = Some(variant.hold);
+        }
+        if identifier == ArxPlant::IDENTIFIER {
+            plants.push(c);
         }
         let named = generator.is_some_and(|name| name == c.name);
         if named || (generator.is_none() && identifier == NpcGenerator::IDENTIFIER) {
@@ -204,7 +212,17 @@ pub fn generator_setup(
     };
     let added = added_samples(&variant, compensator_hold, &component.name).map_err(no_generator)?;
     let values = parameter_values(component, &description);
-    Ok(GeneratorSetup { values, added })
+    let plant = match plants.as_slice() {
+        [one] => Some(
+            crate::moments::wired_plant(system, one).map_err(|e| no_generator(e.to_string()))?,
+        ),
+        _ => None,
+    };
+    Ok(GeneratorSetup {
+        values,
+        added,
+        plant,
+    })
 }
 
 /// The samples the timing of a generator of `variant` (named `component`)
@@ -309,11 +327,20 @@ pub fn run(options: &Options, report: &mut dyn Write) -> Result<(), StabilityErr
             .clone()
             .unwrap_or(vec![design.feedback_delay().saturating_sub(added_backward)]);
         check_grid(&forward, &backward)?;
+        if options
+            .plant
+            .as_ref()
+            .is_some_and(|p| *p != Plant::of(design))
+        {
+            let note = "the plant as wired departs from the generator's model: the grid below is \
+                        eq. (29) of the model; --model-error maps a plant's departure\n";
+            report.write_all(note.as_bytes()).map_err(write_fail)?;
+        }
         let text = fixed_delays(options, &forward, &backward)?;
         report.write_all(text.as_bytes()).map_err(write_fail)?;
     }
     if let Some(k) = options.random {
-        let text = random_delays(design, k, options.added)?;
+        let text = random_delays(design, options.plant.as_ref(), k, options.added)?;
         report.write_all(text.as_bytes()).map_err(write_fail)?;
     }
     Ok(())
@@ -905,9 +932,11 @@ pub fn analyse(name: &str, system: &SwitchedSystem) -> ModelVerdict {
 
 /// Both switched models of network forward delays random in `0..=k_max`,
 /// with the design's f as the constant backward delay (the measurements'
-/// age; in the decoupled timing the packets' ages are those delays + 3).
+/// age; in the decoupled timing the packets' ages are those delays + 3):
+/// the paper's from the design alone, the exact one with `plant`.
 pub fn random_verdicts(
     design: &Design,
+    plant: &Plant,
     k_max: usize,
     (added, _): (usize, usize),
 ) -> Result<Vec<(ModelVerdict, SwitchedSystem)>, StabilityError> {
@@ -920,8 +949,8 @@ pub fn random_verdicts(
     let ages = added..=k_max + added;
     let polys = DelayPolynomials::new(design, *ages.end());
     let paper = paper_model(&polys, &ages, design.b().degree() + 1);
-    let exact =
-        LoopModel::new(design, design.feedback_delay(), *ages.end()).switched_system_from(added);
+    let exact = LoopModel::with_plant(design, plant, design.feedback_delay(), *ages.end(), true)
+        .switched_system_from(added);
     Ok(vec![
         (
             analyse(
@@ -942,13 +971,21 @@ pub fn random_verdicts(
 
 /// The mean-square radius of the implemented loop when each packet's
 /// network delay is independent and uniform on `0..=k_max` (the ages those
-/// delays plus the timing's added samples), backward delay f.
+/// delays plus the timing's added samples), backward delay f, the loop
+/// running `plant`.
 pub fn mean_square_radius(
     design: &Design,
+    plant: &Plant,
     k_max: usize,
     (added, _): (usize, usize),
 ) -> MeanSquareRadius {
-    let model = LoopModel::new(design, design.feedback_delay(), design.horizon());
+    let model = LoopModel::with_plant(
+        design,
+        plant,
+        design.feedback_delay(),
+        design.horizon(),
+        true,
+    );
     let delays = DelayDistribution::uniform(added, k_max + added, 0.0)
         .expect("a uniform range within the horizon");
     MarkovLoop::new(
@@ -963,9 +1000,12 @@ pub fn mean_square_radius(
 
 fn random_delays(
     design: &Design,
+    wired: Option<&Plant>,
     k_max: usize,
     added: (usize, usize),
 ) -> Result<String, StabilityError> {
+    let model = Plant::of(design);
+    let plant = wired.unwrap_or(&model);
     let mut text = String::new();
     let _ = writeln!(
         text,
@@ -973,7 +1013,22 @@ fn random_delays(
         design.feedback_delay().saturating_sub(added.1),
         design.horizon()
     );
-    for (v, system) in random_verdicts(design, k_max, added)? {
+    if *plant != model {
+        let _ = writeln!(
+            text,
+            "the plant as wired departs from the generator's model (A {:?}, B {:?}, delay {} \
+             against A {:?}, B {:?}, delay {}): the paper's model (35) is built from the \
+             generator's model alone, the exact model and the mean-square radius run the plant \
+             as wired",
+            plant.a.coeffs(),
+            plant.b.coeffs(),
+            plant.delay,
+            model.a.coeffs(),
+            model.b.coeffs(),
+            model.delay
+        );
+    }
+    for (v, system) in random_verdicts(design, plant, k_max, added)? {
         let _ = writeln!(text, "\n{}", v.name);
         let _ = writeln!(
             text,
@@ -1042,7 +1097,7 @@ fn random_delays(
         let _ = writeln!(text, "  quadratic norm of the quotient without SDP: {line}");
         let _ = writeln!(text, "  verdict: {}", v.verdict());
     }
-    let ms = mean_square_radius(design, k_max, added);
+    let ms = mean_square_radius(design, plant, k_max, added);
     let _ = writeln!(
         text,
         "\nmean square, each packet's delay independent and uniform on 0..={k_max}:\n  \
@@ -1081,6 +1136,7 @@ mod tests {
             plot: None,
             polys: None,
             random: None,
+            plant: None,
             model_error: None,
             threads: 2,
         }
@@ -1203,11 +1259,12 @@ mod tests {
     #[test]
     fn the_mean_square_radius_lies_below_the_worst_case_bounds() {
         for (design, k) in [(pendulum(2, 1), 2)] {
-            let ms = mean_square_radius(&design, k, (0, 0));
+            let plant = Plant::of(&design);
+            let ms = mean_square_radius(&design, &plant, k, (0, 0));
             assert!(ms.residual < RADIUS_TOLERANCE, "{ms:?}");
             // The exact model's switched system has the Markov chain's
             // ages and transitions; the paper's model is another system.
-            let verdicts = random_verdicts(&design, k, (0, 0)).unwrap();
+            let verdicts = random_verdicts(&design, &plant, k, (0, 0)).unwrap();
             let exact = verdicts
                 .iter()
                 .map(|(v, _)| v)
@@ -1226,7 +1283,8 @@ mod tests {
 
     #[test]
     fn random_delays_of_example_2_case_c_are_certified_stable() {
-        let verdicts = random_verdicts(&pendulum(2, 1), 2, (0, 0)).unwrap();
+        let design = pendulum(2, 1);
+        let verdicts = random_verdicts(&design, &Plant::of(&design), 2, (0, 0)).unwrap();
         for (v, _) in &verdicts {
             // The joint spectral radius is the nominal loop's 0.994435:
             // the lower bound meets the upper one.
@@ -1235,7 +1293,7 @@ mod tests {
             assert!(upper < 1.0 && upper >= v.lower() - 1e-9, "{v:?}");
             assert!(v.verdict().starts_with("STABLE"), "{}", v.verdict());
         }
-        let e = random_verdicts(&pendulum(2, 1), 3, (0, 0)).unwrap_err();
+        let e = random_verdicts(&design, &Plant::of(&design), 3, (0, 0)).unwrap_err();
         assert!(
             matches!(e, StabilityError::Random { k: 3, horizon: 2 }),
             "{e}"
