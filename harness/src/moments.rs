@@ -77,8 +77,11 @@ pub struct LoopSetup {
     pub forward: DelayDistribution,
     /// The backward delay the generator's predictor sees: its f when
     /// every measurement's delay lies within f, else the channel's
-    /// constant delay.
+    /// constant delay, or its longest when `measurements` are random.
     pub backward_delay: usize,
+    /// The backward channel's delays when they vary beyond f: the age of
+    /// the newest measurement is then a second Markov chain.
+    pub measurements: Option<DelayDistribution>,
     pub noise_std: f64,
     pub y0: f64,
     /// The sample period Ts.
@@ -270,33 +273,7 @@ pub fn loop_setup(system: &ssp::System) -> Result<LoopSetup, MomentsError> {
             compensator.text("fallback").unwrap_or_default()
         )));
     }
-    let forward = match forward_part {
-        None => DelayDistribution::uniform(0, 0, 0.0),
-        Some(p) => match p.text("trace").filter(|t| !t.is_empty()) {
-            Some(trace) => {
-                let path = Path::new(trace);
-                let path = if path.is_relative() {
-                    p.archive.path().join("resources").join(path)
-                } else {
-                    path.to_path_buf()
-                };
-                let entries = match DelayLaw::read_trace(&path) {
-                    Ok(DelayLaw::Trace(entries)) => entries,
-                    Ok(DelayLaw::Uniform { .. }) => unreachable!("a trace reads as a trace"),
-                    Err(e) => return Err(refuse(format!("component {}: {e}", p.component.name))),
-                };
-                let delays: Vec<Option<usize>> =
-                    entries.iter().map(|e| e.map(|k| k as usize)).collect();
-                DelayDistribution::empirical(&delays, p.number("dropProbability", &refuse)?)
-            }
-            None => DelayDistribution::uniform(
-                p.count("delayMin", &refuse)?,
-                p.count("delayMax", &refuse)?,
-                p.number("dropProbability", &refuse)?,
-            ),
-        },
-    }
-    .map_err(|e| refuse(format!("the forward channel: {e}")))?;
+    let forward = channel_delays(forward_part, "forward", &refuse)?;
     if !compensate && forward.probability_lost() > 0.0 {
         return Err(refuse(format!(
             "component {} does not compensate and the forward channel drops packets: the \
@@ -305,33 +282,28 @@ pub fn loop_setup(system: &ssp::System) -> Result<LoopSetup, MomentsError> {
         )));
     }
     let f = design.feedback_delay();
-    let backward_delay = match backward_part {
-        None => f,
-        Some(p) => {
-            if p.text("trace").is_some_and(|t| !t.is_empty()) {
-                return Err(refuse(format!(
-                    "component {}: a backward delay trace is not modelled yet",
-                    p.component.name
-                )));
-            }
-            if p.number("dropProbability", &refuse)? != 0.0 {
-                return Err(refuse(format!(
-                    "component {}: lost measurements are not modelled (dropProbability must be 0)",
-                    p.component.name
-                )));
-            }
-            let (shortest, longest) =
-                (p.count("delayMin", &refuse)?, p.count("delayMax", &refuse)?);
-            if longest > f && shortest != longest {
-                return Err(refuse(format!(
-                    "component {}: random backward delays {shortest}..{longest} exceed the generator's \
-                     feedbackDelay {f}: only delays within f (which the generator compensates \
-                     exactly) or one constant delay are modelled",
-                    p.component.name
-                )));
-            }
-            longest.max(f)
-        }
+    let backward = channel_delays(backward_part, "backward", &refuse)?;
+    if let Some(p) = backward_part
+        && backward.probability_lost() > 0.0
+    {
+        return Err(refuse(format!(
+            "component {}: lost measurements are not modelled: the age of the newest one would \
+             be unbounded (dropProbability 0 and a trace without lost entries)",
+            p.component.name
+        )));
+    }
+    let longest = backward.longest();
+    let delays_seen = (0..=longest)
+        .filter(|&k| backward.probability(k) > 0.0)
+        .count();
+    // Delays within f leave the generator's outputs those of f; one
+    // constant delay is a constant age; else the age is a second chain.
+    let (backward_delay, measurements) = if longest <= f {
+        (f, None)
+    } else if delays_seen == 1 {
+        (longest, None)
+    } else {
+        (longest, Some(backward))
     };
     let arx = arx_plant(plant, &refuse)?;
     let y0 = plant.coefficients("y0");
@@ -368,6 +340,7 @@ pub fn loop_setup(system: &ssp::System) -> Result<LoopSetup, MomentsError> {
         compensate,
         forward,
         backward_delay,
+        measurements,
         noise_std: plant.number("noiseStd", &refuse)?,
         y0: y0.first().copied().unwrap_or(0.0),
         period,
@@ -396,6 +369,44 @@ fn arx_plant(plant: &Part, refuse: &dyn Fn(String) -> MomentsError) -> Result<Pl
         b: Poly::new(&b),
         delay,
     })
+}
+
+/// The delays of a channel part (none: a direct connection, delay 0):
+/// uniform, or a trace file's empirical distribution; `which` names the
+/// channel in an error.
+fn channel_delays(
+    part: Option<&Part>,
+    which: &str,
+    refuse: &dyn Fn(String) -> MomentsError,
+) -> Result<DelayDistribution, MomentsError> {
+    let Some(p) = part else {
+        return DelayDistribution::uniform(0, 0, 0.0)
+            .map_err(|e| refuse(format!("the {which} channel: {e}")));
+    };
+    let delays = match p.text("trace").filter(|t| !t.is_empty()) {
+        Some(trace) => {
+            let path = Path::new(trace);
+            let path = if path.is_relative() {
+                p.archive.path().join("resources").join(path)
+            } else {
+                path.to_path_buf()
+            };
+            let entries = match DelayLaw::read_trace(&path) {
+                Ok(DelayLaw::Trace(entries)) => entries,
+                Ok(DelayLaw::Uniform { .. }) => unreachable!("a trace reads as a trace"),
+                Err(e) => return Err(refuse(format!("component {}: {e}", p.component.name))),
+            };
+            let delays: Vec<Option<usize>> =
+                entries.iter().map(|e| e.map(|k| k as usize)).collect();
+            DelayDistribution::empirical(&delays, p.number("dropProbability", refuse)?)
+        }
+        None => DelayDistribution::uniform(
+            p.count("delayMin", refuse)?,
+            p.count("delayMax", refuse)?,
+            p.number("dropProbability", refuse)?,
+        ),
+    };
+    delays.map_err(|e| refuse(format!("the {which} channel: {e}")))
 }
 
 /// The plant the ArxPlant `component` of `system` runs, from its model
@@ -565,14 +576,29 @@ impl LoopSetup {
     /// compensation), the backward delay f.
     fn model(&self) -> (LoopModel, usize) {
         let oldest = self.oldest();
-        let model = LoopModel::with_plant(
-            &self.design,
-            &self.plant,
-            self.backward_delay,
-            oldest,
-            self.compensate,
-        );
+        let model = match &self.measurements {
+            None => LoopModel::with_plant(
+                &self.design,
+                &self.plant,
+                self.backward_delay,
+                oldest,
+                self.compensate,
+            ),
+            Some(_) => LoopModel::with_measurement_ages(
+                &self.design,
+                &self.plant,
+                &self.measured_ages(),
+                oldest,
+                self.compensate,
+            ),
+        };
         (model, oldest)
+    }
+
+    /// The measurement ages with maps of their own: f up to the longest
+    /// backward delay (an age within f maps like f).
+    fn measured_ages(&self) -> Vec<usize> {
+        (self.design.feedback_delay()..=self.backward_delay).collect()
     }
 
     /// The oldest age the compensator applies: N, or every delay without
@@ -591,11 +617,28 @@ impl LoopSetup {
     /// packed iterates and Krylov space.
     pub fn footprint(&self) -> (usize, usize, u64) {
         let oldest = self.oldest();
-        let states = oldest.max(self.forward.longest()) + 2 + oldest;
-        let dim = LoopModel::dimension(&self.design, &self.plant, self.backward_delay, oldest);
+        let packet_states = oldest.max(self.forward.longest()) + 2 + oldest;
+        let (dim, measurement_states, maps) = match &self.measurements {
+            None => (
+                LoopModel::dimension(&self.design, &self.plant, self.backward_delay, oldest),
+                1,
+                1,
+            ),
+            Some(backward) => (
+                LoopModel::dimension_with_windows(
+                    &self.design,
+                    &self.plant,
+                    self.backward_delay,
+                    oldest,
+                ),
+                2 * backward.longest() + 2,
+                self.measured_ages().len() as u64,
+            ),
+        };
+        let states = packet_states * measurement_states;
         let square = (dim * dim * 8) as u64;
         let per_state = (KRYLOV_DIM as u64 + 5).div_ceil(2).max(2);
-        let matrices = 2 * (oldest as u64 + 2) + per_state * states as u64;
+        let matrices = 2 * (oldest as u64 + 2) * maps + per_state * states as u64;
         (states, dim, square * matrices)
     }
 
@@ -603,13 +646,18 @@ impl LoopSetup {
     pub fn analyse(&self, inputs: &[f64], error: &ErrorSignal) -> Report {
         let (model, oldest) = self.model();
         let noise_variance = (self.noise_std / self.plant.a.coeff(0)).powi(2);
-        let markov = MarkovLoop::new(
-            &model,
-            oldest,
-            &self.forward,
-            noise_variance,
-            model.initial_state(self.y0),
-        );
+        let x0 = model.initial_state(self.y0);
+        let markov = match &self.measurements {
+            None => MarkovLoop::new(&model, oldest, &self.forward, noise_variance, x0),
+            Some(backward) => MarkovLoop::with_measurements(
+                &model,
+                oldest,
+                &self.forward,
+                backward,
+                noise_variance,
+                x0,
+            ),
+        };
         // One pass of the recursion: the run, then for a noisy plant of a
         // mean-square stable loop the reference held until the slowest
         // mode has decayed by 1e-12, where the variance is stationary.
@@ -651,7 +699,7 @@ impl LoopSetup {
             expected_sse,
             radius,
             stationary_variance,
-            states: markov.chain().len(),
+            states: markov.states(),
             dimension: model.dim(),
             moments,
         }

@@ -159,13 +159,14 @@ fn a_constant_backward_delay_above_f_is_the_loop_of_the_fmus() {
 
 #[test]
 fn what_the_model_cannot_represent_is_refused_by_name() {
-    // Case b with random backward delays 1..2: above f = 1, not modelled.
+    // Case b losing measurements: the age of the newest one is unbounded.
     let dir = tempfile::tempdir().unwrap();
     let ssd = fs::read_to_string(dir_system("example2_case_b.ssd"))
         .unwrap()
         .replacen(
             "name=\"delayMin\"><ssv:Integer value=\"2\"",
-            "name=\"delayMin\"><ssv:Integer value=\"1\"",
+            "name=\"dropProbability\"><ssv:Real value=\"0.1\"/></ssv:Parameter>\
+             <ssv:Parameter name=\"delayMin\"><ssv:Integer value=\"1\"",
             1,
         );
     let path = dir.path().join("case_b.ssd");
@@ -174,7 +175,7 @@ fn what_the_model_cannot_represent_is_refused_by_name() {
     assert!(!out.status.success());
     let message = text(&out);
     assert!(
-        message.contains("bwd: random backward delays 1..2 exceed the generator's feedbackDelay 1"),
+        message.contains("component bwd: lost measurements are not modelled"),
         "{message}"
     );
 }

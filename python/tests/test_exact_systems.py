@@ -1,16 +1,17 @@
-"""`harness moments` against `harness sweep` of the same system, for the six
-loops the exact analysis must get right: Example 1 random25 with plant
-noise; forward delays 0..40 against N = 25 (starved samples); 30 % forward
-drops; Example 2 case c with noise; Example 1 with a 10 % model error; the
-baseline `compensate=false`. Each sweep has enough trials that its 99.9 %
-interval's half-width is below 1 % of its mean (the count from a pilot's
-spread), and the exact E[sse] must lie inside that interval: six
-comparisons at 3.29 standard errors, a false alarm below 0.6 % (Bonferroni).
-At every sample, the exact mean of the error (y, or y - r with r the known
-reference: the mean of y shifted) must lie inside the sweep's interval of
-that sample (`harness sweep --moments`): 5 x 200 + 41 = 1,041 comparisons,
-each at 5 standard errors (two-sided 5.7e-7, Bonferroni: a false alarm
-below 0.06 % for all of them together). Through the release harness (the
+"""`harness moments` against `harness sweep` of the same system, for the
+seven loops the exact analysis must get right: Example 1 random25 with
+plant noise; forward delays 0..40 against N = 25 (starved samples); 30 %
+forward drops; Example 2 case c with noise; case c with measurements
+delayed 0..3 against f = 1 (the measurement's age a second chain); Example 1
+with a 10 % model error; the baseline `compensate=false`. Each sweep has
+enough trials that its 99.9 % interval's half-width is below 1 % of its
+mean (the count from a pilot's spread), and the exact E[sse] must lie
+inside that interval: seven comparisons at 3.29 standard errors, a false
+alarm below 0.7 % (Bonferroni). At every sample, the exact mean of the
+error (y, or y - r with r the known reference: the mean of y shifted) must
+lie inside the sweep's interval of that sample (`harness sweep --moments`):
+5 x 200 + 2 x 41 = 1,082 comparisons, each at 5 standard errors (two-sided
+5.7e-7, Bonferroni: a false alarm below 0.07 % for all of them together). Through the release harness (the
 sweep engine, one core per trial)."""
 
 import csv
@@ -45,6 +46,8 @@ LOOPS = {
     "30 % forward drops": (
         "example1_random25", {"plant": {"noiseStd": 0.02}, "fwd": {"dropProbability": 0.3}}, 199),
     "case c with noise": ("example2_case_c", {"plant": {"noiseStd": 0.01}}, 40),
+    "case c, measurements 0..3 against f = 1": (
+        "example2_case_c", {"plant": {"noiseStd": 0.01}, "bwd": {"delayMax": 3}}, 40),
     "10 % model error": (
         "example1_random25",
         {"plant": {"noiseStd": 0.02, "B[0]": 0.009201 * 1.1, "B[1]": 0.005709 * 1.1}}, 199),
@@ -115,12 +118,17 @@ def test_the_exact_cost_lies_in_a_one_percent_interval(loop, tmp_path, fmu_dir):
     harness("moments", system, *common, "--out", exact_table)
     exact_means = [float(r["error mean"]) for r in csv.DictReader(exact_table.open())]
     sse, samples = costs(system, tmp_path, common, 0, PILOT)
-    mean = sum(sse) / len(sse)
-    std = math.sqrt(sum((c - mean) ** 2 for c in sse) / (len(sse) - 1))
-    # Planned for 0.9 %: the pilot's spread is itself an estimate.
-    needed = math.ceil((3.29 * std / (0.009 * mean)) ** 2)
-    if needed > len(sse):
-        more, more_samples = costs(system, tmp_path, common, PILOT, needed - len(sse))
+    # Planned for 0.9 % from the spread so far, topped up at most twice:
+    # a heavy-tailed cost's spread grows with the trials that find its tail.
+    for _ in range(3):
+        n = len(sse)
+        mean = sum(sse) / n
+        std = math.sqrt(sum((c - mean) ** 2 for c in sse) / (n - 1))
+        half_width = 3.29 * std / math.sqrt(n)
+        needed = math.ceil((3.29 * std / (0.009 * mean)) ** 2)
+        if half_width < 0.01 * mean or needed <= n:
+            break
+        more, more_samples = costs(system, tmp_path, common, n, needed - n)
         sse += more
         samples = merged(samples, more_samples)
     n = len(sse)

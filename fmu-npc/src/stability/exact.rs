@@ -66,14 +66,22 @@ pub enum Mode {
     Hold,
 }
 
-/// The maps `x(t+1) = M x(t)` of the implemented loop, one per mode.
+/// The maps `x(t+1) = M x(t)` of the implemented loop, one per mode and
+/// measurement age.
 #[derive(Clone, Debug)]
 pub struct LoopModel {
     ly: usize,
     lu_own: usize,
     lu_applied: usize,
-    ages: Vec<DMatrix<f64>>,
-    hold: DMatrix<f64>,
+    /// Stored windows of effective outputs (0: the packets are recomputed
+    /// from the histories; see [`LoopModel::with_measurement_ages`]).
+    windows: usize,
+    window_len: usize,
+    /// The measurement ages with maps of their own, ascending.
+    measured: Vec<usize>,
+    /// `ages[b][a]`: measurement age `measured[b]`, packet age a.
+    ages: Vec<Vec<DMatrix<f64>>>,
+    hold: Vec<DMatrix<f64>>,
     compensate: bool,
     /// How y(t+1) depends on u(t): `b_0 / a_0` when d = 1, else 0.
     output_from_control: f64,
@@ -85,17 +93,29 @@ struct Builder<'a> {
     plant: &'a Plant,
     compensate: bool,
     form: ClosedForm,
-    backward_delay: usize,
     ly: usize,
     lu_own: usize,
     lu_applied: usize,
+    /// Stored windows `W_{t-1} .. W_{t-windows}`, each `window_len` long.
+    windows: usize,
+    window_len: usize,
 }
 
 type Row = DVector<f64>;
 
 impl Builder<'_> {
     fn dim(&self) -> usize {
-        self.ly + self.lu_own + self.lu_applied
+        self.ly + self.lu_own + self.lu_applied + self.windows * self.window_len
+    }
+
+    /// Entry j of the stored window of the packet `age >= 1` samples old:
+    /// `Y_s(s - f - j)`, `s = t - age`.
+    fn stored(&self, age: usize, j: usize) -> Row {
+        assert!(
+            (1..=self.windows).contains(&age),
+            "W(t-{age}) is beyond the state"
+        );
+        self.unit(self.ly + self.lu_own + self.lu_applied + (age - 1) * self.window_len + j)
     }
 
     fn unit(&self, index: usize) -> Row {
@@ -128,14 +148,14 @@ impl Builder<'_> {
         self.unit(self.ly + self.lu_own + back - 1)
     }
 
-    /// `u(s+i|s)` for `s = t - age`, `i = age`: the packet element applied now.
-    fn packet(&self, age: usize, i: usize) -> Row {
+    /// The window `Y_s(s - f - j)`, `j = 0..lq`, of the packet of
+    /// `s = t - age` computed from the histories, its newest measurement
+    /// `fb` samples old at s.
+    fn window(&self, age: usize, fb: usize) -> Vec<Row> {
         let f = self.design.feedback_delay();
-        let fb = self.backward_delay;
         let a = self.design.a();
         let b = self.design.b();
         let d = self.design.plant_delay();
-        let q = self.form.q(i);
         // Y_s(s - f - j) for j = 0..lq, as functionals; `back` counts from t.
         // Predicted outputs s - fb + 1 ..= s - f, oldest first.
         let newest_measured = age + fb; // s - fb = t - (age + fb)
@@ -162,9 +182,23 @@ impl Builder<'_> {
                 predicted.push(acc / a.coeff(0));
             }
         }
+        (0..self.window_len)
+            .map(|j| effective(newest_used + j, &predicted))
+            .collect()
+    }
+
+    /// `u(s+i|s)` for `s = t - age`: the packet element i, its window
+    /// stored or, for the packet of now and without stored windows,
+    /// computed with the measurement age `fb`.
+    fn packet(&self, age: usize, i: usize, fb: usize) -> Row {
+        let window = if age > 0 && self.windows > 0 {
+            (0..self.window_len).map(|j| self.stored(age, j)).collect()
+        } else {
+            self.window(age, fb)
+        };
         let mut row = Row::zeros(self.dim());
-        for (j, &qj) in q.iter().enumerate() {
-            row -= effective(newest_used + j, &predicted) * qj;
+        for (w, &qj) in window.iter().zip(self.form.q(i)) {
+            row -= w * qj;
         }
         for (j, &sj) in self.form.s(i).iter().enumerate() {
             // U(s - 1 - j) = U(t - (age + 1 + j)).
@@ -173,11 +207,13 @@ impl Builder<'_> {
         row
     }
 
-    fn matrix(&self, mode: Mode) -> DMatrix<f64> {
+    /// The map of one sample in `mode`, the generator's newest measurement
+    /// `fb` samples old.
+    fn matrix(&self, mode: Mode, fb: usize) -> DMatrix<f64> {
         let n = self.dim();
-        let own_now = self.packet(0, 0);
+        let own_now = self.packet(0, 0, fb);
         let u_now = match mode {
-            Mode::Age(a) => self.packet(a, applied_element(self.compensate, a)),
+            Mode::Age(a) => self.packet(a, applied_element(self.compensate, a), fb),
             Mode::Hold => self.applied(1),
         };
         // y(t+1) = (Σ_j b_j u(t+1-d-j) - Σ_{j>=1} a_j y(t+1-j)) / a0.
@@ -211,17 +247,29 @@ impl Builder<'_> {
         for i in 1..self.lu_applied {
             m[(base + i, base + i - 1)] = 1.0;
         }
+        if self.windows > 0 {
+            // W_t becomes W_{(t+1)-1}; the others age by one.
+            let stored = base + self.lu_applied;
+            for (j, row) in self.window(0, fb).iter().enumerate() {
+                m.set_row(stored + j, &row.transpose());
+            }
+            for i in self.window_len..self.windows * self.window_len {
+                m[(stored + i, stored + i - self.window_len)] = 1.0;
+            }
+        }
         m
     }
 }
 
-/// The lengths of the state's three histories (y, U, u).
+/// The lengths of the state's three histories (y, U, u) when the packets
+/// of ages up to `recomputed` are computed from them.
 fn lengths(
     design: &Design,
     form: &ClosedForm,
     plant: &Plant,
     backward_delay: usize,
     max_age: usize,
+    recomputed: usize,
 ) -> (usize, usize, usize) {
     let (_, lq, ls) = form.window_len();
     let n = design.a().degree();
@@ -233,8 +281,8 @@ fn lengths(
     // s - f - lq + 1 and, for predictions, s - fb - n + 1; U back to
     // s - ls and s - fb - d - m + 1; the plant reads u back to t + 1 - d - m.
     let (plant_n, plant_m) = (plant.a.degree(), plant.b.degree());
-    let ly = n.max(plant_n).max(max_age + (f + lq).max(fb + n) + 1);
-    let lu_own = max_age + ls.max(fb + d + m) + 1;
+    let ly = n.max(plant_n).max(recomputed + (f + lq).max(fb + n) + 1);
+    let lu_own = (max_age + ls).max(recomputed + fb + d + m) + 1;
     let lu_applied = (plant.delay + plant_m).max(2) - 1;
     (ly, lu_own, lu_applied)
 }
@@ -305,23 +353,77 @@ impl LoopModel {
             "ages beyond N = {} are the hold mode",
             design.horizon()
         );
+        Self::build(design, plant, &[backward_delay], max_age, compensate, false)
+    }
+
+    /// The loop of [`LoopModel::with_plant`] when the generator's newest
+    /// measurement is of a random age: one map per packet age and per
+    /// measurement age in `measured` (ascending; an age up to f maps like
+    /// f, as the generator reads y(t - f)). The packet of each sample then
+    /// depends on the measurement age of its own sample, so the state also
+    /// holds the window of effective outputs `Y_s(s - f - j)`, `j < lq`, of
+    /// every packet the compensator may still apply, `W_{t-1} ..
+    /// W_{t-max_age}`: the applied control is `-Q_a W_{t-a} - S_a U`, and
+    /// with the age of the packet and of the measurement the loop is a
+    /// Markov jump system.
+    ///
+    /// # Panics
+    /// As [`LoopModel::with_plant`]; if `measured` is empty.
+    pub fn with_measurement_ages(
+        design: &Design,
+        plant: &Plant,
+        measured: &[usize],
+        max_age: usize,
+        compensate: bool,
+    ) -> Self {
+        Self::build(design, plant, measured, max_age, compensate, true)
+    }
+
+    fn build(
+        design: &Design,
+        plant: &Plant,
+        measured: &[usize],
+        max_age: usize,
+        compensate: bool,
+        stores_windows: bool,
+    ) -> Self {
+        assert!(plant.delay >= 1, "the plant's delay is at least one sample");
+        assert!(
+            !compensate || max_age <= design.horizon(),
+            "ages beyond N = {} are the hold mode",
+            design.horizon()
+        );
+        let longest = *measured.iter().max().expect("a measurement age");
         let form = ClosedForm::new(design);
-        let (ly, lu_own, lu_applied) = lengths(design, &form, plant, backward_delay, max_age);
+        let recomputed = if stores_windows { 0 } else { max_age };
+        let (ly, lu_own, lu_applied) = lengths(design, &form, plant, longest, max_age, recomputed);
+        let windows = if stores_windows { max_age } else { 0 };
+        let window_len = form.window_len().1;
         let builder = Builder {
             design,
             plant,
             compensate,
             form,
-            backward_delay,
             ly,
             lu_own,
             lu_applied,
+            windows,
+            window_len,
         };
         LoopModel {
-            ages: (0..=max_age)
-                .map(|a| builder.matrix(Mode::Age(a)))
+            ages: measured
+                .iter()
+                .map(|&fb| {
+                    (0..=max_age)
+                        .map(|a| builder.matrix(Mode::Age(a), fb))
+                        .collect()
+                })
                 .collect(),
-            hold: builder.matrix(Mode::Hold),
+            hold: measured
+                .iter()
+                .map(|&fb| builder.matrix(Mode::Hold, fb))
+                .collect(),
+            measured: measured.to_vec(),
             compensate,
             output_from_control: if plant.delay == 1 {
                 plant.b.coeff(0) / plant.a.coeff(0)
@@ -331,6 +433,8 @@ impl LoopModel {
             ly,
             lu_own,
             lu_applied,
+            windows,
+            window_len,
         }
     }
 
@@ -348,13 +452,32 @@ impl LoopModel {
             plant,
             backward_delay,
             max_age,
+            max_age,
         );
         ly + lu_own + lu_applied
     }
 
+    /// The state dimension [`LoopModel::with_measurement_ages`] would
+    /// give, its oldest measurement age `longest`.
+    pub fn dimension_with_windows(
+        design: &Design,
+        plant: &Plant,
+        longest: usize,
+        max_age: usize,
+    ) -> usize {
+        let form = ClosedForm::new(design);
+        let (ly, lu_own, lu_applied) = lengths(design, &form, plant, longest, max_age, 0);
+        ly + lu_own + lu_applied + max_age * form.window_len().1
+    }
+
     /// The state dimension.
     pub fn dim(&self) -> usize {
-        self.ly + self.lu_own + self.lu_applied
+        self.ly + self.lu_own + self.lu_applied + self.windows * self.window_len
+    }
+
+    /// The measurement ages with maps of their own, ascending.
+    pub fn measurement_ages(&self) -> &[usize] {
+        &self.measured
     }
 
     /// The index in x(t+1) of the control u(t) applied at sample t.
@@ -384,17 +507,23 @@ impl LoopModel {
 
     /// The largest age modelled.
     pub fn max_age(&self) -> usize {
-        self.ages.len() - 1
+        self.ages[0].len() - 1
     }
 
-    /// The map of one sample in `mode`.
+    /// The map of one sample in `mode` (the first measurement age).
     ///
     /// # Panics
     /// If the age exceeds [`LoopModel::max_age`].
     pub fn matrix(&self, mode: Mode) -> &DMatrix<f64> {
+        self.matrix_measured(mode, 0)
+    }
+
+    /// The map of one sample in `mode`, the newest measurement
+    /// `measurement_ages()[measured]` samples old.
+    pub fn matrix_measured(&self, mode: Mode, measured: usize) -> &DMatrix<f64> {
         match mode {
-            Mode::Age(a) => &self.ages[a],
-            Mode::Hold => &self.hold,
+            Mode::Age(a) => &self.ages[measured][a],
+            Mode::Hold => &self.hold[measured],
         }
     }
 
@@ -456,7 +585,7 @@ impl LoopModel {
         let k = self.max_age();
         assert!(min_age <= k, "no age from {min_age} to {k}");
         SwitchedSystem::new(
-            self.ages[min_age..].to_vec(),
+            self.ages[0][min_age..].to_vec(),
             (min_age..=k).map(|a| format!("age {a}")).collect(),
             (min_age..=k)
                 .map(|a| (0..=(a + 1).min(k) - min_age).collect())
@@ -511,6 +640,39 @@ mod tests {
             for (t, (a, b)) in y.iter().zip(&y_ref).enumerate() {
                 assert!((a - b).abs() < 1e-14, "fb = {fb}, t = {t}: {a} vs {b}");
             }
+        }
+    }
+
+    #[test]
+    fn stored_windows_give_the_loop_of_recomputed_packets() {
+        // One measurement age, within f and beyond it, with a plant 30 %
+        // off the model so that predicted and measured outputs differ: the
+        // two states (histories only, or histories and the windows of the
+        // buffered packets) give the same outputs sample by sample.
+        let design = pendulum(3, 1);
+        let mut plant = Plant::of(&design);
+        plant.b = Poly::new(&plant.b.coeffs().iter().map(|b| b * 1.3).collect::<Vec<_>>());
+        let modes = [
+            Mode::Hold,
+            Mode::Age(1),
+            Mode::Age(2),
+            Mode::Age(0),
+            Mode::Age(3),
+            Mode::Age(1),
+        ];
+        for fb in [1, 3] {
+            let recomputed = LoopModel::with_plant(&design, &plant, fb, 3, true);
+            let stored = LoopModel::with_measurement_ages(&design, &plant, &[fb], 3, true);
+            assert!(stored.dim() > recomputed.dim());
+            let y = recomputed.simulate(&recomputed.initial_state(0.1), &modes.repeat(8));
+            let y_stored = stored.simulate(&stored.initial_state(0.1), &modes.repeat(8));
+            for (t, (a, b)) in y.iter().zip(&y_stored).enumerate() {
+                assert!(
+                    (a - b).abs() <= 1e-9 * a.abs().max(1e-3),
+                    "fb = {fb}, t = {t}: {a} vs {b}"
+                );
+            }
+            assert!(y.iter().any(|v| v.abs() > 1e-3));
         }
     }
 }

@@ -478,14 +478,19 @@ pub struct MeanSquareRadius {
 }
 
 /// The loop of a [`LoopModel`] under random forward delays: a Markov jump
-/// linear system over the states of an [`AgeChain`].
+/// linear system over the states of an [`AgeChain`], or with random
+/// measurement ages over the pairs of states of two independent chains.
 #[derive(Clone, Debug)]
 pub struct MarkovLoop {
     model: LoopModel,
     chain: AgeChain,
-    /// `maps[a]` for ages `0..=N`, `maps[N + 1]` the hold.
+    /// The chain of the generator's newest measurement's age, when random.
+    measurements: Option<AgeChain>,
+    /// `maps[m (N + 2) + a]` for measurement map m, ages `a = 0..=N`,
+    /// `a = N + 1` the hold.
     maps: Vec<ShiftMap>,
-    /// The map of each chain state.
+    /// The map of each (measurement state, packet state) pair, the packet
+    /// state innermost.
     state_maps: Vec<usize>,
     /// The variance the plant noise adds to y(t+1) each sample.
     noise_variance: f64,
@@ -497,6 +502,8 @@ struct Workspace {
     /// One packed matrix per chain state (zero off the cyclic states).
     items: Vec<f64>,
     propagated: Vec<f64>,
+    /// Between the two chains' steps.
+    between: Vec<f64>,
     full: Vec<f64>,
     image: Vec<f64>,
     w: Vec<f64>,
@@ -522,22 +529,86 @@ impl MarkovLoop {
         noise_variance: f64,
         x0: DVector<f64>,
     ) -> Self {
+        Self::build(model, horizon, delays, None, noise_variance, x0)
+    }
+
+    /// As [`MarkovLoop::new`], the measurements reaching the generator
+    /// with the independent delays `measurement_delays`, none lost: `model`
+    /// from [`LoopModel::with_measurement_ages`] with a map for every age
+    /// up to the longest delay (ages up to f may share f's).
+    ///
+    /// # Panics
+    /// As [`MarkovLoop::new`]; if measurements may be lost, or an age the
+    /// chain reaches has no map.
+    pub fn with_measurements(
+        model: &LoopModel,
+        horizon: usize,
+        delays: &DelayDistribution,
+        measurement_delays: &DelayDistribution,
+        noise_variance: f64,
+        x0: DVector<f64>,
+    ) -> Self {
+        assert!(
+            measurement_delays.probability_lost() == 0.0,
+            "lost measurements make their age unbounded"
+        );
+        let chain = AgeChain::new(measurement_delays, measurement_delays.longest());
+        Self::build(model, horizon, delays, Some(chain), noise_variance, x0)
+    }
+
+    fn build(
+        model: &LoopModel,
+        horizon: usize,
+        delays: &DelayDistribution,
+        measurements: Option<AgeChain>,
+        noise_variance: f64,
+        x0: DVector<f64>,
+    ) -> Self {
         assert_eq!(model.max_age(), horizon, "the model holds the ages 0..=N");
-        let maps = (0..=horizon)
-            .map(Mode::Age)
-            .chain([Mode::Hold])
-            .map(|mode| ShiftMap::new(model.matrix(mode)))
+        let measured = model.measurement_ages();
+        let maps = (0..measured.len())
+            .flat_map(|m| {
+                (0..=horizon)
+                    .map(Mode::Age)
+                    .chain([Mode::Hold])
+                    .map(move |mode| ShiftMap::new(model.matrix_measured(mode, m)))
+            })
             .collect();
         let chain = AgeChain::new(delays, horizon);
-        let state_maps = (0..chain.len())
+        // The map of each measurement state: the age of the newest
+        // measurement (none yet at sample t: y up to -1, 0, is known).
+        let measurement_maps: Vec<usize> = match &measurements {
+            None => vec![0],
+            Some(ages) => (0..ages.len())
+                .map(|i| {
+                    let age = match ages.state(i) {
+                        AgeState::Age(b) => b,
+                        AgeState::Waiting(t) => t + 1,
+                        // Never reached: no measurement is lost.
+                        AgeState::Stale => measured[measured.len() - 1],
+                    };
+                    let age = age.max(measured[0]);
+                    measured
+                        .iter()
+                        .position(|&m| m == age)
+                        .unwrap_or_else(|| panic!("no map for the measurement age {age}"))
+                })
+                .collect(),
+        };
+        let packet_maps: Vec<usize> = (0..chain.len())
             .map(|i| match chain.mode(i) {
                 Mode::Age(a) => a,
                 Mode::Hold => horizon + 1,
             })
             .collect();
+        let state_maps = measurement_maps
+            .iter()
+            .flat_map(|&m| packet_maps.iter().map(move |&a| m * (horizon + 2) + a))
+            .collect();
         MarkovLoop {
             model: model.clone(),
             chain,
+            measurements,
             maps,
             state_maps,
             noise_variance,
@@ -550,13 +621,82 @@ impl MarkovLoop {
         &self.chain
     }
 
+    /// The number of joint states: packet states times measurement states.
+    pub fn states(&self) -> usize {
+        self.chain.len() * self.measurements.as_ref().map_or(1, AgeChain::len)
+    }
+
+    /// The packet chain's state of joint state `state`.
+    fn packet_state(&self, state: usize) -> usize {
+        state % self.chain.len()
+    }
+
+    /// The distribution of the joint state at sample 0.
+    fn initial(&self) -> Vec<f64> {
+        let packets = self.chain.initial();
+        match &self.measurements {
+            None => packets,
+            Some(ages) => ages
+                .initial()
+                .iter()
+                .flat_map(|&p| packets.iter().map(move |&q| p * q))
+                .collect(),
+        }
+    }
+
+    /// The joint states on cycles: pairs of states on cycles of each chain
+    /// (a pair returns after the least common multiple of their cycles).
+    fn cyclic_states(&self) -> Vec<usize> {
+        let packets = self.chain.cyclic_states();
+        match &self.measurements {
+            None => packets,
+            Some(ages) => {
+                let n = self.chain.len();
+                ages.cyclic_states()
+                    .into_iter()
+                    .flat_map(|m| packets.iter().map(move |&i| m * n + i))
+                    .collect()
+            }
+        }
+    }
+
+    /// One step of both chains on per-state items of `width` values:
+    /// the packet chain within each measurement state, then the
+    /// measurement chain over blocks of all packet states (independent
+    /// chains: the transition is the product).
+    fn propagate(
+        &self,
+        items: &[f64],
+        width: usize,
+        zero: &[bool],
+        out: &mut [f64],
+        suffix: &mut Vec<f64>,
+        between: &mut Vec<f64>,
+    ) {
+        let Some(ages) = &self.measurements else {
+            return self.chain.propagate(items, width, zero, out, suffix);
+        };
+        let n = self.chain.len();
+        let block = n * width;
+        between.resize(items.len(), 0.0);
+        for ((from, to), zero) in items
+            .chunks_exact(block)
+            .zip(between.chunks_exact_mut(block))
+            .zip(zero.chunks_exact(n))
+        {
+            self.chain.propagate(from, width, zero, to, suffix);
+        }
+        let blocks_zero: Vec<bool> = zero.chunks_exact(n).map(|z| z.iter().all(|&z| z)).collect();
+        ages.propagate(between, block, &blocks_zero, out, suffix);
+    }
+
     fn map_of(&self, state: usize) -> &ShiftMap {
         &self.maps[self.state_maps[state]]
     }
 
     /// The input `b_j(t)` of state j: the reference's share of the packets.
     fn input(&self, state: usize, t: usize, references: &[Vec<f64>]) -> DVector<f64> {
-        let mode = self.chain.mode(state);
+        let mode = self.chain.mode(self.packet_state(state));
         let (own, now) = match (references.is_empty(), mode) {
             (true, _) => (0.0, 0.0),
             (false, Mode::Age(a)) if a <= t => (
@@ -590,9 +730,9 @@ impl MarkovLoop {
         );
         let n = self.x0.len();
         let nn = n * n;
-        let states = self.chain.len();
+        let states = self.states();
         let applied = self.model.applied_index();
-        let mut pi = self.chain.initial();
+        let mut pi = self.initial();
         let outer = &self.x0 * self.x0.transpose();
         let mut q = vec![0.0; states * n];
         let mut qq = vec![0.0; states * nn];
@@ -603,7 +743,7 @@ impl MarkovLoop {
         let (mut mapped, mut congruent) = (vec![0.0; states * n], vec![0.0; states * nn]);
         let mut w = self.congruence_scratch();
         let mut next_pi = vec![0.0; states];
-        let mut scratch = Vec::new();
+        let (mut scratch, mut between) = (Vec::new(), Vec::new());
         let mut moments = Moments::default();
         for t in 0..samples {
             let mut sums = [0.0; 4];
@@ -657,10 +797,10 @@ impl MarkovLoop {
             moments.u_mean.push(sums[2]);
             moments.u_square.push(sums[3]);
             let unreached: Vec<bool> = pi.iter().map(|p| *p == 0.0).collect();
-            let chain = &self.chain;
-            chain.propagate(&mapped, n, &unreached, &mut q, &mut scratch);
-            chain.propagate(&congruent, nn, &unreached, &mut qq, &mut scratch);
-            chain.propagate(&pi, 1, &unreached, &mut next_pi, &mut scratch);
+            let (s, b) = (&mut scratch, &mut between);
+            self.propagate(&mapped, n, &unreached, &mut q, s, b);
+            self.propagate(&congruent, nn, &unreached, &mut qq, s, b);
+            self.propagate(&pi, 1, &unreached, &mut next_pi, s, b);
             std::mem::swap(&mut pi, &mut next_pi);
         }
         moments
@@ -674,10 +814,11 @@ impl MarkovLoop {
 
     fn workspace(&self, cyclic: &[usize]) -> Workspace {
         let n = self.x0.len();
-        let mut acyclic = vec![true; self.chain.len()];
+        let mut acyclic = vec![true; self.states()];
         cyclic.iter().for_each(|&i| acyclic[i] = false);
-        let items = vec![0.0; self.chain.len() * packed_len(n)];
+        let items = vec![0.0; self.states() * packed_len(n)];
         Workspace {
+            between: Vec::new(),
             propagated: items.clone(),
             items,
             full: vec![0.0; n * n],
@@ -706,12 +847,13 @@ impl MarkovLoop {
                 .congruence(&work.full, &mut work.w, &mut work.image);
             pack(n, &work.image, &mut work.items[j * width..(j + 1) * width]);
         }
-        self.chain.propagate(
+        self.propagate(
             &work.items,
             width,
             &work.acyclic,
             &mut work.propagated,
             &mut work.scratch,
+            &mut work.between,
         );
         for (&j, o) in states.iter().zip(out.chunks_exact_mut(width)) {
             o.copy_from_slice(&work.propagated[j * width..(j + 1) * width]);
@@ -740,7 +882,7 @@ impl MarkovLoop {
         let identity = DMatrix::<f64>::identity(n, n);
         // The operator restricted to the states on cycles has the same
         // nonzero spectrum.
-        let states = self.chain.cyclic_states();
+        let states = self.cyclic_states();
         let mut iterate = vec![0.0; states.len() * width];
         for chunk in iterate.chunks_exact_mut(width) {
             pack(n, identity.as_slice(), chunk);
@@ -1111,5 +1253,123 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// Example 1 with N = 4, f = 1 and a plant 30 % off the model (so that
+    /// predicted and measured outputs differ), forward delays 0..=4.
+    fn mismatched_example() -> (crate::generator::Design, super::super::exact::Plant) {
+        let design = dc_motor(4, 1);
+        let mut plant = super::super::exact::Plant::of(&design);
+        plant.b =
+            crate::poly::Poly::new(&plant.b.coeffs().iter().map(|b| b * 1.3).collect::<Vec<_>>());
+        (design, plant)
+    }
+
+    #[test]
+    fn a_constant_measurement_delay_as_a_chain_gives_the_constant_model() {
+        // Measurements 3 samples late, as a (trivial) chain over the stored
+        // windows' state, against the model that takes the delay 3 as
+        // given: the same moments, the waiting samples included.
+        let (design, plant) = mismatched_example();
+        let forward = DelayDistribution::uniform(0, 4, 0.0).unwrap();
+        let backward = DelayDistribution::uniform(3, 3, 0.0).unwrap();
+        let constant = LoopModel::with_plant(&design, &plant, 3, 4, true);
+        let windows = LoopModel::with_measurement_ages(&design, &plant, &[1, 2, 3], 4, true);
+        let expected = MarkovLoop::new(&constant, 4, &forward, 1e-4, constant.initial_state(1.0))
+            .moments(60, &[]);
+        let chained = MarkovLoop::with_measurements(
+            &windows,
+            4,
+            &forward,
+            &backward,
+            1e-4,
+            windows.initial_state(1.0),
+        );
+        assert_eq!(chained.states(), chained.chain().len() * 8);
+        let found = chained.moments(60, &[]);
+        for (name, a, b) in [
+            ("E[y]", &found.y_mean, &expected.y_mean),
+            ("E[y²]", &found.y_square, &expected.y_square),
+            ("E[u]", &found.u_mean, &expected.u_mean),
+            ("E[u²]", &found.u_square, &expected.u_square),
+        ] {
+            for (t, (a, b)) in a.iter().zip(b).enumerate() {
+                assert!(
+                    (a - b).abs() <= 1e-9 * b.abs().max(1e-6),
+                    "{name}, t = {t}: {a} vs {b}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn moments_with_random_measurement_ages_are_the_averages_of_simulated_loops() {
+        // Measurements delayed 0..=3 against f = 1, packets 0..=4: the
+        // joint chain's moments against 4,000 loops whose ages both come
+        // from the channels themselves, with plant noise.
+        let (design, plant) = mismatched_example();
+        let horizon = 4;
+        let model = LoopModel::with_measurement_ages(&design, &plant, &[1, 2, 3], horizon, true);
+        let (sigma, samples) = (0.05, 30usize);
+        let a0 = plant.a.coeff(0);
+        let forward = DelayDistribution::uniform(0, 4, 0.0).unwrap();
+        let backward = DelayDistribution::uniform(0, 3, 0.0).unwrap();
+        let x0 = model.initial_state(1.0);
+        let markov = MarkovLoop::with_measurements(
+            &model,
+            horizon,
+            &forward,
+            &backward,
+            (sigma / a0).powi(2),
+            x0.clone(),
+        );
+        let exact = markov.moments(samples, &[]);
+        let trials = 4000;
+        let mut sums = vec![[0.0; 3]; samples];
+        let mut seeds = SplitMix64::new(11);
+        for trial in 0..trials {
+            let seed = seeds.next_u64() as i64;
+            let ages = channel_ages(DelayLaw::uniform(0, 4).unwrap(), 0.0, seed, samples as i64);
+            let measured = channel_ages(
+                DelayLaw::uniform(0, 3).unwrap(),
+                0.0,
+                seed ^ 0x5a5a,
+                samples as i64,
+            );
+            let mut x = x0.clone();
+            for (t, sum) in sums.iter_mut().enumerate() {
+                let mode = match ages[t] {
+                    Some(a) if a <= horizon => Mode::Age(a),
+                    _ => Mode::Hold,
+                };
+                let b = measured[t].unwrap_or(t + 1).max(1);
+                let y = LoopModel::output(&x);
+                sum[0] += y;
+                sum[1] += y * y;
+                sum[2] += y.powi(4);
+                x = model.matrix_measured(mode, b - 1) * &x;
+                x[0] += sigma / a0 * standard_normal(seed ^ trial, t as i64 + 1);
+            }
+        }
+        // 58 comparisons at 4.5 standard errors: a false alarm below 1e-3.
+        let n = trials as f64;
+        let mut moved = false;
+        for (t, sum) in sums.iter().enumerate().skip(1) {
+            let [mean, square, fourth] = sum.map(|v| v / n);
+            let mean_error = ((square - mean * mean).max(0.0) / n).sqrt();
+            let square_error = ((fourth - square * square).max(0.0) / n).sqrt();
+            assert!(
+                (mean - exact.y_mean[t]).abs() <= 4.5 * mean_error + 1e-12,
+                "t = {t}: E[y] {mean} simulated, {} exact",
+                exact.y_mean[t]
+            );
+            assert!(
+                (square - exact.y_square[t]).abs() <= 4.5 * square_error + 1e-12,
+                "t = {t}: E[y²] {square} simulated, {} exact",
+                exact.y_square[t]
+            );
+            moved |= mean_error > 1e-3;
+        }
+        assert!(moved, "the delays must make the loop random");
     }
 }
