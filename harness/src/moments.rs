@@ -77,10 +77,12 @@ pub struct LoopSetup {
     pub forward: DelayDistribution,
     /// The backward delay the generator's predictor sees: its f when
     /// every measurement's delay lies within f, else the channel's
-    /// constant delay, or its longest when `measurements` are random.
+    /// constant delay, or the oldest age followed when `measurements` are
+    /// random.
     pub backward_delay: usize,
-    /// The backward channel's delays when they vary beyond f: the age of
-    /// the newest measurement is then a second Markov chain.
+    /// The backward channel's delays when they vary beyond f or lose
+    /// measurements: the age of the newest measurement is then a second
+    /// Markov chain, followed up to `backward_delay`.
     pub measurements: Option<DelayDistribution>,
     pub noise_std: f64,
     pub y0: f64,
@@ -283,22 +285,33 @@ pub fn loop_setup(system: &ssp::System) -> Result<LoopSetup, MomentsError> {
     }
     let f = design.feedback_delay();
     let backward = channel_delays(backward_part, "backward", &refuse)?;
-    if let Some(p) = backward_part
-        && backward.probability_lost() > 0.0
-    {
-        return Err(refuse(format!(
-            "component {}: lost measurements are not modelled: the age of the newest one would \
-             be unbounded (dropProbability 0 and a trace without lost entries)",
-            p.component.name
-        )));
-    }
     let longest = backward.longest();
+    let lost = backward.probability_lost();
     let delays_seen = (0..=longest)
         .filter(|&k| backward.probability(k) > 0.0)
         .count();
     // Delays within f leave the generator's outputs those of f; one
-    // constant delay is a constant age; else the age is a second chain.
-    let (backward_delay, measurements) = if longest <= f {
+    // constant delay is a constant age; else the age is a second chain,
+    // followed to the age B beyond which a newest measurement has a chance
+    // below MEASUREMENT_TAIL a sample (every packet of B - D + 1 samples
+    // lost, D the longest delay).
+    let (backward_delay, measurements) = if lost > 0.0 {
+        let name = backward_part.map_or("", |p| p.component.name.as_str());
+        if lost >= 1.0 {
+            return Err(refuse(format!(
+                "component {name}: every measurement is lost: the generator never measures"
+            )));
+        }
+        let lost_samples = (MEASUREMENT_TAIL.ln() / lost.ln()).ceil();
+        if lost_samples > MAX_LOST_SAMPLES as f64 {
+            return Err(refuse(format!(
+                "component {name}: a measurement is lost with probability {lost}: its age would \
+                 have to be followed over {lost_samples} samples (at most {MAX_LOST_SAMPLES}) to \
+                 leave out less than {MEASUREMENT_TAIL:e} a sample"
+            )));
+        }
+        (longest.max(f) + lost_samples as usize, Some(backward))
+    } else if longest <= f {
         (f, None)
     } else if delays_seen == 1 {
         (longest, None)
@@ -370,6 +383,13 @@ fn arx_plant(plant: &Part, refuse: &dyn Fn(String) -> MomentsError) -> Result<Pl
         delay,
     })
 }
+
+/// The chance per sample of a newest measurement older than the ages the
+/// analysis follows, when measurements are lost.
+pub const MEASUREMENT_TAIL: f64 = 1e-12;
+
+/// The most consecutive lost samples the measurement chain follows.
+pub const MAX_LOST_SAMPLES: usize = 1000;
 
 /// The delays of a channel part (none: a direct connection, delay 0):
 /// uniform, or a trace file's empirical distribution; `which` names the
@@ -631,7 +651,7 @@ impl LoopSetup {
                     self.backward_delay,
                     oldest,
                 ),
-                2 * backward.longest() + 2,
+                2 * self.backward_delay.max(backward.longest()) + 2,
                 self.measured_ages().len() as u64,
             ),
         };

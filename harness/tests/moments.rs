@@ -159,25 +159,33 @@ fn a_constant_backward_delay_above_f_is_the_loop_of_the_fmus() {
 
 #[test]
 fn what_the_model_cannot_represent_is_refused_by_name() {
-    // Case b losing measurements: the age of the newest one is unbounded.
+    // Case b with another fallback than the hold, and losing nearly every
+    // measurement (the age would have to be followed too far).
     let dir = tempfile::tempdir().unwrap();
-    let ssd = fs::read_to_string(dir_system("example2_case_b.ssd"))
-        .unwrap()
-        .replacen(
-            "name=\"delayMin\"><ssv:Integer value=\"2\"",
-            "name=\"dropProbability\"><ssv:Real value=\"0.1\"/></ssv:Parameter>\
-             <ssv:Parameter name=\"delayMin\"><ssv:Integer value=\"1\"",
-            1,
-        );
-    let path = dir.path().join("case_b.ssd");
-    fs::write(&path, moved_system(&ssd, dir.path())).unwrap();
-    let out = harness(&["moments", path.to_str().unwrap(), "--stop-time", "10"]);
-    assert!(!out.status.success());
-    let message = text(&out);
-    assert!(
-        message.contains("component bwd: lost measurements are not modelled"),
-        "{message}"
-    );
+    let case_b = fs::read_to_string(dir_system("example2_case_b.ssd")).unwrap();
+    for (component, parameter, message) in [
+        (
+            "comp",
+            "<ssv:Parameter name=\"fallback\"><ssv:Integer value=\"1\"/></ssv:Parameter>",
+            "component comp: fallback 1 is not modelled",
+        ),
+        (
+            "bwd",
+            "<ssv:Parameter name=\"dropProbability\"><ssv:Real value=\"0.99\"/></ssv:Parameter>",
+            "component bwd: a measurement is lost with probability 0.99: its age would have to \
+             be followed over 2750 samples (at most 1000)",
+        ),
+    ] {
+        // The parameter goes into the named component's parameter set.
+        let at = case_b.find(&format!("name=\"{component}\"")).unwrap();
+        let insert = at + case_b[at..].find("<ssv:Parameter ").unwrap();
+        let ssd = format!("{}{parameter}{}", &case_b[..insert], &case_b[insert..]);
+        let path = dir.path().join("case_b.ssd");
+        fs::write(&path, moved_system(&ssd, dir.path())).unwrap();
+        let out = harness(&["moments", path.to_str().unwrap(), "--stop-time", "10"]);
+        assert!(!out.status.success());
+        assert!(text(&out).contains(message), "{}", text(&out));
+    }
 }
 
 fn dir_system(name: &str) -> std::path::PathBuf {

@@ -1,17 +1,18 @@
 """`harness moments` against `harness sweep` of the same system, for the
-seven loops the exact analysis must get right: Example 1 random25 with
+eight loops the exact analysis must get right: Example 1 random25 with
 plant noise; forward delays 0..40 against N = 25 (starved samples); 30 %
 forward drops; Example 2 case c with noise; case c with measurements
-delayed 0..3 against f = 1 (the measurement's age a second chain); Example 1
-with a 10 % model error; the baseline `compensate=false`. Each sweep has
-enough trials that its 99.9 % interval's half-width is below 1 % of its
-mean (the count from a pilot's spread), and the exact E[sse] must lie
-inside that interval: seven comparisons at 3.29 standard errors, a false
-alarm below 0.7 % (Bonferroni). At every sample, the exact mean of the
-error (y, or y - r with r the known reference: the mean of y shifted) must
-lie inside the sweep's interval of that sample (`harness sweep --moments`):
-5 x 200 + 2 x 41 = 1,082 comparisons, each at 5 standard errors (two-sided
-5.7e-7, Bonferroni: a false alarm below 0.07 % for all of them together). Through the release harness (the
+delayed 0..3 against f = 1 and case c losing 10 % of its measurements (the
+measurement's age a second chain); Example 1 with a 10 % model error; the
+baseline `compensate=false`. Each sweep has enough trials that its 99.9 %
+interval's half-width is below 1 % of its mean (the count from a pilot's
+spread), and the exact E[sse] must lie inside that interval: eight
+comparisons at 3.29 standard errors, a false alarm below 0.8 %
+(Bonferroni). At every sample, the exact mean of the error (y, or y - r
+with r the known reference: the mean of y shifted) must lie inside the
+sweep's interval of that sample (`harness sweep --moments`): 5 x 200 +
+3 x 41 = 1,123 comparisons, each at 5 standard errors (two-sided 5.7e-7,
+Bonferroni: a false alarm below 0.07 % for all of them together). Through the release harness (the
 sweep engine, one core per trial)."""
 
 import csv
@@ -48,6 +49,8 @@ LOOPS = {
     "case c with noise": ("example2_case_c", {"plant": {"noiseStd": 0.01}}, 40),
     "case c, measurements 0..3 against f = 1": (
         "example2_case_c", {"plant": {"noiseStd": 0.01}, "bwd": {"delayMax": 3}}, 40),
+    "case c, 10 % of measurements lost": (
+        "example2_case_c", {"plant": {"noiseStd": 0.01}, "bwd": {"dropProbability": 0.1}}, 40),
     "10 % model error": (
         "example1_random25",
         {"plant": {"noiseStd": 0.02, "B[0]": 0.009201 * 1.1, "B[1]": 0.005709 * 1.1}}, 199),

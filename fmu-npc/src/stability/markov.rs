@@ -533,13 +533,18 @@ impl MarkovLoop {
     }
 
     /// As [`MarkovLoop::new`], the measurements reaching the generator
-    /// with the independent delays `measurement_delays`, none lost: `model`
-    /// from [`LoopModel::with_measurement_ages`] with a map for every age
-    /// up to the longest delay (ages up to f may share f's).
+    /// with the independent delays `measurement_delays`: `model` from
+    /// [`LoopModel::with_measurement_ages`] with a map for every age from
+    /// f (which ages below f share) up to the oldest B tracked, at least
+    /// the longest delay. When measurements are lost the age is unbounded:
+    /// ages beyond B (the chain's stale state) take B's map, which is
+    /// exact while the chance of an older newest measurement, at most
+    /// `p^(B - D + 1)` per sample (every packet of the last B - D + 1
+    /// samples lost, D the longest delay), is negligible.
     ///
     /// # Panics
-    /// As [`MarkovLoop::new`]; if measurements may be lost, or an age the
-    /// chain reaches has no map.
+    /// As [`MarkovLoop::new`]; if B is below the longest delay or an age
+    /// the chain reaches has no map.
     pub fn with_measurements(
         model: &LoopModel,
         horizon: usize,
@@ -548,11 +553,12 @@ impl MarkovLoop {
         noise_variance: f64,
         x0: DVector<f64>,
     ) -> Self {
+        let oldest = model.measurement_ages().last().copied().unwrap_or(0);
         assert!(
-            measurement_delays.probability_lost() == 0.0,
-            "lost measurements make their age unbounded"
+            oldest >= measurement_delays.longest(),
+            "the measurement ages reach the longest delay"
         );
-        let chain = AgeChain::new(measurement_delays, measurement_delays.longest());
+        let chain = AgeChain::new(measurement_delays, oldest);
         Self::build(model, horizon, delays, Some(chain), noise_variance, x0)
     }
 
@@ -584,7 +590,7 @@ impl MarkovLoop {
                     let age = match ages.state(i) {
                         AgeState::Age(b) => b,
                         AgeState::Waiting(t) => t + 1,
-                        // Never reached: no measurement is lost.
+                        // Older than B: B's map (see above).
                         AgeState::Stale => measured[measured.len() - 1],
                     };
                     let age = age.max(measured[0]);
@@ -1306,14 +1312,23 @@ mod tests {
     fn moments_with_random_measurement_ages_are_the_averages_of_simulated_loops() {
         // Measurements delayed 0..=3 against f = 1, packets 0..=4: the
         // joint chain's moments against 4,000 loops whose ages both come
-        // from the channels themselves, with plant noise.
+        // from the channels themselves, with plant noise; then with 20 % of
+        // the measurements lost, ages followed to 21 (an older one has a
+        // chance below 0.2^19 = 5e-14 a sample).
+        for (drop, oldest) in [(0.0, 3), (0.2, 21)] {
+            random_measurement_ages_against_simulated_loops(drop, oldest);
+        }
+    }
+
+    fn random_measurement_ages_against_simulated_loops(drop: f64, oldest: usize) {
         let (design, plant) = mismatched_example();
         let horizon = 4;
-        let model = LoopModel::with_measurement_ages(&design, &plant, &[1, 2, 3], horizon, true);
+        let measured: Vec<usize> = (1..=oldest).collect();
+        let model = LoopModel::with_measurement_ages(&design, &plant, &measured, horizon, true);
         let (sigma, samples) = (0.05, 30usize);
         let a0 = plant.a.coeff(0);
         let forward = DelayDistribution::uniform(0, 4, 0.0).unwrap();
-        let backward = DelayDistribution::uniform(0, 3, 0.0).unwrap();
+        let backward = DelayDistribution::uniform(0, 3, drop).unwrap();
         let x0 = model.initial_state(1.0);
         let markov = MarkovLoop::with_measurements(
             &model,
@@ -1332,7 +1347,7 @@ mod tests {
             let ages = channel_ages(DelayLaw::uniform(0, 4).unwrap(), 0.0, seed, samples as i64);
             let measured = channel_ages(
                 DelayLaw::uniform(0, 3).unwrap(),
-                0.0,
+                drop,
                 seed ^ 0x5a5a,
                 samples as i64,
             );
@@ -1342,7 +1357,7 @@ mod tests {
                     Some(a) if a <= horizon => Mode::Age(a),
                     _ => Mode::Hold,
                 };
-                let b = measured[t].unwrap_or(t + 1).max(1);
+                let b = measured[t].unwrap_or(t + 1).clamp(1, oldest);
                 let y = LoopModel::output(&x);
                 sum[0] += y;
                 sum[1] += y * y;
@@ -1351,7 +1366,8 @@ mod tests {
                 x[0] += sigma / a0 * standard_normal(seed ^ trial, t as i64 + 1);
             }
         }
-        // 58 comparisons at 4.5 standard errors: a false alarm below 1e-3.
+        // 58 comparisons at 4.5 standard errors (per case): a false alarm
+        // below 1e-3 for each.
         let n = trials as f64;
         let mut moved = false;
         for (t, sum) in sums.iter().enumerate().skip(1) {
@@ -1360,12 +1376,12 @@ mod tests {
             let square_error = ((fourth - square * square).max(0.0) / n).sqrt();
             assert!(
                 (mean - exact.y_mean[t]).abs() <= 4.5 * mean_error + 1e-12,
-                "t = {t}: E[y] {mean} simulated, {} exact",
+                "drop {drop}, t = {t}: E[y] {mean} simulated, {} exact",
                 exact.y_mean[t]
             );
             assert!(
                 (square - exact.y_square[t]).abs() <= 4.5 * square_error + 1e-12,
-                "t = {t}: E[y²] {square} simulated, {} exact",
+                "drop {drop}, t = {t}: E[y²] {square} simulated, {} exact",
                 exact.y_square[t]
             );
             moved |= mean_error > 1e-3;
