@@ -1388,4 +1388,46 @@ mod tests {
         }
         assert!(moved, "the delays must make the loop random");
     }
+
+    #[test]
+    fn an_exact_model_with_random_measurement_ages_has_no_spread() {
+        // Measurements 0..=3 late against f = 1, 30 % lost, packets 0..=4,
+        // the plant the model, a unit step from rest: the predictor fills
+        // every missing output exactly, so each run is the delay-free one
+        // and the variance is rounding.
+        let design = dc_motor(4, 1);
+        let plant = super::super::exact::Plant::of(&design);
+        let measured: Vec<usize> = (1..=8).collect();
+        let windows = LoopModel::with_measurement_ages(&design, &plant, &measured, 4, true);
+        let forward = DelayDistribution::uniform(0, 4, 0.0).unwrap();
+        let backward = DelayDistribution::uniform(0, 3, 0.3).unwrap();
+        let references = super::super::exact::reference_packets(&design, 5, &[1.0; 40]);
+        let x0 = windows.initial_state(0.0);
+        let moments = MarkovLoop::with_measurements(&windows, 4, &forward, &backward, 0.0, x0)
+            .moments(40, &references);
+        let nominal = LoopModel::new(&design, 1, 4);
+        let free = nominal.simulate_with_reference(
+            &nominal.initial_state(0.0),
+            &[Mode::Age(0); 40],
+            &references,
+        );
+        for (t, ((mean, square), free)) in moments
+            .y_mean
+            .iter()
+            .zip(&moments.y_square)
+            .zip(&free)
+            .enumerate()
+        {
+            assert!(
+                (mean - free).abs() <= 1e-9,
+                "t = {t}: {mean} against {free}"
+            );
+            let variance = square - mean * mean;
+            assert!(variance.abs() <= 1e-9, "t = {t}: variance {variance}");
+        }
+        assert!(
+            (free[39] - 1.0).abs() < 0.1,
+            "the loop follows the step: {free:?}"
+        );
+    }
 }
