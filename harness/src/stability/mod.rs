@@ -142,6 +142,13 @@ impl From<PlotError> for StabilityError {
     }
 }
 
+/// Draws `map` into the PNG file `path`, replaced only when complete.
+fn write_heat_map(path: &Path, map: &plot::HeatMap) -> Result<(), StabilityError> {
+    let mut png = OutputFile::create(path).map_err(|e| write_error(path, e.problem))?;
+    plot::heat_map(&mut png, map)?;
+    png.commit().map_err(|e| write_error(path, e.problem))
+}
+
 fn write_error(path: &Path, e: impl fmt::Display) -> StabilityError {
     StabilityError::Write {
         path: path.to_path_buf(),
@@ -457,9 +464,7 @@ fn model_errors(
             bar_label: "max |pole|",
             second: Some(points.iter().map(|p| p.mean_square).collect()),
         };
-        let mut png = OutputFile::create(path).map_err(|e| write_error(path, e.problem))?;
-        plot::heat_map(&mut png, &map)?;
-        png.commit().map_err(|e| write_error(path, e.problem))?;
+        write_heat_map(path, &map)?;
         let _ = writeln!(text, "wrote {}", path.display());
     }
     Ok(text)
@@ -591,9 +596,7 @@ fn fixed_delays(
             bar_label: "max |pole|",
             second: None,
         };
-        let mut png = OutputFile::create(path).map_err(|e| write_error(path, e.problem))?;
-        plot::heat_map(&mut png, &map)?;
-        png.commit().map_err(|e| write_error(path, e.problem))?;
+        write_heat_map(path, &map)?;
         let _ = writeln!(text, "wrote {}", path.display());
     }
     if let Some(path) = &options.polys {

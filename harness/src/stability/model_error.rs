@@ -144,7 +144,8 @@ pub struct ErrorPoint {
 }
 
 /// The grid `forward` × `errors` (forward-major), on `threads` threads;
-/// every delay within the design's N.
+/// every delay within the design's N. Each error value's loop is built
+/// once and serves every delay.
 pub fn error_grid(
     design: &Design,
     errors: &ErrorGrid,
@@ -152,33 +153,39 @@ pub fn error_grid(
     threads: usize,
 ) -> Vec<ErrorPoint> {
     let horizon = design.horizon();
-    let points: Vec<(usize, f64)> = forward
-        .iter()
-        .flat_map(|&k| errors.values.iter().map(move |&e| (k, e)))
-        .collect();
-    let evaluate = |&(k, e): &(usize, f64)| {
+    let column = |&e: &f64| -> Vec<ErrorPoint> {
         let plant = errors.plant(design, e);
         let model = LoopModel::with_plant(design, &plant, design.feedback_delay(), horizon, true);
-        let delays = DelayDistribution::uniform(0, k, 0.0).expect("a delay within N");
-        let markov = MarkovLoop::new(&model, horizon, &delays, 0.0, model.initial_state(0.0));
-        ErrorPoint {
-            forward: k,
-            error: e,
-            constant: spectral_radius(model.matrix(Mode::Age(k))),
-            mean_square: markov.mean_square_radius(RADIUS_TOLERANCE, 20).radius,
-        }
+        forward
+            .iter()
+            .map(|&k| {
+                let delays = DelayDistribution::uniform(0, k, 0.0).expect("a delay within N");
+                let markov =
+                    MarkovLoop::new(&model, horizon, &delays, 0.0, model.initial_state(0.0));
+                ErrorPoint {
+                    forward: k,
+                    error: e,
+                    constant: spectral_radius(model.matrix(Mode::Age(k))),
+                    mean_square: markov.mean_square_radius(RADIUS_TOLERANCE, 20).radius,
+                }
+            })
+            .collect()
     };
-    let chunk = points.len().div_ceil(threads.max(1)).max(1);
-    std::thread::scope(|scope| {
-        let handles: Vec<_> = points
+    let chunk = errors.values.len().div_ceil(threads.max(1)).max(1);
+    let columns: Vec<Vec<ErrorPoint>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = errors
+            .values
             .chunks(chunk)
-            .map(|part| scope.spawn(move || part.iter().map(evaluate).collect::<Vec<_>>()))
+            .map(|part| scope.spawn(move || part.iter().map(column).collect::<Vec<_>>()))
             .collect();
         handles
             .into_iter()
             .flat_map(|h| h.join().expect("a grid thread does not panic"))
             .collect()
-    })
+    });
+    (0..forward.len())
+        .flat_map(|i| columns.iter().map(move |c| c[i]))
+        .collect()
 }
 
 #[cfg(test)]
