@@ -347,12 +347,6 @@ impl LoopModel {
         max_age: usize,
         compensate: bool,
     ) -> Self {
-        assert!(plant.delay >= 1, "the plant's delay is at least one sample");
-        assert!(
-            !compensate || max_age <= design.horizon(),
-            "ages beyond N = {} are the hold mode",
-            design.horizon()
-        );
         Self::build(design, plant, &[backward_delay], max_age, compensate, false)
     }
 
