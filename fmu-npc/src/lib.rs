@@ -22,4 +22,5 @@ pub mod ring;
 pub mod rng;
 pub mod signal;
 pub mod stability;
+pub mod synthesis;
 pub mod timing;
