@@ -10,6 +10,8 @@
 
 pub mod bundle;
 pub mod cleanup;
+#[cfg(feature = "npc")]
+pub mod design;
 pub mod fmu;
 pub mod master;
 #[cfg(feature = "npc")]

@@ -22,6 +22,8 @@ fn execute(cli: Cli) -> Result<(), CliError> {
         #[cfg(feature = "npc")]
         Command::Moments(args) => cli::moments::run(args),
         #[cfg(feature = "npc")]
+        Command::Design(args) => cli::design::run(args),
+        #[cfg(feature = "npc")]
         Command::Pack(args) => cli::pack::run(args),
         #[cfg(feature = "npc")]
         Command::ModelDescriptions(args) => cli::model_descriptions::run(args),

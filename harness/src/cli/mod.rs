@@ -2,6 +2,8 @@
 //! what they share (the unpacking bounds, the errors, the output checks).
 
 pub mod bundle;
+#[cfg(feature = "npc")]
+pub mod design;
 pub mod expand;
 #[cfg(feature = "npc")]
 pub mod model_descriptions;
@@ -129,6 +131,12 @@ pub enum Command {
     /// sampling error.
     #[cfg(feature = "npc")]
     Moments(moments::MomentsArgs),
+    /// An NPC loop from a plant (continuous G(s) with a hold, or discrete),
+    /// its delay bounds and a nominal controller (given, or by pole
+    /// placement): the generator's parameters and a report of the nominal
+    /// poles, the delay criteria and the step response.
+    #[cfg(feature = "npc")]
+    Design(design::DesignArgs),
     /// Write the .fmu file of every model, with the binaries of every
     /// shipped platform (linux64, win64).
     #[cfg(feature = "npc")]
