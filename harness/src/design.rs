@@ -40,6 +40,34 @@ pub enum ControllerSpec {
     },
 }
 
+impl ControllerSpec {
+    /// The one controller named among the options: `poles`, a
+    /// `(bandwidth, damping)`, or a given `(C, D)`; an error when none or
+    /// several are.
+    pub fn choose(
+        poles: Option<Vec<Complex<f64>>>,
+        bandwidth: Option<(f64, f64)>,
+        controller: Option<(Vec<f64>, Vec<f64>)>,
+        integral: bool,
+    ) -> Result<Self, DesignError> {
+        match (poles, bandwidth, controller) {
+            (Some(poles), None, None) => Ok(ControllerSpec::Poles { poles, integral }),
+            (None, Some((bandwidth, damping)), None) => Ok(ControllerSpec::Bandwidth {
+                bandwidth,
+                damping,
+                integral,
+            }),
+            (None, None, Some((c, d))) => Ok(ControllerSpec::Given { c, d }),
+            (None, None, None) => Err(DesignError(
+                "the controller: give poles, a bandwidth with a damping, or C and D".into(),
+            )),
+            _ => Err(DesignError(
+                "the controller: poles, a bandwidth and a given C, D exclude each other".into(),
+            )),
+        }
+    }
+}
+
 /// What to design.
 #[derive(Clone, Debug, PartialEq)]
 pub struct DesignSpec {

@@ -108,11 +108,11 @@ pub fn run(args: DesignArgs) -> Result<(), CliError> {
             ));
         }
     };
-    let integral = !args.no_integral;
-    let controller = match (&args.poles, args.bandwidth, &args.controller) {
-        (Some(text), _, _) => ControllerSpec::Poles {
-            poles: text
-                .split(',')
+    let poles = args
+        .poles
+        .as_deref()
+        .map(|text| {
+            text.split(',')
                 .map(|p| {
                     complex(p).ok_or_else(|| {
                         CliError::Usage(format!(
@@ -121,25 +121,17 @@ pub fn run(args: DesignArgs) -> Result<(), CliError> {
                         ))
                     })
                 })
-                .collect::<Result<_, _>>()?,
-            integral,
-        },
-        (None, Some(bandwidth), _) => ControllerSpec::Bandwidth {
-            bandwidth,
-            damping: args.damping.unwrap_or_default(),
-            integral,
-        },
-        (None, None, Some(text)) => {
-            let (c, d) = fraction("--controller", text)?;
-            ControllerSpec::Given { c, d }
-        }
-        (None, None, None) => {
-            return Err(CliError::Usage(
-                "give the controller: --poles, --bandwidth with --damping, or --controller C/D"
-                    .into(),
-            ));
-        }
-    };
+                .collect::<Result<Vec<_>, _>>()
+        })
+        .transpose()?;
+    let given = args
+        .controller
+        .as_deref()
+        .map(|text| fraction("--controller", text))
+        .transpose()?;
+    let bandwidth = args.bandwidth.zip(args.damping);
+    let controller = ControllerSpec::choose(poles, bandwidth, given, !args.no_integral)
+        .map_err(|e| CliError::Usage(e.to_string()))?;
     let spec = DesignSpec {
         plant,
         period: args.ts,

@@ -294,10 +294,88 @@ fn moments<'py>(
     Ok(out)
 }
 
+/// `design(continuous, num, den, ts, fwd, bwd, *, poles=None,
+/// bandwidth=None, damping=None, controller=None, integral=True)`: what
+/// `harness design` computes, as a dict: `parameters` (the generator's, by
+/// FMU name), `report` (its text), `nominal_poles` as (re, im)
+/// pairs, `at_origin`, `constant_delays` and `step` (arrays),
+/// `mss_radius`, `overshoot`, `settling_time`. num and den in descending
+/// powers of s (continuous) or z;
+/// poles as (re, im) pairs; controller as (C, D) in ascending powers of
+/// z^-1. ValueError names the argument and the rule.
+#[pyfunction]
+#[pyo3(signature = (continuous, num, den, ts, fwd, bwd, *, poles = None, bandwidth = None,
+                    damping = None, controller = None, integral = true))]
+#[allow(clippy::too_many_arguments)]
+fn design<'py>(
+    py: Python<'py>,
+    continuous: bool,
+    num: Vec<f64>,
+    den: Vec<f64>,
+    ts: f64,
+    fwd: usize,
+    bwd: usize,
+    poles: Option<Vec<(f64, f64)>>,
+    bandwidth: Option<f64>,
+    damping: Option<f64>,
+    controller: Option<(Vec<f64>, Vec<f64>)>,
+    integral: bool,
+) -> PyResult<Bound<'py, PyDict>> {
+    use harness::design::{ControllerSpec, DesignSpec, PlantSpec};
+    if bandwidth.is_some() != damping.is_some() {
+        return Err(value_error("bandwidth and damping go together"));
+    }
+    let poles = poles.map(|p| {
+        p.into_iter()
+            .map(|(re, im)| nalgebra::Complex::new(re, im))
+            .collect()
+    });
+    let controller = ControllerSpec::choose(poles, bandwidth.zip(damping), controller, integral)
+        .map_err(value_error)?;
+    let plant = if continuous {
+        PlantSpec::Continuous { num, den }
+    } else {
+        PlantSpec::Discrete { num, den }
+    };
+    let spec = DesignSpec {
+        plant,
+        period: ts,
+        controller,
+        forward: fwd,
+        backward: bwd,
+    };
+    let designed = py
+        .detach(move || harness::design::design(&spec))
+        .map_err(value_error)?;
+    let out = PyDict::new(py);
+    let parameters = PyDict::new(py);
+    for (name, value) in designed.parameters() {
+        parameters.set_item(name, value)?;
+    }
+    out.set_item("parameters", parameters)?;
+    out.set_item("report", designed.report())?;
+    let pairs = |p: &[nalgebra::Complex<f64>]| -> Vec<(f64, f64)> {
+        p.iter().map(|z| (z.re, z.im)).collect()
+    };
+    out.set_item("nominal_poles", pairs(&designed.nominal_poles))?;
+    out.set_item("at_origin", designed.at_origin)?;
+    out.set_item(
+        "constant_delays",
+        PyArray1::from_vec(py, designed.constant_delays.clone()),
+    )?;
+    out.set_item("mss_radius", designed.mean_square_radius)?;
+    let (_, overshoot, settling) = designed.step_figures();
+    out.set_item("overshoot", overshoot)?;
+    out.set_item("settling_time", settling)?;
+    out.set_item("step", PyArray1::from_vec(py, designed.step.clone()))?;
+    Ok(out)
+}
+
 #[pymodule]
 fn npc_fmu_native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Study>()?;
     m.add_function(wrap_pyfunction!(moments, m)?)?;
+    m.add_function(wrap_pyfunction!(design, m)?)?;
     m.add_function(wrap_pyfunction!(derive_seed, m)?)?;
     Ok(())
 }
