@@ -325,3 +325,56 @@ fn stability_with_random_delays_runs_the_plant_as_wired() {
         "{json}"
     );
 }
+
+#[test]
+fn a_backward_trace_counts_as_its_empirical_distribution() {
+    // Case c's measurements delayed 0, 1, 2, 3 in turn (beyond f = 1) are,
+    // as independent draws, the uniform law on 0..3: the same moments, with
+    // the noise that makes the measurement's age matter.
+    let dir = tempfile::tempdir().unwrap();
+    let case_c = fs::read_to_string(dir_system("example2_case_c.ssd"))
+        .unwrap()
+        .replacen(
+            "<ssv:Parameter name=\"delayMax\"><ssv:Integer value=\"1\"/>",
+            "<ssv:Parameter name=\"delayMax\"><ssv:Integer value=\"3\"/>",
+            1,
+        )
+        .replacen(
+            "<ssv:Parameter name=\"y0[0]\">",
+            "<ssv:Parameter name=\"noiseStd\"><ssv:Real value=\"0.01\"/></ssv:Parameter>\
+             <ssv:Parameter name=\"y0[0]\">",
+            1,
+        );
+    let trace = dir.path().join("cycle.txt");
+    fs::write(&trace, "0\n1\n2\n3\n").unwrap();
+    let seed = "<ssv:Parameter name=\"seed\"><ssv:Integer value=\"2\"/>";
+    assert!(case_c.contains(seed));
+    let traced = case_c.replacen(
+        seed,
+        &format!(
+            "<ssv:Parameter name=\"trace\"><ssv:String value=\"{}\"/></ssv:Parameter>{seed}",
+            trace.display()
+        ),
+        1,
+    );
+    let run = |name: &str, ssd: &str| {
+        let path = dir.path().join(name);
+        fs::write(&path, moved_system(ssd, dir.path())).unwrap();
+        let out = harness(&[
+            "moments",
+            path.to_str().unwrap(),
+            "--stop-time",
+            "30",
+            "--json",
+        ]);
+        assert!(out.status.success(), "{}", text(&out));
+        String::from_utf8(out.stdout).unwrap()
+    };
+    let (uniform, cycle) = (run("uniform.ssd", &case_c), run("cycle.ssd", &traced));
+    for name in ["expected_sse", "mss_radius"] {
+        let (a, b) = (figure(&uniform, name), figure(&cycle, name));
+        assert!((a - b).abs() <= 1e-9 * a.abs(), "{name}: {a} vs {b}");
+    }
+    // The measurement chain is there: more states than the packets' alone.
+    assert!(figure(&cycle, "states") > 8.0, "{cycle}");
+}
