@@ -391,8 +391,9 @@ def summarise(spec: StudySpec, results: dict) -> list[Cell]:
 
 def exact_costs(spec: StudySpec, fmu_dir: str | Path | None = None) -> list[float | str]:
     """Per grid cell (in trial order), the exact E[sse] of its loop
-    (`npc_fmu.exact.moments`, no Monte Carlo), or the reason the model
-    cannot take it (lost measurements, random backward delays above f)."""
+    (`npc_fmu.exact.moments`, no Monte Carlo), or the reason the analysis
+    refuses it (for Example 1, lost measurements or backward delays above
+    f: a model too large to hold)."""
     from .exact import moments
 
     reference = step_reference(STEP_AT)

@@ -45,8 +45,18 @@ def test_the_expected_cost_lies_in_the_interval_of_a_sweep(fmu_dir, tmp_path):
     assert len(m["y_mean"]) == STEPS and np.all(np.diff(m["time"]) == config.Ts)
 
 
+def test_measurements_beyond_f_with_an_exact_model_keep_the_delay_free_response(fmu_dir):
+    # Delays 0..8 against f = 6, 10 % lost: the predictor fills what is missing exactly.
+    m = moments(small(backward_delay_max=8, backward_drop_probability=0.1), STEPS,
+                step_reference(20), fmu_dir=fmu_dir)
+    free = moments(example1("delay-free"), STEPS, step_reference(20), fmu_dir=fmu_dir)
+    assert np.all(m["y_std"] < 1e-6)
+    np.testing.assert_allclose(m["y_mean"], free["y_mean"], atol=1e-9)
+    assert m["states"] > 100
+
+
 def test_what_the_model_cannot_represent_is_named(fmu_dir):
-    with pytest.raises(ValueError, match="exceed the generator's feedbackDelay 6"):
-        moments(small(backward_delay_max=8), 20, fmu_dir=fmu_dir)
+    with pytest.raises(ValueError, match="fallback 1 is not modelled"):
+        moments(small(compensator_fallback=1), 20, fmu_dir=fmu_dir)
     with pytest.raises(TypeError, match="config must be a LoopConfig"):
         moments(None, 20)

@@ -326,7 +326,9 @@ def test_the_exact_cost_lies_in_each_cells_interval(fmu_dir):
         half_width = 3.9 * c.std / np.sqrt(c.trials - c.failed)
         assert abs(c.mean - c.exact) <= half_width, c
     reasons = [e for e in costs if isinstance(e, str)]
-    named = ("lost measurements", "random backward delays 0..40", "forward channel drops packets")
+    # Lost measurements and backward delays beyond f make the measurement's
+    # age a second chain: Example 1's model is then too large.
+    named = ("the analysis would hold", "forward channel drops packets")
     assert reasons and all(any(n in r for n in named) for r in reasons), reasons
     assert "| exact E[sse] |" in format_summary(cells)
 
