@@ -291,7 +291,8 @@ fn stability_with_random_delays_runs_the_plant_as_wired() {
         .unwrap();
 
     let grid = dir.path().join("errors.csv");
-    let nominal = dir_system("example2_case_c.ssd");
+    // The packed mirror: the repository's out/fmus may not exist yet.
+    let nominal = common::systems().join("example2_case_c.ssd");
     let out = harness(&[
         "stability",
         nominal.to_str().unwrap(),
