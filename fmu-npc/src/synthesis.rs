@@ -19,6 +19,8 @@
 //! poles are placed at the origin.
 
 use crate::generator::design::COEFFICIENTS;
+use crate::poly::Poly;
+use crate::stability::grid::polynomial_roots;
 use nalgebra::{Complex, DMatrix, DVector};
 use std::fmt;
 
@@ -190,21 +192,14 @@ fn from_roots(roots: &[Complex<f64>]) -> Vec<f64> {
     p.iter().map(|c| c.re).collect()
 }
 
-/// The roots in z of `p(z^-1) = p_0 + p_1 z^-1 + ...` (`p_0 != 0`, trailing
-/// zeros being roots at the origin), from its companion matrix.
+/// The roots in z of `p(z^-1) = p_0 + p_1 z^-1 + ...` (`p_0 != 0`), its
+/// trailing zeros being roots at the origin: the grid's balanced
+/// companion-matrix roots of the rest.
 pub fn roots(p: &[f64]) -> Vec<Complex<f64>> {
-    let n = p.len().saturating_sub(1);
-    if n == 0 {
-        return Vec::new();
-    }
-    let mut companion = DMatrix::<f64>::zeros(n, n);
-    for j in 0..n {
-        companion[(0, j)] = -p[j + 1] / p[0];
-    }
-    for i in 1..n {
-        companion[(i, i - 1)] = 1.0;
-    }
-    companion.complex_eigenvalues().iter().copied().collect()
+    let trimmed = Poly::new(p);
+    let mut found = polynomial_roots(&trimmed);
+    found.resize(p.len().saturating_sub(1), Complex::new(0.0, 0.0));
+    found
 }
 
 /// The pair of poles of a continuous second-order loop of natural
@@ -335,13 +330,9 @@ pub fn place(
     all.resize(count, Complex::new(0.0, 0.0));
     // T(z^-1) = Π (1 - p z^-1): the same coefficients as Π (z - p).
     let t = from_roots(&all);
-    let a0: Vec<f64> = if integral {
-        let mut v = model.a.clone();
-        v.push(0.0);
-        for i in (1..v.len()).rev() {
-            v[i] -= v[i - 1];
-        }
-        v
+    const INTEGRATOR: [f64; 2] = [1.0, -1.0];
+    let a0 = if integral {
+        product(&model.a, &INTEGRATOR)
     } else {
         model.a.clone()
     };
@@ -388,13 +379,8 @@ pub fn place(
         .expect("a nonsingular Sylvester matrix");
     let c_prime = &x.as_slice()[..nc];
     let d = &x.as_slice()[nc..];
-    let c: Vec<f64> = if integral {
-        let mut v = c_prime.to_vec();
-        v.push(0.0);
-        for i in (1..v.len()).rev() {
-            v[i] -= v[i - 1];
-        }
-        v
+    let c = if integral {
+        product(c_prime, &INTEGRATOR)
     } else {
         c_prime.to_vec()
     };
@@ -430,7 +416,9 @@ pub fn place(
     })
 }
 
-/// `p * q` of ascending coefficient lists.
+/// `p * q` of ascending coefficient lists, of length `len p + len q - 1`
+/// (trailing zeros kept: they count roots at the origin, which
+/// [`Poly`]'s product drops).
 pub fn product(p: &[f64], q: &[f64]) -> Vec<f64> {
     let mut out = vec![0.0; p.len() + q.len() - 1];
     for (i, a) in p.iter().enumerate() {

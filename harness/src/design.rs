@@ -131,16 +131,16 @@ pub const MAX_STEP_SAMPLES: usize = 100_000;
 /// README's rules for exact compensation), checked by the generator's own
 /// validation, and the report's figures.
 pub fn design(spec: &DesignSpec) -> Result<Designed, DesignError> {
-    let model = match &spec.plant {
-        PlantSpec::Continuous { num, den } => synthesis::zero_order_hold(num, den, spec.period)?,
-        PlantSpec::Discrete { num, den } => synthesis::discrete(num, den)?,
-    };
     if !(spec.period.is_finite() && spec.period > 0.0) {
         return Err(DesignError(format!(
             "ts: {} is not a positive sample period",
             spec.period
         )));
     }
+    let model = match &spec.plant {
+        PlantSpec::Continuous { num, den } => synthesis::zero_order_hold(num, den, spec.period)?,
+        PlantSpec::Discrete { num, den } => synthesis::discrete(num, den)?,
+    };
     if spec.forward > MAX_HORIZON {
         return Err(DesignError(format!(
             "fwd: {} exceeds {MAX_HORIZON}, the longest horizon N a packet holds",
