@@ -17,12 +17,16 @@
 //! the rate `sqrt(γ² + max(0, -λ) / μ)` is proven, and that is what is
 //! reported.
 
+#[cfg(feature = "sdp")]
 use clarabel::algebra::CscMatrix;
+#[cfg(feature = "sdp")]
 use clarabel::solver::{
     DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
 };
 use fmu_npc::stability::SwitchedSystem;
+#[cfg(feature = "sdp")]
 use nalgebra::DMatrix;
+#[cfg(feature = "sdp")]
 use std::collections::BTreeMap;
 
 /// Which Lyapunov function is searched.
@@ -59,6 +63,7 @@ fn triangle(n: usize) -> usize {
     n * (n + 1) / 2
 }
 
+#[cfg(feature = "sdp")]
 /// Index of entry (i, j), i <= j, in Clarabel's svec order (upper
 /// triangle by columns).
 fn svec_index(i: usize, j: usize) -> usize {
@@ -81,6 +86,7 @@ pub fn kkt_dimension(system: &SwitchedSystem, kind: Lyapunov) -> usize {
 }
 
 /// Solves the LMIs at rate `gamma`.
+#[cfg(feature = "sdp")]
 pub fn certify(system: &SwitchedSystem, kind: Lyapunov, gamma: f64) -> Outcome {
     let n = system.dim();
     let t = triangle(n);
@@ -200,7 +206,18 @@ pub fn certify(system: &SwitchedSystem, kind: Lyapunov, gamma: f64) -> Outcome {
     }
 }
 
+/// No decision: this build has no SDP solver. The Python extension leaves
+/// it out, as a manylinux wheel cannot link the system's BLAS and LAPACK.
+#[cfg(not(feature = "sdp"))]
+pub fn certify(_system: &SwitchedSystem, _kind: Lyapunov, _gamma: f64) -> Outcome {
+    Outcome::Unknown(
+        "this build has no SDP solver (the harness's feature sdp: Clarabel with BLAS and LAPACK)"
+            .into(),
+    )
+}
+
 /// Re-checks the LMIs on the solver's matrices; the proven rate.
+#[cfg(feature = "sdp")]
 fn verify(
     system: &SwitchedSystem,
     lyapunov: &[DMatrix<f64>],
@@ -278,7 +295,7 @@ pub fn smallest_rate(
     }
 }
 
-#[cfg(test)]
+#[cfg(all(test, feature = "sdp"))]
 mod tests {
     use super::*;
 
