@@ -38,7 +38,11 @@ fi
 step "Python environment ($VENV)"
 [ -x "$VENV/bin/python" ] || python3 -m venv "$VENV"
 "$VENV/bin/pip" install --quiet --disable-pip-version-check -r python/requirements.txt
-"$VENV/bin/pip" install --quiet --disable-pip-version-check -e python
+# The editable install builds the native extension npc_fmu._native (maturin,
+# linked with zig against glibc 2.17, python/build_backend/npc_fmu_build.py)
+# with the venv's pinned build tools, so that the wheel test's build reuses
+# this one's compilation.
+PATH=$VENV/bin:$PATH "$VENV/bin/pip" install --quiet --disable-pip-version-check --no-build-isolation -e python
 
 step "Rust: formatting and lints"
 cargo fmt --all --check
@@ -76,11 +80,6 @@ command -v cargo-fuzz >/dev/null || cargo install --quiet --locked cargo-fuzz
         xargs printf 'replayed %s past failure(s) without a crash\n'
     RUSTC_BOOTSTRAP=1 cargo fuzz run fmi_calls -- -max_total_time="$FUZZ_SECONDS" 2>&1 | tail -n 1
 )
-
-step "Python: the native sweep engine (npc_fmu_native, maturin)"
-# A release build of the extension into the venv; it shares the release
-# profile's dependencies with the FMU step above.
-VIRTUAL_ENV=$VENV "$VENV/bin/maturin" develop --release --quiet -m python/native/Cargo.toml
 
 step "Python: tests"
 NPC_FMU_DIR=$ROOT/out/fmus "$VENV/bin/python" -m pytest python/tests -q -p no:cacheprovider

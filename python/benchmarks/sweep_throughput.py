@@ -66,7 +66,7 @@ def main():
 
         start = time.perf_counter()
         with connect(workers=2) as client:
-            client.run(lambda: __import__("npc_fmu_native"))
+            client.run(lambda: __import__("npc_fmu._native"))
             cluster_up = time.perf_counter()
             results = run_study(client, study, Path(tmp) / "dask", progress=False)
         dask_end = time.perf_counter()

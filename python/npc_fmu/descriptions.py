@@ -3,7 +3,8 @@
 The committed `<repo>/modelDescription/*.xml` are generated from the Rust
 variable tables (the registry), and every `.fmu` carries the same file; so the
 list of models and the widths of the packets are read from them, never repeated
-here.
+here. An installed wheel carries them in the package (`npc_fmu/modelDescription`,
+beside the FMUs in `npc_fmu/fmus`); a checkout reads the committed ones.
 """
 
 from __future__ import annotations
@@ -14,8 +15,10 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[2]
-COMMITTED_DESCRIPTIONS = REPO / "modelDescription"
+PACKAGE = Path(__file__).resolve().parent
+REPO = PACKAGE.parents[1]  # the checkout, when the package is not an installed wheel
+PACKAGED = (PACKAGE / "fmus").is_dir()  # an installed wheel, which carries the FMUs
+COMMITTED_DESCRIPTIONS = PACKAGE / "modelDescription" if PACKAGED else REPO / "modelDescription"
 
 
 def model_names(folder: str | Path = COMMITTED_DESCRIPTIONS) -> list[str]:
@@ -65,7 +68,7 @@ def committed_packet_widths() -> PacketWidths:
     path = COMMITTED_DESCRIPTIONS / "NpcCompensator.xml"
     if not path.is_file():
         raise FileNotFoundError(
-            f"{path} not found (it is in the repository's modelDescription/); outside "
-            "the repository give the widths: PacketWidths.of(an FMU's variable names)"
+            f"{path} not found (a checkout has it in modelDescription/, a wheel in the package); "
+            "elsewhere give the widths: PacketWidths.of(an FMU's variable names)"
         )
     return PacketWidths.of(variable_names(path))

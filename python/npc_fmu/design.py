@@ -128,7 +128,7 @@ def design(plant, ts: float | None = None, *, fwd: int, bwd: int,
     """The NPC loop for `plant` with forward delays up to `fwd` and backward
     delays up to `bwd` samples; see the module's text. A specification that
     cannot be met raises ValueError naming the argument and the rule."""
-    import npc_fmu_native
+    from . import _native
 
     for name, value in (("fwd", fwd), ("bwd", bwd)):
         if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 0:
@@ -137,7 +137,7 @@ def design(plant, ts: float | None = None, *, fwd: int, bwd: int,
     pairs = None if poles is None else [(complex(p).real, complex(p).imag) for p in poles]
     given = None if controller is None else (
         [float(c) for c in controller[0]], [float(d) for d in controller[1]])
-    found = npc_fmu_native.design(
+    found = _native.design(
         is_continuous, num, den, period, int(fwd), int(bwd), poles=pairs,
         bandwidth=None if bandwidth is None else float(bandwidth),
         damping=None if damping is None else float(damping), controller=given,

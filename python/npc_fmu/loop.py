@@ -35,7 +35,7 @@ from .config import (
     reference_function,
     sample_count,
 )
-from .descriptions import REPO, PacketWidths, array_length
+from .descriptions import PACKAGE, PACKAGED, REPO, PacketWidths, array_length
 from .reference import RESULT_DTYPE, record_channel
 
 __all__ = [
@@ -49,7 +49,7 @@ __all__ = [
 ]
 
 FMU_NAMES = ("NpcGenerator", "NpcCompensator", "NetworkDelay", "ArxPlant")  # the loop's
-DEFAULT_FMU_DIR = REPO / "out" / "fmus"
+DEFAULT_FMU_DIR = PACKAGE / "fmus" if PACKAGED else REPO / "out" / "fmus"
 CHANNEL_COUNTERS = ("sent", "delivered", "dropped", "superseded")
 
 
@@ -60,7 +60,8 @@ class ConstantReferenceWarning(UserWarning):
 def fmu_folder(fmu_dir: str | Path | None = None) -> tuple[Path, str]:
     """The folder holding the FMUs, as the command-line tools choose it, and
     where the choice came from: `fmu_dir` if given, else $NPC_FMU_DIR, else
-    <repo>/out/fmus (where `harness pack --out out/fmus` writes them)."""
+    the FMUs an installed wheel carries, else a checkout's <repo>/out/fmus
+    (where `harness pack --out out/fmus` writes them)."""
     if fmu_dir is not None:
         return Path(fmu_dir), "fmu_dir"
     if os.environ.get("NPC_FMU_DIR"):

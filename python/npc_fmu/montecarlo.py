@@ -1,5 +1,5 @@
 """Monte-Carlo study of networked predictive control on the harness's sweep
-engine (the native extension npc_fmu_native), through Dask.
+engine (the native extension npc_fmu._native), through Dask.
 
 The question: how does the tracking cost of Example 1's loop grow with the
 delay bound (within and beyond the horizon N = 25), with packet loss and with
@@ -120,14 +120,14 @@ class StudySpec:
 
 # ------------------------------------------------------------------ the engine on a worker
 
-_STUDIES: dict[tuple, object] = {}  # (digest, arguments) -> npc_fmu_native.Study in this process
+_STUDIES: dict[tuple, object] = {}  # (digest, arguments) -> _native.Study in this process
 _FILES: dict[str, tuple[Path, Path]] = {}  # digest -> the bundle's files in this process
 
 
 def _local_study(bundle: SystemBundle, seeds: str, vary: tuple[str, ...], error: str):
     """The study of `bundle` in this process: its files written and the
     system opened once per process."""
-    import npc_fmu_native
+    from . import _native
 
     key = (bundle.digest, seeds, vary, error)
     if key not in _STUDIES:
@@ -135,7 +135,7 @@ def _local_study(bundle: SystemBundle, seeds: str, vary: tuple[str, ...], error:
             folder = Path(tempfile.mkdtemp(prefix="npc-study-"))
             _FILES[bundle.digest] = bundle.write(folder)
         ssp, csv = _FILES[bundle.digest]
-        _STUDIES[key] = npc_fmu_native.Study(str(ssp), error=error, seeds=seeds,
+        _STUDIES[key] = _native.Study(str(ssp), error=error, seeds=seeds,
                                              vary=list(vary), input=str(csv))
     return _STUDIES[key]
 

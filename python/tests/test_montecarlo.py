@@ -14,8 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-npc_fmu_native = pytest.importorskip(
-    "npc_fmu_native", reason="the native extension: maturin develop -m python/native/Cargo.toml")
+from npc_fmu import _native
 
 from npc_fmu.config import step_reference  # noqa: E402
 from npc_fmu.loop import run_loop  # noqa: E402
@@ -187,7 +186,7 @@ def test_bad_arguments_are_refused_before_anything_runs(fmu_dir, small):
     for arguments, message in cases:
         kwargs = dict(error="plant.y", seeds="0..1", vary=[], input=str(csv)) | arguments
         with pytest.raises(ValueError, match=message):
-            npc_fmu_native.Study(str(ssp), **kwargs)
+            _native.Study(str(ssp), **kwargs)
     ssp.unlink()
     csv.unlink()
 
@@ -197,8 +196,8 @@ def test_counts_beyond_their_limits_raise_value_errors_not_panics(small):
     common = dict(error="plant.y", input=str(csv))
     full = f"{-2**63}..{2**63 - 1}"
     with pytest.raises(ValueError, match="more than 16777216 seeds per cell"):
-        npc_fmu_native.Study(str(ssp), seeds=full, **common)
-    study = npc_fmu_native.Study(str(ssp), seeds=f"0..{2**24 - 1}", vary=["comp.compensate=true,false"],
+        _native.Study(str(ssp), seeds=full, **common)
+    study = _native.Study(str(ssp), seeds=f"0..{2**24 - 1}", vary=["comp.compensate=true,false"],
                                  **common)
     assert study.trials == 2**25
     with pytest.raises(ValueError, match="threads = 1000000: the threads are 1..=256"):
@@ -208,7 +207,7 @@ def test_counts_beyond_their_limits_raise_value_errors_not_panics(small):
     with pytest.raises(ValueError, match="beyond the study"):
         study.run(first=2**25, count=1)
     # The last trial of the full seed range runs: its seed is exact.
-    last = npc_fmu_native.Study(str(ssp), seeds=f"{2**63 - 3}..{2**63 - 1}", **common)
+    last = _native.Study(str(ssp), seeds=f"{2**63 - 3}..{2**63 - 1}", **common)
     assert list(last.run(first=2, count=1)["seed"]) == [2**63 - 1]
     ssp.unlink()
     csv.unlink()
@@ -216,7 +215,7 @@ def test_counts_beyond_their_limits_raise_value_errors_not_panics(small):
 
 def test_a_failing_trial_is_reported_with_its_parameters_and_the_fmus_message(small):
     ssp, csv = small.bundle.write(Path(os.environ.get("TMPDIR", "/tmp")))
-    study = npc_fmu_native.Study(str(ssp), error="plant.y", seeds="0..1", input=str(csv),
+    study = _native.Study(str(ssp), error="plant.y", seeds="0..1", input=str(csv),
                                  vary=["fwd.delayMin=0,30"])
     results = {k: np.asarray(v) for k, v in study.run(threads=2).items()}
     ssp.unlink()
@@ -274,7 +273,7 @@ def test_past_the_horizon_a_constant_delay_starves_npc(tmp_path, fmu_dir):
     spec = replace(StudySpec(), seeds=10)
     study = Study.of(spec, fmu_dir)
     ssp, csv = study.bundle.write(tmp_path)
-    sweep = npc_fmu_native.Study(
+    sweep = _native.Study(
         str(ssp), error=study.error, seeds="0..9", input=str(csv),
         vary=["comp.compensate=true,false",
               "fwd.delayMin,fwd.delayMax,bwd.delayMax=0:0:0,25:25:0,26:26:0"])

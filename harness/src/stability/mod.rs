@@ -501,6 +501,36 @@ fn check_grid(forward: &[usize], backward: &[usize]) -> Result<(), StabilityErro
     Ok(())
 }
 
+/// Eq. (29) at every constant network delay pair `(k, f)` of `forward x
+/// backward` (forward outer), the points in the networks' delays: the
+/// timing of the loop's FMUs adds `added` samples to the ages the criterion
+/// sees. The grid's bounds are checked first.
+pub fn network_delay_grid(
+    design: &Design,
+    added: (usize, usize),
+    forward: &[usize],
+    backward: &[usize],
+    threads: usize,
+    progress: &(dyn Fn(usize) + Sync),
+) -> Result<Vec<GridPoint>, StabilityError> {
+    check_grid(forward, backward)?;
+    let ages = |delays: &[usize], added: usize| -> Vec<usize> {
+        delays.iter().map(|k| k + added).collect()
+    };
+    let mut points = fixed_delay_grid(
+        design,
+        &ages(forward, added.0),
+        &ages(backward, added.1),
+        threads,
+        progress,
+    );
+    for p in &mut points {
+        p.forward -= added.0;
+        p.backward -= added.1;
+    }
+    Ok(points)
+}
+
 fn fixed_delays(
     options: &Options,
     forward: &[usize],
@@ -522,23 +552,16 @@ fn fixed_delays(
         }
     };
     let (added_forward, added_backward) = options.added;
-    let ages = |delays: &[usize], added: usize| -> Vec<usize> {
-        delays.iter().map(|k| k + added).collect()
-    };
-    let mut points = fixed_delay_grid(
+    let points = network_delay_grid(
         design,
-        &ages(forward, added_forward),
-        &ages(backward, added_backward),
+        options.added,
+        forward,
+        backward,
         options.threads,
         &progress,
-    );
+    )?;
     if let Some(bar) = bar {
         bar.finish_and_clear();
-    }
-    // Reported in the networks' delays.
-    for p in &mut points {
-        p.forward -= added_forward;
-        p.backward -= added_backward;
     }
     let mut text = String::new();
     if total == 1 {

@@ -6,9 +6,10 @@
 
 use harness::master::RunOptions;
 use harness::ssp::{self, Value};
+use harness::stability;
 use harness::sweep::results::{Column, ColumnType, OK};
 use harness::sweep::{self, Sweep, TrialResult};
-use numpy::PyArray1;
+use numpy::{PyArray1, PyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -294,6 +295,33 @@ fn moments<'py>(
     Ok(out)
 }
 
+/// `constant_delays(system, forward, backward)`: eq. (29)'s largest pole
+/// modulus at every pair of constant network delays (k in `forward`, f in
+/// `backward`) for the generator of the SSP `system`, as an array of shape
+/// (len(forward), len(backward)): what `harness stability SYSTEM --fwd
+/// --bwd` computes. ValueError names a grid beyond its bounds.
+#[pyfunction]
+fn constant_delays<'py>(
+    py: Python<'py>,
+    system: PathBuf,
+    forward: Vec<usize>,
+    backward: Vec<usize>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let columns = backward.len();
+    let moduli = py.detach(move || {
+        let loaded = ssp::load(&system).map_err(value_error)?;
+        let setup = stability::generator_setup(&loaded, None).map_err(value_error)?;
+        let design = stability::design::generator_design(&|name| setup.values.get(name).cloned())
+            .map_err(value_error)?;
+        let threads = std::thread::available_parallelism().map_or(1, usize::from);
+        stability::network_delay_grid(&design, setup.added, &forward, &backward, threads, &|_| {})
+            .map(|points| points.iter().map(|p| p.max_modulus).collect::<Vec<f64>>())
+            .map_err(value_error)
+    })?;
+    let rows: Vec<Vec<f64>> = moduli.chunks(columns.max(1)).map(<[f64]>::to_vec).collect();
+    PyArray2::from_vec2(py, &rows).map_err(value_error)
+}
+
 /// `design(continuous, num, den, ts, fwd, bwd, *, poles=None,
 /// bandwidth=None, damping=None, controller=None, integral=True)`: what
 /// `harness design` computes, as a dict: `parameters` (the generator's, by
@@ -372,10 +400,12 @@ fn design<'py>(
 }
 
 #[pymodule]
+#[pyo3(name = "_native")]
 fn npc_fmu_native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Study>()?;
     m.add_function(wrap_pyfunction!(moments, m)?)?;
     m.add_function(wrap_pyfunction!(design, m)?)?;
+    m.add_function(wrap_pyfunction!(constant_delays, m)?)?;
     m.add_function(wrap_pyfunction!(derive_seed, m)?)?;
     Ok(())
 }
