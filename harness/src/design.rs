@@ -4,6 +4,7 @@
 //! criterion over the delays, the mean-square radius under random delays,
 //! and the step response's overshoot and settling time.
 
+use crate::stability::ModelVerdict;
 use fmu_npc::generator::Design;
 use fmu_npc::generator::design::MAX_FEEDBACK_DELAY;
 use fmu_npc::packet::MAX_HORIZON;
@@ -118,6 +119,10 @@ pub struct Designed {
     pub constant_delays: Vec<f64>,
     /// The mean-square radius with forward delays uniform on `0..=N`.
     pub mean_square_radius: f64,
+    /// The worst case over every sequence of forward delays in `0..=N`:
+    /// bounds on the exact loop's joint spectral radius and the verdict
+    /// they give (`harness stability --random N`).
+    pub worst_case: ModelVerdict,
     /// The delay-free unit-step response y(t), t = 0, 1, ...
     pub step: Vec<f64>,
 }
@@ -189,6 +194,13 @@ pub fn design(spec: &DesignSpec) -> Result<Designed, DesignError> {
         .collect();
     let mean_square_radius =
         crate::stability::mean_square_radius(&generator, &plant, horizon, (0, 0)).radius;
+    // Without the SDP bounds (seconds to minutes, and not in the Python
+    // extension): the cycle and the quadratic-norm bound decide most designs.
+    let (worst_case, _) =
+        crate::stability::random_verdicts(&generator, &plant, horizon, (0, 0), false)
+            .map_err(|e| DesignError(format!("the worst-case analysis: {e}")))?
+            .pop()
+            .expect("the exact model's verdict comes last");
     let preview = model.delay + horizon;
     let slowest = nominal_poles.first().map_or(0.0, |p| p.norm());
     let samples = if slowest <= 0.0 {
@@ -216,6 +228,7 @@ pub fn design(spec: &DesignSpec) -> Result<Designed, DesignError> {
         at_origin,
         constant_delays,
         mean_square_radius,
+        worst_case,
         step,
     })
 }
@@ -339,6 +352,14 @@ impl Designed {
             } else {
                 "not mean-square stable"
             }
+        );
+        let _ = writeln!(
+            text,
+            "any sequence of forward delays in 0..={} (the exact loop's joint spectral radius, \
+             at least {:.6}; without the SDP bounds of harness stability --random): {}",
+            self.horizon,
+            self.worst_case.lower(),
+            self.worst_case.verdict()
         );
         let (last, overshoot, settling) = self.step_figures();
         let _ = writeln!(

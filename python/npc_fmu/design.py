@@ -40,7 +40,9 @@ class Design:
     nominal closed-loop poles (roots of C A + D B, largest first), how many
     of them were placed at the origin, the exact loop's largest pole modulus
     per constant forward delay 0..N, the mean-square radius under delays
-    uniform on 0..N, and the delay-free unit-step response with its
+    uniform on 0..N, a lower bound on the joint spectral radius over every
+    sequence of forward delays in 0..N and the verdict for that worst case
+    (`harness stability --random N` without its SDP bounds), and the delay-free unit-step response with its
     overshoot (a fraction of the final value) and 2 % settling time."""
 
     config: LoopConfig
@@ -49,6 +51,8 @@ class Design:
     at_origin: int
     constant_delays: np.ndarray
     mss_radius: float
+    jsr_lower: float
+    worst_case: str
     step: np.ndarray
     overshoot: float
     settling_time: float
@@ -161,6 +165,8 @@ def design(plant, ts: float | None = None, *, fwd: int, bwd: int,
         at_origin=found["at_origin"],
         constant_delays=found["constant_delays"],
         mss_radius=found["mss_radius"],
+        jsr_lower=found["jsr_lower"],
+        worst_case=found["worst_case"],
         step=found["step"],
         overshoot=found["overshoot"],
         settling_time=found["settling_time"],

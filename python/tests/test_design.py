@@ -83,6 +83,21 @@ def test_placed_poles_are_numpys_roots_of_the_nominal_loop():
     np.testing.assert_allclose(np.sort_complex(d.nominal_poles), roots, atol=1e-9)
 
 
+def test_the_worst_case_bound_covers_every_constant_delay():
+    """A constant delay is one admissible sequence: the joint spectral
+    radius is at least each constant-delay modulus. Here switching between
+    delays destabilises a loop stable at every constant delay, and the
+    verdict says so with a periodic sequence."""
+    slow = design(([2.0], [1.0, 0.6, 1.0]), 0.5, fwd=6, bwd=3, bandwidth=0.5, damping=0.8)
+    fast = design(([2.0], [1.0, 0.6, 1.0]), 0.5, fwd=6, bwd=3, bandwidth=0.8, damping=0.8)
+    for d in (slow, fast):
+        assert d.jsr_lower >= max(d.constant_delays) * (1 - 1e-9), d.report
+        assert d.worst_case in d.report
+        assert d.worst_case.startswith("UNSTABLE") == (d.jsr_lower > 1), d.worst_case
+    assert max(slow.constant_delays) < 1 < slow.jsr_lower
+    assert "periodic admissible delay sequence" in slow.worst_case
+
+
 def test_a_designed_loop_follows_the_nominal_response_through_the_fmus(fmu_dir):
     d = design(control.tf([2], [1, 0.6, 1]), 1.0, fwd=5, bwd=3, bandwidth=0.8, damping=0.8)
     assert d.mss_radius < 1 and max(d.constant_delays) < 1, d.report

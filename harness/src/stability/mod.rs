@@ -876,8 +876,9 @@ impl ModelVerdict {
 }
 
 /// Analyses one switched model: radii, the split off of the part all modes
-/// share, a cycle and both SDP bounds of the quotient.
-pub fn analyse(name: &str, system: &SwitchedSystem) -> ModelVerdict {
+/// share, a cycle, the quadratic-norm bound and, if `semidefinite`, both SDP
+/// bounds of the quotient (the costly part: seconds to minutes).
+pub fn analyse(name: &str, system: &SwitchedSystem, semidefinite: bool) -> ModelVerdict {
     let radii = system.spectral_radii();
     let max_radius = radii.iter().copied().fold(0.0, f64::max);
     let max_radius_repeatable = radii
@@ -904,6 +905,13 @@ pub fn analyse(name: &str, system: &SwitchedSystem) -> ModelVerdict {
         })
         .fold(0.0, f64::max);
     let bound = |kind: Lyapunov| -> Result<Bound, Skipped> {
+        if !semidefinite {
+            return Ok(Bound {
+                rate: None,
+                solves: 0,
+                note: Some("not attempted (harness stability --random attempts it)".into()),
+            });
+        }
         if quotient.dim() == 0 {
             return Ok(Bound {
                 rate: Some(0.0),
@@ -965,6 +973,7 @@ pub fn random_verdicts(
     plant: &Plant,
     k_max: usize,
     (added, _): (usize, usize),
+    semidefinite: bool,
 ) -> Result<Vec<(ModelVerdict, SwitchedSystem)>, StabilityError> {
     if k_max + added > design.horizon() {
         return Err(StabilityError::Random {
@@ -982,6 +991,7 @@ pub fn random_verdicts(
             analyse(
                 "paper's model (35): companion forms of eq. (34) per delay tuple",
                 &paper,
+                semidefinite,
             ),
             paper,
         ),
@@ -989,6 +999,7 @@ pub fn random_verdicts(
             analyse(
                 "exact model of the implemented loop (plant, generator, compensator buffer)",
                 &exact,
+                semidefinite,
             ),
             exact,
         ),
@@ -1054,7 +1065,7 @@ fn random_delays(
             model.delay
         );
     }
-    for (v, system) in random_verdicts(design, plant, k_max, added)? {
+    for (v, system) in random_verdicts(design, plant, k_max, added, true)? {
         let _ = writeln!(text, "\n{}", v.name);
         let _ = writeln!(
             text,
@@ -1290,7 +1301,7 @@ mod tests {
             assert!(ms.residual < RADIUS_TOLERANCE, "{ms:?}");
             // The exact model's switched system has the Markov chain's
             // ages and transitions; the paper's model is another system.
-            let verdicts = random_verdicts(&design, &plant, k, (0, 0)).unwrap();
+            let verdicts = random_verdicts(&design, &plant, k, (0, 0), true).unwrap();
             let exact = verdicts
                 .iter()
                 .map(|(v, _)| v)
@@ -1310,7 +1321,7 @@ mod tests {
     #[test]
     fn random_delays_of_example_2_case_c_are_certified_stable() {
         let design = pendulum(2, 1);
-        let verdicts = random_verdicts(&design, &Plant::of(&design), 2, (0, 0)).unwrap();
+        let verdicts = random_verdicts(&design, &Plant::of(&design), 2, (0, 0), true).unwrap();
         for (v, _) in &verdicts {
             // The joint spectral radius is the nominal loop's 0.994435:
             // the lower bound meets the upper one.
@@ -1319,7 +1330,7 @@ mod tests {
             assert!(upper < 1.0 && upper >= v.lower() - 1e-9, "{v:?}");
             assert!(v.verdict().starts_with("STABLE"), "{}", v.verdict());
         }
-        let e = random_verdicts(&design, &Plant::of(&design), 3, (0, 0)).unwrap_err();
+        let e = random_verdicts(&design, &Plant::of(&design), 3, (0, 0), true).unwrap_err();
         assert!(
             matches!(e, StabilityError::Random { k: 3, horizon: 2 }),
             "{e}"

@@ -327,7 +327,8 @@ fn constant_delays<'py>(
 /// `harness design` computes, as a dict: `parameters` (the generator's, by
 /// FMU name), `report` (its text), `nominal_poles` as (re, im)
 /// pairs, `at_origin`, `constant_delays` and `step` (arrays),
-/// `mss_radius`, `overshoot`, `settling_time`. num and den in descending
+/// `mss_radius`, `jsr_lower` and `worst_case` (the verdict for any delay
+/// sequence), `overshoot`, `settling_time`. num and den in descending
 /// powers of s (continuous) or z;
 /// poles as (re, im) pairs; controller as (C, D) in ascending powers of
 /// z^-1. ValueError names the argument and the rule.
@@ -392,6 +393,8 @@ fn design<'py>(
         PyArray1::from_vec(py, designed.constant_delays.clone()),
     )?;
     out.set_item("mss_radius", designed.mean_square_radius)?;
+    out.set_item("jsr_lower", designed.worst_case.lower())?;
+    out.set_item("worst_case", designed.worst_case.verdict())?;
     let (_, overshoot, settling) = designed.step_figures();
     out.set_item("overshoot", overshoot)?;
     out.set_item("settling_time", settling)?;
