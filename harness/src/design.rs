@@ -4,6 +4,8 @@
 //! criterion over the delays, the mean-square radius under random delays,
 //! and the step response's overshoot and settling time.
 
+use crate::fmu::VariableType;
+use crate::ssp::{Component, Connection, Parameter, System, Value};
 use crate::stability::ModelVerdict;
 use fmu_npc::generator::Design;
 use fmu_npc::generator::design::MAX_FEEDBACK_DELAY;
@@ -13,6 +15,7 @@ use fmu_npc::stability::switched::spectral_radius;
 use fmu_npc::synthesis::{self, ArxModel, SynthesisError};
 use nalgebra::Complex;
 use std::fmt::{self, Write as _};
+use std::path::Path;
 
 /// The plant as the user has it.
 #[derive(Clone, Debug, PartialEq)]
@@ -370,4 +373,158 @@ impl Designed {
         );
         text
     }
+}
+
+/// The designed loop of eq. (27) as an SSP system over the FMUs in `fmus`
+/// (`harness design --out`): the user's plant (`ContinuousPlant` with its
+/// G(s) for a continuous plant, run it at a step Ts/k; `ArxPlant` with the
+/// model for a discrete one), the compensator, both channels (delays
+/// uniform on 0..=fwd, seed 1, and 0..=bwd, seed 2) and the generator, each
+/// with its parameters; `gen.r` is left open for r(t + preview). The
+/// default experiment runs the step response's samples.
+pub fn loop_system(
+    spec: &DesignSpec,
+    designed: &Designed,
+    fmus: &Path,
+) -> Result<System, DesignError> {
+    let indexed = |name: &str, coefficients: &[f64]| -> Vec<(String, f64)> {
+        coefficients
+            .iter()
+            .enumerate()
+            .map(|(i, &c)| (format!("{name}[{i}]"), c))
+            .collect()
+    };
+    let named = |pairs: &[(&str, f64)]| -> Vec<(String, f64)> {
+        pairs.iter().map(|&(n, v)| (n.to_string(), v)).collect()
+    };
+    let ts = spec.period;
+    let plant = match &spec.plant {
+        // The FMU takes ascending powers of s.
+        PlantSpec::Continuous { num, den } => {
+            let ascending = |p: &[f64]| p.iter().rev().copied().collect::<Vec<_>>();
+            let mut p = indexed("num", &ascending(num));
+            p.extend(indexed("den", &ascending(den)));
+            ("ContinuousPlant", p)
+        }
+        PlantSpec::Discrete { .. } => {
+            let mut p = indexed("A", &designed.model.a);
+            p.extend(indexed("B", &designed.model.b));
+            p.extend(named(&[("delay", designed.model.delay as f64), ("Ts", ts)]));
+            ("ArxPlant", p)
+        }
+    };
+    let channel = |delay_max: usize, seed: f64| {
+        named(&[("Ts", ts), ("delayMax", delay_max as f64), ("seed", seed)])
+    };
+    let parts = [
+        ("plant", plant.0, plant.1),
+        (
+            "comp",
+            "NpcCompensator",
+            named(&[("Ts", ts), ("N", designed.horizon as f64)]),
+        ),
+        ("bwd", "NetworkDelay", channel(designed.feedback_delay, 2.0)),
+        ("fwd", "NetworkDelay", channel(designed.horizon, 1.0)),
+        ("gen", "NpcGenerator", designed.parameters()),
+    ];
+    let mut components = Vec::new();
+    let mut widths = (0, 0);
+    for (name, model, given) in parts {
+        let source = fmus.join(format!("{model}.fmu"));
+        let description = crate::fmu::read_description(&source)
+            .map_err(|e| DesignError(format!("--out: the {model} FMU: {e}")))?;
+        let mut parameters = Vec::new();
+        for (variable, x) in given {
+            let Some(v) = description.variables.iter().find(|v| v.name == variable) else {
+                return Err(DesignError(format!(
+                    "--out: {} has no parameter {variable}: the design needs more than the \
+                     model holds",
+                    source.display()
+                )));
+            };
+            let value = match v.ty {
+                VariableType::Integer { .. } => Value::Integer(x as i32),
+                _ => Value::Real(x),
+            };
+            parameters.push(Parameter {
+                name: variable,
+                value,
+                line: 0,
+            });
+        }
+        if model == "NpcCompensator" {
+            let count = |prefix: &str| {
+                description
+                    .variables
+                    .iter()
+                    .filter(|v| v.name.starts_with(prefix))
+                    .count()
+            };
+            widths = (count("ctrl.u["), count("meas.y["));
+        }
+        components.push(Component {
+            name: name.into(),
+            source_uri: format!("{model}.fmu"),
+            source,
+            connectors: Vec::new(),
+            parameters,
+            line: 0,
+        });
+    }
+    let wire = |from: &str, output: String, to: &str, input: String| Connection {
+        start_element: from.into(),
+        start_connector: output,
+        end_element: to.into(),
+        end_connector: input,
+        line: 0,
+    };
+    let mut connections = vec![
+        wire("plant", "y".into(), "comp", "y".into()),
+        wire("comp", "meas.stamp".into(), "bwd", "in.stamp".into()),
+        wire("bwd", "out.stamp".into(), "gen", "meas.stamp".into()),
+        wire("gen", "ctrl.stamp".into(), "fwd", "in.stamp".into()),
+        wire("fwd", "out.stamp".into(), "comp", "ctrl.stamp".into()),
+        wire("comp", "u".into(), "plant", "u".into()),
+    ];
+    for j in 0..widths.1 {
+        connections.push(wire(
+            "comp",
+            format!("meas.y[{j}]"),
+            "bwd",
+            format!("in.x[{j}]"),
+        ));
+        connections.push(wire(
+            "bwd",
+            format!("out.x[{j}]"),
+            "gen",
+            format!("meas.y[{j}]"),
+        ));
+    }
+    for i in 0..widths.0 {
+        connections.push(wire(
+            "gen",
+            format!("ctrl.u[{i}]"),
+            "fwd",
+            format!("in.x[{i}]"),
+        ));
+        connections.push(wire(
+            "fwd",
+            format!("out.x[{i}]"),
+            "comp",
+            format!("ctrl.u[{i}]"),
+        ));
+    }
+    Ok(System {
+        name: "npc_loop".into(),
+        document_name: "designed_loop".into(),
+        source: fmus.join("designed_loop.ssd"),
+        parameter_files: Vec::new(),
+        components,
+        connections,
+        connectors: Vec::new(),
+        boundary: Vec::new(),
+        start_time: Some(0.0),
+        stop_time: Some((designed.step.len().saturating_sub(1)) as f64 * spec.period),
+        archive: None,
+    })
 }

@@ -39,6 +39,39 @@ fn product(p: &[f64], q: &[f64]) -> Vec<f64> {
     out
 }
 
+/// y = B D / (C A + D B) r for `samples` samples, r(τ) = 1 from τ = preview
+/// (the generator's input at s stands for r(s + preview)), from the
+/// design's parameters.
+fn nominal_response(p: &HashMap<String, f64>, samples: usize) -> Vec<f64> {
+    let (a, b, c, d) = (
+        coefficients(p, "A"),
+        coefficients(p, "B"),
+        coefficients(p, "C"),
+        coefficients(p, "D"),
+    );
+    let num = product(&b, &d);
+    let (ca, db) = (product(&c, &a), product(&d, &b));
+    let den: Vec<f64> = (0..ca.len().max(db.len()))
+        .map(|i| ca.get(i).unwrap_or(&0.0) + db.get(i).unwrap_or(&0.0))
+        .collect();
+    let preview = p["preview"] as usize;
+    let r = |t: usize| if t >= preview { 1.0 } else { 0.0 };
+    let mut y: Vec<f64> = Vec::new();
+    for t in 0..samples {
+        let mut acc: f64 = (0..num.len())
+            .filter(|&j| j <= t)
+            .map(|j| num[j] * r(t - j))
+            .sum();
+        for j in 1..den.len() {
+            if j <= t {
+                acc -= den[j] * y[t - j];
+            }
+        }
+        y.push(acc / den[0]);
+    }
+    y
+}
+
 #[test]
 fn a_designed_loop_follows_the_nominal_response_through_the_fmus_under_random_delays() {
     // A lightly damped oscillator 2 / (s² + 0.6 s + 1), sampled at Ts = 1,
@@ -114,28 +147,8 @@ fn a_designed_loop_follows_the_nominal_response_through_the_fmus_under_random_de
         .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
         .collect();
 
-    // y = B D / (C A + D B) r, r(τ) = 1 from τ = preview (the generator's
-    // input at s stands for r(s + preview)).
-    let num = product(&b, &d);
-    let (ca, db) = (product(&c, &a), product(&d, &b));
-    let den: Vec<f64> = (0..ca.len().max(db.len()))
-        .map(|i| ca.get(i).unwrap_or(&0.0) + db.get(i).unwrap_or(&0.0))
-        .collect();
+    let y = nominal_response(&p, rows.len());
     let preview = p["preview"] as usize;
-    let r = |t: usize| if t >= preview { 1.0 } else { 0.0 };
-    let mut y: Vec<f64> = Vec::new();
-    for t in 0..rows.len() {
-        let mut acc: f64 = (0..num.len())
-            .filter(|&j| j <= t)
-            .map(|j| num[j] * r(t - j))
-            .sum();
-        for j in 1..den.len() {
-            if j <= t {
-                acc -= den[j] * y[t - j];
-            }
-        }
-        y.push(acc / den[0]);
-    }
     assert_eq!(rows.len(), 81);
     for (t, (fmu, nominal)) in rows.iter().zip(&y).enumerate() {
         assert!(
@@ -144,6 +157,100 @@ fn a_designed_loop_follows_the_nominal_response_through_the_fmus_under_random_de
         );
     }
     assert!((y[80] - 1.0).abs() < 1e-3 && y[preview + 2] > 0.1, "{y:?}");
+}
+
+/// `plant.y` of a run, one value per row of its CSV.
+fn recorded(path: &std::path::Path) -> Vec<f64> {
+    fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
+        .collect()
+}
+
+#[test]
+fn the_out_archive_runs_the_users_plant_continuous_and_discrete() {
+    // The oscillator as G(s) (ContinuousPlant, run at Ts/10) and as the
+    // design's G(z) (ArxPlant), delays random in 0..6 and 0..3: at the
+    // samples both give the nominal response from the design's own
+    // parameters.
+    let dir = tempfile::tempdir().unwrap();
+    let fmus = common::packed_fmus().display().to_string();
+    let input = dir.path().join("step.csv");
+    fs::write(&input, "time,gen.r\n0,1\n").unwrap();
+    let designed = |plant: &[&str], out: &std::path::Path| {
+        let mut args = vec!["design"];
+        args.extend(plant);
+        args.extend(["--ts", "0.5", "--bandwidth", "0.5", "--damping", "0.8"]);
+        args.extend(["--fwd", "6", "--bwd", "3", "--json", "--fmu-dir", &fmus]);
+        let out_text = out.display().to_string();
+        args.extend(["--out", &out_text]);
+        let done = harness(&args);
+        assert!(done.status.success(), "{}", text(&done));
+        let stderr = String::from_utf8_lossy(&done.stderr).into_owned();
+        assert!(stderr.contains(&format!("wrote {out_text}")), "{stderr}");
+        parameters(&String::from_utf8(done.stdout).unwrap())
+    };
+    let run = |ssp: &std::path::Path, step: &str, name: &str| {
+        let results = dir.path().join(name);
+        let (ssp, input, out) = (
+            ssp.display().to_string(),
+            input.display().to_string(),
+            results.display().to_string(),
+        );
+        let args = [
+            "run",
+            &ssp,
+            "--input",
+            &input,
+            "--step",
+            step,
+            "--stop-time",
+            "40",
+            "--record",
+            "plant.y",
+            "--out",
+            &out,
+        ];
+        let done = harness(&args);
+        assert!(done.status.success(), "{}", text(&done));
+        recorded(&results)
+    };
+    let continuous = dir.path().join("continuous.ssp");
+    let p = designed(&["--continuous", "2/1,0.6,1"], &continuous);
+    let fine: Vec<f64> = run(&continuous, "0.05", "continuous.csv")
+        .into_iter()
+        .step_by(10)
+        .collect();
+    let (a, b) = (coefficients(&p, "A"), coefficients(&p, "B"));
+    assert_eq!((a.len(), b.len(), p["delay"]), (3, 2, 1.0));
+    let fraction = |v: &[f64]| {
+        v.iter()
+            .map(|x| format!("{x:?}"))
+            .collect::<Vec<_>>()
+            .join(",")
+    };
+    let discrete_plant = format!("{}/{}", fraction(&b), fraction(&a));
+    let discrete = dir.path().join("discrete.ssp");
+    let q = designed(&["--discrete", &discrete_plant], &discrete);
+    let sampled = run(&discrete, "0.5", "discrete.csv");
+    let nominal = nominal_response(&p, 81);
+    assert_eq!((fine.len(), sampled.len()), (81, 81));
+    for t in 0..81 {
+        for (what, y) in [("ContinuousPlant", fine[t]), ("ArxPlant", sampled[t])] {
+            assert!(
+                (y - nominal[t]).abs() <= 1e-9,
+                "t = {t}: {what} gives {y}, the nominal loop {}",
+                nominal[t]
+            );
+        }
+    }
+    assert!(
+        (nominal[80] - 1.0).abs() < 1e-3 && nominal[12] > 0.1,
+        "{nominal:?}"
+    );
+    assert!((q["D[0]"] - p["D[0]"]).abs() < 1e-9 * p["D[0]"].abs());
 }
 
 #[test]

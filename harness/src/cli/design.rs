@@ -2,8 +2,10 @@
 
 use super::CliError;
 use clap::Args;
+use harness::bundle::{self, BundleOptions};
 use harness::design::{self, ControllerSpec, DesignSpec, PlantSpec};
 use nalgebra::Complex;
+use std::path::PathBuf;
 
 #[derive(Args)]
 pub struct DesignArgs {
@@ -44,6 +46,14 @@ pub struct DesignArgs {
     /// Print the generator's parameters as one JSON object instead of the report.
     #[arg(long)]
     json: bool,
+    /// Also write the whole loop as an SSP archive: the plant (ContinuousPlant
+    /// for --continuous, run at a step Ts/k; ArxPlant for --discrete), the
+    /// compensator, both channels and the generator, gen.r open.
+    #[arg(long, value_name = "LOOP.ssp")]
+    out: Option<PathBuf>,
+    /// The folder of the FMUs the --out archive packs.
+    #[arg(long, value_name = "DIR", default_value = "out/fmus", requires = "out")]
+    fmu_dir: PathBuf,
 }
 
 fn numbers(argument: &str, text: &str) -> Result<Vec<f64>, CliError> {
@@ -140,6 +150,25 @@ pub fn run(args: DesignArgs) -> Result<(), CliError> {
         backward: args.bwd,
     };
     let designed = design::design(&spec).map_err(|e| CliError::Usage(e.to_string()))?;
+    let mut written = String::new();
+    if let Some(out) = &args.out {
+        let system = design::loop_system(&spec, &designed, &args.fmu_dir)
+            .map_err(|e| CliError::Usage(e.to_string()))?;
+        bundle::bundle(&system, out, &BundleOptions::default()).map_err(CliError::Bundle)?;
+        let step = match spec.plant {
+            PlantSpec::Continuous { .. } => {
+                format!(" at a step Ts/k, e.g. --step {}", args.ts / 10.0)
+            }
+            PlantSpec::Discrete { .. } => String::new(),
+        };
+        written = format!(
+            "wrote {}: run it{step} with gen.r = r(t + {}) as its input (harness run {} --input \
+             FILE.csv)\n",
+            out.display(),
+            designed.preview,
+            out.display()
+        );
+    }
     let text = if args.json {
         let fields: Vec<String> = designed
             .parameters()
@@ -150,6 +179,8 @@ pub fn run(args: DesignArgs) -> Result<(), CliError> {
     } else {
         designed.report()
     };
+    // Beside the report or the JSON, which stay as they are.
+    eprint!("{written}");
     use std::io::Write;
     std::io::stdout()
         .lock()
