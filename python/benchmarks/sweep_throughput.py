@@ -7,7 +7,7 @@ default recording. Wall time and peak resident memory of each process (GNU time)
 
     cd <repo> && bash scripts/fmu-binaries.sh && cargo build --release -p harness
     ./target/release/harness pack --out out/fmus
-    maturin develop --release -m python/native/Cargo.toml
+    PATH=$PWD/python/.venv/bin:$PATH python/.venv/bin/pip install --no-build-isolation -e python  # the native extension
     python/.venv/bin/python python/benchmarks/sweep_throughput.py
 """
 
