@@ -15,7 +15,7 @@ VENV=$ROOT/python/.venv
 export CARGO_INCREMENTAL=0
 export CARGO_PROFILE_DEV_DEBUG=line-tables-only
 
-step() { printf '\n== %s\n' "$*"; }
+step() { printf '\n== %s (at %d s)\n' "$*" "$SECONDS"; }
 
 step "Debian packages"
 # libclang-dev: bindgen in fmi-sys, the importer the harness's tests check against;
@@ -82,4 +82,10 @@ command -v cargo-fuzz >/dev/null || cargo install --quiet --locked cargo-fuzz
 )
 
 step "Python: tests"
-NPC_FMU_DIR=$ROOT/out/fmus "$VENV/bin/python" -m pytest python/tests -q -p no:cacheprovider
+# Two processes (pytest-xdist), each test file in one of them. The container
+# FMU fmucontainer builds crashed once in fmi2Instantiate inside a worker
+# process: the bundle tests run in this process, after the others.
+NPC_FMU_DIR=$ROOT/out/fmus "$VENV/bin/python" -m pytest python/tests -q -p no:cacheprovider \
+    -n 2 --dist loadfile --ignore python/tests/test_bundle.py
+NPC_FMU_DIR=$ROOT/out/fmus "$VENV/bin/python" -m pytest python/tests/test_bundle.py -q -p no:cacheprovider
+echo "all tests passed in $SECONDS s"

@@ -401,7 +401,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--out", required=True, type=Path, help="directory for the PNGs and captions.txt")
     parser.add_argument(
         "--fmu-dir", type=Path, default=None,
-        help="directory holding the four FMUs (default: $NPC_FMU_DIR, else <repo>/out/fmus)",
+        help="directory holding the FMUs (default: $NPC_FMU_DIR, else those of the installed wheel, else <repo>/out/fmus)",
     )
     args = parser.parse_args(argv)
     figures = make_figures(args.out, args.fmu_dir)

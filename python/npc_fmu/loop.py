@@ -321,8 +321,9 @@ def run_loop(
       r(t + preview). A ConstantReferenceWarning says when r is 0 throughout
       the run and the plant starts at rest without noise (so that nothing but
       the generator's preview of a later change can move the loop).
-    fmu_dir: the folder of the four FMUs (default: $NPC_FMU_DIR, else
-      <repo>/out/fmus); FileNotFoundError says where it looked.
+    fmu_dir: the folder of the four FMUs (default: $NPC_FMU_DIR, else those
+      of the installed wheel, else <repo>/out/fmus); FileNotFoundError says
+      where it looked.
     plant_fmu: an FMU to use as the plant instead of ArxPlant.fmu: any FMU
       with ArxPlant's variables (Ts, A[i], B[i], delay, y0[i], noiseStd, seed;
       input u; output y not depending on u), or, with plant_parameters, any

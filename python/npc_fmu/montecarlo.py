@@ -482,7 +482,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--out", type=Path, required=True,
                         help="folder for the checkpointed results (Parquet per chunk)")
     parser.add_argument("--fmu-dir", type=Path, default=None,
-                        help="folder of the four FMUs (default: $NPC_FMU_DIR, else <repo>/out/fmus)")
+                        help="folder of the FMUs (default: $NPC_FMU_DIR, else those of the installed wheel, else <repo>/out/fmus)")
     parser.add_argument("--bounds", type=_numbers(int), default=default.bounds)
     parser.add_argument("--drops", type=_numbers(float), default=default.drops)
     parser.add_argument("--gains", type=_numbers(float), default=default.gains,
