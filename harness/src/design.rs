@@ -200,10 +200,8 @@ pub fn design(spec: &DesignSpec) -> Result<Designed, DesignError> {
     // Without the SDP bounds (seconds to minutes, and not in the Python
     // extension): the cycle and the quadratic-norm bound decide most designs.
     let (worst_case, _) =
-        crate::stability::random_verdicts(&generator, &plant, horizon, (0, 0), false)
-            .map_err(|e| DesignError(format!("the worst-case analysis: {e}")))?
-            .pop()
-            .expect("the exact model's verdict comes last");
+        crate::stability::exact_verdict(&generator, &plant, horizon, (0, 0), false)
+            .map_err(|e| DesignError(format!("the worst-case analysis: {e}")))?;
     let preview = model.delay + horizon;
     let slowest = nominal_poles.first().map_or(0.0, |p| p.norm());
     let samples = if slowest <= 0.0 {

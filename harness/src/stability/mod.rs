@@ -967,43 +967,42 @@ pub fn analyse(name: &str, system: &SwitchedSystem, semidefinite: bool) -> Model
 /// Both switched models of network forward delays random in `0..=k_max`,
 /// with the design's f as the constant backward delay (the measurements'
 /// age; in the decoupled timing the packets' ages are those delays + 3):
-/// the paper's from the design alone, the exact one with `plant`.
+/// the paper's from the design alone, then the exact one with `plant`.
 pub fn random_verdicts(
+    design: &Design,
+    plant: &Plant,
+    k_max: usize,
+    added: (usize, usize),
+    semidefinite: bool,
+) -> Result<Vec<(ModelVerdict, SwitchedSystem)>, StabilityError> {
+    let exact = exact_verdict(design, plant, k_max, added, semidefinite)?;
+    let ages = added.0..=k_max + added.0;
+    let polys = DelayPolynomials::new(design, *ages.end());
+    let paper = paper_model(&polys, &ages, design.b().degree() + 1);
+    let name = "paper's model (35): companion forms of eq. (34) per delay tuple";
+    Ok(vec![(analyse(name, &paper, semidefinite), paper), exact])
+}
+
+/// The exact switched model of the implemented loop (plant, generator,
+/// compensator buffer) under forward delays random in `0..=k_max`, and its
+/// verdict: the second of [`random_verdicts`].
+pub fn exact_verdict(
     design: &Design,
     plant: &Plant,
     k_max: usize,
     (added, _): (usize, usize),
     semidefinite: bool,
-) -> Result<Vec<(ModelVerdict, SwitchedSystem)>, StabilityError> {
+) -> Result<(ModelVerdict, SwitchedSystem), StabilityError> {
     if k_max + added > design.horizon() {
         return Err(StabilityError::Random {
             k: k_max,
             horizon: design.horizon().saturating_sub(added),
         });
     }
-    let ages = added..=k_max + added;
-    let polys = DelayPolynomials::new(design, *ages.end());
-    let paper = paper_model(&polys, &ages, design.b().degree() + 1);
-    let exact = LoopModel::with_plant(design, plant, design.feedback_delay(), *ages.end(), true)
+    let exact = LoopModel::with_plant(design, plant, design.feedback_delay(), k_max + added, true)
         .switched_system_from(added);
-    Ok(vec![
-        (
-            analyse(
-                "paper's model (35): companion forms of eq. (34) per delay tuple",
-                &paper,
-                semidefinite,
-            ),
-            paper,
-        ),
-        (
-            analyse(
-                "exact model of the implemented loop (plant, generator, compensator buffer)",
-                &exact,
-                semidefinite,
-            ),
-            exact,
-        ),
-    ])
+    let name = "exact model of the implemented loop (plant, generator, compensator buffer)";
+    Ok((analyse(name, &exact, semidefinite), exact))
 }
 
 /// The mean-square radius of the implemented loop when each packet's
