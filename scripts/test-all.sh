@@ -17,6 +17,12 @@ export CARGO_PROFILE_DEV_DEBUG=line-tables-only
 
 step() { printf '\n== %s (at %d s)\n' "$*" "$SECONDS"; }
 
+# Every harness and python -m npc_fmu... run appends its arguments here; the
+# last step checks that each documented command and option was among them.
+export NPC_INVOCATION_LOG=$ROOT/target/invocations.log
+mkdir -p target
+: >"$NPC_INVOCATION_LOG"
+
 step "Debian packages"
 # libclang-dev: bindgen in fmi-sys, the importer the harness's tests check against;
 # valgrind: the memory check of the harness on every scenario;
@@ -88,4 +94,7 @@ step "Python: tests"
 NPC_FMU_DIR=$ROOT/out/fmus "$VENV/bin/python" -m pytest python/tests -q -p no:cacheprovider \
     -n 2 --dist loadfile --ignore python/tests/test_bundle.py
 NPC_FMU_DIR=$ROOT/out/fmus "$VENV/bin/python" -m pytest python/tests/test_bundle.py -q -p no:cacheprovider
+
+step "Docs: every documented command was run by a test"
+"$VENV/bin/python" python/tests/docs_exercised.py "$NPC_INVOCATION_LOG"
 echo "all tests passed in $SECONDS s"

@@ -32,6 +32,7 @@ fn execute(cli: Cli) -> Result<(), CliError> {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    cli::record_invocation();
     if let Err(problem) = cleanup::remove_on_signal() {
         eprintln!("harness: warning: {problem}; an interrupted run may leave its files behind");
     }

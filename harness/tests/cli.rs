@@ -734,12 +734,7 @@ fn pack_writes_the_platforms_chosen_and_checks_each_binary() {
         .filter(|n| n.starts_with("binaries/"))
         .collect();
     assert_eq!(binaries, ["binaries/linux64/ArxPlant.so"]);
-    let mut packed = Vec::new();
-    std::io::Read::read_to_end(
-        &mut archive.by_name("binaries/linux64/ArxPlant.so").unwrap(),
-        &mut packed,
-    )
-    .unwrap();
+    let packed = archived(&out.join("ArxPlant.fmu"), "binaries/linux64/ArxPlant.so");
     assert!(packed == library, "the .so is packed as given");
 
     let win = format!("win64={}", p(&so));
@@ -861,4 +856,67 @@ fn the_model_error_grid_has_the_polynomial_roots_without_error() {
         "{}",
         text(&refused)
     );
+}
+
+/// The bytes of the entry `name` of the zip archive `archive`.
+fn archived(archive: &Path, name: &str) -> Vec<u8> {
+    let mut zip = zip::ZipArchive::new(fs::File::open(archive).unwrap()).unwrap();
+    let mut bytes = Vec::new();
+    std::io::Read::read_to_end(&mut zip.by_name(name).unwrap(), &mut bytes).unwrap();
+    bytes
+}
+
+#[test]
+fn model_descriptions_writes_the_committed_ones() {
+    let dir = scratch();
+    let o = harness(&["model-descriptions", "--out", p(dir.path())]);
+    assert!(o.status.success(), "{}", text(&o));
+    let committed = common::repo().join("modelDescription");
+    let mut compared = 0;
+    for folder in ["", "decoupled"] {
+        for entry in fs::read_dir(committed.join(folder)).unwrap() {
+            let path = entry.unwrap().path();
+            if path.extension().is_some_and(|e| e == "xml") {
+                let written = dir.path().join(folder).join(path.file_name().unwrap());
+                assert!(
+                    fs::read(&written).unwrap() == fs::read(&path).unwrap(),
+                    "{} differs from the committed one",
+                    written.display()
+                );
+                compared += 1;
+            }
+        }
+    }
+    assert_eq!(compared, 12, "six models in two timings");
+}
+
+#[test]
+fn pack_with_the_decoupled_timing_writes_the_decoupled_descriptions() {
+    let dir = scratch();
+    let so = harness::pack::host_binary().unwrap().path;
+    let linux = format!("linux64={}", p(&so));
+    let out = dir.path().join("fmus");
+    let o = harness(&[
+        "pack",
+        "--out",
+        p(&out),
+        "--platform",
+        "linux64",
+        "--binary",
+        &linux,
+        "--timing",
+        "decoupled",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let committed = common::repo().join("modelDescription/decoupled");
+    for entry in fs::read_dir(&committed).unwrap() {
+        let path = entry.unwrap().path();
+        let model = path.file_stem().unwrap().to_str().unwrap();
+        let fmu = out.join(format!("{model}.fmu"));
+        assert!(
+            archived(&fmu, "modelDescription.xml") == fs::read(&path).unwrap(),
+            "{model}.fmu does not carry {}",
+            path.display()
+        );
+    }
 }

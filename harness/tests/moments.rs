@@ -379,3 +379,53 @@ fn a_backward_trace_counts_as_its_empirical_distribution() {
     // The measurement chain is there: more states than the packets' alone.
     assert!(figure(&cycle, "states") > 8.0, "{cycle}");
 }
+
+#[test]
+fn the_moments_file_of_example1_is_its_one_run() {
+    // An exact model makes delays within the design invisible: the mean of
+    // y is the golden run's y at every sample, its deviation zero.
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("moments.csv");
+    let system = common::systems().join("example1_random25.ssd");
+    let input = common::systems().join("example1_reference.csv");
+    let out = harness(&[
+        "moments",
+        system.to_str().unwrap(),
+        "--input",
+        input.to_str().unwrap(),
+        "--stop-time",
+        "200",
+        "--out",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out));
+    let column = |path: &Path, name: &str| -> Vec<(f64, f64)> {
+        let table = fs::read_to_string(path).unwrap();
+        let mut lines = table.lines();
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let j = header.iter().position(|c| *c == name).expect(name);
+        lines
+            .map(|l| {
+                let fields: Vec<f64> = l.split(',').map(|v| v.parse().unwrap()).collect();
+                (fields[0], fields[j])
+            })
+            .collect()
+    };
+    let golden: std::collections::HashMap<u64, f64> = column(
+        &common::repo().join("tests/golden/example1_random25.csv"),
+        "plant.y",
+    )
+    .into_iter()
+    .map(|(t, y)| (t.to_bits(), y))
+    .collect();
+    let means = column(&csv, "plant.y mean");
+    assert_eq!(means.len(), 201, "one row per sample of 0..=200");
+    for ((t, mean), (_, std)) in means.iter().zip(column(&csv, "plant.y std")) {
+        let y = golden[&t.to_bits()];
+        assert!(
+            (mean - y).abs() <= 1e-9 * y.abs().max(1.0),
+            "t = {t}: {mean} vs {y}"
+        );
+        assert!(std <= 1e-6, "t = {t}: std {std}");
+    }
+}

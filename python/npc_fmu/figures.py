@@ -36,6 +36,7 @@ from .config import (
     reference_function,
     step_reference,
 )
+from .invocations import record_invocation
 from .loop import run_loop
 from .plotting import draw_run, measurement_age, start_up_samples
 
@@ -404,6 +405,7 @@ def main(argv: Sequence[str] | None = None) -> None:
         help="directory holding the FMUs (default: $NPC_FMU_DIR, else those of the installed wheel, else <repo>/out/fmus)",
     )
     args = parser.parse_args(argv)
+    record_invocation("python -m npc_fmu.figures", argv)
     figures = make_figures(args.out, args.fmu_dir)
     print("\n\n".join(data.caption for data in figures))
 

@@ -42,6 +42,7 @@ from pathlib import Path
 import numpy as np
 
 from .config import LoopConfig, example1, step_reference
+from .invocations import record_invocation
 from .system import SystemBundle
 
 STEPS = 200
@@ -497,6 +498,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     where.add_argument("--workers", type=int, default=2, help="LocalCluster worker processes")
     where.add_argument("--scheduler", help="address of a running dask scheduler, tcp://host:port")
     args = parser.parse_args(argv)
+    record_invocation("python -m npc_fmu.montecarlo", argv)
     spec = replace(default, bounds=args.bounds, drops=args.drops, gains=args.gains,
                    seeds=args.seeds, noise_std=args.noise)
     try:

@@ -122,3 +122,17 @@ def test_every_documented_import_resolves():
     assert checked > 20, checked
     assert not unresolved, "\n".join(unresolved)
     assert not resolves("npc_fmu.montecarlo", "make_tasks")
+
+
+def test_the_run_check_names_each_documented_command_never_run(tmp_path):
+    from docs_exercised import unexercised
+    document = tmp_path / "doc.md"
+    document.write_text("Run `harness sweep S --seeds 4 --threads 2`, then `harness expand S`,\n"
+                        "and `python -m npc_fmu.figures --out D`.\n")
+    log = ["harness\t--max-unpacked\t1G\tsweep\tS\t--seeds=4", "harness\tsweep\t--help-me",
+           "python -m npc_fmu.figures\t--out\tD"]
+    assert unexercised(log, [document]) == [
+        "doc.md:1: harness sweep --threads was never used", "doc.md:1: harness expand was never run"]
+    assert unexercised(log + ["harness\trun\texpand\t--threads\t2", "harness\texpand\tS"], [document]) == [
+        "doc.md:1: harness sweep --threads was never used"]
+    assert unexercised(log + ["harness\tsweep\tS\t--threads\t1", "harness\texpand"], [document]) == []

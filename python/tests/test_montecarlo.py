@@ -363,9 +363,9 @@ def test_a_study_stopped_with_ctrl_c_resumes_in_a_new_process(fmu_dir, tmp_path)
                  "--workers", "1"]
     env = dict(os.environ, NPC_FMU_DIR=str(fmu_dir))
 
-    def study(folder, **options):
+    def study(folder, *extra, **options):
         return subprocess.Popen([sys.executable, "-m", "npc_fmu.montecarlo", "--out", str(folder),
-                                 *arguments], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                 *arguments, *extra], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                 text=True, env=env, **options)
 
     stopped = tmp_path / "stopped"
@@ -390,10 +390,11 @@ def test_a_study_stopped_with_ctrl_c_resumes_in_a_new_process(fmu_dir, tmp_path)
     ran = 5760 - saved * 120
     assert f"\n{ran} trials in " in out and f"{saved * 120} saved before" in out, out
 
-    whole = tmp_path / "whole"
-    complete = study(whole)
+    whole, plot = tmp_path / "whole", tmp_path / "study.png"
+    complete = study(whole, "--plot", str(plot))
     _, err = complete.communicate(timeout=300)
     assert complete.returncode == 0, err
+    assert plot.read_bytes().startswith(b"\x89PNG\r\n\x1a\n")
     frames = [pd.read_parquet(folder).sort_values("trial").reset_index(drop=True)
               for folder in (stopped, whole)]
     pd.testing.assert_frame_equal(*frames)

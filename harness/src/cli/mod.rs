@@ -26,7 +26,8 @@ use harness::table::{Mismatch, TableError};
 use harness::{ssp, unpack};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::fmt;
-use std::io::IsTerminal;
+use std::fs::OpenOptions;
+use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 
 #[derive(Parser)]
@@ -244,6 +245,32 @@ cli_error_from!(
     Stability(harness::stability::StabilityError),
     Moments(harness::moments::MomentsError),
 );
+
+/// The variable that names the file [`record_invocation`] appends to.
+pub const INVOCATION_LOG: &str = "NPC_INVOCATION_LOG";
+
+/// Appends this invocation's arguments, tab-separated on one line, to the
+/// file `$NPC_INVOCATION_LOG` names, if it is set: the test command's check
+/// that every documented command was run (python/tests/docs_exercised.py).
+/// One `write` per line, so that parallel tests do not interleave.
+pub fn record_invocation() {
+    let Some(log) = std::env::var_os(INVOCATION_LOG) else {
+        return;
+    };
+    let arguments = std::env::args_os().skip(1);
+    let words = std::iter::once("harness".to_string())
+        .chain(arguments.map(|word| word.to_string_lossy().replace(['\t', '\n'], " ")));
+    let line = words.collect::<Vec<_>>().join("\t") + "\n";
+    let appended = OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&log)
+        .and_then(|mut file| file.write_all(line.as_bytes()));
+    if let Err(error) = appended {
+        let log = Path::new(&log).display();
+        eprintln!("harness: warning: cannot append to {log} (${INVOCATION_LOG}): {error}");
+    }
+}
 
 /// The threads of `--threads` (default: the available cores), within
 /// 1..=[`harness::sweep::MAX_THREADS`].
