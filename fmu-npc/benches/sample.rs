@@ -3,6 +3,7 @@
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use fmi_export::Model;
+use fmi_export::fmi2::description::guid;
 use fmu_npc::generator::rollout::{Histories, rollout};
 use fmu_npc::generator::{ClosedForm, Design};
 use fmu_npc::models::{NpcCompensator, NpcGenerator};
@@ -131,7 +132,7 @@ const D: [f64; 3] = [0.5, 0.1, 0.16];
 
 fn generator(horizon: i32, f: i32) -> ffi::Instance {
     type G = NpcGenerator;
-    let g = ffi::Instance::new(G::guid());
+    let g = ffi::Instance::new(guid::<G>());
     g.start();
     g.set_real(&vrs::<G>("A", 3), &A);
     g.set_real(&vrs::<G>("B", 2), &B);
@@ -177,7 +178,7 @@ fn bench_generator(c: &mut Criterion) {
 
 fn bench_compensator(c: &mut Criterion) {
     type K = NpcCompensator;
-    let k = ffi::Instance::new(K::guid());
+    let k = ffi::Instance::new(guid::<K>());
     k.start();
     k.finish_initialization();
     let mut inputs_vr = vrs::<K>("ctrl.u", 33);

@@ -3,6 +3,7 @@
 //! (Messages are routed to standard error here: these calls pass no logger.)
 
 use fmi_export::Model;
+use fmi_export::fmi2::description::guid;
 use fmu_npc::models::{MODELS, NetworkDelay};
 
 const OK: i32 = 0;
@@ -250,7 +251,7 @@ fn null_pointers_are_errors_not_crashes() {
 
 #[test]
 fn null_and_non_utf8_strings_are_refused() {
-    let comp = c::instantiate(&c::Args::new(NetworkDelay::guid()));
+    let comp = c::instantiate(&c::Args::new(guid::<NetworkDelay>()));
     let trace = NetworkDelay::layout()
         .table
         .by_name("trace")
@@ -258,11 +259,11 @@ fn null_and_non_utf8_strings_are_refused() {
         .value_reference;
     assert_eq!(c::set_string_raw(comp, trace, std::ptr::null()), ERROR);
     c::free(comp);
-    let comp = c::instantiate(&c::Args::new(NetworkDelay::guid()));
+    let comp = c::instantiate(&c::Args::new(guid::<NetworkDelay>()));
     let bad = c::non_utf8();
     assert_eq!(c::set_string_raw(comp, trace, bad.as_ptr()), ERROR);
     c::free(comp);
-    let comp = c::instantiate(&c::Args::new(NetworkDelay::guid()));
+    let comp = c::instantiate(&c::Args::new(guid::<NetworkDelay>()));
     let good = std::ffi::CString::new("").unwrap();
     assert_eq!(c::set_string_raw(comp, trace, good.as_ptr()), OK);
     assert_eq!(c::deserialize(comp, b"not a state"), ERROR);

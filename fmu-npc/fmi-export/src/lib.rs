@@ -12,7 +12,12 @@
 //! - [`fmi2`]: FMI 2.0 for Co-Simulation: state machine, instance, model
 //!   description, and the C functions ([`fmi2::ffi`], the only `unsafe`
 //!   code, exported by [`export_fmi2!`] from the crate that lists the models).
-//! - [`registry`], [`docs`]: the models of a binary and their documents.
+//! - [`registry`], [`docs`]: the models of a binary and their documents,
+//!   over every FMI version's layer.
+//!
+//! The graph points one way: the version-neutral modules (those above
+//! [`fmi2`]) import no FMI version's module, a version's layer imports
+//! them, and only the registry and the documents know every version.
 
 pub mod clock;
 pub mod core;
@@ -35,3 +40,26 @@ pub use model::{Environment, Events, LayoutCell, Model, Package};
 pub use registry::{Documents, ModelEntry, entry};
 pub use variables::{Array, Dependency, TableBuilder, TimeBase, Values, Var};
 pub use variant::{Timing, Variant, VariantError};
+
+#[cfg(test)]
+mod layering {
+    /// The version-neutral modules, as the compiler reads them.
+    const NEUTRAL: [(&str, &str); 7] = [
+        ("clock.rs", include_str!("clock.rs")),
+        ("core.rs", include_str!("core.rs")),
+        ("log.rs", include_str!("log.rs")),
+        ("model.rs", include_str!("model.rs")),
+        ("snapshot.rs", include_str!("snapshot.rs")),
+        ("variables.rs", include_str!("variables.rs")),
+        ("variant.rs", include_str!("variant.rs")),
+    ];
+
+    #[test]
+    fn no_version_neutral_module_uses_a_versions_layer() {
+        for (file, text) in NEUTRAL {
+            for layer in ["fmi2::", "fmi3::"] {
+                assert!(!text.contains(layer), "{file} uses {layer}");
+            }
+        }
+    }
+}

@@ -88,13 +88,25 @@ pub trait Model: Sized + Clone + Send + Persist + 'static {
     fn layout() -> LayoutRef<Self::Vars> {
         Self::layout_cell().get(Layout::of::<Self>)
     }
+}
 
-    /// The model's GUID: a hash of its FMI 2.0 model description, so that
-    /// any change of what a tool reads there gives a new GUID; computed once
-    /// per library load.
-    fn guid() -> &'static str {
-        Self::layout_cell().guid(crate::fmi2::description::fingerprint::<Self>)
-    }
+/// The FMI versions a model is exported as; each has its own identifier of
+/// the model (FMI 2.0's `guid`, FMI 3.0's `instantiationToken`), a hash of
+/// that version's model description.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Standard {
+    Fmi2,
+    Fmi3,
+}
+
+impl Standard {
+    const COUNT: usize = 2;
+}
+
+/// The identifier of model `M` for `standard`, made by `compute` the first
+/// time and kept for the library's lifetime.
+pub fn token<M: Model>(standard: Standard, compute: impl FnOnce() -> String) -> &'static str {
+    M::layout_cell().token(standard, compute)
 }
 
 /// A GUID `{xxxxxxxx-xxxx-xxxx-xxxx-xxxxxxxxxxxx}` that is a hash of `text`
@@ -167,9 +179,10 @@ impl<V> Layout<V> {
 /// be orphaned, and lost, each time a host unloads the FMU's library.)
 pub struct LayoutCell<V: 'static> {
     shared: Mutex<Shared<V>>,
-    /// The GUID, kept for the library's lifetime in static storage (no heap,
-    /// so nothing is lost when the library is unloaded).
-    guid: OnceLock<[u8; GUID_LEN]>,
+    /// The identifier of each [`Standard`], kept for the library's lifetime
+    /// in static storage (no heap, so nothing is lost when the library is
+    /// unloaded).
+    tokens: [OnceLock<[u8; GUID_LEN]>; Standard::COUNT],
 }
 
 struct Shared<V> {
@@ -184,7 +197,7 @@ impl<V> LayoutCell<V> {
                 layout: None,
                 users: 0,
             }),
-            guid: OnceLock::new(),
+            tokens: [const { OnceLock::new() }; Standard::COUNT],
         }
     }
 
@@ -208,9 +221,9 @@ impl<V> LayoutCell<V> {
         LayoutRef { layout, cell: self }
     }
 
-    /// The model's GUID, made by `compute` the first time.
-    fn guid(&'static self, compute: impl FnOnce() -> String) -> &'static str {
-        let bytes = self.guid.get_or_init(|| {
+    /// The model's identifier for `standard`, made by `compute` the first time.
+    fn token(&'static self, standard: Standard, compute: impl FnOnce() -> String) -> &'static str {
+        let bytes = self.tokens[standard as usize].get_or_init(|| {
             let guid = compute();
             let mut bytes = [0u8; GUID_LEN];
             bytes.copy_from_slice(guid.as_bytes());

@@ -42,7 +42,7 @@ pub struct ModelEntry {
 pub const fn entry<M: Model>() -> ModelEntry {
     ModelEntry {
         identifier: M::IDENTIFIER,
-        guid: M::guid,
+        guid: fmi2::description::guid::<M>,
         table: table::<M>,
         documents: documents::<M>,
         instantiate_fmi2: instantiate_fmi2::<M>,
@@ -167,7 +167,6 @@ pub fn by_identifier<'r>(models: &'r [ModelEntry], identifier: &str) -> Option<&
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::Model;
     use crate::test_model::{Counter, MODELS};
     use crate::variables::Start;
     use crate::variant::Timing;
@@ -176,7 +175,8 @@ mod tests {
     fn an_fmu_is_a_default_or_the_variant_its_resources_name() {
         let folder = std::env::temp_dir().join(format!("registry-{}", std::process::id()));
         std::fs::create_dir_all(&folder).unwrap();
-        let (model, variant) = find(MODELS, Counter::guid(), None).unwrap();
+        let (model, variant) =
+            find(MODELS, crate::fmi2::description::guid::<Counter>(), None).unwrap();
         assert_eq!((model.identifier, variant), ("Counter", Variant::default()));
 
         let mut variant = Variant::with_timing(Timing::Decoupled);
@@ -219,7 +219,10 @@ mod tests {
             "{absent}"
         );
         assert!(
-            absent.contains(&format!("Counter {}", Counter::guid())),
+            absent.contains(&format!(
+                "Counter {}",
+                crate::fmi2::description::guid::<Counter>()
+            )),
             "{absent}"
         );
     }

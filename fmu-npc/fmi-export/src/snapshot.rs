@@ -46,12 +46,13 @@ fn checksum(bytes: &[u8]) -> u64 {
     })
 }
 
-/// The bytes of `s`.
-pub fn encode<M: Model, P: Phase>(s: &Snapshot<M, P>) -> Vec<u8> {
+/// The bytes of `s`, tagged with `token`, the identifier of the model as
+/// the instance's FMI version names it.
+pub fn encode<M: Model, P: Phase>(s: &Snapshot<M, P>, token: &str) -> Vec<u8> {
     let d = &s.data;
     let mut e = Encoder::new();
     e.bytes(STATE_MAGIC);
-    e.bytes(M::guid().as_bytes());
+    e.bytes(token.as_bytes());
     e.i64(s.phase.code());
     e.f64(d.start_time);
     e.f64(d.time);
@@ -72,9 +73,11 @@ pub fn encode<M: Model, P: Phase>(s: &Snapshot<M, P>) -> Vec<u8> {
     bytes
 }
 
-/// The snapshot of model `M` (whose table is `table`) in `bytes`, or why not.
+/// The snapshot of model `M` (whose table is `table`) in `bytes`, tagged
+/// with `token`, or why not.
 pub fn decode<M: Model, P: Phase>(
     bytes: &[u8],
+    token: &str,
     table: &Table,
     vars: &M::Vars,
     environment: &Environment,
@@ -91,13 +94,12 @@ pub fn decode<M: Model, P: Phase>(
     if d.bytes().map_err(bad)? != STATE_MAGIC {
         return Err("not a serialized state of these FMUs (wrong magic bytes)".into());
     }
-    let guid = d.bytes().map_err(bad)?;
-    if guid != M::guid().as_bytes() {
+    let tag = d.bytes().map_err(bad)?;
+    if tag != token.as_bytes() {
         return Err(format!(
-            "the state was serialized by another model or version (GUID {}, this is {} {})",
-            String::from_utf8_lossy(guid),
+            "the state was serialized by another model or version (identifier {}, this is {} {token})",
+            String::from_utf8_lossy(tag),
             M::IDENTIFIER,
-            M::guid()
         ));
     }
     let code = d.i64().map_err(bad)?;

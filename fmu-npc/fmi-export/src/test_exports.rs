@@ -6,11 +6,10 @@ crate::export_fmi2!(crate::test_model::MODELS);
 
 #[test]
 fn the_exported_functions_instantiate_step_and_free() {
-    use crate::model::Model;
     use crate::test_model::Counter;
     use std::ffi::CString;
     let name = CString::new("counter").unwrap();
-    let guid = CString::new(Counter::guid()).unwrap();
+    let guid = CString::new(crate::fmi2::description::guid::<Counter>()).unwrap();
     let callbacks = fmi2CallbackFunctions {
         logger: None,
         allocateMemory: None,

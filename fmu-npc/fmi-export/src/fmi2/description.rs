@@ -2,7 +2,7 @@
 //! model's variable table.
 
 use crate::log;
-use crate::model::{self, Model};
+use crate::model::{self, Model, Standard};
 use crate::variables::{Causality, Table, TimeBase, Variable};
 use crate::variant::{Timing, Variant, VariantError};
 use quick_xml::Writer;
@@ -40,10 +40,18 @@ impl Xml {
 
 /// modelDescription.xml for model `M` (its default variant).
 pub fn model_description<M: Model>() -> String {
-    write::<M>(&M::layout().table, &Variant::default(), M::guid())
+    write::<M>(&M::layout().table, &Variant::default(), guid::<M>())
 }
 
-/// The GUID of model `M`: a hash of its model description with an empty GUID.
+/// The GUID of model `M`: a hash of its model description with an empty
+/// GUID, so that any change of what a tool reads there gives a new GUID;
+/// computed once per library load.
+pub fn guid<M: Model>() -> &'static str {
+    model::token::<M>(Standard::Fmi2, fingerprint::<M>)
+}
+
+/// The GUID of model `M`, computed: a hash of its model description with an
+/// empty GUID.
 pub fn fingerprint<M: Model>() -> String {
     model::guid_of(write::<M>(&M::layout().table, &Variant::default(), "").as_bytes())
 }
@@ -302,9 +310,9 @@ mod tests {
         let mut variant = Variant::with_timing(Timing::Decoupled);
         variant.steps_per_sample = Some(4);
         variant.hold = true;
-        let (guid, text) = varied_description::<Counter>(&variant).unwrap();
-        assert!(text.contains(&format!("guid=\"{guid}\"")));
-        assert_ne!(guid, Counter::guid());
+        let (varied, text) = varied_description::<Counter>(&variant).unwrap();
+        assert!(text.contains(&format!("guid=\"{varied}\"")));
+        assert_ne!(varied, guid::<Counter>());
         assert!(
             text.contains(
                 "Sums its input. Decoupled timing: no output depends on an input of the same \
@@ -316,7 +324,7 @@ mod tests {
         assert!(element(&text, "", "DefaultExperiment").contains(r#"stepSize="0.25""#));
         // What the variant file says is in the description, so in the GUID.
         variant.hold = false;
-        assert_ne!(varied_description::<Counter>(&variant).unwrap().0, guid);
+        assert_ne!(varied_description::<Counter>(&variant).unwrap().0, varied);
         let outputs = &text[text.find("<Outputs>").unwrap()..text.find("</Outputs>").unwrap()];
         assert!(
             outputs.contains(r#"<Unknown index="4" dependencies=""/>"#),
@@ -332,7 +340,7 @@ mod tests {
             varied_description::<Counter>(&Variant::default()).unwrap();
         assert_eq!(
             (default_guid.as_str(), default_text),
-            (Counter::guid(), model_description::<Counter>())
+            (guid::<Counter>(), model_description::<Counter>())
         );
     }
 
@@ -340,8 +348,8 @@ mod tests {
     fn a_variant_description_shows_its_start_values_and_has_its_own_guid() {
         let mut variant = Variant::default();
         variant.set_start("Ts", &crate::variables::Start::Real(0.25));
-        let (guid, text) = varied_description::<Counter>(&variant).unwrap();
-        assert_ne!(guid, Counter::guid());
+        let (varied, text) = varied_description::<Counter>(&variant).unwrap();
+        assert_ne!(varied, guid::<Counter>());
         assert!(
             text.contains(r#"<Real start="0.25" unit="s" min="0"/>"#),
             "{text}"
@@ -349,7 +357,7 @@ mod tests {
         assert!(element(&text, "", "DefaultExperiment").contains(r#"stepSize="0.25""#));
         assert_eq!(
             varied_description::<Counter>(&variant).unwrap().0,
-            guid,
+            varied,
             "deterministic"
         );
     }
@@ -357,13 +365,13 @@ mod tests {
     #[test]
     fn the_guid_is_a_hash_of_the_description() {
         let text = model_description::<Counter>();
-        assert!(text.contains(&format!("guid=\"{}\"", Counter::guid())));
-        assert_eq!(Counter::guid(), fingerprint::<Counter>());
-        assert_ne!(Counter::guid(), Integrator::guid());
+        assert!(text.contains(&format!("guid=\"{}\"", guid::<Counter>())));
+        assert_eq!(guid::<Counter>(), fingerprint::<Counter>());
+        assert_ne!(guid::<Counter>(), guid::<Integrator>());
         let table = &Counter::layout().table;
         let other = write::<Counter>(table, &Variant::default(), "")
             .replace("Sums its input", "Adds its input");
-        assert_ne!(model::guid_of(other.as_bytes()), Counter::guid());
-        assert_eq!(Counter::guid().len(), model::GUID_LEN);
+        assert_ne!(model::guid_of(other.as_bytes()), guid::<Counter>());
+        assert_eq!(guid::<Counter>().len(), model::GUID_LEN);
     }
 }

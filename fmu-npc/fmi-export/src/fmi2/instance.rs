@@ -2,6 +2,7 @@
 //! ([`Instance::enter`]), logging as the FMI 2.0 categories say, and FMU
 //! states, over the version-neutral [`Core`].
 
+use super::description::guid;
 use super::state_machine::{Function, State, StatusKind};
 use crate::core::{Core, Outputs};
 use crate::log::{self, CALLS, CATEGORIES, EVENTS, Logger};
@@ -446,14 +447,15 @@ impl<M: Model> Fmu for Instance<M> {
     ) -> Result<Vec<u8>, Fmi2Error> {
         self.enter(f)?;
         let s = self.snapshot_of(f, state)?;
-        Ok(snapshot::encode(s))
+        Ok(snapshot::encode(s, guid::<M>()))
     }
 
     fn deserialize_state(&mut self, bytes: &[u8]) -> Result<Box<dyn Any + Send>, Fmi2Error> {
         let f = Function::DeSerializeFMUstate;
         self.enter(f)?;
         let (layout, environment) = (&self.core.layout, &self.core.environment);
-        let decoded = snapshot::decode::<M, State>(bytes, &layout.table, &layout.vars, environment);
+        let (table, vars) = (&layout.table, &layout.vars);
+        let decoded = snapshot::decode::<M, State>(bytes, guid::<M>(), table, vars, environment);
         let s = self.checked(f, decoded)?;
         Ok(Box::new(s))
     }
@@ -547,7 +549,7 @@ mod tests {
         let mut i = stepping();
         let mut saved = i.saved();
         saved.phase = State::Fatal;
-        let forged = snapshot::encode(&saved);
+        let forged = snapshot::encode(&saved, guid::<Counter>());
         let err = i.deserialize_state(&forged).unwrap_err();
         assert_eq!(err, Fmi2Error::Error);
         assert_eq!(i.state(), State::Error);
@@ -560,10 +562,16 @@ mod tests {
         let mut i = stepping();
         i.set_real(&[1], &[2.5]).unwrap();
         i.do_step(0.0, 1.0).unwrap();
-        let bytes = snapshot::encode(&i.saved());
+        let bytes = snapshot::encode(&i.saved(), guid::<Counter>());
         let (layout, env) = (&i.core.layout, &i.core.environment);
         let decode = |bytes: &[u8]| {
-            snapshot::decode::<Counter, State>(bytes, &layout.table, &layout.vars, env)
+            snapshot::decode::<Counter, State>(
+                bytes,
+                guid::<Counter>(),
+                &layout.table,
+                &layout.vars,
+                env,
+            )
         };
         for at in (0..bytes.len()).step_by(7) {
             let mut corrupt = bytes.clone();

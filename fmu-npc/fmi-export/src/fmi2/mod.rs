@@ -6,6 +6,9 @@ pub mod ffi;
 pub mod instance;
 pub mod state_machine;
 
+#[cfg(test)]
+mod clock_tests;
+
 pub use description::model_description;
 pub use instance::{Fmu, Instance};
 pub use state_machine::{Function, State, StatusKind};

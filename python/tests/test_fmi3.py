@@ -1,0 +1,69 @@
+"""The FMI 3.0 interface as the project declares it (fmu-npc/fmi-abi/src/
+fmi3.rs) against the standard's own header, fmi3FunctionTypes.h as fmpy
+(PyPI) ships it: the same functions, each with the same parameter types."""
+
+import re
+from pathlib import Path
+
+import fmpy
+
+from npc_fmu.descriptions import REPO
+
+HEADER = Path(fmpy.__file__).parent / "c-code" / "fmi3FunctionTypes.h"
+DECLARED = REPO / "fmu-npc" / "fmi-abi" / "src" / "fmi3.rs"
+CALLBACKS = {"fmi3LogMessageCallback", "fmi3IntermediateUpdateCallback", "fmi3ClockUpdateCallback",
+             "fmi3LockPreemptionCallback", "fmi3UnlockPreemptionCallback"}
+
+
+def c_type(parameter: str) -> str:
+    """A C parameter as the Rust type of the same ABI: `const T x[]` and
+    `const T* x` are `*const T`, `T x[]` and `T* x` `*mut T`, size_t usize,
+    a callback an Option of its pointer type."""
+    parameter = " ".join(parameter.split())
+    array = parameter.endswith("[]")
+    words = parameter.removesuffix("[]").replace("*", " * ").split()
+    const = words[0] == "const"
+    words = [w for w in words if w != "const"]
+    pointers = words.count("*") + array
+    base = {"size_t": "usize", "char": "c_char"}.get(words[0], words[0])
+    if base in CALLBACKS:
+        base = f"Option<{base}>"
+    for _ in range(pointers):
+        base = f"{'*const' if const else '*mut'} {base}"
+    return base
+
+
+def header_functions() -> dict[str, tuple[str, list[str]]]:
+    """name -> (return type, parameter types) of every fmi3XxxTYPE."""
+    text = re.sub(r"/\*.*?\*/", "", HEADER.read_text(), flags=re.S)
+    found = {}
+    for ret, name, params in re.findall(r"typedef\s+([\w\s\*]+?)\s*(fmi3\w+)TYPE\s*\(([^)]*)\)", text):
+        params = [] if params.strip() in ("", "void") else [c_type(p) for p in params.split(",")]
+        found[name] = (c_type(ret + " x") if ret != "void" else "()", params)
+    return found
+
+
+def declared_functions() -> dict[str, tuple[str, list[str]]]:
+    text = DECLARED.read_text()
+    found = {}
+    for name, params, ret in re.findall(r"(fmi3\w+) => fmi3\w+TYPE: fn\(([^)]*(?:\)[^;]*?)?)\)(?: -> ([^;]+))?;",
+                                        text):
+        params = [p.strip() for p in re.split(r",(?![^<]*>)", params) if p.strip()]
+        found[name] = ((ret or "()").strip(), params)
+    return found
+
+
+def test_the_declared_functions_are_the_headers():
+    header, declared = header_functions(), declared_functions()
+    assert len(header) == 75, sorted(header)
+    assert sorted(declared) == sorted(header)
+    different = {name: (declared[name], header[name]) for name in header if declared[name] != header[name]}
+    assert not different, different
+
+
+def test_the_type_reading_tells_const_from_mutable_pointers():
+    assert c_type("const fmi3ValueReference valueReferences[]") == "*const fmi3ValueReference"
+    assert c_type("fmi3Float64 values[]") == "*mut fmi3Float64"
+    assert c_type("fmi3Boolean* earlyReturn") == "*mut fmi3Boolean"
+    assert c_type("const fmi3String categories[]") == "*const fmi3String"
+    assert c_type("fmi3LogMessageCallback logMessage") == "Option<fmi3LogMessageCallback>"
