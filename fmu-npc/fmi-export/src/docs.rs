@@ -2,7 +2,7 @@
 //! FMU's HTML documentation and the README's Markdown tables.
 
 use crate::clock::{MAX_RATIO, TOLERANCE};
-use crate::fmi2::description::description_text;
+use crate::description::description_text;
 use crate::model::Model;
 use crate::variables::{Causality, Kind, Table, TimeBase, Variable};
 use crate::variant::{Timing, Variant, VariantError};

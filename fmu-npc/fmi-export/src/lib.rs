@@ -6,7 +6,8 @@
 //! - [`model`], [`variables`]: what a model author sees; no FMI version.
 //! - [`core`]: the version-neutral instance (values, parameters, clock);
 //!   [`clock`]: how a constant communication step meets the samples.
-//! - [`snapshot`]: FMU states and their serialized form.
+//! - [`snapshot`]: FMU states and their serialized form; [`description`]:
+//!   what every version's model description shares.
 //! - [`variant`]: one FMU's timing (same-sample or decoupled) and start
 //!   values, carried in its resources.
 //! - [`fmi2`]: FMI 2.0 for Co-Simulation: state machine, instance, model
@@ -21,6 +22,7 @@
 
 pub mod clock;
 pub mod core;
+pub mod description;
 pub mod docs;
 pub mod fmi2;
 pub mod log;
@@ -44,9 +46,10 @@ pub use variant::{Timing, Variant, VariantError};
 #[cfg(test)]
 mod layering {
     /// The version-neutral modules, as the compiler reads them.
-    const NEUTRAL: [(&str, &str); 7] = [
+    const NEUTRAL: [(&str, &str); 8] = [
         ("clock.rs", include_str!("clock.rs")),
         ("core.rs", include_str!("core.rs")),
+        ("description.rs", include_str!("description.rs")),
         ("log.rs", include_str!("log.rs")),
         ("model.rs", include_str!("model.rs")),
         ("snapshot.rs", include_str!("snapshot.rs")),

@@ -1,42 +1,11 @@
 //! `modelDescription.xml` of FMI 2.0 for Co-Simulation, generated from a
 //! model's variable table.
 
+use crate::description::{Xml, description_text};
 use crate::log;
 use crate::model::{self, Model, Standard};
 use crate::variables::{Causality, Table, TimeBase, Variable};
 use crate::variant::{Timing, Variant, VariantError};
-use quick_xml::Writer;
-use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
-
-struct Xml(Writer<Vec<u8>>);
-
-impl Xml {
-    fn event(&mut self, e: Event) {
-        self.0
-            .write_event(e)
-            .expect("writing XML into memory cannot fail");
-    }
-
-    fn empty(&mut self, name: &str, attributes: &[(&str, &str)]) {
-        let mut e = BytesStart::new(name);
-        for a in attributes {
-            e.push_attribute(*a);
-        }
-        self.event(Event::Empty(e));
-    }
-
-    fn open(&mut self, name: &str, attributes: &[(&str, &str)]) {
-        let mut e = BytesStart::new(name);
-        for a in attributes {
-            e.push_attribute(*a);
-        }
-        self.event(Event::Start(e));
-    }
-
-    fn close(&mut self, name: &str) {
-        self.event(Event::End(BytesEnd::new(name)));
-    }
-}
 
 /// modelDescription.xml for model `M` (its default variant).
 pub fn model_description<M: Model>() -> String {
@@ -65,28 +34,6 @@ pub fn varied_description<M: Model>(variant: &Variant) -> Result<(String, String
     Ok((guid, text))
 }
 
-/// The model description's `description`: the model's sentence, and in the
-/// decoupled timing what that means for a master and how the variant runs.
-pub fn description_text<M: Model>(variant: &Variant) -> String {
-    if variant.timing == Timing::SameSample {
-        return M::DESCRIPTION.to_string();
-    }
-    let mut text = format!(
-        "{}. Decoupled timing: no output depends on an input of the same communication point, \
-         so any master computes the same",
-        M::DESCRIPTION
-    );
-    if let Some(k) = variant.steps_per_sample {
-        text.push_str(&format!(
-            "; at least {k} communication steps per sample (h <= Ts/{k})"
-        ));
-    }
-    if variant.hold {
-        text.push_str("; anticipated outputs held for the whole sample");
-    }
-    text
-}
-
 /// The indices (1-based positions in ModelVariables: value reference + 1)
 /// of `value_references`, as a `dependencies` list.
 fn indices(value_references: impl Iterator<Item = u32>) -> String {
@@ -108,8 +55,7 @@ fn write<M: Model>(table: &Table, variant: &Variant, guid: &str) -> String {
         TimeBase::Continuous { .. } => "true",
     };
 
-    let mut x = Xml(Writer::new_with_indent(Vec::new(), b' ', 2));
-    x.event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)));
+    let mut x = Xml::document();
     x.open(
         "fmiModelDescription",
         &[
@@ -230,9 +176,7 @@ fn write<M: Model>(table: &Table, variant: &Variant, guid: &str) -> String {
     x.close("InitialUnknowns");
     x.close("ModelStructure");
     x.close("fmiModelDescription");
-    let mut text = String::from_utf8(x.0.into_inner()).expect("the writer emits UTF-8");
-    text.push('\n');
-    text
+    x.finish()
 }
 
 #[cfg(test)]
