@@ -1,6 +1,7 @@
 //! The committed documents generated from the variable tables must not
 //! drift: modelDescription/*.xml (the same-sample FMUs) and
-//! modelDescription/decoupled/*.xml, and the README's variable tables.
+//! modelDescription/decoupled/*.xml, the same for FMI 3.0 under
+//! modelDescription/fmi3/, and the README's variable tables.
 //! `UPDATE_GOLDEN=1 cargo test -p fmu-npc --test golden` regenerates them.
 
 use fmi_export::{Documents, Timing, Variant};
@@ -50,9 +51,18 @@ fn documents(timing: Timing) -> impl Iterator<Item = Documents> {
         .map(move |m| (m.documents)(&Variant::any_step(timing, &(m.table)())).unwrap())
 }
 
-/// The folder of the committed model descriptions of `timing`.
-fn folder(timing: Timing) -> PathBuf {
-    let root = repo().join("modelDescription");
+/// A version's model description in the documents, and its identifier.
+type Description = fn(&Documents) -> (&str, &str);
+
+/// The FMI versions, each with its committed folder and its description.
+const VERSIONS: [(&str, Description); 2] = [
+    ("", |d| (&d.model_description, &d.guid)),
+    ("fmi3", |d| (&d.fmi3_model_description, &d.fmi3_token)),
+];
+
+/// The folder of the committed model descriptions of `timing`, under `root`.
+fn folder(root: &str, timing: Timing) -> PathBuf {
+    let root = repo().join("modelDescription").join(root);
     match timing {
         Timing::SameSample => root,
         Timing::Decoupled => root.join("decoupled"),
@@ -63,8 +73,11 @@ fn folder(timing: Timing) -> PathBuf {
 /// other file.
 #[test]
 fn model_descriptions_match_the_variable_tables() {
-    for timing in Timing::ALL {
-        let folder = folder(timing);
+    for ((root, description), timing) in VERSIONS
+        .into_iter()
+        .flat_map(|v| Timing::ALL.map(|t| (v, t)))
+    {
+        let folder = folder(root, timing);
         if updating() {
             fs::create_dir_all(&folder).unwrap();
         }
@@ -90,20 +103,22 @@ fn model_descriptions_match_the_variable_tables() {
         }
         for doc in documents(timing) {
             let path = folder.join(format!("{}.xml", doc.identifier));
-            check(&path, &doc.model_description);
-            assert!(doc.model_description.contains(&doc.guid));
+            let (text, token) = description(&doc);
+            check(&path, text);
+            assert!(text.contains(token));
         }
     }
-    let subfolders: Vec<String> = fs::read_dir(repo().join("modelDescription"))
+    let mut subfolders: Vec<String> = fs::read_dir(repo().join("modelDescription"))
         .unwrap()
         .map(|e| e.unwrap())
         .filter(|e| e.file_type().unwrap().is_dir())
         .map(|e| e.file_name().to_string_lossy().into_owned())
         .collect();
+    subfolders.sort();
     assert_eq!(
         subfolders,
-        ["decoupled"],
-        "modelDescription/ holds one folder"
+        ["decoupled", "fmi3"],
+        "modelDescription/ holds these folders"
     );
 }
 

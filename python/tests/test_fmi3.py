@@ -67,3 +67,46 @@ def test_the_type_reading_tells_const_from_mutable_pointers():
     assert c_type("fmi3Boolean* earlyReturn") == "*mut fmi3Boolean"
     assert c_type("const fmi3String categories[]") == "*const fmi3String"
     assert c_type("fmi3LogMessageCallback logMessage") == "Option<fmi3LogMessageCallback>"
+
+
+DESCRIPTIONS = REPO / "modelDescription"
+FMI3_DESCRIPTIONS = sorted((DESCRIPTIONS / "fmi3").rglob("*.xml"))
+
+
+def test_each_fmi3_description_is_valid_fmi3():
+    from fmpy import read_model_description
+    from fmpy.validation import validate_model_description
+
+    assert len(FMI3_DESCRIPTIONS) == 2 * len(list(DESCRIPTIONS.glob("*.xml")))
+    for path in FMI3_DESCRIPTIONS:
+        description = read_model_description(str(path), validate=True)
+        assert description.fmiVersion == "3.0"
+        assert validate_model_description(description, validate_variable_names=True) == [], path
+
+
+def test_each_fmi3_variable_is_its_fmi2_scalars():
+    """An FMI 3.0 array is the FMI 2.0 elements name[0..n-1] at consecutive
+    value references, with the same causality, variability, range, unit and
+    start values; every FMI 2.0 variable is covered once; `time` is extra."""
+    from fmpy import read_model_description
+
+    for path in FMI3_DESCRIPTIONS:
+        fmi2_path = DESCRIPTIONS / path.relative_to(DESCRIPTIONS / "fmi3")
+        fmi2 = {v.valueReference: v for v in read_model_description(str(fmi2_path)).modelVariables}
+        covered = []
+        for v in read_model_description(str(path)).modelVariables:
+            if v.causality == "independent":
+                assert (v.name, v.valueReference) == ("time", len(fmi2)), path
+                continue
+            size = int(v.dimensions[0].start) if v.dimensions else None
+            references = range(v.valueReference, v.valueReference + (size or 1))
+            starts = str(v.start).split() if size and v.start is not None else [v.start]
+            for i, vr in enumerate(references):
+                element = fmi2[vr]
+                assert element.name == (f"{v.name}[{i}]" if size else v.name), (path, element.name)
+                for attribute in ("causality", "variability", "min", "max", "unit"):
+                    assert getattr(element, attribute) == getattr(v, attribute), (path, v.name, attribute)
+                if v.start is not None:
+                    assert str(element.start) == str(starts[i]), (path, element.name)
+                covered.append(vr)
+        assert sorted(covered) == sorted(fmi2), path

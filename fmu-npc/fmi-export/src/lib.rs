@@ -13,6 +13,8 @@
 //! - [`fmi2`]: FMI 2.0 for Co-Simulation: state machine, instance, model
 //!   description, and the C functions ([`fmi2::ffi`], the only `unsafe`
 //!   code, exported by [`export_fmi2!`] from the crate that lists the models).
+//! - [`fmi3`]: FMI 3.0 for Co-Simulation: so far its variables (arrays as
+//!   one variable each) and its model description.
 //! - [`registry`], [`docs`]: the models of a binary and their documents,
 //!   over every FMI version's layer.
 //!
@@ -25,6 +27,7 @@ pub mod core;
 pub mod description;
 pub mod docs;
 pub mod fmi2;
+pub mod fmi3;
 pub mod log;
 pub mod model;
 pub mod registry;

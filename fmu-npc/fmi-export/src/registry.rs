@@ -7,11 +7,11 @@
 //! ```
 
 use crate::docs::{html_documentation, markdown_table};
-use crate::fmi2;
 use crate::log::Logger;
 use crate::model::{Environment, Model};
 use crate::variables::Table;
 use crate::variant::{VARIANT_FILE, Variant, VariantError};
+use crate::{fmi2, fmi3};
 use std::path::Path;
 
 /// Makes an FMI 2.0 instance of a variant: instance name, logger,
@@ -71,6 +71,10 @@ pub struct Documents {
     pub guid: String,
     /// `modelDescription.xml` for FMI 2.0.
     pub model_description: String,
+    /// The instantiation token of its FMI 3.0 model description.
+    pub fmi3_token: String,
+    /// `modelDescription.xml` for FMI 3.0.
+    pub fmi3_model_description: String,
     /// The FMU's `documentation/index.html`.
     pub html: String,
     /// The Markdown table of its variables.
@@ -79,11 +83,14 @@ pub struct Documents {
 
 fn documents<M: Model>(variant: &Variant) -> Result<Documents, VariantError> {
     let (guid, model_description) = fmi2::description::varied_description::<M>(variant)?;
+    let (fmi3_token, fmi3_model_description) = fmi3::description::varied_description::<M>(variant)?;
     Ok(Documents {
         identifier: M::IDENTIFIER,
         html: html_documentation::<M>(variant, &guid)?,
         guid,
         model_description,
+        fmi3_token,
+        fmi3_model_description,
         markdown: markdown_table::<M>(),
     })
 }
