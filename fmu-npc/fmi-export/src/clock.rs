@@ -5,7 +5,7 @@
 use std::fmt;
 
 /// The largest whole ratio k between the step and the sample period. It
-/// bounds the samples one fmi2DoStep runs (a step of k·Ts).
+/// bounds the samples one step runs (a step of k·Ts).
 pub const MAX_RATIO: u32 = 1_000_000;
 
 /// How close, relatively, a step must be to Ts/k or k·Ts, and each later
@@ -22,7 +22,7 @@ pub enum Cadence {
     SamplesPerStep(u32),
 }
 
-/// A sampled model's communication step, which the first fmi2DoStep fixes.
+/// A sampled model's communication step, which the first step fixes.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FixedStep {
     pub size: f64,

@@ -18,11 +18,11 @@ use std::fmt;
 pub struct Data<M> {
     pub start_time: f64,
     /// The communication point reached: the start time, then the end of the
-    /// last successful fmi2DoStep.
+    /// last successful step.
     pub time: f64,
-    /// The fmi2DoSteps taken since initialization ended.
+    /// The steps taken since initialization ended.
     pub steps: i64,
-    /// A sampled model's communication step, fixed by the first fmi2DoStep.
+    /// A sampled model's communication step, fixed by the first step.
     pub fixed_step: Option<FixedStep>,
     pub values: Values,
     /// In the decoupled timing: the inputs taken at a sample's instant, as
@@ -62,8 +62,17 @@ pub enum Outputs {
     Keep,
 }
 
+/// How an FMI version names the calls the core's messages refer to.
+#[derive(Debug)]
+pub struct CallNames {
+    pub exit_initialization_mode: &'static str,
+    pub do_step: &'static str,
+}
+
 pub struct Core<M: Model> {
     pub data: Data<M>,
+    /// The names of the calling version's functions, for messages.
+    calls: &'static CallNames,
     /// The model's tables, shared with its other live instances.
     pub layout: LayoutRef<M::Vars>,
     pub environment: Environment,
@@ -162,20 +171,25 @@ fn write_start(values: &mut Values, (kind, i): Slot, value: &Start) {
 }
 
 impl<M: Model> Core<M> {
-    /// An instance of the model's default variant.
-    pub fn new(environment: Environment) -> Self {
-        Self::varied(environment, &Variant::default()).expect("the default variant applies")
+    /// An instance of the model's default variant, called as `calls` name.
+    pub fn new(environment: Environment, calls: &'static CallNames) -> Self {
+        Self::varied(environment, &Variant::default(), calls).expect("the default variant applies")
     }
 
     /// An instance of `variant`, refused when its start values do not fit
     /// the model's parameters.
-    pub fn varied(environment: Environment, variant: &Variant) -> Result<Self, VariantError> {
+    pub fn varied(
+        environment: Environment,
+        variant: &Variant,
+        calls: &'static CallNames,
+    ) -> Result<Self, VariantError> {
         let layout = M::layout();
         let table = variant.apply(&layout.table)?;
         let start = table.start_values();
         let decoupled = (variant.timing == Timing::Decoupled)
             .then(|| DecoupledOutputs::of(&layout.table, variant));
         Ok(Core {
+            calls,
             data: Self::fresh(&start),
             layout,
             environment,
@@ -465,9 +479,8 @@ impl<M: Model> Core<M> {
                 Causality::Output => return format!("'{}' is an output: it cannot be set", v.name),
                 Causality::Parameter if !parameters_open => {
                     return format!(
-                        "parameter '{}' is fixed: it can only be set before \
-                         fmi2ExitInitializationMode",
-                        v.name
+                        "parameter '{}' is fixed: it can only be set before {}",
+                        v.name, self.calls.exit_initialization_mode
                     );
                 }
                 _ if !finite(x) => {
@@ -560,9 +573,10 @@ impl<M: Model> Core<M> {
         match self.data.fixed_step {
             Some(fixed) => Err(format!(
                 "communicationStepSize = {step_size} differs from {}, the step of the first \
-                 fmi2DoStep: with canHandleVariableCommunicationStepSize=\"false\" every step \
+                 {}: with canHandleVariableCommunicationStepSize=\"false\" every step \
                  must be the same (to {:e} relative)",
                 fixed.size,
+                self.calls.do_step,
                 crate::clock::TOLERANCE
             )),
             None => FixedStep::new(step_size, ts),
@@ -570,7 +584,7 @@ impl<M: Model> Core<M> {
     }
 
     /// Commits sample `sample` with the inputs as last set. Always inlined:
-    /// it is most of a sample's fmi2DoStep.
+    /// it is most of a sample's step.
     #[inline(always)]
     fn commit_sample(&mut self, sample: i64, notes: Option<&mut Vec<String>>) {
         self.on_evaluated_model(

@@ -4,7 +4,7 @@
 
 use super::description::guid;
 use super::state_machine::{Function, State, StatusKind};
-use crate::core::{Core, Outputs};
+use crate::core::{CallNames, Core, Outputs};
 use crate::log::{self, CALLS, CATEGORIES, EVENTS, Logger};
 use crate::model::{Environment, Model};
 use crate::snapshot::{self, Snapshot};
@@ -57,6 +57,12 @@ pub trait Fmu: Send {
     fn panicked(&mut self, f: Function, message: &str) -> Fmi2Error;
 }
 
+/// The FMI 2.0 functions the core's messages name.
+static CALL_NAMES: CallNames = CallNames {
+    exit_initialization_mode: "fmi2ExitInitializationMode",
+    do_step: "fmi2DoStep",
+};
+
 /// What an FMI 2.0 FMU state handle holds.
 type Saved<M> = Snapshot<M, State>;
 
@@ -76,7 +82,12 @@ impl<M: Model> Instance<M> {
         logging_on: bool,
         environment: Environment,
     ) -> Self {
-        Self::with_core(name, logger, logging_on, Core::new(environment))
+        Self::with_core(
+            name,
+            logger,
+            logging_on,
+            Core::new(environment, &CALL_NAMES),
+        )
     }
 
     /// An instance of `variant`.
@@ -87,7 +98,7 @@ impl<M: Model> Instance<M> {
         environment: Environment,
         variant: &Variant,
     ) -> Result<Self, VariantError> {
-        let core = Core::varied(environment, variant)?;
+        let core = Core::varied(environment, variant, &CALL_NAMES)?;
         Ok(Self::with_core(name, logger, logging_on, core))
     }
 
