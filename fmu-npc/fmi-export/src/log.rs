@@ -31,3 +31,37 @@ pub fn categories<M: Model>() -> [(&'static str, &'static str); CATEGORIES] {
         ),
     ]
 }
+
+/// Sets the `flags` of the categories `names` names (all when it is empty)
+/// to `on`;
+/// the error names the unknown ones, which are ignored, and the known.
+pub fn choose<M: Model>(
+    flags: &mut [bool; CATEGORIES],
+    on: bool,
+    names: &[&str],
+) -> Result<(), String> {
+    let known = categories::<M>();
+    let mut chosen = [names.is_empty(); CATEGORIES];
+    let mut unknown: Vec<String> = Vec::new();
+    for name in names {
+        match known.iter().position(|(c, _)| c == name) {
+            Some(i) => chosen[i] = true,
+            None => unknown.push(format!("'{name}'")),
+        }
+    }
+    for (flag, chosen) in flags.iter_mut().zip(chosen) {
+        if chosen {
+            *flag = on;
+        }
+    }
+    if unknown.is_empty() {
+        return Ok(());
+    }
+    let names: Vec<&str> = known.iter().map(|(c, _)| *c).collect();
+    Err(format!(
+        "unknown log categor{} {}, ignored; known: {}",
+        if unknown.len() == 1 { "y" } else { "ies" },
+        unknown.join(", "),
+        names.join(", ")
+    ))
+}

@@ -273,39 +273,18 @@ impl<M: Model> Instance<M> {
 
 impl<M: Model> Fmu for Instance<M> {
     fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Fmi2Result {
-        self.enter(Function::SetDebugLogging)?;
-        let known = log::categories::<M>();
-        let mut chosen = [categories.is_empty(); CATEGORIES];
-        let mut unknown: Vec<String> = Vec::new();
-        for name in categories {
-            match known.iter().position(|(c, _)| c == name) {
-                Some(i) => chosen[i] = true,
-                None => unknown.push(format!("'{name}'")),
-            }
-        }
-        for (flag, chosen) in self.logging.iter_mut().zip(chosen) {
-            if chosen {
-                *flag = on;
-            }
-        }
-        if unknown.is_empty() {
-            return Ok(Fmi2Res::Ok);
-        }
+        let f = Function::SetDebugLogging;
+        self.enter(f)?;
         // Tools pass categories of their own (logAll, say): the known ones
         // are set, the others named, and the instance goes on.
-        let names: Vec<&str> = known.iter().map(|(c, _)| *c).collect();
-        self.log(
-            LogStatus::Warning,
-            "logStatusWarning",
-            &format!(
-                "{}: unknown log categor{} {}, ignored; known: {}",
-                Function::SetDebugLogging.name(),
-                if unknown.len() == 1 { "y" } else { "ies" },
-                unknown.join(", "),
-                names.join(", ")
-            ),
-        );
-        Ok(Fmi2Res::Warning)
+        match log::choose::<M>(&mut self.logging, on, categories) {
+            Ok(()) => Ok(Fmi2Res::Ok),
+            Err(unknown) => {
+                let message = format!("{}: {unknown}", f.name());
+                self.log(LogStatus::Warning, "logStatusWarning", &message);
+                Ok(Fmi2Res::Warning)
+            }
+        }
     }
 
     fn setup_experiment(&mut self, start_time: f64, stop_time: Option<f64>) -> Fmi2Result {
