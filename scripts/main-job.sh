@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The main job: build the FMUs (binaries for linux64, against glibc 2.17, and
-# win64), then run the paper's Example 1 (DC motor, random network delays of
-# 0..25 samples in both channels) through them with the harness, writing
-# out/example1_random25.csv and a plot like Fig. 4.
+# win64; FMI 2.0 FMUs in out/fmus, FMI 3.0 ones in out/fmus3), then run the
+# paper's Example 1 (DC motor, random network delays of 0..25 samples in both
+# channels) through them with the harness, writing out/example1_random25.csv
+# and a plot like Fig. 4.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 # Clarabel's SDP cones (harness stability) link the system's BLAS and LAPACK.
@@ -15,6 +16,7 @@ fi
 cargo build --release -p harness
 bash scripts/fmu-binaries.sh
 ./target/release/harness pack --out out/fmus
+./target/release/harness pack --fmi 3 --out out/fmus3
 ./target/release/harness run tests/systems/example1_random25.ssd \
     --input tests/systems/example1_reference.csv \
     --out out/example1_random25.csv \

@@ -69,9 +69,11 @@ echo "cargo tree for harness --no-default-features lists none of fmu-npc, fmi-ex
 step "Rust: tests"
 cargo test --workspace --quiet
 
-step "FMUs: linux64 (glibc 2.17) and win64 binaries, and the Windows harness"
+step "FMUs: linux64 (glibc 2.17) and win64 binaries, the Windows harness, FMI 2.0 and 3.0 FMUs"
 bash scripts/fmu-binaries.sh --win64-harness
 cargo run --release --quiet -p harness -- pack --out out/fmus
+# The same binaries as FMI 3.0 FMUs (python/tests/test_fmi3.py runs them).
+cargo run --release --quiet -p harness -- pack --fmi 3 --out out/fmus3
 
 step "Memory: the harness on every scenario under valgrind"
 bash scripts/memcheck.sh

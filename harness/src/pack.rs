@@ -3,6 +3,7 @@
 //! model's variable table.
 
 use crate::fmu::Platform;
+use fmi_export::model::Standard;
 use fmi_export::variant::VARIANT_FILE;
 use fmi_export::{Documents, ModelEntry, Timing, Variant};
 use fmu_npc::models::MODELS;
@@ -227,16 +228,21 @@ pub fn documents(model: &ModelEntry, variant: &Variant) -> Result<Documents, Pac
     (model.documents)(variant).map_err(|e| PackError::Variant(format!("{}: {e}", model.identifier)))
 }
 
-/// The entries of an FMU that the variant gives (besides the binaries):
-/// name, bytes and Unix permissions.
+/// The entries of an FMU of `standard` that the variant gives (besides the
+/// binaries): name, bytes and Unix permissions.
 pub fn generated_entries(
     documents: &Documents,
     variant: &Variant,
+    standard: Standard,
 ) -> Result<Vec<(String, Vec<u8>, u32)>, PackError> {
+    let description = match standard {
+        Standard::Fmi2 => &documents.model_description,
+        Standard::Fmi3 => &documents.fmi3_model_description,
+    };
     let mut entries = vec![
         (
             "modelDescription.xml".to_string(),
-            documents.model_description.clone().into_bytes(),
+            description.clone().into_bytes(),
             0o644,
         ),
         (
@@ -272,15 +278,20 @@ fn write_fmu(
     model: &Documents,
     variant: &Variant,
     libraries: &[(Platform, Vec<u8>)],
+    standard: Standard,
 ) -> Result<(), PackError> {
     let fail = write_error(path);
     let file = File::create(path).map_err(|e| fail(&e))?;
     let mut zip = ZipWriter::new(file);
-    let generated = generated_entries(model, variant)?;
+    let generated = generated_entries(model, variant, standard)?;
     let (description, rest) = generated.split_first().expect("a model description");
+    let entry = |platform: &Platform| match standard {
+        Standard::Fmi2 => platform.binary_entry(model.identifier),
+        Standard::Fmi3 => platform.fmi3_binary_entry(model.identifier),
+    };
     let binaries = libraries
         .iter()
-        .map(|(platform, library)| (platform.binary_entry(model.identifier), library, 0o755));
+        .map(|(platform, library)| (entry(platform), library, 0o755));
     let entries = std::iter::once((description.0.clone(), &description.1, description.2))
         .chain(binaries)
         .chain(
@@ -296,13 +307,15 @@ fn write_fmu(
     Ok(())
 }
 
-/// Writes `DIR/<modelIdentifier>.fmu` for every model in `timing`, holding
-/// the binary of each of `binaries` (at least one, one per platform);
-/// returns the paths.
+/// Writes `DIR/<modelIdentifier>.fmu` for every model in `timing`, as FMUs
+/// of `standard` (FMI 2.0 or 3.0: one binary serves both), holding the
+/// binary of each of `binaries` (at least one, one per platform); returns
+/// the paths.
 pub fn pack(
     out: &Path,
     binaries: &[PlatformBinary],
     timing: Timing,
+    standard: Standard,
 ) -> Result<Vec<PathBuf>, PackError> {
     if binaries.is_empty() {
         return Err(PackError::Binaries(
@@ -339,7 +352,7 @@ pub fn pack(
         let variant = Variant::any_step(timing, &(model.table)());
         let documents = documents(model, &variant)?;
         let path = out.join(format!("{}.fmu", model.identifier));
-        write_fmu(&path, &documents, &variant, &libraries)?;
+        write_fmu(&path, &documents, &variant, &libraries, standard)?;
         written.push(path);
     }
     Ok(written)

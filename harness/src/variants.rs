@@ -20,6 +20,7 @@ use crate::ssp::{self, Component, Connection, System, Value};
 use crate::table::{CsvRows, push_number};
 use crate::text::excerpt;
 use crate::unpack::Unpacked;
+use fmi_export::model::Standard;
 use fmi_export::variables::{Kind, Start, Table};
 use fmi_export::variant::VARIANT_FILE;
 use fmi_export::{Model, ModelEntry, Timing, Variant, registry};
@@ -772,7 +773,7 @@ fn write_variant(path: &Path, ours: &Ours) -> Result<(), BundleError> {
         problem,
     };
     let documents = (ours.entry.documents)(&ours.variant).map_err(|e| fail(e.to_string()))?;
-    let generated = crate::pack::generated_entries(&documents, &ours.variant)
+    let generated = crate::pack::generated_entries(&documents, &ours.variant, Standard::Fmi2)
         .map_err(|e| fail(e.to_string()))?;
     let replaced: HashSet<&str> = generated.iter().map(|(n, _, _)| n.as_str()).collect();
     let file = File::create(path).map_err(|e| fail(e.to_string()))?;

@@ -28,6 +28,7 @@ from fmpy import extract, fmi2, read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave, fmi2Fatal
 
+from . import fmi3
 from .config import (
     LoopConfig,
     Reference,
@@ -133,27 +134,35 @@ class FmuInstance:
 
     def __init__(self, path: Path, unzipdir: str, name: str):
         description = read_model_description(str(path))
-        self._variables = {v.name: v for v in description.modelVariables}
         self.name = name
         self.logged: list[str] = []
-        slave = FMU2Slave(
-            guid=description.guid,
-            unzipDirectory=unzipdir,
-            modelIdentifier=description.coSimulation.modelIdentifier,
-            instanceName=name,
-        )
-        slave.instantiate(callbacks=self._callbacks())
+        if description.fmiVersion.startswith("3."):
+            # An FMI 3.0 FMU's arrays are reached by element, as FMI 2.0's scalars.
+            self._variables = fmi3.elements(description)
+            slave = fmi3.Fmi3Slave(description, unzipdir, name, self._keep)
+        else:
+            self._variables = {v.name: v for v in description.modelVariables}
+            slave = FMU2Slave(
+                guid=description.guid,
+                unzipDirectory=unzipdir,
+                modelIdentifier=description.coSimulation.modelIdentifier,
+                instanceName=name,
+            )
+            slave.instantiate(callbacks=self._callbacks())
         self.fmu = _Calls(self, slave)
+
+    def _keep(self, status: int, text: str) -> None:
+        """Keep a warning's or an error's message for the exception."""
+        if status >= fmi2.fmi2Warning:
+            self.logged = [*self.logged[-(MAX_LOGGED - 1):], text]
 
     def _callbacks(self) -> fmi2.fmi2CallbackFunctions:
         def logger(_env, _instance, status, category, message):
-            if status >= fmi2.fmi2Warning:
-                # A printf format without arguments: this project's FMUs pass
-                # the text whole, a literal % as %%. (fmpy's C proxy that
-                # formats arguments keeps one logger per process, which
-                # instances of their own cannot share.)
-                text = message.decode("utf-8", "replace").replace("%%", "%")
-                self.logged = [*self.logged[-(MAX_LOGGED - 1):], text]
+            # A printf format without arguments: this project's FMUs pass
+            # the text whole, a literal % as %%. (fmpy's C proxy that
+            # formats arguments keeps one logger per process, which
+            # instances of their own cannot share.)
+            self._keep(status, message.decode("utf-8", "replace").replace("%%", "%"))
 
         callbacks = fmi2.fmi2CallbackFunctions()
         callbacks.logger = fmi2.fmi2CallbackLoggerTYPE(logger)

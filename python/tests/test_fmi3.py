@@ -1,13 +1,24 @@
-"""The FMI 3.0 interface as the project declares it (fmu-npc/fmi-abi/src/
-fmi3.rs) against the standard's own header, fmi3FunctionTypes.h as fmpy
-(PyPI) ships it: the same functions, each with the same parameter types."""
+"""The FMI 3.0 FMUs: the interface as the project declares it (fmu-npc/
+fmi-abi/src/fmi3.rs) against the standard's own header, fmi3FunctionTypes.h
+as fmpy (PyPI) ships it; the model descriptions against fmpy's FMI 3.0
+schema and the FMI 2.0 ones; the FMUs through fmpy's FMI 3.0 API (FMU3Slave)
+in the loop of eq. (27), against the FMI 2.0 FMUs and the numpy loop."""
 
 import re
 from pathlib import Path
 
 import fmpy
+import numpy as np
+import pytest
+from fmpy import read_model_description, simulate_fmu
+from fmpy.validation import validate_fmu
 
+from cases import CASES
+from conftest import MODEL_NAMES
+from npc_fmu.compare import first_difference
 from npc_fmu.descriptions import REPO
+from npc_fmu.loop import FmuError, open_fmu, run_loop
+from npc_fmu.reference import simulate_loop
 
 HEADER = Path(fmpy.__file__).parent / "c-code" / "fmi3FunctionTypes.h"
 DECLARED = REPO / "fmu-npc" / "fmi-abi" / "src" / "fmi3.rs"
@@ -110,3 +121,35 @@ def test_each_fmi3_variable_is_its_fmi2_scalars():
                     assert str(element.start) == str(starts[i]), (path, element.name)
                 covered.append(vr)
         assert sorted(covered) == sorted(fmi2), path
+
+
+@pytest.mark.parametrize("name", MODEL_NAMES)
+def test_fmpy_validates_and_simulates_each_fmi3_fmu(fmu3_dir, name):
+    path = str(fmu3_dir / f"{name}.fmu")
+    assert validate_fmu(path) == []
+    description = read_model_description(path)
+    assert description.fmiVersion == "3.0"
+    result = simulate_fmu(path)
+    assert len(result) > 10 and result["time"][-1] == pytest.approx(float(description.defaultExperiment.stopTime))
+    assert all(np.all(np.isfinite(result[n])) for n in result.dtype.names)
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_the_fmi3_loop_is_the_fmi2_loop_and_the_numpy_loop(fmu_dir, fmu3_dir, case):
+    """Example 1 (random and constant delays), Example 2 a-c, model mismatch,
+    noise, drops and every fallback, through FMU3Slave: the FMI 2.0 FMUs'
+    run to 1e-12 and the numpy loop as the FMI 2.0 test has it (1e-9)."""
+    config, steps, reference = CASES[case]
+    fmi3 = run_loop(config, steps, reference, fmu_dir=fmu3_dir)
+    fmi2 = run_loop(config, steps, reference, fmu_dir=fmu_dir)
+    assert first_difference(fmi3, fmi2, tol=1e-12) is None
+    assert first_difference(fmi3, simulate_loop(config, steps, reference), tol=1e-9) is None
+
+
+def test_an_fmi3_error_carries_the_fmus_message_and_the_instance(fmu3_dir):
+    with pytest.raises(FmuError) as raised:
+        with open_fmu(fmu3_dir / "NpcGenerator.fmu", "gen", 1.0, {"N": 40}):
+            pass
+    text = str(raised.value)
+    assert text.startswith("gen: fmi3ExitInitializationMode failed"), text
+    assert "parameter N = 40 is outside its range [0, 32]" in text, text

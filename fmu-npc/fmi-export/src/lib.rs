@@ -11,10 +11,12 @@
 //! - [`variant`]: one FMU's timing (same-sample or decoupled) and start
 //!   values, carried in its resources.
 //! - [`fmi2`]: FMI 2.0 for Co-Simulation: state machine, instance, model
-//!   description, and the C functions ([`fmi2::ffi`], the only `unsafe`
-//!   code, exported by [`export_fmi2!`] from the crate that lists the models).
-//! - [`fmi3`]: FMI 3.0 for Co-Simulation: so far its variables (arrays as
-//!   one variable each) and its model description.
+//!   description.
+//! - [`fmi3`]: FMI 3.0 for Co-Simulation: its variables (arrays as one
+//!   variable each), state machine, instance and model description.
+//! - [`ffi`]: the C functions of each version (the only `unsafe` code),
+//!   exported by [`export_fmi2!`] and [`export_fmi3!`] from the crate that
+//!   lists the models.
 //! - [`registry`], [`docs`]: the models of a binary and their documents,
 //!   over every FMI version's layer.
 //!
@@ -26,6 +28,7 @@ pub mod clock;
 pub mod core;
 pub mod description;
 pub mod docs;
+pub mod ffi;
 pub mod fmi2;
 pub mod fmi3;
 pub mod log;
@@ -40,6 +43,7 @@ pub mod variables;
 pub mod variant;
 
 pub use fmi_abi::fmi2 as abi;
+pub use fmi_abi::fmi3 as abi3;
 pub use log::Logger;
 pub use model::{Environment, Events, LayoutCell, Model, Package};
 pub use registry::{Documents, ModelEntry, entry};

@@ -3,6 +3,7 @@
 use super::{CliError, say};
 use clap::Args;
 use fmi_export::Timing;
+use fmi_export::model::Standard;
 use harness::pack;
 use std::path::PathBuf;
 
@@ -24,6 +25,20 @@ pub struct PackArgs {
     /// point: any master, Jacobi ones too; docs/semantics.md, "Timing").
     #[arg(long, default_value = "same-sample", value_parser = parse_timing)]
     timing: Timing,
+    /// The FMI version of the FMUs: 2 (FMI 2.0, binaries/linux64 and win64)
+    /// or 3 (FMI 3.0, binaries/x86_64-linux and x86_64-windows); the same
+    /// binaries serve both.
+    #[arg(long, default_value = "2", value_parser = parse_version)]
+    fmi: Standard,
+}
+
+/// A `--fmi` argument.
+fn parse_version(text: &str) -> Result<Standard, String> {
+    match text {
+        "2" => Ok(Standard::Fmi2),
+        "3" => Ok(Standard::Fmi3),
+        _ => Err(format!("'{text}': expected 2 (FMI 2.0) or 3 (FMI 3.0)")),
+    }
 }
 
 /// A `--timing` argument.
@@ -40,7 +55,7 @@ pub fn parse_timing(text: &str) -> Result<Timing, String> {
 /// `harness pack`.
 pub fn run(args: PackArgs) -> Result<(), CliError> {
     let binaries = pack_binaries(args.platform, &args.binary)?;
-    for path in pack::pack(&args.out, &binaries, args.timing)? {
+    for path in pack::pack(&args.out, &binaries, args.timing, args.fmi)? {
         say(format_args!("wrote {}", path.display()))?;
     }
     Ok(())

@@ -51,6 +51,24 @@ impl Platform {
             self.extension()
         )
     }
+
+    /// The folder under `binaries/` in an FMI 3.0 FMU (its platform tuple).
+    pub const fn fmi3_folder(self) -> &'static str {
+        match self {
+            Platform::Linux64 => "x86_64-linux",
+            Platform::Win64 => "x86_64-windows",
+            Platform::Darwin64 => "x86_64-darwin",
+        }
+    }
+
+    /// The path of the binary of `model_identifier` in an FMI 3.0 FMU.
+    pub fn fmi3_binary_entry(self, model_identifier: &str) -> String {
+        format!(
+            "binaries/{}/{model_identifier}.{}",
+            self.fmi3_folder(),
+            self.extension()
+        )
+    }
 }
 
 impl fmt::Display for Platform {

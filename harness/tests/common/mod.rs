@@ -55,6 +55,7 @@ fn mirror() -> &'static Path {
             &root.join("out").join("fmus"),
             &[binary],
             fmi_export::Timing::SameSample,
+            fmi_export::model::Standard::Fmi2,
         )
         .expect("packing the FMUs");
         root

@@ -15,8 +15,13 @@ pub fn fmus() -> &'static Path {
     DIR.get_or_init(|| {
         let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("import-fmus");
         let binary = harness::pack::host_binary().unwrap_or_else(|e| panic!("{e}"));
-        harness::pack::pack(&dir, &[binary], fmi_export::Timing::SameSample)
-            .unwrap_or_else(|e| panic!("{e}"));
+        harness::pack::pack(
+            &dir,
+            &[binary],
+            fmi_export::Timing::SameSample,
+            fmi_export::model::Standard::Fmi2,
+        )
+        .unwrap_or_else(|e| panic!("{e}"));
         dir
     })
 }

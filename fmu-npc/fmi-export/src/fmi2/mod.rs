@@ -1,8 +1,8 @@
 //! FMI 2.0 for Co-Simulation over the version-neutral core: its state
-//! machine, its instance, its model description and its C functions.
+//! machine, its instance and its model description; its C functions are
+//! [`crate::ffi::fmi2`].
 
 pub mod description;
-pub mod ffi;
 pub mod instance;
 pub mod state_machine;
 

@@ -7,31 +7,21 @@
 //! linkage: the crate that lists the models exports them as C symbols with
 //! [`export_fmi2!`](crate::export_fmi2), which checks every signature
 //! against the shared types of `fmi_abi::fmi2`.
-#![allow(non_snake_case, unsafe_code, clippy::missing_safety_doc)]
+#![allow(non_snake_case, clippy::missing_safety_doc)]
 
-use super::instance::Fmu;
-use super::resource_folder;
-use super::state_machine::{Function, StatusKind};
+use super::{Refuse, c_text, guarded, input, optional_text, output, panic_text, text_in, write};
+use crate::fmi2::instance::Fmu;
+use crate::fmi2::resource_folder;
+use crate::fmi2::state_machine::{Function, StatusKind};
 use crate::log::Logger;
-use crate::model::Environment;
+use crate::model::{Environment, Standard};
 use crate::registry::{self, ModelEntry};
 use fmi_abi::fmi2::*;
-use fmi_abi::status::status_code;
 use fmi_abi::{Fmi2Error, Fmi2Res, Fmi2Result, LogStatus};
 use std::any::Any;
-use std::ffi::{CStr, CString, c_char};
+use std::ffi::{CString, c_char};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::ptr;
-
-/// The most values one call may name; more is taken for a corrupt count.
-const MAX_VALUES: usize = 1 << 24;
-
-/// A C string for the logger: no interior NUL, and `%` escaped because hosts
-/// such as fmpy format the message with printf.
-fn c_text(text: &str) -> CString {
-    let clean = text.replace('\0', "?");
-    CString::new(clean).expect("interior NULs were replaced")
-}
 
 /// The host's logger callback, or standard error when the host gave none.
 #[derive(Clone)]
@@ -82,115 +72,21 @@ struct Component {
 /// What an `fmi2FMUstate` points to.
 type StateHandle = Box<dyn Any + Send>;
 
-fn panic_text(payload: &(dyn Any + Send)) -> String {
-    payload
-        .downcast_ref::<&str>()
-        .map(|s| s.to_string())
-        .or_else(|| payload.downcast_ref::<String>().cloned())
-        .unwrap_or_else(|| "a panic without a message".to_string())
-}
-
 /// Runs `body` on the component behind `c`, catching panics.
 fn with_component(
     c: fmi2Component,
     f: Function,
     body: impl FnOnce(&mut Component) -> Fmi2Result,
 ) -> fmi2Status {
-    if c.is_null() {
-        eprintln!("{}: the component is NULL", f.name());
-        return status_code(Err(Fmi2Error::Error));
-    }
-    // SAFETY: a non-NULL component is one fmi2Instantiate returned and
-    // fmi2FreeInstance has not freed; the standard makes this the host's duty,
-    // and allows no concurrent calls on one instance.
-    let comp = unsafe { &mut *(c as *mut Component) };
-    match catch_unwind(AssertUnwindSafe(|| body(&mut *comp))) {
-        Ok(result) => status_code(result),
-        Err(payload) => {
-            let text = panic_text(payload.as_ref());
-            let fatal = catch_unwind(AssertUnwindSafe(|| comp.fmu.panicked(f, &text)));
-            status_code(Err(fatal.unwrap_or(Fmi2Error::Fatal)))
-        }
-    }
+    guarded(c, f.name(), body, |comp: &mut Component, text| {
+        comp.fmu.panicked(f, text)
+    })
 }
 
-/// The `n` values behind `ptr`, which the host passes as an array of `n`.
-#[inline]
-fn input<'a, T>(
-    fmu: &mut dyn Fmu,
-    f: Function,
-    what: &str,
-    ptr: *const T,
-    n: usize,
-) -> Result<&'a [T], Fmi2Error> {
-    if n == 0 {
-        return Ok(&[]);
+impl Refuse<Function> for dyn Fmu {
+    fn refuse(&mut self, f: Function, message: &str) -> Fmi2Error {
+        self.fail(f, message)
     }
-    if ptr.is_null() || n > MAX_VALUES {
-        return Err(bad_array(fmu, f, what, ptr.is_null(), n, "holds"));
-    }
-    // SAFETY: non-NULL, and the standard has the host pass an array of `n`
-    // initialised elements that stays valid during the call.
-    Ok(unsafe { std::slice::from_raw_parts(ptr, n) })
-}
-
-/// Room for `n` values behind `ptr`.
-#[inline]
-fn output<'a, T>(
-    fmu: &mut dyn Fmu,
-    f: Function,
-    what: &str,
-    ptr: *mut T,
-    n: usize,
-) -> Result<&'a mut [T], Fmi2Error> {
-    if n == 0 {
-        return Ok(&mut []);
-    }
-    if ptr.is_null() || n > MAX_VALUES {
-        return Err(bad_array(fmu, f, what, ptr.is_null(), n, "must hold"));
-    }
-    // SAFETY: non-NULL, and the standard has the host pass room for `n`
-    // elements, not aliased by anything else during the call.
-    Ok(unsafe { std::slice::from_raw_parts_mut(ptr, n) })
-}
-
-/// The error for an array argument that is NULL or implausibly long.
-#[cold]
-fn bad_array(
-    fmu: &mut dyn Fmu,
-    f: Function,
-    what: &str,
-    null: bool,
-    n: usize,
-    holds: &str,
-) -> Fmi2Error {
-    if null {
-        fmu.fail(f, &format!("{what} is NULL but {holds} {n} values"))
-    } else {
-        fmu.fail(f, &format!("{n} values is implausibly many for {what}"))
-    }
-}
-
-/// A UTF-8 string the host passes.
-fn text_in<'a>(
-    fmu: &mut dyn Fmu,
-    f: Function,
-    what: &str,
-    s: fmi2String,
-) -> Result<&'a str, Fmi2Error> {
-    if s.is_null() {
-        return Err(fmu.fail(f, &format!("{what} is NULL")));
-    }
-    // SAFETY: non-NULL, and the standard has the host pass a NUL-terminated
-    // string that stays valid during the call.
-    let c = unsafe { CStr::from_ptr(s) };
-    c.to_str()
-        .map_err(|_| fmu.fail(f, &format!("{what} is not valid UTF-8")))
-}
-
-fn write<T>(fmu: &mut dyn Fmu, f: Function, what: &str, ptr: *mut T, value: T) -> Fmi2Result {
-    output(fmu, f, what, ptr, 1)?[0] = value;
-    Ok(Fmi2Res::Ok)
 }
 
 // ---------------------------------------------------------------------------
@@ -264,16 +160,6 @@ pub unsafe fn fmi2Instantiate(
     })
 }
 
-/// A string argument of fmi2Instantiate: `Ok(None)` for NULL.
-fn optional_text<'a>(s: fmi2String) -> Result<Option<&'a str>, ()> {
-    if s.is_null() {
-        return Ok(None);
-    }
-    // SAFETY: non-NULL, and the standard has the host pass a NUL-terminated string.
-    let c = unsafe { CStr::from_ptr(s) };
-    c.to_str().map(Some).map_err(|_| ())
-}
-
 fn instantiate(
     models: &[ModelEntry],
     name: fmi2String,
@@ -336,7 +222,8 @@ fn instantiate(
         Ok(None) => None,
         Err(()) => return refuse(&logger, "fmuResourceLocation is not valid UTF-8"),
     };
-    let (model, variant) = match registry::find(models, guid, resources.as_deref()) {
+    let (model, variant) = match registry::find(models, Standard::Fmi2, guid, resources.as_deref())
+    {
         Ok(found) => found,
         Err(message) => return refuse(&logger, &message),
     };
@@ -872,7 +759,7 @@ pub unsafe fn fmi2GetStringStatus(
 /// ```
 ///
 /// Each symbol forwards to the function of the same name in
-/// [`fmi_export::fmi2::ffi`](self) and is checked at compile time against
+/// [`fmi_export::ffi::fmi2`](self) and is checked at compile time against
 /// the signature `fmi_abi::fmi2` gives it, which the importer uses too.
 #[macro_export]
 macro_rules! export_fmi2 {
@@ -913,13 +800,13 @@ macro_rules! export_fmi2 {
 
         #[unsafe(no_mangle)]
         pub extern "C" fn fmi2GetTypesPlatform() -> *const ::std::ffi::c_char {
-            $crate::fmi2::ffi::fmi2GetTypesPlatform()
+            $crate::ffi::fmi2::fmi2GetTypesPlatform()
         }
         const _: $crate::abi::fmi2GetTypesPlatformTYPE = fmi2GetTypesPlatform;
 
         #[unsafe(no_mangle)]
         pub extern "C" fn fmi2GetVersion() -> *const ::std::ffi::c_char {
-            $crate::fmi2::ffi::fmi2GetVersion()
+            $crate::ffi::fmi2::fmi2GetVersion()
         }
         const _: $crate::abi::fmi2GetVersionTYPE = fmi2GetVersion;
 
@@ -939,7 +826,7 @@ macro_rules! export_fmi2 {
             // SAFETY: the arguments are passed on unchanged; the host's duties
             // for them are those of fmi2Instantiate.
             unsafe {
-                $crate::fmi2::ffi::fmi2Instantiate(
+                $crate::ffi::fmi2::fmi2Instantiate(
                     models, name, fmu_type, guid, resources, functions, visible, logging_on,
                 )
             }
@@ -955,7 +842,7 @@ macro_rules! export_fmi2 {
             pub unsafe extern "C" fn $name($($arg: $ty),*) $(-> $ret)? {
                 // SAFETY: the arguments are passed on unchanged; the host's
                 // duties for them are those of the function in the standard.
-                unsafe { $crate::fmi2::ffi::$name($($arg),*) }
+                unsafe { $crate::ffi::fmi2::$name($($arg),*) }
             }
             const _: $signature = $name;
         )*
