@@ -6,6 +6,8 @@
 //! - [`model`], [`variables`]: what a model author sees; no FMI version.
 //! - [`core`]: the version-neutral instance (values, parameters, clock);
 //!   [`clock`]: how a constant communication step meets the samples.
+//! - [`session`]: what every version's instance shares (the state-machine
+//!   check, logging, FMU states) over its [`session::Machine`].
 //! - [`snapshot`]: FMU states and their serialized form; [`description`]:
 //!   what every version's model description shares.
 //! - [`variant`]: one FMU's timing (same-sample or decoupled) and start
@@ -34,6 +36,7 @@ pub mod fmi3;
 pub mod log;
 pub mod model;
 pub mod registry;
+pub mod session;
 pub mod snapshot;
 #[cfg(test)]
 mod test_exports;
@@ -53,12 +56,13 @@ pub use variant::{Timing, Variant, VariantError};
 #[cfg(test)]
 mod layering {
     /// The version-neutral modules, as the compiler reads them.
-    const NEUTRAL: [(&str, &str); 8] = [
+    const NEUTRAL: [(&str, &str); 9] = [
         ("clock.rs", include_str!("clock.rs")),
         ("core.rs", include_str!("core.rs")),
         ("description.rs", include_str!("description.rs")),
         ("log.rs", include_str!("log.rs")),
         ("model.rs", include_str!("model.rs")),
+        ("session.rs", include_str!("session.rs")),
         ("snapshot.rs", include_str!("snapshot.rs")),
         ("variables.rs", include_str!("variables.rs")),
         ("variant.rs", include_str!("variant.rs")),

@@ -3,11 +3,13 @@
 //! states, over the version-neutral [`Core`].
 
 use super::description::guid;
-use super::state_machine::{Function, State, StatusKind};
+use super::state_machine::{Fmi2, Function, State, StatusKind};
 use crate::core::{CallNames, Core, Outputs};
-use crate::log::{self, CALLS, CATEGORIES, EVENTS, Logger};
+use crate::log::{EVENTS, Logger};
 use crate::model::{Environment, Model};
-use crate::snapshot::{self, Snapshot};
+use crate::session::Session;
+#[cfg(test)]
+use crate::snapshot;
 use crate::variables::Kind;
 use crate::variant::{Variant, VariantError};
 use fmi_abi::{Fmi2Error, Fmi2Res, Fmi2Result, LogStatus};
@@ -63,15 +65,8 @@ static CALL_NAMES: CallNames = CallNames {
     do_step: "fmi2DoStep",
 };
 
-/// What an FMI 2.0 FMU state handle holds.
-type Saved<M> = Snapshot<M, State>;
-
 pub struct Instance<M: Model> {
-    name: String,
-    logger: Box<dyn Logger>,
-    logging: [bool; CATEGORIES],
-    state: State,
-    core: Core<M>,
+    s: Session<M, Fmi2>,
 }
 
 impl<M: Model> Instance<M> {
@@ -82,12 +77,10 @@ impl<M: Model> Instance<M> {
         logging_on: bool,
         environment: Environment,
     ) -> Self {
-        Self::with_core(
-            name,
-            logger,
-            logging_on,
-            Core::new(environment, &CALL_NAMES),
-        )
+        let core = Core::new(environment, &CALL_NAMES);
+        Instance {
+            s: Session::new(name, logger, logging_on, State::Instantiated, core),
+        }
     }
 
     /// An instance of `variant`.
@@ -99,29 +92,17 @@ impl<M: Model> Instance<M> {
         variant: &Variant,
     ) -> Result<Self, VariantError> {
         let core = Core::varied(environment, variant, &CALL_NAMES)?;
-        Ok(Self::with_core(name, logger, logging_on, core))
-    }
-
-    fn with_core(name: &str, logger: Box<dyn Logger>, logging_on: bool, core: Core<M>) -> Self {
-        Instance {
-            name: name.to_string(),
-            logger,
-            logging: [logging_on; CATEGORIES],
-            state: State::Instantiated,
-            core,
-        }
+        Ok(Instance {
+            s: Session::new(name, logger, logging_on, State::Instantiated, core),
+        })
     }
 
     pub fn state(&self) -> State {
-        self.state
+        self.s.state
     }
 
     pub fn instance_name(&self) -> &str {
-        &self.name
-    }
-
-    fn log(&self, status: LogStatus, category: &str, message: &str) {
-        self.logger.log(status, category, message);
+        self.s.instance_name()
     }
 
     /// fmi2Discard for a status the slave cannot give; the state is unchanged.
@@ -129,7 +110,7 @@ impl<M: Model> Instance<M> {
         let kind = kind.map_or("an unknown fmi2StatusKind".to_string(), |k| {
             format!("{k:?}")
         });
-        self.log(
+        self.s.log(
             LogStatus::Discard,
             "logStatusWarning",
             &format!(
@@ -139,65 +120,6 @@ impl<M: Model> Instance<M> {
             ),
         );
         Fmi2Error::Discard
-    }
-
-    #[cold]
-    fn error(&mut self, f: Function, message: &str) -> Fmi2Error {
-        self.log(
-            LogStatus::Error,
-            "logStatusError",
-            &format!("{}: {message}", f.name()),
-        );
-        if self.state != State::Fatal {
-            self.state = State::Error;
-        }
-        Fmi2Error::Error
-    }
-
-    /// The one place that decides whether `f` may be called now. Inlined:
-    /// `f` is a constant at each call, so the check folds to a comparison.
-    #[inline]
-    fn enter(&mut self, f: Function) -> Result<(), Fmi2Error> {
-        if self.logging[CALLS] {
-            self.log(LogStatus::Ok, "logCalls", f.name());
-        }
-        if f.allowed_states().contains(&self.state) {
-            Ok(())
-        } else {
-            Err(self.refuse_call(f))
-        }
-    }
-
-    /// The error for a call that is not allowed in the current state.
-    #[cold]
-    fn refuse_call(&mut self, f: Function) -> Fmi2Error {
-        let state = self.state;
-        if state == State::Fatal {
-            return self.error(
-                f,
-                "the instance is unusable after fmi2Fatal; only fmi2FreeInstance is allowed",
-            );
-        }
-        let allowed: Vec<String> = f.allowed_states().iter().map(|s| s.to_string()).collect();
-        let allowed = if allowed.is_empty() {
-            "no state of this FMU (it never has an asynchronous step in progress)".to_string()
-        } else {
-            format!("state {}", allowed.join(", "))
-        };
-        self.error(
-            f,
-            &format!("not allowed in state {state}; it may be called in {allowed}"),
-        )
-    }
-
-    /// Runs a core operation for `f`, reporting its refusal as an error.
-    #[inline]
-    fn checked<T, E: fmt::Display>(
-        &mut self,
-        f: Function,
-        result: Result<T, E>,
-    ) -> Result<T, Fmi2Error> {
-        result.map_err(|refusal| self.error(f, &refusal.to_string()))
     }
 
     /// What a get may do to the outputs in `state`.
@@ -213,7 +135,10 @@ impl<M: Model> Instance<M> {
     /// Parameters may be set until initialization ends.
     #[inline]
     fn parameters_open(&self) -> bool {
-        matches!(self.state, State::Instantiated | State::InitializationMode)
+        matches!(
+            self.s.state,
+            State::Instantiated | State::InitializationMode
+        )
     }
 
     #[inline]
@@ -225,10 +150,13 @@ impl<M: Model> Instance<M> {
         out: &mut [T],
         read: impl Fn(&crate::variables::Values, usize) -> T,
     ) -> Fmi2Result {
-        self.enter(f)?;
-        let state = self.state;
-        let result = self.core.get(kind, vrs, out, || Self::outputs(state), read);
-        self.checked(f, result)?;
+        self.s.enter(f)?;
+        let state = self.s.state;
+        let result = self
+            .s
+            .core
+            .get(kind, vrs, out, || Self::outputs(state), read);
+        self.s.checked(f, result)?;
         Ok(Fmi2Res::Ok)
     }
 
@@ -242,90 +170,59 @@ impl<M: Model> Instance<M> {
         finite: impl Fn(T) -> bool,
         write: impl Fn(&mut crate::variables::Values, usize, T),
     ) -> Fmi2Result {
-        self.enter(f)?;
+        self.s.enter(f)?;
         let open = self.parameters_open();
-        let result = self.core.set(kind, vrs, values, open, finite, write);
-        self.checked(f, result)?;
+        let result = self.s.core.set(kind, vrs, values, open, finite, write);
+        self.s.checked(f, result)?;
         Ok(Fmi2Res::Ok)
-    }
-
-    fn saved(&self) -> Saved<M> {
-        Snapshot {
-            phase: self.state,
-            data: self.core.data.clone(),
-        }
-    }
-
-    fn snapshot_of<'s>(
-        &mut self,
-        f: Function,
-        state: &'s (dyn Any + Send),
-    ) -> Result<&'s Saved<M>, Fmi2Error> {
-        match state.downcast_ref::<Saved<M>>() {
-            Some(s) => Ok(s),
-            None => Err(self.error(
-                f,
-                &format!("the FMU state was not made by a {} instance", M::IDENTIFIER),
-            )),
-        }
     }
 }
 
 impl<M: Model> Fmu for Instance<M> {
     fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Fmi2Result {
-        let f = Function::SetDebugLogging;
-        self.enter(f)?;
-        // Tools pass categories of their own (logAll, say): the known ones
-        // are set, the others named, and the instance goes on.
-        match log::choose::<M>(&mut self.logging, on, categories) {
-            Ok(()) => Ok(Fmi2Res::Ok),
-            Err(unknown) => {
-                let message = format!("{}: {unknown}", f.name());
-                self.log(LogStatus::Warning, "logStatusWarning", &message);
-                Ok(Fmi2Res::Warning)
-            }
-        }
+        self.s
+            .set_debug_logging(Function::SetDebugLogging, on, categories)
     }
 
     fn setup_experiment(&mut self, start_time: f64, stop_time: Option<f64>) -> Fmi2Result {
         let f = Function::SetupExperiment;
-        self.enter(f)?;
-        let result = self.core.setup(start_time, stop_time);
-        self.checked(f, result)?;
+        self.s.enter(f)?;
+        let result = self.s.core.setup(start_time, stop_time);
+        self.s.checked(f, result)?;
         Ok(Fmi2Res::Ok)
     }
 
     fn enter_initialization_mode(&mut self) -> Fmi2Result {
-        self.enter(Function::EnterInitializationMode)?;
-        self.state = State::InitializationMode;
+        self.s.enter(Function::EnterInitializationMode)?;
+        self.s.state = State::InitializationMode;
         Ok(Fmi2Res::Ok)
     }
 
     fn exit_initialization_mode(&mut self) -> Fmi2Result {
         let f = Function::ExitInitializationMode;
-        self.enter(f)?;
-        let result = self.core.start();
-        self.checked(f, result)?;
-        self.state = State::StepComplete;
+        self.s.enter(f)?;
+        let result = self.s.core.start();
+        self.s.checked(f, result)?;
+        self.s.state = State::StepComplete;
         Ok(Fmi2Res::Ok)
     }
 
     fn terminate(&mut self) -> Fmi2Result {
-        self.enter(Function::Terminate)?;
-        self.state = State::Terminated;
+        self.s.enter(Function::Terminate)?;
+        self.s.state = State::Terminated;
         Ok(Fmi2Res::Ok)
     }
 
     fn reset(&mut self) -> Fmi2Result {
-        self.enter(Function::Reset)?;
-        self.core.reset();
-        self.state = State::Instantiated;
+        self.s.enter(Function::Reset)?;
+        self.s.core.reset();
+        self.s.state = State::Instantiated;
         Ok(Fmi2Res::Ok)
     }
 
     fn free_instance(&mut self) {
         // The state check only logs: freeing always goes ahead.
-        let _ = self.enter(Function::FreeInstance);
+        let _ = self.s.enter(Function::FreeInstance);
     }
 
     fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Fmi2Result {
@@ -346,9 +243,9 @@ impl<M: Model> Fmu for Instance<M> {
 
     fn get_string(&mut self, vrs: &[u32], out: &mut Vec<String>) -> Fmi2Result {
         let f = Function::GetString;
-        self.enter(f)?;
-        let result = self.core.get_strings(vrs, out);
-        self.checked(f, result)?;
+        self.s.enter(f)?;
+        let result = self.s.core.get_strings(vrs, out);
+        self.s.checked(f, result)?;
         Ok(Fmi2Res::Ok)
     }
 
@@ -397,36 +294,19 @@ impl<M: Model> Fmu for Instance<M> {
     }
 
     fn get_state(&mut self) -> Result<Box<dyn Any + Send>, Fmi2Error> {
-        self.enter(Function::GetFMUstate)?;
-        Ok(Box::new(self.saved()))
+        self.s.get_state(Function::GetFMUstate)
     }
 
     fn update_state(&mut self, state: &mut (dyn Any + Send)) -> Fmi2Result {
-        let f = Function::GetFMUstate;
-        self.enter(f)?;
-        match state.downcast_mut::<Saved<M>>() {
-            Some(s) => {
-                *s = self.saved();
-                Ok(Fmi2Res::Ok)
-            }
-            None => Err(self.error(
-                f,
-                &format!("the FMU state was not made by a {} instance", M::IDENTIFIER),
-            )),
-        }
+        self.s.update_state(Function::GetFMUstate, state)
     }
 
     fn set_state(&mut self, state: &(dyn Any + Send)) -> Fmi2Result {
-        let f = Function::SetFMUstate;
-        self.enter(f)?;
-        let s = self.snapshot_of(f, state)?.clone();
-        self.state = s.phase;
-        self.core.data = s.data;
-        Ok(Fmi2Res::Ok)
+        self.s.set_state(Function::SetFMUstate, state)
     }
 
     fn free_state(&mut self) -> Fmi2Result {
-        self.enter(Function::FreeFMUstate)?;
+        self.s.enter(Function::FreeFMUstate)?;
         Ok(Fmi2Res::Ok)
     }
 
@@ -435,46 +315,39 @@ impl<M: Model> Fmu for Instance<M> {
         f: Function,
         state: &(dyn Any + Send),
     ) -> Result<Vec<u8>, Fmi2Error> {
-        self.enter(f)?;
-        let s = self.snapshot_of(f, state)?;
-        Ok(snapshot::encode(s, guid::<M>()))
+        self.s.serialize_state(f, state, guid::<M>())
     }
 
     fn deserialize_state(&mut self, bytes: &[u8]) -> Result<Box<dyn Any + Send>, Fmi2Error> {
-        let f = Function::DeSerializeFMUstate;
-        self.enter(f)?;
-        let (layout, environment) = (&self.core.layout, &self.core.environment);
-        let (table, vars) = (&layout.table, &layout.vars);
-        let decoded = snapshot::decode::<M, State>(bytes, guid::<M>(), table, vars, environment);
-        let s = self.checked(f, decoded)?;
-        Ok(Box::new(s))
+        self.s
+            .deserialize_state(Function::DeSerializeFMUstate, bytes, guid::<M>())
     }
 
     fn do_step(&mut self, current_time: f64, step_size: f64) -> Fmi2Result {
         let f = Function::DoStep;
-        self.enter(f)?;
+        self.s.enter(f)?;
         let mut notes = Vec::new();
-        let collect = self.logging[EVENTS].then_some(&mut notes);
-        let result = self.core.do_step(current_time, step_size, collect);
-        self.checked(f, result)?;
+        let collect = self.s.logging[EVENTS].then_some(&mut notes);
+        let result = self.s.core.do_step(current_time, step_size, collect);
+        self.s.checked(f, result)?;
         for note in notes {
-            self.log(LogStatus::Ok, "logEvents", &note);
+            self.s.log(LogStatus::Ok, "logEvents", &note);
         }
         Ok(Fmi2Res::Ok)
     }
 
     fn real_status(&mut self, kind: StatusKind) -> Result<f64, Fmi2Error> {
         let f = Function::GetRealStatus;
-        self.enter(f)?;
+        self.s.enter(f)?;
         if kind != StatusKind::LastSuccessfulTime {
             return Err(self.discard_status(f, Some(kind)));
         }
-        Ok(self.core.time())
+        Ok(self.s.core.time())
     }
 
     fn boolean_status(&mut self, kind: StatusKind) -> Result<bool, Fmi2Error> {
         let f = Function::GetBooleanStatus;
-        self.enter(f)?;
+        self.s.enter(f)?;
         if kind != StatusKind::Terminated {
             return Err(self.discard_status(f, Some(kind)));
         }
@@ -483,33 +356,24 @@ impl<M: Model> Fmu for Instance<M> {
     }
 
     fn unavailable_status(&mut self, f: Function, kind: Option<StatusKind>) -> Fmi2Result {
-        self.enter(f)?;
+        self.s.enter(f)?;
         Err(self.discard_status(f, kind))
     }
 
     fn unsupported(&mut self, f: Function, reason: &str) -> Fmi2Result {
-        self.enter(f)?;
-        Err(self.error(
+        self.s.enter(f)?;
+        Err(self.s.error(
             f,
             &format!("not supported by this FMU ({reason} in its model description)"),
         ))
     }
 
     fn fail(&mut self, f: Function, message: &str) -> Fmi2Error {
-        self.error(f, message)
+        self.s.error(f, message)
     }
 
     fn panicked(&mut self, f: Function, message: &str) -> Fmi2Error {
-        self.log(
-            LogStatus::Fatal,
-            "logStatusError",
-            &format!(
-                "{}: internal error, the instance is unusable: {message}",
-                f.name()
-            ),
-        );
-        self.state = State::Fatal;
-        Fmi2Error::Fatal
+        self.s.panicked(f, message)
     }
 }
 
@@ -537,7 +401,7 @@ mod tests {
     #[test]
     fn a_state_can_never_restore_the_fatal_phase() {
         let mut i = stepping();
-        let mut saved = i.saved();
+        let mut saved = i.s.saved();
         saved.phase = State::Fatal;
         let forged = snapshot::encode(&saved, guid::<Counter>());
         let err = i.deserialize_state(&forged).unwrap_err();
@@ -552,8 +416,8 @@ mod tests {
         let mut i = stepping();
         i.set_real(&[1], &[2.5]).unwrap();
         i.do_step(0.0, 1.0).unwrap();
-        let bytes = snapshot::encode(&i.saved(), guid::<Counter>());
-        let (layout, env) = (&i.core.layout, &i.core.environment);
+        let bytes = snapshot::encode(&i.s.saved(), guid::<Counter>());
+        let (layout, env) = (&i.s.core.layout, &i.s.core.environment);
         let decode = |bytes: &[u8]| {
             snapshot::decode::<Counter, State>(
                 bytes,

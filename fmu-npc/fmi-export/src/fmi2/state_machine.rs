@@ -2,6 +2,7 @@
 //! in and, in one table, which function may be called in which state. An
 //! FMI 3.0 table would sit beside this one, over the same instance core.
 
+use crate::session::Machine;
 use crate::snapshot::Phase;
 use std::fmt;
 
@@ -185,5 +186,31 @@ impl StatusKind {
             3 => Some(StatusKind::Terminated),
             _ => None,
         }
+    }
+}
+
+/// FMI 2.0's state machine, as the shared session checks it.
+pub struct Fmi2;
+
+impl Machine for Fmi2 {
+    type State = State;
+    type Function = Function;
+    const ERROR: State = State::Error;
+    const FATAL: State = State::Fatal;
+    const PREFIX: &'static str = "fmi2";
+
+    fn name(f: Function) -> &'static str {
+        f.name()
+    }
+
+    fn allowed_states(f: Function) -> &'static [State] {
+        f.allowed_states()
+    }
+
+    fn never_allowed(_: Function, state: &State) -> String {
+        format!(
+            "not allowed in state {state}; it may be called in no state of this FMU (it never \
+             has an asynchronous step in progress)"
+        )
     }
 }

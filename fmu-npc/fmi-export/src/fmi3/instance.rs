@@ -3,12 +3,12 @@
 //! categories as FMI 2.0, and FMU states, over the version-neutral [`Core`].
 
 use super::description::token;
-use super::state_machine::{Function, State};
+use super::state_machine::{Fmi3, Function, State};
 use super::variables::{declared, time_reference};
 use crate::core::{CallNames, Core, Outputs};
-use crate::log::{self, CALLS, CATEGORIES, EVENTS, Logger};
+use crate::log::{EVENTS, Logger};
 use crate::model::{Environment, Model};
-use crate::snapshot::{self, Snapshot};
+use crate::session::Session;
 use crate::variables::{Kind, Values};
 use crate::variant::{Variant, VariantError};
 use fmi_abi::{Fmi2Error as Error, Fmi2Res as Res, Fmi2Result as Status, LogStatus};
@@ -59,9 +59,6 @@ static CALL_NAMES: CallNames = CallNames {
     do_step: "fmi3DoStep",
 };
 
-/// What an FMI 3.0 FMU state handle holds.
-type Saved<M> = Snapshot<M, State>;
-
 /// An FMI 3.0 variable as a get or set finds it by its value reference.
 #[derive(Clone, Copy)]
 struct Entry {
@@ -73,11 +70,7 @@ struct Entry {
 }
 
 pub struct Instance<M: Model> {
-    name: String,
-    logger: Box<dyn Logger>,
-    logging: [bool; CATEGORIES],
-    state: State,
-    core: Core<M>,
+    s: Session<M, Fmi3>,
     /// By value reference: the variable it declares, `None` for the other
     /// elements of an array.
     entries: Vec<Option<Entry>>,
@@ -114,11 +107,7 @@ impl<M: Model> Instance<M> {
             time: true,
         });
         Ok(Instance {
-            name: name.to_string(),
-            logger,
-            logging: [logging_on; CATEGORIES],
-            state: State::Instantiated,
-            core,
+            s: Session::new(name, logger, logging_on, State::Instantiated, core),
             entries,
             references: (0..time).collect(),
             expanded: Vec::new(),
@@ -126,72 +115,11 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn state(&self) -> State {
-        self.state
+        self.s.state
     }
 
     pub fn instance_name(&self) -> &str {
-        &self.name
-    }
-
-    fn log(&self, status: LogStatus, category: &str, message: &str) {
-        self.logger.log(status, category, message);
-    }
-
-    #[cold]
-    fn error(&mut self, f: Function, message: &str) -> Error {
-        self.log(
-            LogStatus::Error,
-            "logStatusError",
-            &format!("{}: {message}", f.name()),
-        );
-        if self.state != State::Fatal {
-            self.state = State::Error;
-        }
-        Error::Error
-    }
-
-    /// The one place that decides whether `f` may be called now.
-    #[inline]
-    fn enter(&mut self, f: Function) -> Result<(), Error> {
-        if self.logging[CALLS] {
-            self.log(LogStatus::Ok, "logCalls", f.name());
-        }
-        if f.allowed_states().contains(&self.state) {
-            Ok(())
-        } else {
-            Err(self.refuse_call(f))
-        }
-    }
-
-    /// The error for a call that is not allowed in the current state.
-    #[cold]
-    fn refuse_call(&mut self, f: Function) -> Error {
-        let state = self.state;
-        if state == State::Fatal {
-            return self.error(
-                f,
-                "the instance is unusable after fmi3Fatal; only fmi3FreeInstance is allowed",
-            );
-        }
-        if let Some(reason) = f.unsupported() {
-            return self.error(f, &format!("not supported by this FMU: {reason}"));
-        }
-        let allowed: Vec<String> = f.allowed_states().iter().map(|s| s.to_string()).collect();
-        self.error(
-            f,
-            &format!(
-                "not allowed in state {state}; it may be called in state {}",
-                allowed.join(", ")
-            ),
-        )
-    }
-
-    fn checked<T, E: fmt::Display>(
-        &mut self,
-        f: Function,
-        result: Result<T, E>,
-    ) -> Result<T, Error> {
-        result.map_err(|refusal| self.error(f, &refusal.to_string()))
+        self.s.instance_name()
     }
 
     /// What a get may do to the outputs in `state`.
@@ -220,7 +148,7 @@ impl<M: Model> Instance<M> {
             Some(entry) => {
                 let variable = match entry.time {
                     true => "time",
-                    false => &self.core.layout.table.variables()[vr as usize].name,
+                    false => &self.s.core.layout.table.variables()[vr as usize].name,
                 };
                 let variable = variable.split('[').next().unwrap_or(variable);
                 format!(
@@ -266,21 +194,20 @@ impl<M: Model> Instance<M> {
         read: impl Fn(&Values, usize) -> T,
         time: impl Fn(f64) -> T,
     ) -> Status {
-        self.enter(f)?;
+        self.s.enter(f)?;
         let entries = self.entries_of(kind, vrs, out.len());
-        let entries = self.checked(f, entries)?;
-        let state = self.state;
+        let entries = self.s.checked(f, entries)?;
+        let state = self.s.state;
         let mut at = 0;
         for (&vr, entry) in vrs.iter().zip(entries) {
             let values = &mut out[at..at + entry.len];
             if entry.time {
-                values[0] = time(self.core.time());
+                values[0] = time(self.s.core.time());
             } else {
                 let references = &self.references[vr as usize..vr as usize + entry.len];
-                let got = self
-                    .core
-                    .get(kind, references, values, || Self::outputs(state), &read);
-                self.checked(f, got)?;
+                let outputs = || Self::outputs(state);
+                let got = self.s.core.get(kind, references, values, outputs, &read);
+                self.s.checked(f, got)?;
             }
             at += entry.len;
         }
@@ -312,86 +239,63 @@ impl<M: Model> Instance<M> {
         finite: impl Fn(T) -> bool,
         write: impl Fn(&mut Values, usize, T),
     ) -> Status {
-        self.enter(f)?;
+        self.s.enter(f)?;
         let expanded = self.expand(kind, vrs, values.len());
-        let expanded = self.checked(f, expanded)?;
-        let open = matches!(self.state, State::Instantiated | State::InitializationMode);
-        let result = self.core.set(kind, &expanded, values, open, finite, write);
+        let expanded = self.s.checked(f, expanded)?;
+        let open = matches!(
+            self.s.state,
+            State::Instantiated | State::InitializationMode
+        );
+        let result = self
+            .s
+            .core
+            .set(kind, &expanded, values, open, finite, write);
         self.expanded = expanded;
-        self.checked(f, result)?;
+        self.s.checked(f, result)?;
         Ok(Res::Ok)
-    }
-
-    fn saved(&self) -> Saved<M> {
-        Snapshot {
-            phase: self.state,
-            data: self.core.data.clone(),
-        }
-    }
-
-    fn snapshot_of<'s>(
-        &mut self,
-        f: Function,
-        state: &'s (dyn Any + Send),
-    ) -> Result<&'s Saved<M>, Error> {
-        match state.downcast_ref::<Saved<M>>() {
-            Some(s) => Ok(s),
-            None => Err(self.error(
-                f,
-                &format!("the FMU state was not made by a {} instance", M::IDENTIFIER),
-            )),
-        }
     }
 }
 
 impl<M: Model> Fmu for Instance<M> {
     fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Status {
-        let f = Function::SetDebugLogging;
-        self.enter(f)?;
-        match log::choose::<M>(&mut self.logging, on, categories) {
-            Ok(()) => Ok(Res::Ok),
-            Err(unknown) => {
-                let message = format!("{}: {unknown}", f.name());
-                self.log(LogStatus::Warning, "logStatusWarning", &message);
-                Ok(Res::Warning)
-            }
-        }
+        self.s
+            .set_debug_logging(Function::SetDebugLogging, on, categories)
     }
 
     fn enter_initialization_mode(&mut self, start_time: f64, stop_time: Option<f64>) -> Status {
         let f = Function::EnterInitializationMode;
-        self.enter(f)?;
-        let result = self.core.setup(start_time, stop_time);
-        self.checked(f, result)?;
-        self.state = State::InitializationMode;
+        self.s.enter(f)?;
+        let result = self.s.core.setup(start_time, stop_time);
+        self.s.checked(f, result)?;
+        self.s.state = State::InitializationMode;
         Ok(Res::Ok)
     }
 
     fn exit_initialization_mode(&mut self) -> Status {
         let f = Function::ExitInitializationMode;
-        self.enter(f)?;
-        let result = self.core.start();
-        self.checked(f, result)?;
-        self.state = State::StepMode;
+        self.s.enter(f)?;
+        let result = self.s.core.start();
+        self.s.checked(f, result)?;
+        self.s.state = State::StepMode;
         Ok(Res::Ok)
     }
 
     fn terminate(&mut self) -> Status {
-        self.enter(Function::Terminate)?;
-        self.state = State::Terminated;
+        self.s.enter(Function::Terminate)?;
+        self.s.state = State::Terminated;
         Ok(Res::Ok)
     }
 
     fn reset(&mut self) -> Status {
-        self.enter(Function::Reset)?;
-        self.core.reset();
-        self.state = State::Instantiated;
+        self.s.enter(Function::Reset)?;
+        self.s.core.reset();
+        self.s.state = State::Instantiated;
         Ok(Res::Ok)
     }
 
     fn free_instance(&mut self) {
         // The state check only logs: freeing always goes ahead.
-        let _ = self.enter(Function::FreeInstance);
+        let _ = self.s.enter(Function::FreeInstance);
     }
 
     fn get_float64(&mut self, vrs: &[u32], out: &mut [f64]) -> Status {
@@ -413,12 +317,12 @@ impl<M: Model> Fmu for Instance<M> {
 
     fn get_string(&mut self, vrs: &[u32], n_values: usize, out: &mut Vec<String>) -> Status {
         let f = Function::GetString;
-        self.enter(f)?;
+        self.s.enter(f)?;
         let expanded = self.expand(Kind::String, vrs, n_values);
-        let expanded = self.checked(f, expanded)?;
-        let result = self.core.get_strings(&expanded, out);
+        let expanded = self.s.checked(f, expanded)?;
+        let result = self.s.core.get_strings(&expanded, out);
         self.expanded = expanded;
-        self.checked(f, result)?;
+        self.s.checked(f, result)?;
         Ok(Res::Ok)
     }
 
@@ -471,100 +375,67 @@ impl<M: Model> Fmu for Instance<M> {
     }
 
     fn typeless(&mut self, f: Function, type_name: &str, vrs: &[u32]) -> Status {
-        self.enter(f)?;
+        self.s.enter(f)?;
         match vrs.first() {
             None => Ok(Res::Ok),
             Some(&vr) => {
                 let message = self.bad_reference(vr, type_name);
-                Err(self.error(f, &message))
+                Err(self.s.error(f, &message))
             }
         }
     }
 
     fn get_state(&mut self) -> Result<Box<dyn Any + Send>, Error> {
-        self.enter(Function::GetFMUState)?;
-        Ok(Box::new(self.saved()))
+        self.s.get_state(Function::GetFMUState)
     }
 
     fn update_state(&mut self, state: &mut (dyn Any + Send)) -> Status {
-        let f = Function::GetFMUState;
-        self.enter(f)?;
-        match state.downcast_mut::<Saved<M>>() {
-            Some(s) => {
-                *s = self.saved();
-                Ok(Res::Ok)
-            }
-            None => Err(self.error(
-                f,
-                &format!("the FMU state was not made by a {} instance", M::IDENTIFIER),
-            )),
-        }
+        self.s.update_state(Function::GetFMUState, state)
     }
 
     fn set_state(&mut self, state: &(dyn Any + Send)) -> Status {
-        let f = Function::SetFMUState;
-        self.enter(f)?;
-        let s = self.snapshot_of(f, state)?.clone();
-        self.state = s.phase;
-        self.core.data = s.data;
-        Ok(Res::Ok)
+        self.s.set_state(Function::SetFMUState, state)
     }
 
     fn free_state(&mut self) -> Status {
-        self.enter(Function::FreeFMUState)?;
+        self.s.enter(Function::FreeFMUState)?;
         Ok(Res::Ok)
     }
 
     fn serialize_state(&mut self, f: Function, state: &(dyn Any + Send)) -> Result<Vec<u8>, Error> {
-        self.enter(f)?;
-        let s = self.snapshot_of(f, state)?;
-        Ok(snapshot::encode(s, token::<M>()))
+        self.s.serialize_state(f, state, token::<M>())
     }
 
     fn deserialize_state(&mut self, bytes: &[u8]) -> Result<Box<dyn Any + Send>, Error> {
-        let f = Function::DeserializeFMUState;
-        self.enter(f)?;
-        let (layout, environment) = (&self.core.layout, &self.core.environment);
-        let (table, vars) = (&layout.table, &layout.vars);
-        let decoded = snapshot::decode::<M, State>(bytes, token::<M>(), table, vars, environment);
-        let s = self.checked(f, decoded)?;
-        Ok(Box::new(s))
+        self.s
+            .deserialize_state(Function::DeserializeFMUState, bytes, token::<M>())
     }
 
     fn do_step(&mut self, current_time: f64, step_size: f64) -> Result<f64, Error> {
         let f = Function::DoStep;
-        self.enter(f)?;
+        self.s.enter(f)?;
         let mut notes = Vec::new();
-        let collect = self.logging[EVENTS].then_some(&mut notes);
-        let result = self.core.do_step(current_time, step_size, collect);
-        self.checked(f, result)?;
+        let collect = self.s.logging[EVENTS].then_some(&mut notes);
+        let result = self.s.core.do_step(current_time, step_size, collect);
+        self.s.checked(f, result)?;
         for note in notes {
-            self.log(LogStatus::Ok, "logEvents", &note);
+            self.s.log(LogStatus::Ok, "logEvents", &note);
         }
-        Ok(self.core.time())
+        Ok(self.s.core.time())
     }
 
     fn unsupported(&mut self, f: Function) -> Status {
         // Allowed in no state: `enter` refuses it with the reason.
-        self.enter(f)?;
-        Err(self.refuse_call(f))
+        self.s.enter(f)?;
+        Err(self.s.refuse_call(f))
     }
 
     fn fail(&mut self, f: Function, message: &str) -> Error {
-        self.error(f, message)
+        self.s.error(f, message)
     }
 
     fn panicked(&mut self, f: Function, message: &str) -> Error {
-        self.log(
-            LogStatus::Fatal,
-            "logStatusError",
-            &format!(
-                "{}: internal error, the instance is unusable: {message}",
-                f.name()
-            ),
-        );
-        self.state = State::Fatal;
-        Error::Fatal
+        self.s.panicked(f, message)
     }
 }
 

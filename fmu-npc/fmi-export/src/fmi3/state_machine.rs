@@ -4,6 +4,7 @@
 //! Mode, Configuration Mode and Reconfiguration Mode never arise, and the
 //! functions that need them are refused in every state with the reason.
 
+use crate::session::Machine;
 use crate::snapshot::Phase;
 use std::fmt;
 
@@ -163,6 +164,30 @@ impl Function {
             DoStep => &[Step],
             _ => unreachable!("every other function is unsupported"),
         }
+    }
+}
+
+/// FMI 3.0's state machine, as the shared session checks it.
+pub struct Fmi3;
+
+impl Machine for Fmi3 {
+    type State = State;
+    type Function = Function;
+    const ERROR: State = State::Error;
+    const FATAL: State = State::Fatal;
+    const PREFIX: &'static str = "fmi3";
+
+    fn name(f: Function) -> &'static str {
+        f.name()
+    }
+
+    fn allowed_states(f: Function) -> &'static [State] {
+        f.allowed_states()
+    }
+
+    fn never_allowed(f: Function, _: &State) -> String {
+        let reason = f.unsupported().unwrap_or("it is allowed in no state");
+        format!("not supported by this FMU: {reason}")
     }
 }
 
