@@ -153,3 +153,41 @@ def test_an_fmi3_error_carries_the_fmus_message_and_the_instance(fmu3_dir):
     text = str(raised.value)
     assert text.startswith("gen: fmi3ExitInitializationMode failed"), text
     assert "parameter N = 40 is outside its range [0, 32]" in text, text
+
+
+def test_a_serialized_fmi3_state_resumes_the_run(fmu3_dir, tmp_path):
+    """NetworkDelay (random delays, drops): save the state at sample 20,
+    serialize it, run on; restore it into a fresh state handle and run the
+    same inputs again: the outputs repeat, the random stream included."""
+    from fmpy import extract
+    from fmpy.fmi3 import FMU3Slave
+
+    path = fmu3_dir / "NetworkDelay.fmu"
+    description = read_model_description(str(path))
+    variables = {v.name: v.valueReference for v in description.modelVariables}
+    slave = FMU3Slave(guid=description.instantiationToken, unzipDirectory=extract(str(path), unzipdir=str(tmp_path)),
+                      modelIdentifier="NetworkDelay", instanceName="channel")
+    slave.instantiate()
+    slave.enterInitializationMode(startTime=0.0)
+    slave.setInt32([variables["delayMax"]], [6])
+    slave.setFloat64([variables["dropProbability"]], [0.2])
+    slave.exitInitializationMode()
+
+    def run(first, count):
+        seen = []
+        for t in range(first, first + count):
+            slave.setInt32([variables["in.stamp"]], [t])
+            slave.setFloat64([variables["in.x"]], [float(t)] * 33)
+            seen.append((slave.getInt32([variables["out.stamp"]])[0],
+                         tuple(slave.getFloat64([variables["out.x"]], 33))))
+            slave.doStep(float(t), 1.0)
+        return seen
+
+    run(0, 20)
+    saved = slave.serializeFMUState(slave.getFMUState())
+    later = run(20, 15)
+    slave.setFMUState(slave.deserializeFMUState(saved))
+    assert run(20, 15) == later
+    assert len({stamp for stamp, _ in later}) > 3, "the channel delivered packets"
+    slave.terminate()
+    slave.freeInstance()

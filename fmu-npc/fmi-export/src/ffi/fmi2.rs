@@ -9,7 +9,9 @@
 //! against the shared types of `fmi_abi::fmi2`.
 #![allow(non_snake_case, clippy::missing_safety_doc)]
 
-use super::{Refuse, c_text, guarded, input, optional_text, output, panic_text, text_in, write};
+use super::{
+    Refuse, StateNames, c_text, guarded, input, optional_text, output, panic_text, text_in, write,
+};
 use crate::fmi2::instance::Fmu;
 use crate::fmi2::resource_folder;
 use crate::fmi2::state_machine::{Function, StatusKind};
@@ -17,8 +19,7 @@ use crate::log::Logger;
 use crate::model::{Environment, Standard};
 use crate::registry::{self, ModelEntry};
 use fmi_abi::fmi2::*;
-use fmi_abi::{Fmi2Error, Fmi2Res, Fmi2Result, LogStatus};
-use std::any::Any;
+use fmi_abi::{Fmi2Error, Fmi2Result, LogStatus};
 use std::ffi::{CString, c_char};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::ptr;
@@ -68,9 +69,6 @@ struct Component {
     /// Strings returned by the last fmi2GetString, valid until the next call.
     strings: Vec<CString>,
 }
-
-/// What an `fmi2FMUstate` points to.
-type StateHandle = Box<dyn Any + Send>;
 
 /// Runs `body` on the component behind `c`, catching panics.
 fn with_component(
@@ -467,23 +465,23 @@ pub unsafe fn fmi2SetString(
 // FMU states
 // ---------------------------------------------------------------------------
 
+/// How the FMI 2.0 FMU-state functions name their arguments.
+const STATE_NAMES: StateNames = StateNames {
+    state: "FMUstate",
+    size_function: "fmi2SerializedFMUstateSize",
+};
+
+super::states_of!(
+    crate::fmi2::instance::Fmu,
+    crate::fmi2::state_machine::Function
+);
+
 /// # Safety
 /// `c` is a live component; `state` points to NULL or to a state of this model.
 pub unsafe fn fmi2GetFMUstate(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
     let f = Function::GetFMUstate;
     with_component(c, f, |comp| {
-        let fmu = comp.fmu.as_mut();
-        let slot = output(fmu, f, "FMUstate", state, 1)?;
-        if slot[0].is_null() {
-            let snapshot: StateHandle = fmu.get_state()?;
-            slot[0] = Box::into_raw(Box::new(snapshot)) as fmi2FMUstate;
-            Ok(Fmi2Res::Ok)
-        } else {
-            // SAFETY: a non-NULL *FMUstate is a state returned before and not
-            // freed (the standard's rule for reusing it).
-            let handle = unsafe { &mut *(slot[0] as *mut StateHandle) };
-            fmu.update_state(handle.as_mut())
-        }
+        super::get_fmu_state(comp.fmu.as_mut(), f, &STATE_NAMES, state)
     })
 }
 
@@ -492,44 +490,21 @@ pub unsafe fn fmi2GetFMUstate(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi
 pub unsafe fn fmi2SetFMUstate(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
     let f = Function::SetFMUstate;
     with_component(c, f, |comp| {
-        if state.is_null() {
-            return Err(comp.fmu.fail(f, "FMUstate is NULL"));
-        }
-        // SAFETY: a live state returned by fmi2GetFMUstate or fmi2DeSerializeFMUstate.
-        let handle = unsafe { &*(state as *const StateHandle) };
-        comp.fmu.set_state(handle.as_ref())
+        super::set_fmu_state(comp.fmu.as_mut(), f, &STATE_NAMES, state)
     })
 }
 
 /// # Safety
-/// `c` is a live component; `state` points to NULL or a live state, which is freed.
+/// `c` is a live component; `state` points to NULL or to a live state.
 pub unsafe fn fmi2FreeFMUstate(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
     let f = Function::FreeFMUstate;
     with_component(c, f, |comp| {
-        let fmu = comp.fmu.as_mut();
-        let slot = output(fmu, f, "FMUstate", state, 1)?;
-        if slot[0].is_null() {
-            return Ok(Fmi2Res::Ok);
-        }
-        // SAFETY: a live state made by this library, given up by the host here.
-        drop(unsafe { Box::from_raw(slot[0] as *mut StateHandle) });
-        slot[0] = ptr::null_mut();
-        fmu.free_state()
+        super::free_fmu_state(comp.fmu.as_mut(), f, &STATE_NAMES, state)
     })
 }
 
-/// The serialized bytes of the state behind `state`.
-fn serialized(fmu: &mut dyn Fmu, f: Function, state: fmi2FMUstate) -> Result<Vec<u8>, Fmi2Error> {
-    if state.is_null() {
-        return Err(fmu.fail(f, "FMUstate is NULL"));
-    }
-    // SAFETY: a live state returned by fmi2GetFMUstate or fmi2DeSerializeFMUstate.
-    let handle = unsafe { &*(state as *const StateHandle) };
-    fmu.serialize_state(f, handle.as_ref())
-}
-
 /// # Safety
-/// `c` is a live component; `state` is a live state; `size` points to a `size_t`.
+/// `c` is a live component; `state` is a live state.
 pub unsafe fn fmi2SerializedFMUstateSize(
     c: fmi2Component,
     state: fmi2FMUstate,
@@ -537,14 +512,13 @@ pub unsafe fn fmi2SerializedFMUstateSize(
 ) -> fmi2Status {
     let f = Function::SerializedFMUstateSize;
     with_component(c, f, |comp| {
-        let fmu = comp.fmu.as_mut();
-        let bytes = serialized(fmu, f, state)?;
-        write(fmu, f, "size", size, bytes.len())
+        super::serialized_size(comp.fmu.as_mut(), f, &STATE_NAMES, state, size)
     })
 }
 
 /// # Safety
-/// `c` is a live component; `state` is a live state; `buffer` holds `size` bytes.
+/// `c` is a live component; `state` is a live state; `buffer` has room for
+/// `size` bytes.
 pub unsafe fn fmi2SerializeFMUstate(
     c: fmi2Component,
     state: fmi2FMUstate,
@@ -552,30 +526,15 @@ pub unsafe fn fmi2SerializeFMUstate(
     size: usize,
 ) -> fmi2Status {
     let f = Function::SerializeFMUstate;
+    // fmi2Byte is a C char: the bytes are the same.
+    let buffer = buffer as *mut u8;
     with_component(c, f, |comp| {
-        let fmu = comp.fmu.as_mut();
-        let bytes = serialized(fmu, f, state)?;
-        if size < bytes.len() {
-            return Err(fmu.fail(
-                f,
-                &format!(
-                    "size = {size} is less than the {} bytes of the state \
-                     (fmi2SerializedFMUstateSize gives it)",
-                    bytes.len()
-                ),
-            ));
-        }
-        let out = output(fmu, f, "serializedState", buffer, bytes.len())?;
-        for (o, &b) in out.iter_mut().zip(&bytes) {
-            *o = b as fmi2Byte;
-        }
-        Ok(Fmi2Res::Ok)
+        super::serialize(comp.fmu.as_mut(), f, &STATE_NAMES, state, buffer, size)
     })
 }
 
 /// # Safety
-/// `c` is a live component; `buffer` holds `size` bytes; `state` points to a
-/// writable `fmi2FMUstate`, which receives a new state (its old value is not read).
+/// `c` is a live component; `buffer` holds `size` bytes.
 pub unsafe fn fmi2DeSerializeFMUstate(
     c: fmi2Component,
     buffer: *const fmi2Byte,
@@ -583,16 +542,9 @@ pub unsafe fn fmi2DeSerializeFMUstate(
     state: *mut fmi2FMUstate,
 ) -> fmi2Status {
     let f = Function::DeSerializeFMUstate;
+    let buffer = buffer as *const u8;
     with_component(c, f, |comp| {
-        let fmu = comp.fmu.as_mut();
-        let bytes: Vec<u8> = input(fmu, f, "serializedState", buffer, size)?
-            .iter()
-            .map(|&b| b as u8)
-            .collect();
-        let slot = output(fmu, f, "FMUstate", state, 1)?;
-        let snapshot: StateHandle = fmu.deserialize_state(&bytes)?;
-        slot[0] = Box::into_raw(Box::new(snapshot)) as fmi2FMUstate;
-        Ok(Fmi2Res::Ok)
+        super::deserialize(comp.fmu.as_mut(), f, &STATE_NAMES, buffer, size, state)
     })
 }
 

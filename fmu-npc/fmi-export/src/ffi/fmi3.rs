@@ -8,14 +8,15 @@
 //! against `fmi_abi::fmi3`.
 #![allow(non_snake_case, clippy::missing_safety_doc, clippy::too_many_arguments)]
 
-use super::{Refuse, c_text, guarded, input, optional_text, output, panic_text, text_in, write};
+use super::{
+    Refuse, StateNames, c_text, guarded, input, optional_text, output, panic_text, text_in, write,
+};
 use crate::fmi3::{Fmu, Function};
 use crate::log::Logger;
 use crate::model::{Environment, Standard};
 use crate::registry::{self, ModelEntry};
 use fmi_abi::fmi3::*;
-use fmi_abi::{Fmi2Error, Fmi2Res, Fmi2Result, LogStatus};
-use std::any::Any;
+use fmi_abi::{Fmi2Error, Fmi2Result, LogStatus};
 use std::ffi::{CString, c_char};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::PathBuf;
@@ -63,9 +64,6 @@ struct Component {
     /// Strings returned by the last fmi3GetString, valid until the next call.
     strings: Vec<CString>,
 }
-
-/// What an `fmi3FMUState` points to.
-type StateHandle = Box<dyn Any + Send>;
 
 impl Refuse<Function> for dyn Fmu {
     fn refuse(&mut self, f: Function, message: &str) -> Fmi2Error {
@@ -529,36 +527,21 @@ pub unsafe fn fmi3SetClock(
     })
 }
 
+/// How the FMI 3.0 FMU-state functions name their arguments.
+const STATE_NAMES: StateNames = StateNames {
+    state: "FMUState",
+    size_function: "fmi3SerializedFMUStateSize",
+};
+
+super::states_of!(crate::fmi3::Fmu, crate::fmi3::Function);
+
 /// # Safety
 /// `c` is a live instance; `state` points to NULL or a live state.
 pub unsafe fn fmi3GetFMUState(c: fmi3Instance, state: *mut fmi3FMUState) -> fmi3Status {
     let f = Function::GetFMUState;
     with_component(c, f, |comp| {
-        let fmu = comp.fmu.as_mut();
-        let slot = output(fmu, f, "FMUState", state, 1)?;
-        if slot[0].is_null() {
-            let snapshot: StateHandle = fmu.get_state()?;
-            slot[0] = Box::into_raw(Box::new(snapshot)) as fmi3FMUState;
-            return Ok(Fmi2Res::Ok);
-        }
-        // SAFETY: a non-NULL state is a live one this library made (the
-        // standard lets the host pass it back to be overwritten).
-        let handle = unsafe { &mut *(slot[0] as *mut StateHandle) };
-        fmu.update_state(handle.as_mut())
+        super::get_fmu_state(comp.fmu.as_mut(), f, &STATE_NAMES, state)
     })
-}
-
-/// The state handle behind a non-NULL `state`.
-fn handle<'a>(
-    fmu: &mut dyn Fmu,
-    f: Function,
-    state: fmi3FMUState,
-) -> Result<&'a StateHandle, Fmi2Error> {
-    if state.is_null() {
-        return Err(fmu.fail(f, "FMUState is NULL"));
-    }
-    // SAFETY: a live state returned by fmi3GetFMUState or fmi3DeserializeFMUState.
-    Ok(unsafe { &*(state as *const StateHandle) })
 }
 
 /// # Safety
@@ -566,9 +549,7 @@ fn handle<'a>(
 pub unsafe fn fmi3SetFMUState(c: fmi3Instance, state: fmi3FMUState) -> fmi3Status {
     let f = Function::SetFMUState;
     with_component(c, f, |comp| {
-        let fmu = comp.fmu.as_mut();
-        let handle = handle(fmu, f, state)?;
-        fmu.set_state(handle.as_ref())
+        super::set_fmu_state(comp.fmu.as_mut(), f, &STATE_NAMES, state)
     })
 }
 
@@ -577,15 +558,7 @@ pub unsafe fn fmi3SetFMUState(c: fmi3Instance, state: fmi3FMUState) -> fmi3Statu
 pub unsafe fn fmi3FreeFMUState(c: fmi3Instance, state: *mut fmi3FMUState) -> fmi3Status {
     let f = Function::FreeFMUState;
     with_component(c, f, |comp| {
-        let fmu = comp.fmu.as_mut();
-        let slot = output(fmu, f, "FMUState", state, 1)?;
-        if slot[0].is_null() {
-            return Ok(Fmi2Res::Ok);
-        }
-        // SAFETY: a live state made by this library, given up by the host here.
-        drop(unsafe { Box::from_raw(slot[0] as *mut StateHandle) });
-        slot[0] = ptr::null_mut();
-        fmu.free_state()
+        super::free_fmu_state(comp.fmu.as_mut(), f, &STATE_NAMES, state)
     })
 }
 
@@ -598,10 +571,7 @@ pub unsafe fn fmi3SerializedFMUStateSize(
 ) -> fmi3Status {
     let f = Function::SerializedFMUStateSize;
     with_component(c, f, |comp| {
-        let fmu = comp.fmu.as_mut();
-        let handle = handle(fmu, f, state)?;
-        let bytes = fmu.serialize_state(f, handle.as_ref())?;
-        write(fmu, f, "size", size, bytes.len())
+        super::serialized_size(comp.fmu.as_mut(), f, &STATE_NAMES, state, size)
     })
 }
 
@@ -616,19 +586,7 @@ pub unsafe fn fmi3SerializeFMUState(
 ) -> fmi3Status {
     let f = Function::SerializeFMUState;
     with_component(c, f, |comp| {
-        let fmu = comp.fmu.as_mut();
-        let handle = handle(fmu, f, state)?;
-        let bytes = fmu.serialize_state(f, handle.as_ref())?;
-        if size < bytes.len() {
-            let message = format!(
-                "size = {size} is less than the {} bytes of the state \
-                 (fmi3SerializedFMUStateSize gives it)",
-                bytes.len()
-            );
-            return Err(fmu.fail(f, &message));
-        }
-        output(fmu, f, "serializedState", buffer, bytes.len())?.copy_from_slice(&bytes);
-        Ok(Fmi2Res::Ok)
+        super::serialize(comp.fmu.as_mut(), f, &STATE_NAMES, state, buffer, size)
     })
 }
 
@@ -642,12 +600,7 @@ pub unsafe fn fmi3DeserializeFMUState(
 ) -> fmi3Status {
     let f = Function::DeserializeFMUState;
     with_component(c, f, |comp| {
-        let fmu = comp.fmu.as_mut();
-        let bytes = input(fmu, f, "serializedState", buffer, size)?;
-        let slot = output(fmu, f, "FMUState", state, 1)?;
-        let snapshot: StateHandle = fmu.deserialize_state(bytes)?;
-        slot[0] = Box::into_raw(Box::new(snapshot)) as fmi3FMUState;
-        Ok(Fmi2Res::Ok)
+        super::deserialize(comp.fmu.as_mut(), f, &STATE_NAMES, buffer, size, state)
     })
 }
 

@@ -160,3 +160,171 @@ fn optional_text<'a>(s: *const c_char) -> Result<Option<&'a str>, ()> {
     let c = unsafe { CStr::from_ptr(s) };
     c.to_str().map(Some).map_err(|_| ())
 }
+
+/// What an FMU state handle points to, in either version.
+type StateHandle = Box<dyn Any + Send>;
+
+/// The FMU-state calls of a version's instance, which the shared C halves
+/// below drive.
+pub(crate) trait States<F>: Refuse<F> {
+    fn get_state(&mut self) -> Result<StateHandle, Fmi2Error>;
+    fn update_state(&mut self, state: &mut (dyn Any + Send)) -> Fmi2Result;
+    fn set_state(&mut self, state: &(dyn Any + Send)) -> Fmi2Result;
+    fn free_state(&mut self) -> Fmi2Result;
+    fn serialize_state(&mut self, f: F, state: &(dyn Any + Send)) -> Result<Vec<u8>, Fmi2Error>;
+    fn deserialize_state(&mut self, bytes: &[u8]) -> Result<StateHandle, Fmi2Error>;
+}
+
+/// How a version names what its FMU-state functions take: the state
+/// argument (`FMUstate`, `FMUState`) and the size function.
+pub(crate) struct StateNames {
+    pub state: &'static str,
+    pub size_function: &'static str,
+}
+
+/// The handle behind a non-NULL `state`.
+fn handle<'a, F, R: Refuse<F> + ?Sized>(
+    fmu: &mut R,
+    f: F,
+    names: &StateNames,
+    state: *mut c_void,
+) -> Result<&'a StateHandle, Fmi2Error> {
+    if state.is_null() {
+        return Err(fmu.refuse(f, &format!("{} is NULL", names.state)));
+    }
+    // SAFETY: a live state returned by the version's get or deserialize function.
+    Ok(unsafe { &*(state as *const StateHandle) })
+}
+
+/// fmiXGetFMUState: a new state where `*state` is NULL, else the state
+/// there overwritten.
+fn get_fmu_state<F: Copy, R: States<F> + ?Sized>(
+    fmu: &mut R,
+    f: F,
+    names: &StateNames,
+    state: *mut *mut c_void,
+) -> Fmi2Result {
+    let slot = output(fmu, f, names.state, state, 1)?;
+    if slot[0].is_null() {
+        let snapshot = fmu.get_state()?;
+        slot[0] = Box::into_raw(Box::new(snapshot)) as *mut c_void;
+        return Ok(Fmi2Res::Ok);
+    }
+    // SAFETY: a non-NULL *state is a state returned before and not freed
+    // (the standard's rule for reusing it).
+    let handle = unsafe { &mut *(slot[0] as *mut StateHandle) };
+    fmu.update_state(handle.as_mut())
+}
+
+fn set_fmu_state<F: Copy, R: States<F> + ?Sized>(
+    fmu: &mut R,
+    f: F,
+    names: &StateNames,
+    state: *mut c_void,
+) -> Fmi2Result {
+    let handle = handle(fmu, f, names, state)?;
+    fmu.set_state(handle.as_ref())
+}
+
+/// fmiXFreeFMUState: frees `*state` (nothing for NULL) and sets it NULL.
+fn free_fmu_state<F: Copy, R: States<F> + ?Sized>(
+    fmu: &mut R,
+    f: F,
+    names: &StateNames,
+    state: *mut *mut c_void,
+) -> Fmi2Result {
+    let slot = output(fmu, f, names.state, state, 1)?;
+    if slot[0].is_null() {
+        return Ok(Fmi2Res::Ok);
+    }
+    // SAFETY: a live state made by this library, given up by the host here.
+    drop(unsafe { Box::from_raw(slot[0] as *mut StateHandle) });
+    slot[0] = std::ptr::null_mut();
+    fmu.free_state()
+}
+
+fn serialized_size<F: Copy, R: States<F> + ?Sized>(
+    fmu: &mut R,
+    f: F,
+    names: &StateNames,
+    state: *mut c_void,
+    size: *mut usize,
+) -> Fmi2Result {
+    let handle = handle(fmu, f, names, state)?;
+    let bytes = fmu.serialize_state(f, handle.as_ref())?;
+    write(fmu, f, "size", size, bytes.len())
+}
+
+fn serialize<F: Copy, R: States<F> + ?Sized>(
+    fmu: &mut R,
+    f: F,
+    names: &StateNames,
+    state: *mut c_void,
+    buffer: *mut u8,
+    size: usize,
+) -> Fmi2Result {
+    let handle = handle(fmu, f, names, state)?;
+    let bytes = fmu.serialize_state(f, handle.as_ref())?;
+    if size < bytes.len() {
+        let message = format!(
+            "size = {size} is less than the {} bytes of the state ({} gives it)",
+            bytes.len(),
+            names.size_function
+        );
+        return Err(fmu.refuse(f, &message));
+    }
+    output(fmu, f, "serializedState", buffer, bytes.len())?.copy_from_slice(&bytes);
+    Ok(Fmi2Res::Ok)
+}
+
+fn deserialize<F: Copy, R: States<F> + ?Sized>(
+    fmu: &mut R,
+    f: F,
+    names: &StateNames,
+    buffer: *const u8,
+    size: usize,
+    state: *mut *mut c_void,
+) -> Fmi2Result {
+    let bytes = input(fmu, f, "serializedState", buffer, size)?;
+    let slot = output(fmu, f, names.state, state, 1)?;
+    let snapshot = fmu.deserialize_state(bytes)?;
+    slot[0] = Box::into_raw(Box::new(snapshot)) as *mut c_void;
+    Ok(Fmi2Res::Ok)
+}
+
+/// Implements [`States`] for a version's `dyn Fmu` by its own methods.
+macro_rules! states_of {
+    ($fmu:path, $function:path) => {
+        impl $crate::ffi::States<$function> for dyn $fmu {
+            fn get_state(&mut self) -> Result<Box<dyn std::any::Any + Send>, fmi_abi::Fmi2Error> {
+                <dyn $fmu>::get_state(self)
+            }
+            fn update_state(
+                &mut self,
+                state: &mut (dyn std::any::Any + Send),
+            ) -> fmi_abi::Fmi2Result {
+                <dyn $fmu>::update_state(self, state)
+            }
+            fn set_state(&mut self, state: &(dyn std::any::Any + Send)) -> fmi_abi::Fmi2Result {
+                <dyn $fmu>::set_state(self, state)
+            }
+            fn free_state(&mut self) -> fmi_abi::Fmi2Result {
+                <dyn $fmu>::free_state(self)
+            }
+            fn serialize_state(
+                &mut self,
+                f: $function,
+                state: &(dyn std::any::Any + Send),
+            ) -> Result<Vec<u8>, fmi_abi::Fmi2Error> {
+                <dyn $fmu>::serialize_state(self, f, state)
+            }
+            fn deserialize_state(
+                &mut self,
+                bytes: &[u8],
+            ) -> Result<Box<dyn std::any::Any + Send>, fmi_abi::Fmi2Error> {
+                <dyn $fmu>::deserialize_state(self, bytes)
+            }
+        }
+    };
+}
+use states_of;
