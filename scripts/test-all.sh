@@ -78,7 +78,7 @@ cargo run --release --quiet -p harness -- pack --fmi 3 --out out/fmus3
 step "Memory: the harness on every scenario under valgrind"
 bash scripts/memcheck.sh
 
-step "Fuzzing the FMI interface for ${FUZZ_SECONDS:=60} s (cargo-fuzz, AddressSanitizer)"
+step "Fuzzing the FMI 2.0 and 3.0 interfaces for ${FUZZ_SECONDS:=40} s each (cargo-fuzz, AddressSanitizer)"
 command -v cargo-fuzz >/dev/null || cargo install --quiet --locked cargo-fuzz
 # cargo-fuzz needs -Zsanitizer; RUSTC_BOOTSTRAP lets the stable toolchain accept it.
 (
@@ -86,7 +86,10 @@ command -v cargo-fuzz >/dev/null || cargo install --quiet --locked cargo-fuzz
     # Every input that once failed, then a bounded search for new ones.
     RUSTC_BOOTSTRAP=1 cargo fuzz run fmi_calls fuzz/regressions/* 2>&1 | grep -c "^Executed" |
         xargs printf 'replayed %s past failure(s) without a crash\n'
-    RUSTC_BOOTSTRAP=1 cargo fuzz run fmi_calls -- -max_total_time="$FUZZ_SECONDS" 2>&1 | tail -n 1
+    for target in fmi_calls fmi3_calls; do
+        RUSTC_BOOTSTRAP=1 cargo fuzz run "$target" -- -max_total_time="$FUZZ_SECONDS" 2>&1 |
+            tail -n 1 | sed "s/^/$target: /"
+    done
 )
 
 step "Python: tests"

@@ -190,48 +190,20 @@ mod c {
     }
 }
 
-/// Reads the fuzzer's bytes as numbers.
-struct Bytes<'a>(&'a [u8]);
+#[path = "bytes.rs"]
+mod bytes;
 
-impl Bytes<'_> {
-    fn byte(&mut self) -> Option<u8> {
-        let (&b, rest) = self.0.split_first()?;
-        self.0 = rest;
-        Some(b)
-    }
-    fn u32(&mut self) -> u32 {
-        let mut v = 0u32;
-        for _ in 0..4 {
-            v = (v << 8) | u32::from(self.byte().unwrap_or(0));
-        }
-        v
-    }
-    /// Mostly ordinary numbers, sometimes extreme or not finite.
-    fn f64(&mut self) -> f64 {
-        match self.byte().unwrap_or(0) % 16 {
-            0 => f64::NAN,
-            1 => f64::INFINITY,
-            2 => -1e300,
-            3 => f64::from_bits(u64::from(self.u32()) << 32 | u64::from(self.u32())),
-            k => f64::from(self.u32() as i32) / 1000.0 + f64::from(k),
-        }
-    }
-    /// Value references: mostly real ones of `kind`, sometimes anything.
-    fn references(&mut self, table: &Table, kind: Kind) -> Vec<u32> {
-        let of_kind: Vec<u32> = table
-            .variables()
-            .iter()
-            .filter(|v| v.kind == kind)
-            .map(|v| v.value_reference)
-            .collect();
-        let n = usize::from(self.byte().unwrap_or(0) % 6);
-        (0..n)
-            .map(|_| match self.byte().unwrap_or(0) {
-                b if b < 230 && !of_kind.is_empty() => of_kind[usize::from(b) % of_kind.len()],
-                _ => self.u32() % 200,
-            })
-            .collect()
-    }
+use bytes::Bytes;
+
+/// Value references: mostly real ones of `kind`, sometimes anything.
+fn references(input: &mut Bytes, table: &Table, kind: Kind) -> Vec<u32> {
+    let of_kind: Vec<u32> = table
+        .variables()
+        .iter()
+        .filter(|v| v.kind == kind)
+        .map(|v| v.value_reference)
+        .collect();
+    input.references(&of_kind)
 }
 
 /// The table and GUID of the registry's model picked by `model`.
@@ -273,17 +245,17 @@ fuzz_target!(|data: &[u8]| {
                 status
             }
             5 => {
-                let vr = input.references(table, Kind::Real);
+                let vr = references(&mut input, table, Kind::Real);
                 let v: Vec<f64> = vr.iter().map(|_| input.f64()).collect();
                 fmu.set_real(&vr, &v)
             }
             6 => {
-                let vr = input.references(table, Kind::Integer);
+                let vr = references(&mut input, table, Kind::Integer);
                 let v: Vec<i32> = vr.iter().map(|_| (input.u32() as i32) % 40 - 3).collect();
                 fmu.set_integer(&vr, &v)
             }
             7 => {
-                let vr = input.references(table, Kind::Boolean);
+                let vr = references(&mut input, table, Kind::Boolean);
                 let v: Vec<i32> = vr
                     .iter()
                     .map(|_| i32::from(input.byte().unwrap_or(0)))
@@ -291,16 +263,16 @@ fuzz_target!(|data: &[u8]| {
                 fmu.set_boolean(&vr, &v)
             }
             8 => {
-                let vr = input.references(table, Kind::String);
+                let vr = references(&mut input, table, Kind::String);
                 let text: String = (0..input.byte().unwrap_or(0) % 12)
                     .map(|_| char::from(input.byte().unwrap_or(b'x')))
                     .collect();
                 fmu.set_string(&vr, &text)
             }
-            9 => fmu.get_real(&input.references(table, Kind::Real)),
-            10 => fmu.get_integer(&input.references(table, Kind::Integer)),
-            11 => fmu.get_boolean(&input.references(table, Kind::Boolean)),
-            12 => fmu.get_string(&input.references(table, Kind::String)),
+            9 => fmu.get_real(&references(&mut input, table, Kind::Real)),
+            10 => fmu.get_integer(&references(&mut input, table, Kind::Integer)),
+            11 => fmu.get_boolean(&references(&mut input, table, Kind::Boolean)),
+            12 => fmu.get_string(&references(&mut input, table, Kind::String)),
             13 => {
                 let h = if input.byte().unwrap_or(0) < 220 {
                     1.0
