@@ -1,11 +1,14 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="ArxPlant" instantiationToken="{eba2545c-676c-ba77-c79f-c5a72c19c518}" description="Discrete-time ARX plant A(z^-1) y(t) = z^-d B(z^-1) u(t) + e(t) with white Gaussian noise e, eq. (30) of Liu et al. (IFAC 2005)" version="0.1.0" generationTool="fmu-npc 0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="ArxPlant" instantiationToken="{c2ed58cb-ef60-c2a9-798b-24b9244eeeba}" description="Discrete-time ARX plant A(z^-1) y(t) = z^-d B(z^-1) u(t) + e(t) with white Gaussian noise e, eq. (30) of Liu et al. (IFAC 2005)" version="0.1.0" generationTool="fmu-npc 0.1.0" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="ArxPlant" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="false" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="s">
       <BaseUnit s="1"/>
     </Unit>
   </UnitDefinitions>
+  <TypeDefinitions>
+    <Float64Type name="s" quantity="Time" unit="s"/>
+  </TypeDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Notable events of a step: packets ignored, fallback engaged or released"/>
     <Category name="logCalls" description="Every FMI function call"/>
@@ -14,8 +17,8 @@
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="100" stepSize="1"/>
   <ModelVariables>
-    <Float64 name="time" valueReference="33" description="Simulation time" causality="independent" variability="continuous" unit="s"/>
-    <Float64 name="Ts" valueReference="0" description="Sample period: the FMU samples every Ts seconds after the start" causality="parameter" variability="fixed" unit="s" min="0" start="1"/>
+    <Float64 name="time" valueReference="33" description="Simulation time" causality="independent" variability="continuous" declaredType="s"/>
+    <Float64 name="Ts" valueReference="0" description="Sample period: the FMU samples every Ts seconds after the start" causality="parameter" variability="fixed" declaredType="s" min="0" start="1"/>
     <Float64 name="A" valueReference="1" description="Coefficient of z^-i in A(z^-1)" causality="parameter" variability="fixed" start="1 0 0 0 0 0 0 0 0">
       <Dimension start="9"/>
     </Float64>

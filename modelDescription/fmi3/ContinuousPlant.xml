@@ -1,11 +1,14 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="ContinuousPlant" instantiationToken="{dd44c44b-cde5-3647-cf73-272b7e504328}" description="Continuous-time SISO plant G(s) = num(s) / den(s), strictly proper, of order up to 8, starting at rest; the input is held between communication points and the state advances exactly (zero-order hold, matrix exponential)" version="0.1.0" generationTool="fmu-npc 0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="ContinuousPlant" instantiationToken="{379bc64f-16f2-033d-ba32-caf22268d906}" description="Continuous-time SISO plant G(s) = num(s) / den(s), strictly proper, of order up to 8, starting at rest; the input is held between communication points and the state advances exactly (zero-order hold, matrix exponential)" version="0.1.0" generationTool="fmu-npc 0.1.0" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="ContinuousPlant" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="s">
       <BaseUnit s="1"/>
     </Unit>
   </UnitDefinitions>
+  <TypeDefinitions>
+    <Float64Type name="s" quantity="Time" unit="s"/>
+  </TypeDefinitions>
   <LogCategories>
     <Category name="logEvents" description="None: the plant reports no events"/>
     <Category name="logCalls" description="Every FMI function call"/>
@@ -14,7 +17,7 @@
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="10" stepSize="0.01"/>
   <ModelVariables>
-    <Float64 name="time" valueReference="20" description="Simulation time" causality="independent" variability="continuous" unit="s"/>
+    <Float64 name="time" valueReference="20" description="Simulation time" causality="independent" variability="continuous" declaredType="s"/>
     <Float64 name="num" valueReference="0" description="Coefficient of s^i in the numerator num(s)" causality="parameter" variability="fixed" start="1 0 0 0 0 0 0 0 0">
       <Dimension start="9"/>
     </Float64>

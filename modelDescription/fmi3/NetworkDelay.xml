@@ -1,11 +1,14 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="NetworkDelay" instantiationToken="{1e663de9-f749-4dbe-cd17-0474e69aa87b}" description="Network channel for time-stamped packets: each packet is delayed by a whole number of samples (uniform on delayMin..delayMax, or from a trace) or lost; the newest arrival is delivered" version="0.1.0" generationTool="fmu-npc 0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="NetworkDelay" instantiationToken="{db2b7168-518c-e47c-26fc-b32fd733b8e9}" description="Network channel for time-stamped packets: each packet is delayed by a whole number of samples (uniform on delayMin..delayMax, or from a trace) or lost; the newest arrival is delivered" version="0.1.0" generationTool="fmu-npc 0.1.0" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="NetworkDelay" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="false" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="s">
       <BaseUnit s="1"/>
     </Unit>
   </UnitDefinitions>
+  <TypeDefinitions>
+    <Float64Type name="s" quantity="Time" unit="s"/>
+  </TypeDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Notable events of a step: packets ignored, fallback engaged or released"/>
     <Category name="logCalls" description="Every FMI function call"/>
@@ -14,8 +17,8 @@
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="100" stepSize="1"/>
   <ModelVariables>
-    <Float64 name="time" valueReference="79" description="Simulation time" causality="independent" variability="continuous" unit="s"/>
-    <Float64 name="Ts" valueReference="0" description="Sample period: the FMU samples every Ts seconds after the start" causality="parameter" variability="fixed" unit="s" min="0" start="1"/>
+    <Float64 name="time" valueReference="79" description="Simulation time" causality="independent" variability="continuous" declaredType="s"/>
+    <Float64 name="Ts" valueReference="0" description="Sample period: the FMU samples every Ts seconds after the start" causality="parameter" variability="fixed" declaredType="s" min="0" start="1"/>
     <Int32 name="delayMin" valueReference="1" description="Shortest delay in samples" causality="parameter" variability="fixed" min="0" max="10000" start="0"/>
     <Int32 name="delayMax" valueReference="2" description="Longest delay in samples" causality="parameter" variability="fixed" min="0" max="10000" start="0"/>
     <Float64 name="dropProbability" valueReference="3" description="Probability that a packet is lost" causality="parameter" variability="fixed" min="0" max="1" start="0"/>

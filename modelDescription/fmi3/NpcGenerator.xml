@@ -1,11 +1,14 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="NpcGenerator" instantiationToken="{03003dea-e826-1968-e7a9-c3261d549897}" description="Control prediction generator of networked predictive control (Liu et al., IFAC 2005): each sample, a packet stamped t with the controls u(t|t)..u(t+N|t) of eq. (21), from a Diophantine output predictor and the nominal controller C u = D e" version="0.1.0" generationTool="fmu-npc 0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="NpcGenerator" instantiationToken="{0723670c-011f-ada6-e932-56b95aec6925}" description="Control prediction generator of networked predictive control (Liu et al., IFAC 2005): each sample, a packet stamped t with the controls u(t|t)..u(t+N|t) of eq. (21), from a Diophantine output predictor and the nominal controller C u = D e" version="0.1.0" generationTool="fmu-npc 0.1.0" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="NpcGenerator" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="false" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="s">
       <BaseUnit s="1"/>
     </Unit>
   </UnitDefinitions>
+  <TypeDefinitions>
+    <Float64Type name="s" quantity="Time" unit="s"/>
+  </TypeDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Notable events of a step: packets ignored, fallback engaged or released"/>
     <Category name="logCalls" description="Every FMI function call"/>
@@ -14,8 +17,8 @@
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="100" stepSize="1"/>
   <ModelVariables>
-    <Float64 name="time" valueReference="85" description="Simulation time" causality="independent" variability="continuous" unit="s"/>
-    <Float64 name="Ts" valueReference="0" description="Sample period: the FMU samples every Ts seconds after the start" causality="parameter" variability="fixed" unit="s" min="0" start="1"/>
+    <Float64 name="time" valueReference="85" description="Simulation time" causality="independent" variability="continuous" declaredType="s"/>
+    <Float64 name="Ts" valueReference="0" description="Sample period: the FMU samples every Ts seconds after the start" causality="parameter" variability="fixed" declaredType="s" min="0" start="1"/>
     <Float64 name="A" valueReference="1" description="Predictor model: coefficient of z^-i in A(z^-1)" causality="parameter" variability="fixed" start="1 0 0 0 0 0 0 0 0">
       <Dimension start="9"/>
     </Float64>

@@ -97,8 +97,9 @@ def test_each_fmi3_description_is_valid_fmi3():
 
 def test_each_fmi3_variable_is_its_fmi2_scalars():
     """An FMI 3.0 array is the FMI 2.0 elements name[0..n-1] at consecutive
-    value references, with the same causality, variability, range, unit and
-    start values; every FMI 2.0 variable is covered once; `time` is extra."""
+    value references, with the same causality, variability, range, unit (its
+    declared type's) and start values; every FMI 2.0 variable is covered
+    once; `time` is extra."""
     from fmpy import read_model_description
 
     for path in FMI3_DESCRIPTIONS:
@@ -115,8 +116,11 @@ def test_each_fmi3_variable_is_its_fmi2_scalars():
             for i, vr in enumerate(references):
                 element = fmi2[vr]
                 assert element.name == (f"{v.name}[{i}]" if size else v.name), (path, element.name)
-                for attribute in ("causality", "variability", "min", "max", "unit"):
+                for attribute in ("causality", "variability", "min", "max"):
                     assert getattr(element, attribute) == getattr(v, attribute), (path, v.name, attribute)
+                # An FMI 3.0 unit is its declared type's.
+                unit = v.declaredType.unit if v.declaredType is not None else v.unit
+                assert element.unit == unit, (path, v.name)
                 if v.start is not None:
                     assert str(element.start) == str(starts[i]), (path, element.name)
                 covered.append(vr)

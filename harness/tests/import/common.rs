@@ -1,27 +1,33 @@
 //! What the import tests share: this project's FMUs, packed once per run,
 //! and short ways to set up instances.
 
+use fmi_export::model::Standard;
 use harness::fmu::{CallError, Fmu, Instance};
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-/// The folder holding this project's four .fmu files, packed by
+/// The folder holding this project's .fmu files, packed by
 /// `harness::pack::pack` from the FMU binary cargo built for the tests. It
 /// is packed on first use in each run, into cargo's temporary folder for
 /// integration tests (packing the debug binary takes seconds, so the tests
 /// of this binary share it).
 pub fn fmus() -> &'static Path {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
-    DIR.get_or_init(|| {
-        let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("import-fmus");
+    packed(&DIR, "import-fmus", Standard::Fmi2)
+}
+
+/// The same models as FMI 3.0 FMUs, packed as [`fmus`] are.
+pub fn fmus3() -> &'static Path {
+    static DIR: OnceLock<PathBuf> = OnceLock::new();
+    packed(&DIR, "import-fmus3", Standard::Fmi3)
+}
+
+fn packed(cell: &'static OnceLock<PathBuf>, folder: &str, standard: Standard) -> &'static Path {
+    cell.get_or_init(|| {
+        let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(folder);
         let binary = harness::pack::host_binary().unwrap_or_else(|e| panic!("{e}"));
-        harness::pack::pack(
-            &dir,
-            &[binary],
-            fmi_export::Timing::SameSample,
-            fmi_export::model::Standard::Fmi2,
-        )
-        .unwrap_or_else(|e| panic!("{e}"));
+        let timing = fmi_export::Timing::SameSample;
+        harness::pack::pack(&dir, &[binary], timing, standard).unwrap_or_else(|e| panic!("{e}"));
         dir
     })
 }

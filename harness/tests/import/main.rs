@@ -1,6 +1,7 @@
 //! The FMU import layer (`harness::fmu`) against real FMUs: this project's
 //! four, FMUs made by foreign exporters (pythonfmu, fmucontainer) during
-//! the run, and a cross-check with the independent `fmi` crate.
+//! the run, and cross-checks with the independent `fmi` crate (FMI 2.0 and
+//! FMI 3.0).
 //!
 //! One test binary, so the FMUs are packed once (see `common::fmus`).
 
@@ -12,3 +13,4 @@ mod errors;
 mod foreign;
 mod our_fmus;
 mod rust_fmi;
+mod rust_fmi3;

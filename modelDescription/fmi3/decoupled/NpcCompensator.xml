@@ -1,11 +1,14 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="NpcCompensator" instantiationToken="{77b47abf-b525-a903-c8a0-76b96b74c7cc}" description="Network delay compensator of networked predictive control (Liu et al., IFAC 2005): applies u(t|s) of the newest control packet s (eq. 23) and sends the measurement packet. Decoupled timing: no output depends on an input of the same communication point, so any master computes the same; anticipated outputs held for the whole sample" version="0.1.0" generationTool="fmu-npc 0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="NpcCompensator" instantiationToken="{b078c825-f9fd-ca81-3638-3948ffbff32a}" description="Network delay compensator of networked predictive control (Liu et al., IFAC 2005): applies u(t|s) of the newest control packet s (eq. 23) and sends the measurement packet. Decoupled timing: no output depends on an input of the same communication point, so any master computes the same; anticipated outputs held for the whole sample" version="0.1.0" generationTool="fmu-npc 0.1.0" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="NpcCompensator" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="false" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="s">
       <BaseUnit s="1"/>
     </Unit>
   </UnitDefinitions>
+  <TypeDefinitions>
+    <Float64Type name="s" quantity="Time" unit="s"/>
+  </TypeDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Notable events of a step: packets ignored, fallback engaged or released"/>
     <Category name="logCalls" description="Every FMI function call"/>
@@ -14,8 +17,8 @@
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="100" stepSize="1"/>
   <ModelVariables>
-    <Float64 name="time" valueReference="52" description="Simulation time" causality="independent" variability="continuous" unit="s"/>
-    <Float64 name="Ts" valueReference="0" description="Sample period: the FMU samples every Ts seconds after the start" causality="parameter" variability="fixed" unit="s" min="0" start="1"/>
+    <Float64 name="time" valueReference="52" description="Simulation time" causality="independent" variability="continuous" declaredType="s"/>
+    <Float64 name="Ts" valueReference="0" description="Sample period: the FMU samples every Ts seconds after the start" causality="parameter" variability="fixed" declaredType="s" min="0" start="1"/>
     <Int32 name="N" valueReference="1" description="Horizon of the control packets: u[0..N] hold predictions" causality="parameter" variability="fixed" min="0" max="32" start="25"/>
     <Float64 name="uDefault" valueReference="2" description="Control applied by fallback 2, and before any packet" causality="parameter" variability="fixed" start="0"/>
     <Int32 name="fallback" valueReference="3" description="When no prediction covers t: 0 hold the last u, 1 the packet&apos;s u[N], 2 uDefault" causality="parameter" variability="fixed" min="0" max="2" start="0"/>

@@ -78,8 +78,10 @@ fn variable(x: &mut Xml, d: &Declared) {
         attributes.push(("initial", "calculated"));
     }
     let (min, max) = (v.min.map(|m| m.to_string()), v.max.map(|m| m.to_string()));
+    // A unit is a declared type's (rust-fmi's FMI 3.0 reader takes it only
+    // there; the standard allows either).
     if let Some(u) = v.unit {
-        attributes.push(("unit", u));
+        attributes.push(("declaredType", u));
     }
     if let Some(m) = &min {
         attributes.push(("min", m));
@@ -159,6 +161,12 @@ fn write<M: Model>(table: &Table, variant: &Variant, token: &str) -> String {
     x.empty("BaseUnit", &[("s", "1")]);
     x.close("Unit");
     x.close("UnitDefinitions");
+    x.open("TypeDefinitions", &[]);
+    x.empty(
+        "Float64Type",
+        &[("name", "s"), ("quantity", "Time"), ("unit", "s")],
+    );
+    x.close("TypeDefinitions");
     x.open("LogCategories", &[]);
     for (name, description) in log::categories::<M>() {
         x.empty("Category", &[("name", name), ("description", description)]);
@@ -184,7 +192,7 @@ fn write<M: Model>(table: &Table, variant: &Variant, token: &str) -> String {
             ("description", "Simulation time"),
             ("causality", "independent"),
             ("variability", "continuous"),
-            ("unit", "s"),
+            ("declaredType", "s"),
         ],
     );
     for d in &declared {

@@ -1,0 +1,252 @@
+//! The FMI 3.0 FMUs through an independent importer, the `fmi` crate
+//! (rust-fmi, FMI 3.0): each model instantiated, its parameters set through
+//! their arrays, stepped with an input sequence and its output arrays read,
+//! against the FMI 2.0 FMU of the same model through this harness's
+//! importer: bit-identical at every sample.
+
+use crate::common::{Param, fmus, fmus3, initialized, ok};
+use fmi::fmi3::import::Fmi3Import;
+use fmi::fmi3::instance::InstanceCS;
+use fmi::fmi3::{CoSimulation, Common, Fmi3Model, GetSet};
+use harness::fmu::{Causality, Fmu, ModelDescription, VariableType};
+use std::collections::HashMap;
+
+/// Where an FMI 2.0 scalar is in FMI 3.0: its array's value reference (a
+/// scalar's own) and the array's length; the elements are consecutive.
+type Arrays = HashMap<u32, (u32, usize)>;
+
+/// The FMI 3.0 variables of the FMI 2.0 description `md`: `name[i]`
+/// elements are one array, whose value reference is element 0's.
+fn arrays(md: &ModelDescription) -> Arrays {
+    let mut lengths: HashMap<&str, (u32, usize)> = HashMap::new();
+    for v in &md.variables {
+        let base = v.name.split('[').next().unwrap();
+        let entry = lengths.entry(base).or_insert((v.value_reference, 0));
+        entry.1 += 1;
+    }
+    md.variables
+        .iter()
+        .map(|v| {
+            (
+                v.value_reference,
+                lengths[v.name.split('[').next().unwrap()],
+            )
+        })
+        .collect()
+}
+
+/// The FMI 3.0 value references that the FMI 2.0 scalars `vrs` (whole
+/// arrays, in element order) make up.
+fn references(arrays: &Arrays, vrs: &[u32]) -> Vec<u32> {
+    let mut found: Vec<u32> = Vec::new();
+    for vr in vrs {
+        let (array, _) = arrays[vr];
+        if found.last() != Some(&array) {
+            found.push(array);
+        }
+    }
+    let covered: usize = found.iter().map(|a| arrays[a].1).sum();
+    assert_eq!(covered, vrs.len(), "whole arrays only");
+    found
+}
+
+/// Value references of the FMI 2.0 variables of one causality, by type.
+#[derive(Default)]
+struct Selection {
+    reals: Vec<u32>,
+    integers: Vec<u32>,
+    booleans: Vec<u32>,
+}
+
+fn select(md: &ModelDescription, causality: Causality) -> Selection {
+    let mut s = Selection::default();
+    for v in md.variables.iter().filter(|v| v.causality == causality) {
+        match v.ty {
+            VariableType::Real { .. } => s.reals.push(v.value_reference),
+            VariableType::Integer { .. } => s.integers.push(v.value_reference),
+            VariableType::Boolean { .. } => s.booleans.push(v.value_reference),
+            _ => panic!(
+                "{}: an input or output of type {}",
+                md.model_name,
+                v.ty.name()
+            ),
+        }
+    }
+    s
+}
+
+/// The inputs at sample t: integers are packet stamps (a new one every
+/// third sample, none before sample 2), reals a deterministic wave.
+fn inputs_at(inputs: &Selection, t: usize) -> (Vec<i32>, Vec<f64>) {
+    let stamp = if t < 2 { -1 } else { (t - t % 3) as i32 };
+    let reals = (0..inputs.reals.len())
+        .map(|i| (1.3 * t as f64 + 0.7 * i as f64).sin() * 2.0)
+        .collect();
+    (vec![stamp; inputs.integers.len()], reals)
+}
+
+/// Every output, the reals as bits, so that equality is exact.
+type Outputs = (Vec<u64>, Vec<i32>, Vec<bool>);
+
+/// Sets the element `name` (`A[1]`, or a scalar) of an FMI 3.0 instance:
+/// the whole array is written, its other elements as they are.
+fn set_parameter(
+    i: &mut InstanceCS,
+    md: &ModelDescription,
+    arrays: &Arrays,
+    name: &str,
+    value: Param,
+) {
+    let vr = md.variable(name).unwrap().value_reference;
+    let (array, len) = arrays[&vr];
+    let at = (vr - array) as usize;
+    match value {
+        Param::Real(v) => {
+            let mut values = vec![0.0; len];
+            i.get_float64(&[array], &mut values)
+                .expect("rust-fmi fmi3GetFloat64");
+            values[at] = v;
+            i.set_float64(&[array], &values)
+                .expect("rust-fmi fmi3SetFloat64");
+        }
+        Param::Integer(v) => {
+            let mut values = vec![0; len];
+            i.get_int32(&[array], &mut values)
+                .expect("rust-fmi fmi3GetInt32");
+            values[at] = v;
+            i.set_int32(&[array], &values)
+                .expect("rust-fmi fmi3SetInt32");
+        }
+        Param::Text(_) => panic!("{name}: no string parameters in this test"),
+    }
+}
+
+fn cross_check(model: &str, params: &[(&str, Param)]) {
+    let ours = Fmu::open(fmus().join(format!("{model}.fmu"))).unwrap_or_else(|e| panic!("{e}"));
+    let path = fmus3().join(format!("{model}.fmu"));
+    let import: Fmi3Import = fmi::import::from_path(&path).expect("rust-fmi opens the FMI 3.0 FMU");
+    let md = ours.description().clone();
+    let arrays = arrays(&md);
+    let (inputs, outputs) = (
+        select(&md, Causality::Input),
+        select(&md, Causality::Output),
+    );
+    let mut a = initialized(&ours, "harness", params);
+    let mut b = import
+        .instantiate_cs("rust-fmi", false, false, false, false, &[])
+        .expect("rust-fmi fmi3InstantiateCoSimulation");
+    b.enter_initialization_mode(None, 0.0, None)
+        .expect("rust-fmi fmi3EnterInitializationMode");
+    for &(name, value) in params {
+        set_parameter(&mut b, &md, &arrays, name, value);
+    }
+    b.exit_initialization_mode()
+        .expect("rust-fmi fmi3ExitInitializationMode");
+    let (real_in, integer_in) = (
+        references(&arrays, &inputs.reals),
+        references(&arrays, &inputs.integers),
+    );
+    let real_out = references(&arrays, &outputs.reals);
+    let integer_out = references(&arrays, &outputs.integers);
+    let boolean_out = references(&arrays, &outputs.booleans);
+    let mut distinct = std::collections::HashSet::new();
+    for t in 0..40 {
+        let (stamps, reals) = inputs_at(&inputs, t);
+        ok(a.set_integer(&inputs.integers, &stamps));
+        ok(a.set_real(&inputs.reals, &reals));
+        b.set_int32(&integer_in, &stamps)
+            .expect("rust-fmi fmi3SetInt32");
+        b.set_float64(&real_in, &reals)
+            .expect("rust-fmi fmi3SetFloat64");
+
+        let mut theirs: (Vec<f64>, Vec<i32>, Vec<bool>) = (
+            vec![0.0; outputs.reals.len()],
+            vec![0; outputs.integers.len()],
+            vec![false; outputs.booleans.len()],
+        );
+        b.get_float64(&real_out, &mut theirs.0)
+            .expect("rust-fmi fmi3GetFloat64");
+        b.get_int32(&integer_out, &mut theirs.1)
+            .expect("rust-fmi fmi3GetInt32");
+        b.get_boolean(&boolean_out, &mut theirs.2)
+            .expect("rust-fmi fmi3GetBoolean");
+        let mut mine = (
+            vec![0.0; theirs.0.len()],
+            vec![0; theirs.1.len()],
+            vec![false; theirs.2.len()],
+        );
+        ok(a.get_real(&outputs.reals, &mut mine.0));
+        ok(a.get_integer(&outputs.integers, &mut mine.1));
+        ok(a.get_boolean(&outputs.booleans, &mut mine.2));
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<u64>>();
+        let theirs: Outputs = (bits(&theirs.0), theirs.1, theirs.2);
+        let mine: Outputs = (bits(&mine.0), mine.1, mine.2);
+        assert_eq!(theirs, mine, "{model} at sample {t}");
+        distinct.insert(mine.0);
+
+        ok(a.do_step(t as f64, 1.0));
+        let (mut event, mut terminate, mut early, mut last) = (false, false, false, 0.0);
+        b.do_step(
+            t as f64,
+            1.0,
+            true,
+            &mut event,
+            &mut terminate,
+            &mut early,
+            &mut last,
+        )
+        .expect("rust-fmi fmi3DoStep");
+        assert_eq!(
+            (event, terminate, early, last),
+            (false, false, false, t as f64 + 1.0)
+        );
+    }
+    assert!(
+        distinct.len() > 5,
+        "{model}: the outputs change over the run"
+    );
+}
+
+#[test]
+fn arx_plant_in_fmi3_agrees_with_fmi2() {
+    cross_check(
+        "ArxPlant",
+        &[
+            ("A[1]", Param::Real(-0.7)),
+            ("B[0]", Param::Real(1.0)),
+            ("B[1]", Param::Real(0.4)),
+            ("noiseStd", Param::Real(0.3)),
+            ("seed", Param::Integer(5)),
+        ],
+    );
+}
+
+#[test]
+fn npc_generator_in_fmi3_agrees_with_fmi2() {
+    cross_check(
+        "NpcGenerator",
+        &[
+            ("A[1]", Param::Real(-0.5)),
+            ("B[0]", Param::Real(1.0)),
+            ("D[0]", Param::Real(0.4)),
+            ("N", Param::Integer(6)),
+            ("feedbackDelay", Param::Integer(1)),
+        ],
+    );
+}
+
+#[test]
+fn npc_compensator_and_network_delay_in_fmi3_agree_with_fmi2() {
+    cross_check(
+        "NpcCompensator",
+        &[("N", Param::Integer(4)), ("fallback", Param::Integer(1))],
+    );
+    cross_check(
+        "NetworkDelay",
+        &[
+            ("delayMax", Param::Integer(3)),
+            ("dropProbability", Param::Real(0.2)),
+            ("seed", Param::Integer(3)),
+        ],
+    );
+}
