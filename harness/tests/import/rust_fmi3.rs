@@ -250,3 +250,52 @@ fn npc_compensator_and_network_delay_in_fmi3_agree_with_fmi2() {
         ],
     );
 }
+
+/// Every FMI 3.0 FMU packed (one per registry model, SignalTable and
+/// ContinuousPlant too): rust-fmi opens it, instantiates it, steps it at its
+/// default step and reads each Float64 variable, arrays whole.
+#[test]
+fn every_fmi3_fmu_opens_steps_and_reads_in_rust_fmi() {
+    let mut opened = 0;
+    for model in fmu_npc::models::MODELS {
+        let path = fmus3().join(format!("{}.fmu", model.identifier));
+        let import: Fmi3Import = fmi::import::from_path(&path).expect("rust-fmi opens the FMU");
+        let table = (model.table)();
+        let mut i = import
+            .instantiate_cs("rust-fmi", false, false, false, false, &[])
+            .expect("rust-fmi fmi3InstantiateCoSimulation");
+        i.enter_initialization_mode(None, 0.0, None)
+            .expect("enter initialization");
+        i.exit_initialization_mode().expect("exit initialization");
+        let h = table.default_step();
+        for n in 0..3 {
+            let (mut event, mut terminate, mut early, mut last) = (false, false, false, 0.0);
+            i.do_step(
+                f64::from(n) * h,
+                h,
+                true,
+                &mut event,
+                &mut terminate,
+                &mut early,
+                &mut last,
+            )
+            .expect("rust-fmi fmi3DoStep");
+            assert_eq!(last, f64::from(n + 1) * h, "{}", model.identifier);
+        }
+        for d in fmi_export::fmi3::variables::declared(&table) {
+            if d.first().kind == fmi_export::variables::Kind::Real {
+                let mut values = vec![f64::NAN; d.elements.len()];
+                i.get_float64(&[d.value_reference()], &mut values)
+                    .unwrap_or_else(|e| panic!("{} {}: {e:?}", model.identifier, d.name));
+                assert!(
+                    values.iter().all(|v| v.is_finite()),
+                    "{} {}",
+                    model.identifier,
+                    d.name
+                );
+            }
+        }
+        opened += 1;
+    }
+    assert_eq!(opened, fmu_npc::models::MODELS.len());
+}
