@@ -80,3 +80,40 @@ pub fn initialized(fmu: &Fmu, name: &str, params: &[(&str, Param)]) -> Instance 
     ok(instance.exit_initialization_mode());
     instance
 }
+
+/// The models the cross-checks with rust-fmi run, each with parameters
+/// away from its defaults.
+pub const CROSS_CHECKED: [(&str, &[(&str, Param)]); 4] = [
+    (
+        "ArxPlant",
+        &[
+            ("A[1]", Param::Real(-0.7)),
+            ("B[0]", Param::Real(1.0)),
+            ("B[1]", Param::Real(0.4)),
+            ("noiseStd", Param::Real(0.3)),
+            ("seed", Param::Integer(5)),
+        ],
+    ),
+    (
+        "NpcCompensator",
+        &[("N", Param::Integer(4)), ("fallback", Param::Integer(1))],
+    ),
+    (
+        "NpcGenerator",
+        &[
+            ("A[1]", Param::Real(-0.5)),
+            ("B[0]", Param::Real(1.0)),
+            ("D[0]", Param::Real(0.4)),
+            ("N", Param::Integer(6)),
+            ("feedbackDelay", Param::Integer(1)),
+        ],
+    ),
+    (
+        "NetworkDelay",
+        &[
+            ("delayMax", Param::Integer(3)),
+            ("dropProbability", Param::Real(0.2)),
+            ("seed", Param::Integer(3)),
+        ],
+    ),
+];

@@ -2,7 +2,7 @@
 //! both load the same .fmu, get the same parameters and input sequence,
 //! and must read bit-identical outputs at every sample.
 
-use crate::common::{Param, fmus, initialized, ok};
+use crate::common::{CROSS_CHECKED, Param, fmus, initialized, ok};
 use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS};
 use harness::fmu::{Causality, Fmu, Instance, ModelDescription, VariableType};
@@ -76,13 +76,13 @@ impl Driver for InstanceCS {
 
 /// Value references of the variables of one causality, by type.
 #[derive(Default)]
-struct Selection {
-    reals: Vec<u32>,
-    integers: Vec<u32>,
-    booleans: Vec<u32>,
+pub struct Selection {
+    pub reals: Vec<u32>,
+    pub integers: Vec<u32>,
+    pub booleans: Vec<u32>,
 }
 
-fn select(md: &ModelDescription, causality: Causality) -> Selection {
+pub fn select(md: &ModelDescription, causality: Causality) -> Selection {
     let mut s = Selection::default();
     for v in md.variables.iter().filter(|v| v.causality == causality) {
         match v.ty {
@@ -101,12 +101,16 @@ fn select(md: &ModelDescription, causality: Causality) -> Selection {
 
 /// The inputs at sample t: integers are packet stamps (a new one every
 /// third sample, none before sample 2), reals a deterministic wave.
-fn drive(driver: &mut dyn Driver, inputs: &Selection, t: usize) {
+pub fn inputs_at(inputs: &Selection, t: usize) -> (Vec<i32>, Vec<f64>) {
     let stamp = if t < 2 { -1 } else { (t - t % 3) as i32 };
-    let stamps = vec![stamp; inputs.integers.len()];
-    let reals: Vec<f64> = (0..inputs.reals.len())
+    let reals = (0..inputs.reals.len())
         .map(|i| (1.3 * t as f64 + 0.7 * i as f64).sin() * 2.0)
         .collect();
+    (vec![stamp; inputs.integers.len()], reals)
+}
+
+fn drive(driver: &mut dyn Driver, inputs: &Selection, t: usize) {
+    let (stamps, reals) = inputs_at(inputs, t);
     driver.set_integer(&inputs.integers, &stamps);
     driver.set_real(&inputs.reals, &reals);
 }
@@ -166,49 +170,8 @@ fn cross_check(model: &str, params: &[(&str, Param)]) {
 }
 
 #[test]
-fn arx_plant_agrees_with_rust_fmi() {
-    cross_check(
-        "ArxPlant",
-        &[
-            ("A[1]", Param::Real(-0.7)),
-            ("B[0]", Param::Real(1.0)),
-            ("B[1]", Param::Real(0.4)),
-            ("noiseStd", Param::Real(0.3)),
-            ("seed", Param::Integer(5)),
-        ],
-    );
-}
-
-#[test]
-fn npc_compensator_agrees_with_rust_fmi() {
-    cross_check(
-        "NpcCompensator",
-        &[("N", Param::Integer(4)), ("fallback", Param::Integer(1))],
-    );
-}
-
-#[test]
-fn npc_generator_agrees_with_rust_fmi() {
-    cross_check(
-        "NpcGenerator",
-        &[
-            ("A[1]", Param::Real(-0.5)),
-            ("B[0]", Param::Real(1.0)),
-            ("D[0]", Param::Real(0.4)),
-            ("N", Param::Integer(6)),
-            ("feedbackDelay", Param::Integer(1)),
-        ],
-    );
-}
-
-#[test]
-fn network_delay_agrees_with_rust_fmi() {
-    cross_check(
-        "NetworkDelay",
-        &[
-            ("delayMax", Param::Integer(3)),
-            ("dropProbability", Param::Real(0.2)),
-            ("seed", Param::Integer(3)),
-        ],
-    );
+fn each_cross_checked_model_agrees_with_rust_fmi() {
+    for (model, params) in CROSS_CHECKED {
+        cross_check(model, params);
+    }
 }

@@ -4,11 +4,12 @@
 //! against the FMI 2.0 FMU of the same model through this harness's
 //! importer: bit-identical at every sample.
 
-use crate::common::{Param, fmus, fmus3, initialized, ok};
+use crate::common::{CROSS_CHECKED, Param, fmus, fmus3, initialized, ok};
+use crate::rust_fmi::{inputs_at, select};
 use fmi::fmi3::import::Fmi3Import;
 use fmi::fmi3::instance::InstanceCS;
 use fmi::fmi3::{CoSimulation, Common, Fmi3Model, GetSet};
-use harness::fmu::{Causality, Fmu, ModelDescription, VariableType};
+use harness::fmu::{Causality, Fmu, ModelDescription};
 use std::collections::HashMap;
 
 /// Where an FMI 2.0 scalar is in FMI 3.0: its array's value reference (a
@@ -48,41 +49,6 @@ fn references(arrays: &Arrays, vrs: &[u32]) -> Vec<u32> {
     let covered: usize = found.iter().map(|a| arrays[a].1).sum();
     assert_eq!(covered, vrs.len(), "whole arrays only");
     found
-}
-
-/// Value references of the FMI 2.0 variables of one causality, by type.
-#[derive(Default)]
-struct Selection {
-    reals: Vec<u32>,
-    integers: Vec<u32>,
-    booleans: Vec<u32>,
-}
-
-fn select(md: &ModelDescription, causality: Causality) -> Selection {
-    let mut s = Selection::default();
-    for v in md.variables.iter().filter(|v| v.causality == causality) {
-        match v.ty {
-            VariableType::Real { .. } => s.reals.push(v.value_reference),
-            VariableType::Integer { .. } => s.integers.push(v.value_reference),
-            VariableType::Boolean { .. } => s.booleans.push(v.value_reference),
-            _ => panic!(
-                "{}: an input or output of type {}",
-                md.model_name,
-                v.ty.name()
-            ),
-        }
-    }
-    s
-}
-
-/// The inputs at sample t: integers are packet stamps (a new one every
-/// third sample, none before sample 2), reals a deterministic wave.
-fn inputs_at(inputs: &Selection, t: usize) -> (Vec<i32>, Vec<f64>) {
-    let stamp = if t < 2 { -1 } else { (t - t % 3) as i32 };
-    let reals = (0..inputs.reals.len())
-        .map(|i| (1.3 * t as f64 + 0.7 * i as f64).sin() * 2.0)
-        .collect();
-    (vec![stamp; inputs.integers.len()], reals)
 }
 
 /// Every output, the reals as bits, so that equality is exact.
@@ -208,47 +174,10 @@ fn cross_check(model: &str, params: &[(&str, Param)]) {
 }
 
 #[test]
-fn arx_plant_in_fmi3_agrees_with_fmi2() {
-    cross_check(
-        "ArxPlant",
-        &[
-            ("A[1]", Param::Real(-0.7)),
-            ("B[0]", Param::Real(1.0)),
-            ("B[1]", Param::Real(0.4)),
-            ("noiseStd", Param::Real(0.3)),
-            ("seed", Param::Integer(5)),
-        ],
-    );
-}
-
-#[test]
-fn npc_generator_in_fmi3_agrees_with_fmi2() {
-    cross_check(
-        "NpcGenerator",
-        &[
-            ("A[1]", Param::Real(-0.5)),
-            ("B[0]", Param::Real(1.0)),
-            ("D[0]", Param::Real(0.4)),
-            ("N", Param::Integer(6)),
-            ("feedbackDelay", Param::Integer(1)),
-        ],
-    );
-}
-
-#[test]
-fn npc_compensator_and_network_delay_in_fmi3_agree_with_fmi2() {
-    cross_check(
-        "NpcCompensator",
-        &[("N", Param::Integer(4)), ("fallback", Param::Integer(1))],
-    );
-    cross_check(
-        "NetworkDelay",
-        &[
-            ("delayMax", Param::Integer(3)),
-            ("dropProbability", Param::Real(0.2)),
-            ("seed", Param::Integer(3)),
-        ],
-    );
+fn each_cross_checked_model_in_fmi3_agrees_with_fmi2() {
+    for (model, params) in CROSS_CHECKED {
+        cross_check(model, params);
+    }
 }
 
 /// Every FMI 3.0 FMU packed (one per registry model, SignalTable and

@@ -1,10 +1,9 @@
 //! `modelDescription.xml` of FMI 2.0 for Co-Simulation, generated from a
 //! model's variable table.
 
-use crate::description::{Xml, description_text};
-use crate::log;
+use crate::description::{Heading, Xml};
 use crate::model::{self, Model, Standard};
-use crate::variables::{Causality, Table, TimeBase, Variable};
+use crate::variables::{Causality, Table, Variable};
 use crate::variant::{Timing, Variant, VariantError};
 
 /// modelDescription.xml for model `M` (its default variant).
@@ -44,16 +43,7 @@ fn indices(value_references: impl Iterator<Item = u32>) -> String {
 /// The description of model `M` with variables `table` in `variant`'s timing.
 fn write<M: Model>(table: &Table, variant: &Variant, guid: &str) -> String {
     let timing = variant.timing;
-    let version = M::PACKAGE.version;
-    let tool = format!("{} {version}", M::PACKAGE.name);
-    // The default step is one the variant takes.
-    let steps = variant.steps_per_sample.map_or(1.0, f64::from);
-    let step_size = (table.default_step() / steps).to_string();
-    let stop_time = M::DEFAULT_STOP_TIME.to_string();
-    let variable_step = match table.time_base() {
-        TimeBase::Sampled(_) => "false",
-        TimeBase::Continuous { .. } => "true",
-    };
+    let h = Heading::of::<M>(table, variant);
 
     let mut x = Xml::document();
     x.open(
@@ -62,9 +52,9 @@ fn write<M: Model>(table: &Table, variant: &Variant, guid: &str) -> String {
             ("fmiVersion", "2.0"),
             ("modelName", M::IDENTIFIER),
             ("guid", guid),
-            ("description", &description_text::<M>(variant)),
-            ("version", version),
-            ("generationTool", &tool),
+            ("description", &h.description),
+            ("version", h.version),
+            ("generationTool", &h.tool),
             ("variableNamingConvention", "structured"),
             ("numberOfEventIndicators", "0"),
         ],
@@ -74,7 +64,7 @@ fn write<M: Model>(table: &Table, variant: &Variant, guid: &str) -> String {
         &[
             ("modelIdentifier", M::IDENTIFIER),
             ("needsExecutionTool", "false"),
-            ("canHandleVariableCommunicationStepSize", variable_step),
+            ("canHandleVariableCommunicationStepSize", h.variable_step),
             ("canInterpolateInputs", "false"),
             ("maxOutputDerivativeOrder", "0"),
             ("canRunAsynchronuously", "false"),
@@ -85,24 +75,8 @@ fn write<M: Model>(table: &Table, variant: &Variant, guid: &str) -> String {
             ("providesDirectionalDerivative", "false"),
         ],
     );
-    x.open("UnitDefinitions", &[]);
-    x.open("Unit", &[("name", "s")]);
-    x.empty("BaseUnit", &[("s", "1")]);
-    x.close("Unit");
-    x.close("UnitDefinitions");
-    x.open("LogCategories", &[]);
-    for (name, description) in log::categories::<M>() {
-        x.empty("Category", &[("name", name), ("description", description)]);
-    }
-    x.close("LogCategories");
-    x.empty(
-        "DefaultExperiment",
-        &[
-            ("startTime", "0"),
-            ("stopTime", &stop_time),
-            ("stepSize", &step_size),
-        ],
-    );
+    h.write_units(&mut x);
+    h.write_categories_and_experiment::<M>(&mut x);
 
     x.open("ModelVariables", &[]);
     for v in table.variables() {

@@ -4,10 +4,9 @@
 //! reference.
 
 use super::variables::{Declared, declared, time_reference};
-use crate::description::{Xml, description_text};
-use crate::log;
+use crate::description::{Heading, Xml};
 use crate::model::{self, Model, Standard};
-use crate::variables::{Causality, Kind, Table, TimeBase};
+use crate::variables::{Causality, Kind, Table};
 use crate::variant::{Timing, Variant, VariantError};
 
 /// modelDescription.xml for model `M` (its default variant).
@@ -113,15 +112,7 @@ fn variable(x: &mut Xml, d: &Declared) {
 
 /// The description of model `M` with variables `table` in `variant`'s timing.
 fn write<M: Model>(table: &Table, variant: &Variant, token: &str) -> String {
-    let version = M::PACKAGE.version;
-    let tool = format!("{} {version}", M::PACKAGE.name);
-    let steps = variant.steps_per_sample.map_or(1.0, f64::from);
-    let step_size = (table.default_step() / steps).to_string();
-    let stop_time = M::DEFAULT_STOP_TIME.to_string();
-    let variable_step = match table.time_base() {
-        TimeBase::Sampled(_) => "false",
-        TimeBase::Continuous { .. } => "true",
-    };
+    let h = Heading::of::<M>(table, variant);
 
     let mut x = Xml::document();
     x.open(
@@ -130,9 +121,9 @@ fn write<M: Model>(table: &Table, variant: &Variant, token: &str) -> String {
             ("fmiVersion", "3.0"),
             ("modelName", M::IDENTIFIER),
             ("instantiationToken", token),
-            ("description", &description_text::<M>(variant)),
-            ("version", version),
-            ("generationTool", &tool),
+            ("description", &h.description),
+            ("version", h.version),
+            ("generationTool", &h.tool),
             ("variableNamingConvention", "structured"),
         ],
     );
@@ -147,7 +138,7 @@ fn write<M: Model>(table: &Table, variant: &Variant, token: &str) -> String {
             ("providesDirectionalDerivatives", "false"),
             ("providesAdjointDerivatives", "false"),
             ("providesPerElementDependencies", "false"),
-            ("canHandleVariableCommunicationStepSize", variable_step),
+            ("canHandleVariableCommunicationStepSize", h.variable_step),
             ("maxOutputDerivativeOrder", "0"),
             ("providesIntermediateUpdate", "false"),
             ("mightReturnEarlyFromDoStep", "false"),
@@ -156,30 +147,14 @@ fn write<M: Model>(table: &Table, variant: &Variant, token: &str) -> String {
             ("providesEvaluateDiscreteStates", "false"),
         ],
     );
-    x.open("UnitDefinitions", &[]);
-    x.open("Unit", &[("name", "s")]);
-    x.empty("BaseUnit", &[("s", "1")]);
-    x.close("Unit");
-    x.close("UnitDefinitions");
+    h.write_units(&mut x);
     x.open("TypeDefinitions", &[]);
     x.empty(
         "Float64Type",
         &[("name", "s"), ("quantity", "Time"), ("unit", "s")],
     );
     x.close("TypeDefinitions");
-    x.open("LogCategories", &[]);
-    for (name, description) in log::categories::<M>() {
-        x.empty("Category", &[("name", name), ("description", description)]);
-    }
-    x.close("LogCategories");
-    x.empty(
-        "DefaultExperiment",
-        &[
-            ("startTime", "0"),
-            ("stopTime", &stop_time),
-            ("stepSize", &step_size),
-        ],
-    );
+    h.write_categories_and_experiment::<M>(&mut x);
 
     let declared = declared(table);
     let time = time_reference(table).to_string();
