@@ -76,9 +76,12 @@ fn with_component(
     f: Function,
     body: impl FnOnce(&mut Component) -> Fmi2Result,
 ) -> fmi2Status {
-    guarded(c, f.name(), body, |comp: &mut Component, text| {
-        comp.fmu.panicked(f, text)
-    })
+    guarded(
+        c,
+        || f.name(),
+        body,
+        |comp: &mut Component, text| comp.fmu.panicked(f, text),
+    )
 }
 
 impl Refuse<Function> for dyn Fmu {

@@ -77,9 +77,12 @@ fn with_component(
     f: Function,
     body: impl FnOnce(&mut Component) -> Fmi2Result,
 ) -> fmi3Status {
-    guarded(c, f.name(), body, |comp: &mut Component, text| {
-        comp.fmu.panicked(f, text)
-    })
+    guarded(
+        c,
+        || f.name(),
+        body,
+        |comp: &mut Component, text| comp.fmu.panicked(f, text),
+    )
 }
 
 pub fn fmi3GetVersion() -> *const c_char {

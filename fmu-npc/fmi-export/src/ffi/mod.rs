@@ -38,15 +38,16 @@ fn panic_text(payload: &(dyn Any + Send)) -> String {
 }
 
 /// Runs `body` on the instance `C` behind `pointer` (of the function
-/// `name`), catching panics, which `panicked` reports; the status code.
+/// `name` gives), catching panics, which `panicked` reports; the status code.
+#[inline]
 fn guarded<C>(
     pointer: *mut c_void,
-    name: &str,
+    name: impl FnOnce() -> &'static str,
     body: impl FnOnce(&mut C) -> Fmi2Result,
     panicked: impl FnOnce(&mut C, &str) -> Fmi2Error,
 ) -> i32 {
     if pointer.is_null() {
-        eprintln!("{name}: the instance is NULL");
+        eprintln!("{}: the instance is NULL", name());
         return status_code(Err(Fmi2Error::Error));
     }
     // SAFETY: a non-NULL instance is one the version's instantiate function

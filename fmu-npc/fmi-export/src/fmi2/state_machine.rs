@@ -199,10 +199,14 @@ impl Machine for Fmi2 {
     const FATAL: State = State::Fatal;
     const PREFIX: &'static str = "fmi2";
 
+    #[inline]
     fn name(f: Function) -> &'static str {
         f.name()
     }
 
+    /// Inlined into the instance's calls, so that with `f` a constant the
+    /// check folds to a comparison.
+    #[inline]
     fn allowed_states(f: Function) -> &'static [State] {
         f.allowed_states()
     }
