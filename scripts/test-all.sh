@@ -71,9 +71,10 @@ cargo test --workspace --quiet
 
 step "FMUs: linux64 (glibc 2.17) and win64 binaries, the Windows harness, FMI 2.0 and 3.0 FMUs"
 bash scripts/fmu-binaries.sh --win64-harness
-cargo run --release --quiet -p harness -- pack --out out/fmus
-# The same binaries as FMI 3.0 FMUs (python/tests/test_fmi3.py runs them).
-cargo run --release --quiet -p harness -- pack --fmi 3 --out out/fmus3
+# The main job as the README gives it (its builds are done by now): the FMI
+# 2.0 FMUs in out/fmus, the FMI 3.0 ones in out/fmus3 (python/tests/
+# test_fmi3.py runs them) and Example 1 through them.
+bash scripts/main-job.sh
 
 step "Memory: the harness on every scenario under valgrind"
 bash scripts/memcheck.sh
