@@ -357,45 +357,51 @@ def test_a_study_stopped_with_ctrl_c_resumes_in_a_new_process(fmu_dir, tmp_path)
     with pandas as the uninterrupted study's results."""
     import pandas as pd
 
-    # One worker: the run lasts seconds after its second chunk, however fast
-    # the machine, so the interrupt lands inside it.
-    arguments = ["--seeds", "60", "--bounds", "0,5,10,25", "--chunk-size", "120", "--no-exact",
-                 "--workers", "1"]
     env = dict(os.environ, NPC_FMU_DIR=str(fmu_dir))
 
-    def study(folder, *extra, **options):
+    def study(folder, arguments, *extra, **options):
         return subprocess.Popen([sys.executable, "-m", "npc_fmu.montecarlo", "--out", str(folder),
                                  *arguments, *extra], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                 text=True, env=env, **options)
 
-    stopped = tmp_path / "stopped"
-    run = study(stopped, start_new_session=True)
-    deadline = time.monotonic() + 120
-    while len(list(stopped.glob("*.parquet"))) < 2 and run.poll() is None:
-        assert time.monotonic() < deadline, "no chunk saved in 120 s"
-        time.sleep(0.1)
-    os.killpg(run.pid, signal.SIGINT)
-    _, err = run.communicate(timeout=120)
+    # One worker: the run usually lasts seconds after its second chunk, so
+    # the interrupt lands inside it. On a loaded machine the client may save
+    # the chunks in one burst at the end and the run is over before the
+    # interrupt: then a study four times as large is stopped instead.
+    for seeds in (60, 240):
+        arguments = ["--seeds", str(seeds), "--bounds", "0,5,10,25", "--chunk-size", "120",
+                     "--no-exact", "--workers", "1"]
+        trials, stopped = 96 * seeds, tmp_path / f"stopped{seeds}"
+        chunks = trials // 120
+        run = study(stopped, arguments, start_new_session=True)
+        deadline = time.monotonic() + 120
+        while len(list(stopped.glob("*.parquet"))) < 2 and run.poll() is None:
+            assert time.monotonic() < deadline, "no chunk saved in 120 s"
+            time.sleep(0.1)
+        os.killpg(run.pid, signal.SIGINT)
+        _, err = run.communicate(timeout=300)
+        if not (run.returncode == 0 and len(list(stopped.glob("*.parquet"))) == chunks):
+            break
     assert run.returncode == 130, err
     (line,) = err.strip().splitlines()
     saved = len(list(stopped.glob("*.parquet")))
-    assert line.startswith(f"interrupted: {saved} of 48 chunks saved in {stopped}"), line
+    assert line.startswith(f"interrupted: {saved} of {chunks} chunks saved in {stopped}"), line
     assert line.endswith("the same command resumes: python -m npc_fmu.montecarlo --out "
                          f"{stopped} {' '.join(arguments)}"), line
-    assert 0 < saved < 48
+    assert 0 < saved < chunks
 
-    resumed = study(stopped)
+    resumed = study(stopped, arguments)
     out, err = resumed.communicate(timeout=300)
     assert resumed.returncode == 0, err
-    ran = 5760 - saved * 120
+    ran = trials - saved * 120
     assert f"\n{ran} trials in " in out and f"{saved * 120} saved before" in out, out
 
     whole, plot = tmp_path / "whole", tmp_path / "study.png"
-    complete = study(whole, "--plot", str(plot))
+    complete = study(whole, arguments, "--plot", str(plot))
     _, err = complete.communicate(timeout=300)
     assert complete.returncode == 0, err
     assert plot.read_bytes().startswith(b"\x89PNG\r\n\x1a\n")
     frames = [pd.read_parquet(folder).sort_values("trial").reset_index(drop=True)
               for folder in (stopped, whole)]
     pd.testing.assert_frame_equal(*frames)
-    assert len(frames[0]) == 5760 and sorted(frames[0]["gain"].unique()) == [0.9, 1.0, 1.1]
+    assert len(frames[0]) == trials and sorted(frames[0]["gain"].unique()) == [0.9, 1.0, 1.1]
