@@ -3,7 +3,7 @@
 //! `<Dimension>`, the independent variable `time`, dependencies by value
 //! reference.
 
-use super::variables::{Declared, declared, time_reference};
+use super::variables::{Declared, declared, time_reference, type_name};
 use crate::description::{Heading, Xml};
 use crate::model::{self, Model, Standard};
 use crate::variables::{Causality, Kind, Table};
@@ -29,16 +29,6 @@ pub fn varied_description<M: Model>(variant: &Variant) -> Result<(String, String
     let token = model::guid_of(write::<M>(&table, variant, "").as_bytes());
     let text = write::<M>(&table, variant, &token);
     Ok((token, text))
-}
-
-/// The element name of a kind's variables.
-fn element_name(kind: Kind) -> &'static str {
-    match kind {
-        Kind::Real => "Float64",
-        Kind::Integer => "Int32",
-        Kind::Boolean => "Boolean",
-        Kind::String => "String",
-    }
 }
 
 /// The value references of the FMI 3.0 variables that `elements` are of,
@@ -93,7 +83,7 @@ fn variable(x: &mut Xml, d: &Declared) {
     if let (Some(start), false) = (&joined, v.kind == Kind::String) {
         attributes.push(("start", start));
     }
-    let name = element_name(v.kind);
+    let name = type_name(v.kind);
     let dimension = d.dimension().map(|n| n.to_string());
     let string_starts = starts.filter(|_| v.kind == Kind::String);
     if dimension.is_none() && string_starts.is_none() {

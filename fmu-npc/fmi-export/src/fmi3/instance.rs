@@ -4,7 +4,7 @@
 
 use super::description::token;
 use super::state_machine::{Fmi3, Function, State};
-use super::variables::{declared, time_reference};
+use super::variables::{declared, time_reference, type_name};
 use crate::core::{CallNames, Core, Outputs};
 use crate::log::{EVENTS, Logger};
 use crate::model::{Environment, Model};
@@ -131,19 +131,9 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    /// The FMI 3.0 name of a kind's variables.
-    fn type_name(kind: Kind) -> &'static str {
-        match kind {
-            Kind::Real => "Float64",
-            Kind::Integer => "Int32",
-            Kind::Boolean => "Boolean",
-            Kind::String => "String",
-        }
-    }
-
-    /// Why `vr` is no variable of `type_name`.
+    /// Why `vr` is no variable of the type `wanted`.
     #[cold]
-    fn bad_reference(&self, vr: u32, type_name: &str) -> String {
+    fn bad_reference(&self, vr: u32, wanted: &str) -> String {
         match self.entries.get(vr as usize).copied().flatten() {
             Some(entry) => {
                 let variable = match entry.time {
@@ -152,8 +142,8 @@ impl<M: Model> Instance<M> {
                 };
                 let variable = variable.split('[').next().unwrap_or(variable);
                 format!(
-                    "value reference {vr} is {} '{variable}', not {type_name}",
-                    Self::type_name(entry.kind)
+                    "value reference {vr} is {} '{variable}', not {wanted}",
+                    type_name(entry.kind)
                 )
             }
             None => format!(
@@ -171,7 +161,7 @@ impl<M: Model> Instance<M> {
         for &vr in vrs {
             match self.entries.get(vr as usize).copied().flatten() {
                 Some(entry) if entry.kind == kind => found.push(entry),
-                _ => return Err(self.bad_reference(vr, Self::type_name(kind))),
+                _ => return Err(self.bad_reference(vr, type_name(kind))),
             }
         }
         let total: usize = found.iter().map(|e| e.len).sum();

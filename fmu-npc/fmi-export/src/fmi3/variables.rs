@@ -3,7 +3,7 @@
 //! reference is its first element's; each scalar is itself; and `time`, the
 //! independent variable FMI 3.0 asks for, takes the next free reference.
 
-use crate::variables::{Table, Variable};
+use crate::variables::{Kind, Table, Variable};
 
 /// One FMI 3.0 variable: a scalar of the table, or all elements of an array.
 #[derive(Clone, Copy, Debug)]
@@ -60,6 +60,17 @@ pub fn declared(table: &Table) -> Vec<Declared<'_>> {
 /// The value reference of `time`: the first that no variable of `table` has.
 pub fn time_reference(table: &Table) -> u32 {
     u32::try_from(table.variables().len()).expect("a table has fewer than 2^32 variables")
+}
+
+/// The FMI 3.0 type of a kind's variables, as its description and its
+/// messages name it.
+pub fn type_name(kind: Kind) -> &'static str {
+    match kind {
+        Kind::Real => "Float64",
+        Kind::Integer => "Int32",
+        Kind::Boolean => "Boolean",
+        Kind::String => "String",
+    }
 }
 
 /// `name` of an element `name[i]`.
